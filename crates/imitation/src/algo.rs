@@ -1,0 +1,204 @@
+//! The paper's algorithms, by name (`sup`, `dagger`, `dagger:0.5`, `smile:0.1`, `searn:0.4`,
+//! `forward`), checked when parsed.
+
+use std::fmt;
+use std::str::FromStr;
+use std::sync::Arc;
+
+/// How much DAgger trusts the expert at iteration `i` (counted from 1).
+#[derive(Clone)]
+pub enum BetaSchedule {
+    /// `beta_i = I(i = 1)`: the expert only in the first iteration.
+    FirstOnly,
+    /// `beta_i = p^(i-1)`, `p` in [0, 1].
+    Decay(f64),
+    /// Any schedule; values outside [0, 1] are an error when training.
+    Custom {
+        name: String,
+        beta: Arc<dyn Fn(u32) -> f64 + Send + Sync>,
+    },
+}
+
+impl BetaSchedule {
+    pub fn beta(&self, iteration: u32) -> f64 {
+        match self {
+            BetaSchedule::FirstOnly => f64::from(u8::from(iteration == 1)),
+            BetaSchedule::Decay(p) => p.powi(iteration as i32 - 1),
+            BetaSchedule::Custom { beta, .. } => beta(iteration),
+        }
+    }
+}
+
+impl fmt::Debug for BetaSchedule {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            BetaSchedule::FirstOnly => write!(f, "FirstOnly"),
+            BetaSchedule::Decay(p) => write!(f, "Decay({p})"),
+            BetaSchedule::Custom { name, .. } => write!(f, "Custom({name})"),
+        }
+    }
+}
+
+/// A training algorithm of the paper.
+#[derive(Clone, Debug)]
+pub enum Algorithm {
+    /// Behaviour cloning: train on the expert's own trajectories, more of them every iteration.
+    Supervised,
+    /// Dataset aggregation: roll in with `beta_i expert + (1 - beta_i) learner` (chosen at every
+    /// step), label every visited state with the expert, retrain on everything, return the best
+    /// policy on validation.
+    Dagger(BetaSchedule),
+    /// Stochastic mixing: `pi_n = pi_{n-1} + alpha (1-alpha)^(n-1) (pihat_n - pi_0)`, each new
+    /// policy trained on the last iteration's data; returns the mixture without the expert.
+    Smile { alpha: f64 },
+    /// SEARN with the expert as cost-to-go: `pi_n = (1-alpha) pi_{n-1} + alpha pihat_n`.
+    Searn { alpha: f64 },
+    /// One policy per time step, step `t`'s trained on states reached by the policies of steps
+    /// before it (iteration `t` trains step `t - 1`, counted from 0).
+    Forward,
+}
+
+/// Why an algorithm name was refused.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum AlgorithmError {
+    #[error(
+        "unknown algorithm `{0}` (expected sup, dagger, dagger:P, smile:A, searn:A or forward)"
+    )]
+    Unknown(String),
+    #[error("`{name}`: {what} must be a number in {range}, got `{value}`")]
+    OutOfRange {
+        name: String,
+        what: &'static str,
+        range: &'static str,
+        value: String,
+    },
+    #[error("`{0}` takes a parameter, as in `{0}:0.1`")]
+    MissingParameter(String),
+    #[error("`{0}` takes no parameter")]
+    UnexpectedParameter(String),
+}
+
+fn parse_in(
+    name: &str,
+    value: &str,
+    what: &'static str,
+    range: &'static str,
+    ok: impl Fn(f64) -> bool,
+) -> Result<f64, AlgorithmError> {
+    match value.parse::<f64>() {
+        Ok(v) if v.is_finite() && ok(v) => Ok(v),
+        _ => Err(AlgorithmError::OutOfRange {
+            name: name.to_string(),
+            what,
+            range,
+            value: value.to_string(),
+        }),
+    }
+}
+
+impl FromStr for Algorithm {
+    type Err = AlgorithmError;
+
+    fn from_str(text: &str) -> Result<Self, Self::Err> {
+        let text = text.trim();
+        let (head, param) = match text.split_once(':') {
+            Some((h, p)) => (h, Some(p)),
+            None => (text, None),
+        };
+        let alpha = |p: Option<&str>| match p {
+            None => Err(AlgorithmError::MissingParameter(head.to_string())),
+            Some(p) => parse_in(text, p, "alpha", "(0, 1]", |a| a > 0.0 && a <= 1.0),
+        };
+        let none = |p: Option<&str>, a: Algorithm| match p {
+            None => Ok(a),
+            Some(_) => Err(AlgorithmError::UnexpectedParameter(head.to_string())),
+        };
+        match head {
+            "sup" => none(param, Algorithm::Supervised),
+            "forward" => none(param, Algorithm::Forward),
+            "dagger" => match param {
+                None => Ok(Algorithm::Dagger(BetaSchedule::FirstOnly)),
+                Some(p) => parse_in(text, p, "beta decay", "[0, 1]", |b| {
+                    (0.0..=1.0).contains(&b)
+                })
+                .map(|p| Algorithm::Dagger(BetaSchedule::Decay(p))),
+            },
+            "smile" => alpha(param).map(|alpha| Algorithm::Smile { alpha }),
+            "searn" => alpha(param).map(|alpha| Algorithm::Searn { alpha }),
+            _ => Err(AlgorithmError::Unknown(text.to_string())),
+        }
+    }
+}
+
+impl fmt::Display for Algorithm {
+    /// The name that parses back to this algorithm, as written in results files.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Algorithm::Supervised => write!(f, "sup"),
+            Algorithm::Dagger(BetaSchedule::FirstOnly) => write!(f, "dagger"),
+            Algorithm::Dagger(BetaSchedule::Decay(p)) => write!(f, "dagger:{p}"),
+            Algorithm::Dagger(BetaSchedule::Custom { name, .. }) => write!(f, "dagger:{name}"),
+            Algorithm::Smile { alpha } => write!(f, "smile:{alpha}"),
+            Algorithm::Searn { alpha } => write!(f, "searn:{alpha}"),
+            Algorithm::Forward => write!(f, "forward"),
+        }
+    }
+}
+
+/// Parses a comma-separated list of algorithm names.
+pub fn parse_list(list: &str) -> Result<Vec<Algorithm>, AlgorithmError> {
+    list.split(',')
+        .filter(|s| !s.trim().is_empty())
+        .map(str::parse)
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_round_trip() {
+        for name in [
+            "sup",
+            "dagger",
+            "dagger:0.5",
+            "dagger:0.9",
+            "smile:0.1",
+            "searn:0.4",
+            "searn:1",
+            "forward",
+        ] {
+            let algo: Algorithm = name.parse().unwrap();
+            assert_eq!(algo.to_string(), name);
+        }
+    }
+
+    #[test]
+    fn schedules() {
+        let first = BetaSchedule::FirstOnly;
+        assert_eq!(
+            (first.beta(1), first.beta(2), first.beta(9)),
+            (1.0, 0.0, 0.0)
+        );
+        let decay = BetaSchedule::Decay(0.5);
+        assert_eq!(
+            (decay.beta(1), decay.beta(2), decay.beta(4)),
+            (1.0, 0.5, 0.125)
+        );
+    }
+
+    #[test]
+    fn bad_names_and_parameters_are_refused() {
+        let err = |s: &str| s.parse::<Algorithm>().unwrap_err().to_string();
+        assert!(err("dagger:1.5").contains("beta decay must be a number in [0, 1]"));
+        assert!(err("dagger:-0.1").contains("[0, 1]"));
+        assert!(err("smile:0").contains("alpha must be a number in (0, 1]"));
+        assert!(err("searn:1.01").contains("(0, 1]"));
+        assert!(err("searn:nan").contains("(0, 1]"));
+        assert!(err("smile").contains("takes a parameter"));
+        assert!(err("sup:3").contains("takes no parameter"));
+        assert!(err("dogger").contains("unknown algorithm `dogger`"));
+        assert_eq!(parse_list("sup, dagger:0.5").unwrap().len(), 2);
+    }
+}

@@ -1,0 +1,112 @@
+//! The four roles of imitation learning: environment, expert, learned policy, learner.
+//!
+//! The line between an expert and a learned policy is in the types: an [`Expert`] is handed the
+//! environment and its whole state, a [`Policy`] only a [`FeatureRow`].
+
+use crate::dataset::Dataset;
+use crate::seed::Rng;
+use crate::space::{Action, ActionSpace, FeatureRow, FeatureSpace, Features};
+
+/// Which set of episodes an episode belongs to. Each has its own seeds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Split {
+    /// Episodes that collect training data; new ones every iteration.
+    Train,
+    /// Episodes that pick the best policy of a run (the same ones every iteration).
+    Validation,
+    /// Episodes that measure a policy (the same ones for every algorithm and iteration).
+    Test,
+}
+
+impl Split {
+    pub(crate) fn code(self) -> u64 {
+        match self {
+            Split::Train => 1,
+            Split::Validation => 2,
+            Split::Test => 3,
+        }
+    }
+}
+
+/// Which episode to start: an environment maps it to a stage, a track, a word.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct EpisodeSpec {
+    pub split: Split,
+    /// Training iteration, counted from 1 (0 for validation and test episodes).
+    pub iteration: u32,
+    /// Index of the episode within its split (and iteration).
+    pub index: u64,
+    /// Seed for everything random in the episode, derived from the run seed, split, iteration and index.
+    pub seed: u64,
+}
+
+/// Whether an episode goes on after a step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Progress {
+    Running,
+    Done,
+}
+
+/// An episode's score: `value` with a `weight` (1 for most games; a word's length for OCR, so
+/// that the weighted mean over words is the character accuracy).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EpisodeMetric {
+    pub value: f64,
+    pub weight: f64,
+}
+
+/// A task to imitate on: it makes episodes, shows features, applies actions and scores episodes.
+///
+/// Implementations hold only read-only data (levels, tracks, words); everything that changes in an
+/// episode lives in [`Env::State`], so many episodes run in parallel on one `Env`.
+pub trait Env: Sync {
+    type State: Send;
+
+    fn feature_space(&self) -> FeatureSpace;
+    fn action_space(&self) -> ActionSpace;
+    /// Name of the episode metric, as written in results files (`distance`, `falls_per_lap`).
+    fn metric_name(&self) -> &'static str;
+    fn higher_is_better(&self) -> bool;
+    /// The number of episodes a split holds, for tasks with a fixed set (OCR words); `None` when
+    /// episodes are generated from seeds without end.
+    fn split_size(&self, _split: Split) -> Option<usize> {
+        None
+    }
+
+    fn reset(&self, episode: &EpisodeSpec) -> Self::State;
+    /// Writes the features of `state` into `features` (a buffer from [`FeatureSpace::buffer`]).
+    fn observe(&self, state: &Self::State, features: &mut Features);
+    fn step(&self, state: &mut Self::State, action: Action) -> Progress;
+    fn metric(&self, state: &Self::State) -> EpisodeMetric;
+}
+
+/// The teacher: it may read the environment and the whole state (a planner may clone and search it).
+pub trait Expert<E: Env + ?Sized>: Sync {
+    fn act(&self, env: &E, state: &E::State, rng: &mut Rng) -> Action;
+}
+
+/// A learned policy: it sees only features.
+pub trait Policy: Send + Sync {
+    fn act(&self, features: FeatureRow<'_>) -> Action;
+}
+
+/// Any error a learner reports.
+pub type LearnError = Box<dyn std::error::Error + Send + Sync>;
+
+/// Fits a [`Policy`] to a dataset of (features, expert action) pairs.
+pub trait Learner: Sync {
+    type Model: Policy + Clone + 'static;
+    /// What a learner keeps between fits on a growing aggregate (sufficient statistics, last
+    /// weights); `()` for learners that start afresh each time.
+    type Warm: Default + Send;
+
+    /// Fits a model to all of `data`. Trainers pass the same `warm` only to successive fits on one
+    /// dataset that has grown by appending rows, so a learner may keep what it learnt of the first
+    /// rows and read only the new ones; a fresh `Warm::default()` means "first fit".
+    fn fit(
+        &self,
+        data: &Dataset,
+        warm: &mut Self::Warm,
+        seed: u64,
+    ) -> Result<Self::Model, LearnError>;
+}

@@ -1,0 +1,32 @@
+//! The imitation-learning core of dagger-lab: the traits that environments, experts, learned
+//! policies and learners implement; the aggregated dataset; deterministic parallel roll-outs;
+//! the paper's algorithms (supervised, DAgger, SMILe, SEARN, forward training); evaluation with
+//! confidence intervals; and the theory check on Kääriäinen's chain.
+//!
+//! It knows no game and no learning algorithm: games implement [`Env`] and [`Expert`], learners
+//! implement [`Learner`], and [`train`] ties them together.
+
+pub mod algo;
+pub mod dataset;
+pub mod env;
+pub mod policy;
+pub mod rollout;
+pub mod seed;
+pub mod space;
+pub mod stats;
+pub mod theory;
+pub mod train;
+
+pub use algo::{parse_list, Algorithm, AlgorithmError, BetaSchedule};
+pub use dataset::{Actor, Dataset, Provenance};
+pub use env::{
+    Env, EpisodeMetric, EpisodeSpec, Expert, LearnError, Learner, Policy, Progress, Split,
+};
+pub use policy::LearnedPolicy;
+pub use rollout::{Budget, Controller, Episode, Labels};
+pub use space::{Action, ActionSpace, FeatureRow, FeatureSpace, Features};
+pub use stats::Summary;
+pub use train::{
+    best_index, evaluate, mixture_weights, summarise, train, train_with, ConfigError,
+    IterationRecord, TrainConfig, TrainError, Trained,
+};

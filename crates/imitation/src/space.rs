@@ -1,0 +1,123 @@
+//! What a learned policy sees (features) and what any policy does (actions).
+
+use serde::{Deserialize, Serialize};
+
+/// The shape of the features an environment shows a learned policy.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum FeatureSpace {
+    /// Sparse binary features: a row is the sorted list of the indices that are set.
+    SparseBinary { dim: usize },
+    /// Dense real features: a row is `dim` numbers.
+    Dense { dim: usize },
+}
+
+impl FeatureSpace {
+    pub fn dim(&self) -> usize {
+        match *self {
+            FeatureSpace::SparseBinary { dim } | FeatureSpace::Dense { dim } => dim,
+        }
+    }
+
+    /// An empty buffer of the right kind, for [`crate::Env::observe`] to fill.
+    pub fn buffer(&self) -> Features {
+        match *self {
+            FeatureSpace::SparseBinary { .. } => Features::Sparse(Vec::new()),
+            FeatureSpace::Dense { dim } => Features::Dense(vec![0.0; dim]),
+        }
+    }
+}
+
+/// An owned feature row, reused between steps to avoid allocation.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Features {
+    Sparse(Vec<u32>),
+    Dense(Vec<f32>),
+}
+
+impl Features {
+    pub fn row(&self) -> FeatureRow<'_> {
+        match self {
+            Features::Sparse(indices) => FeatureRow::Sparse(indices),
+            Features::Dense(values) => FeatureRow::Dense(values),
+        }
+    }
+}
+
+/// A borrowed feature row: what a learned policy is given to act on.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum FeatureRow<'a> {
+    /// Sorted indices of the features that are 1.
+    Sparse(&'a [u32]),
+    Dense(&'a [f32]),
+}
+
+impl FeatureRow<'_> {
+    /// `w . x` for a dense weight vector.
+    pub fn dot(&self, weights: &[f64]) -> f64 {
+        match *self {
+            FeatureRow::Sparse(indices) => indices.iter().map(|&j| weights[j as usize]).sum(),
+            FeatureRow::Dense(values) => values
+                .iter()
+                .zip(weights)
+                .map(|(&x, &w)| f64::from(x) * w)
+                .sum(),
+        }
+    }
+
+    /// Calls `f(index, value)` for every non-zero entry (every entry of a dense row).
+    pub fn for_each(&self, mut f: impl FnMut(usize, f64)) {
+        match *self {
+            FeatureRow::Sparse(indices) => indices.iter().for_each(|&j| f(j as usize, 1.0)),
+            FeatureRow::Dense(values) => values
+                .iter()
+                .enumerate()
+                .for_each(|(j, &x)| f(j, f64::from(x))),
+        }
+    }
+
+    pub fn nnz(&self) -> usize {
+        match *self {
+            FeatureRow::Sparse(indices) => indices.len(),
+            FeatureRow::Dense(values) => values.len(),
+        }
+    }
+}
+
+/// The kind of action an environment takes. The trainers never look inside an action.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ActionSpace {
+    /// One real number (kart steering in [-1, 1]).
+    Continuous,
+    /// `n` independent on/off buttons (platformer: left, right, jump, speed).
+    Buttons(u8),
+    /// One of `n` classes (OCR: a letter).
+    Classes(u32),
+}
+
+/// One action, of the kind its [`ActionSpace`] says.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Action {
+    Continuous(f32),
+    /// Bit `k` set means button `k` is held.
+    Buttons(u32),
+    Class(u32),
+}
+
+impl Action {
+    pub fn as_class(&self) -> Option<u32> {
+        match *self {
+            Action::Class(c) => Some(c),
+            _ => None,
+        }
+    }
+
+    /// Whether this action fits `space`.
+    pub fn fits(&self, space: ActionSpace) -> bool {
+        match (*self, space) {
+            (Action::Continuous(v), ActionSpace::Continuous) => v.is_finite(),
+            (Action::Buttons(bits), ActionSpace::Buttons(n)) => u64::from(bits) >> n == 0,
+            (Action::Class(c), ActionSpace::Classes(n)) => c < n,
+            _ => false,
+        }
+    }
+}

@@ -1,0 +1,362 @@
+//! The training loop shared by every algorithm: roll in, label with the expert, fit, evaluate.
+
+use std::sync::Arc;
+
+use crate::algo::Algorithm;
+use crate::dataset::Dataset;
+use crate::env::{Env, EpisodeMetric, Expert, LearnError, Learner, Policy, Split};
+use crate::policy::LearnedPolicy;
+use crate::rollout::{run_split, Budget, Controller, Labels};
+use crate::seed;
+use crate::stats::Summary;
+
+/// How long to train and how to measure it.
+#[derive(Clone, Debug)]
+pub struct TrainConfig {
+    pub iterations: u32,
+    /// Data collected per iteration.
+    pub budget: Budget,
+    /// Episodes that pick DAgger's returned policy (`Episodes(0)`: return the last one).
+    pub validation: Budget,
+    /// Episodes that measure each iteration's policy.
+    pub test: Budget,
+    pub seed: u64,
+}
+
+/// A parameter out of range; the name is the config field's.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ConfigError {
+    #[error("iterations must be at least 1")]
+    NoIterations,
+    #[error("{0}: the budget must be more than zero episodes or points")]
+    EmptyBudget(&'static str),
+    #[error("{0}: evaluation counts episodes, not points")]
+    PointsForEvaluation(&'static str),
+}
+
+impl TrainConfig {
+    pub fn check(&self) -> Result<(), ConfigError> {
+        if self.iterations == 0 {
+            return Err(ConfigError::NoIterations);
+        }
+        if matches!(self.budget, Budget::Episodes(0) | Budget::Points(0)) {
+            return Err(ConfigError::EmptyBudget("budget"));
+        }
+        if matches!(self.test, Budget::Episodes(0)) {
+            return Err(ConfigError::EmptyBudget("test"));
+        }
+        for (name, budget) in [("validation", self.validation), ("test", self.test)] {
+            if matches!(budget, Budget::Points(_)) {
+                return Err(ConfigError::PointsForEvaluation(name));
+            }
+        }
+        Ok(())
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum TrainError {
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    #[error("{algorithm}: beta = {beta} at iteration {iteration} is outside [0, 1]")]
+    BetaOutOfRange {
+        algorithm: String,
+        iteration: u32,
+        beta: f64,
+    },
+    #[error("{algorithm}, iteration {iteration}: the learner failed: {source}")]
+    Learner {
+        algorithm: String,
+        iteration: u32,
+        source: LearnError,
+    },
+    #[error(
+        "{algorithm}, iteration {iteration}: no data was collected, so there is nothing to fit"
+    )]
+    NoData { algorithm: String, iteration: u32 },
+}
+
+/// What happened in one iteration.
+#[derive(Clone, Debug, PartialEq)]
+pub struct IterationRecord {
+    pub iteration: u32,
+    /// Probability that the expert acted at each step of this iteration's roll-outs.
+    pub beta: f64,
+    /// Labelled states collected in this iteration, and in all iterations so far.
+    pub new_points: usize,
+    pub data_points: usize,
+    /// The iteration's policy on the validation episodes (DAgger with validation only).
+    pub validation: Option<Summary>,
+    /// The iteration's policy on the test episodes.
+    pub test: Summary,
+}
+
+/// A finished run.
+pub struct Trained<M> {
+    pub records: Vec<IterationRecord>,
+    /// The policy the algorithm returns (DAgger's best on validation, the others' last).
+    pub policy: LearnedPolicy<M>,
+    pub selected_iteration: u32,
+    /// Every labelled state collected, with its provenance.
+    pub dataset: Dataset,
+}
+
+/// Mean (and CI) of a metric over episodes, weighted as the environment says.
+pub fn summarise(metrics: &[EpisodeMetric]) -> Summary {
+    let values: Vec<f64> = metrics.iter().map(|m| m.value).collect();
+    let weights: Vec<f64> = metrics.iter().map(|m| m.weight).collect();
+    Summary::weighted(&values, &weights)
+}
+
+/// Runs `policy` on the episodes of `split` and returns each episode's metric, in order.
+pub fn evaluate<E, X, M>(
+    env: &E,
+    expert: &X,
+    policy: &LearnedPolicy<M>,
+    split: Split,
+    episodes: Budget,
+    seed: u64,
+) -> Vec<EpisodeMetric>
+where
+    E: Env,
+    X: Expert<E>,
+    M: Policy,
+{
+    let controller = Controller {
+        expert_weight: 0.0,
+        learned: Some(policy),
+        labels: Labels::Never,
+    };
+    run_split(env, expert, &controller, seed, split, 0, episodes)
+        .into_iter()
+        .map(|e| e.metric)
+        .collect()
+}
+
+/// The index of the best score (the first of equals), for "return the best policy on validation".
+pub fn best_index(scores: &[f64], higher_is_better: bool) -> Option<usize> {
+    let mut best: Option<usize> = None;
+    for (i, &s) in scores.iter().enumerate() {
+        let better = match best {
+            None => !s.is_nan(),
+            Some(b) => {
+                if higher_is_better {
+                    s > scores[b]
+                } else {
+                    s < scores[b]
+                }
+            }
+        };
+        if better {
+            best = Some(i);
+        }
+    }
+    best
+}
+
+/// Weights of the learned policies and of the expert in a SMILe or SEARN mixture after `n`
+/// iterations with parameter `alpha`: returns `(expert_weight, [weight of pihat_1..pihat_n])`.
+pub fn mixture_weights(algorithm: &Algorithm, n: u32) -> (f64, Vec<f64>) {
+    let mut expert = 1.0;
+    let mut learned: Vec<f64> = Vec::new();
+    for i in 1..=n {
+        match *algorithm {
+            Algorithm::Smile { alpha } => {
+                // pi_i = pi_{i-1} + alpha (1-alpha)^(i-1) (pihat_i - pi_0)
+                let w = alpha * (1.0 - alpha).powi(i as i32 - 1);
+                learned.push(w);
+                expert -= w;
+            }
+            Algorithm::Searn { alpha } => {
+                // pi_i = (1 - alpha) pi_{i-1} + alpha pihat_i
+                learned.iter_mut().for_each(|w| *w *= 1.0 - alpha);
+                learned.push(alpha);
+                expert *= 1.0 - alpha;
+            }
+            _ => panic!("mixture weights are for SMILe and SEARN"),
+        }
+    }
+    (expert.max(0.0), learned)
+}
+
+/// Trains with `algorithm`; see [`train_with`].
+pub fn train<E, X, L>(
+    env: &E,
+    expert: &X,
+    learner: &L,
+    algorithm: &Algorithm,
+    config: &TrainConfig,
+) -> Result<Trained<L::Model>, TrainError>
+where
+    E: Env,
+    X: Expert<E>,
+    L: Learner,
+{
+    train_with(env, expert, learner, algorithm, config, &mut |_| {})
+}
+
+/// Trains with `algorithm`, calling `on_iteration` after each iteration (for progress display).
+pub fn train_with<E, X, L>(
+    env: &E,
+    expert: &X,
+    learner: &L,
+    algorithm: &Algorithm,
+    config: &TrainConfig,
+    on_iteration: &mut dyn FnMut(&IterationRecord),
+) -> Result<Trained<L::Model>, TrainError>
+where
+    E: Env,
+    X: Expert<E>,
+    L: Learner,
+{
+    config.check()?;
+    let name = algorithm.to_string();
+    let mut aggregate = Dataset::new(env.feature_space(), env.action_space());
+    let mut warm = L::Warm::default();
+    // The learner's latest policy: pihat_i for DAgger, the mixture without the expert for SMILe
+    // and SEARN, the per-step list for forward training.
+    let mut current: Option<LearnedPolicy<L::Model>> = None;
+    let mut mixture_models: Vec<Arc<L::Model>> = Vec::new();
+    let mut per_step: Vec<Arc<L::Model>> = Vec::new();
+    let mut records = Vec::new();
+    let mut candidates: Vec<LearnedPolicy<L::Model>> = Vec::new();
+    let use_validation =
+        matches!(algorithm, Algorithm::Dagger(_)) && config.validation != Budget::Episodes(0);
+
+    for iteration in 1..=config.iterations {
+        let (beta, labels) = match algorithm {
+            Algorithm::Supervised => (1.0, Labels::Every),
+            Algorithm::Dagger(schedule) => {
+                let beta = schedule.beta(iteration);
+                if !(0.0..=1.0).contains(&beta) {
+                    return Err(TrainError::BetaOutOfRange {
+                        algorithm: name,
+                        iteration,
+                        beta,
+                    });
+                }
+                // With no learned policy yet the expert acts whatever beta says.
+                (if current.is_none() { 1.0 } else { beta }, Labels::Every)
+            }
+            Algorithm::Smile { .. } | Algorithm::Searn { .. } => {
+                (mixture_weights(algorithm, iteration - 1).0, Labels::Every)
+            }
+            Algorithm::Forward => (0.0, Labels::AtStep(per_step.len() as u32)),
+        };
+        let controller = Controller {
+            expert_weight: beta,
+            learned: current.as_ref(),
+            labels,
+        };
+        let episodes = run_split(
+            env,
+            expert,
+            &controller,
+            config.seed,
+            Split::Train,
+            iteration,
+            config.budget,
+        );
+        let mut batch = Dataset::new(env.feature_space(), env.action_space());
+        for samples in episodes.iter().filter_map(|e| e.samples.as_ref()) {
+            batch.append(samples);
+        }
+        let new_points = batch.len();
+        aggregate.append(&batch);
+
+        let fit_seed = seed::derive(config.seed, &[0xf17, u64::from(iteration)]);
+        let fail = |source| TrainError::Learner {
+            algorithm: name.clone(),
+            iteration,
+            source,
+        };
+        let no_data = || TrainError::NoData {
+            algorithm: name.clone(),
+            iteration,
+        };
+        let candidate = match algorithm {
+            Algorithm::Supervised | Algorithm::Dagger(_) => {
+                if aggregate.is_empty() {
+                    return Err(no_data());
+                }
+                LearnedPolicy::Single(Arc::new(
+                    learner.fit(&aggregate, &mut warm, fit_seed).map_err(fail)?,
+                ))
+            }
+            Algorithm::Smile { .. } | Algorithm::Searn { .. } => {
+                if batch.is_empty() {
+                    return Err(no_data());
+                }
+                let model = learner
+                    .fit(&batch, &mut L::Warm::default(), fit_seed)
+                    .map_err(fail)?;
+                mixture_models.push(Arc::new(model));
+                let (_, weights) = mixture_weights(algorithm, iteration);
+                let parts: Vec<(f64, Arc<L::Model>)> = weights
+                    .into_iter()
+                    .zip(mixture_models.iter().cloned())
+                    .collect();
+                LearnedPolicy::mixture(&parts).ok_or_else(no_data)?
+            }
+            Algorithm::Forward => {
+                // Once no episode is long enough to reach the next step, the list is complete.
+                if !batch.is_empty() {
+                    let model = learner
+                        .fit(&batch, &mut L::Warm::default(), fit_seed)
+                        .map_err(fail)?;
+                    per_step.push(Arc::new(model));
+                }
+                if per_step.is_empty() {
+                    return Err(no_data());
+                }
+                LearnedPolicy::PerStep(per_step.clone())
+            }
+        };
+        let test = summarise(&evaluate(
+            env,
+            expert,
+            &candidate,
+            Split::Test,
+            config.test,
+            config.seed,
+        ));
+        let validation = use_validation.then(|| {
+            summarise(&evaluate(
+                env,
+                expert,
+                &candidate,
+                Split::Validation,
+                config.validation,
+                config.seed,
+            ))
+        });
+        let record = IterationRecord {
+            iteration,
+            beta,
+            new_points,
+            data_points: aggregate.len(),
+            validation,
+            test,
+        };
+        on_iteration(&record);
+        records.push(record);
+        current = Some(candidate.clone());
+        candidates.push(candidate);
+    }
+
+    let selected = if use_validation {
+        let scores: Vec<f64> = records
+            .iter()
+            .map(|r| r.validation.map_or(f64::NAN, |v| v.mean))
+            .collect();
+        best_index(&scores, env.higher_is_better()).unwrap_or(candidates.len() - 1)
+    } else {
+        candidates.len() - 1
+    };
+    Ok(Trained {
+        selected_iteration: records[selected].iteration,
+        policy: candidates.swap_remove(selected),
+        records,
+        dataset: aggregate,
+    })
+}

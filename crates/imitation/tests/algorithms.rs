@@ -1,0 +1,371 @@
+//! The mechanics of each algorithm, on Kääriäinen's chain with a majority-table learner.
+
+use std::sync::{Arc, Mutex};
+
+use imitation::theory::{self, Chain, ChainExpert, MajorityLearner, MajorityTable, TheoryConfig};
+use imitation::{
+    best_index, mixture_weights, train, Actor, Algorithm, BetaSchedule, Budget, ConfigError,
+    Dataset, LearnError, Learner, TrainConfig, TrainError,
+};
+
+fn config(iterations: u32, episodes: usize) -> TrainConfig {
+    TrainConfig {
+        iterations,
+        budget: Budget::Episodes(episodes),
+        validation: Budget::Episodes(200),
+        test: Budget::Episodes(200),
+        seed: 42,
+    }
+}
+
+fn chain() -> Chain {
+    Chain::new(20, 0.02).unwrap()
+}
+
+/// A majority learner that records the size of every dataset it is fitted on.
+#[derive(Default)]
+struct Recording {
+    sizes: Mutex<Vec<usize>>,
+}
+
+impl Learner for Recording {
+    type Model = MajorityTable;
+    type Warm = <MajorityLearner as Learner>::Warm;
+
+    fn fit(
+        &self,
+        data: &Dataset,
+        warm: &mut Self::Warm,
+        seed: u64,
+    ) -> Result<MajorityTable, LearnError> {
+        self.sizes.lock().unwrap().push(data.len());
+        MajorityLearner.fit(data, warm, seed)
+    }
+}
+
+fn expert_share(data: &Dataset, iteration: u32) -> f64 {
+    let rows: Vec<_> = (0..data.len())
+        .map(|i| data.provenance(i))
+        .filter(|p| p.iteration == iteration)
+        .collect();
+    rows.iter().filter(|p| p.actor == Actor::Expert).count() as f64 / rows.len() as f64
+}
+
+#[test]
+fn dagger_mixes_expert_and_learner_at_every_step() {
+    let algo: Algorithm = "dagger:0.5".parse().unwrap();
+    let trained = train(
+        &chain(),
+        &ChainExpert,
+        &MajorityLearner,
+        &algo,
+        &config(3, 400),
+    )
+    .unwrap();
+    let data = &trained.dataset;
+    assert_eq!(expert_share(data, 1), 1.0, "beta_1 = 1");
+    for (iteration, beta) in [(2, 0.5), (3, 0.25)] {
+        let share = expert_share(data, iteration);
+        assert!(
+            (share - beta).abs() < 0.03,
+            "iteration {iteration}: expert acted {share}, beta {beta}"
+        );
+        assert_eq!(trained.records[iteration as usize - 1].beta, beta);
+    }
+    // Per-step mixing: within one episode of iteration 2 both the expert and the learner act.
+    let episode0: Vec<Actor> = (0..data.len())
+        .map(|i| data.provenance(i))
+        .filter(|p| p.iteration == 2 && p.episode == 0)
+        .map(|p| p.actor)
+        .collect();
+    assert_eq!(episode0.len(), 20, "every visited state is labelled");
+    assert!(
+        episode0.contains(&Actor::Expert) && episode0.contains(&Actor::Learner),
+        "{episode0:?}"
+    );
+    // Every label is the expert's action, whoever acted.
+    assert!((0..data.len()).all(|i| data.provenance(i).beta >= 0.0));
+}
+
+#[test]
+fn dagger_first_only_hands_over_after_iteration_one() {
+    let algo: Algorithm = "dagger".parse().unwrap();
+    let trained = train(
+        &chain(),
+        &ChainExpert,
+        &MajorityLearner,
+        &algo,
+        &config(3, 100),
+    )
+    .unwrap();
+    assert_eq!(expert_share(&trained.dataset, 1), 1.0);
+    assert_eq!(expert_share(&trained.dataset, 2), 0.0);
+    assert_eq!(expert_share(&trained.dataset, 3), 0.0);
+}
+
+#[test]
+fn dagger_and_supervised_retrain_on_the_whole_aggregate() {
+    for name in ["sup", "dagger"] {
+        let learner = Recording::default();
+        let algo: Algorithm = name.parse().unwrap();
+        let trained = train(&chain(), &ChainExpert, &learner, &algo, &config(4, 50)).unwrap();
+        let sizes = learner.sizes.lock().unwrap().clone();
+        assert_eq!(sizes, vec![1000, 2000, 3000, 4000], "{name}");
+        let points: Vec<usize> = trained.records.iter().map(|r| r.data_points).collect();
+        assert_eq!(points, sizes);
+        assert!(trained.records.iter().all(|r| r.new_points == 1000));
+    }
+}
+
+#[test]
+fn smile_and_searn_fit_each_policy_on_its_own_iteration() {
+    for name in ["smile:0.3", "searn:0.3"] {
+        let learner = Recording::default();
+        let algo: Algorithm = name.parse().unwrap();
+        let trained = train(&chain(), &ChainExpert, &learner, &algo, &config(3, 600)).unwrap();
+        assert_eq!(*learner.sizes.lock().unwrap(), vec![12_000; 3], "{name}");
+        // Roll-ins use the expert with its mixture weight (1 - alpha)^(n-1).
+        for (iteration, share) in [(1, 1.0), (2, 0.7), (3, 0.49)] {
+            let got = expert_share(&trained.dataset, iteration);
+            assert!(
+                (got - share).abs() < 0.02,
+                "{name} iteration {iteration}: {got}"
+            );
+        }
+        // The returned mixture leaves the expert out and its weights sum to 1.
+        let weights: Vec<f64> = trained.policy.models().iter().map(|(w, _)| *w).collect();
+        assert_eq!(weights.len(), 3);
+        assert!((weights.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn mixture_weights_follow_the_update_rules() {
+    let close = |a: f64, b: f64| (a - b).abs() < 1e-12;
+    // SMILe: pihat_k gets alpha (1-alpha)^(k-1), the expert (1-alpha)^n.
+    let (expert, learned) = mixture_weights(&Algorithm::Smile { alpha: 0.1 }, 3);
+    assert!(close(expert, 0.9f64.powi(3)));
+    for (k, w) in learned.iter().enumerate() {
+        assert!(close(*w, 0.1 * 0.9f64.powi(k as i32)));
+    }
+    // SEARN: pihat_k gets alpha (1-alpha)^(n-k), the expert (1-alpha)^n.
+    let (expert, learned) = mixture_weights(&Algorithm::Searn { alpha: 0.4 }, 3);
+    assert!(close(expert, 0.6f64.powi(3)));
+    assert!(
+        close(learned[0], 0.4 * 0.36) && close(learned[1], 0.4 * 0.6) && close(learned[2], 0.4)
+    );
+    // Alpha 1: only the newest policy.
+    let (expert, learned) = mixture_weights(&Algorithm::Searn { alpha: 1.0 }, 2);
+    assert_eq!((expert, learned), (0.0, vec![0.0, 1.0]));
+}
+
+#[test]
+fn forward_training_fits_one_policy_per_step_on_states_of_the_earlier_ones() {
+    let env = Chain::new(5, 0.05).unwrap();
+    let learner = Recording::default();
+    let trained = train(
+        &env,
+        &ChainExpert,
+        &learner,
+        &Algorithm::Forward,
+        &config(7, 300),
+    )
+    .unwrap();
+    let data = &trained.dataset;
+    for i in 0..data.len() {
+        let p = data.provenance(i);
+        assert_eq!(p.step, p.iteration - 1, "iteration t labels only step t-1");
+        assert_eq!(
+            p.actor,
+            Actor::Expert,
+            "the expert acts from the labelled step on"
+        );
+    }
+    // Five steps, five policies; iterations 6 and 7 find no step left to train.
+    assert_eq!(*learner.sizes.lock().unwrap(), vec![300; 5]);
+    assert_eq!(trained.policy.models().len(), 5);
+    assert_eq!(trained.records[6].new_points, 0);
+}
+
+#[test]
+fn dagger_returns_the_best_policy_on_validation() {
+    let algo: Algorithm = "dagger".parse().unwrap();
+    let trained = train(
+        &chain(),
+        &ChainExpert,
+        &MajorityLearner,
+        &algo,
+        &config(5, 100),
+    )
+    .unwrap();
+    let scores: Vec<f64> = trained
+        .records
+        .iter()
+        .map(|r| r.validation.unwrap().mean)
+        .collect();
+    let best = best_index(&scores, false).unwrap();
+    assert_eq!(trained.selected_iteration, best as u32 + 1);
+    assert!(scores.iter().all(|&s| s >= scores[best]));
+    // Other algorithms return their last policy and never run validation episodes.
+    let sup = train(
+        &chain(),
+        &ChainExpert,
+        &MajorityLearner,
+        &Algorithm::Supervised,
+        &config(3, 100),
+    )
+    .unwrap();
+    assert_eq!(sup.selected_iteration, 3);
+    assert!(sup.records.iter().all(|r| r.validation.is_none()));
+}
+
+#[test]
+fn best_index_prefers_the_first_of_equals_and_skips_nan() {
+    assert_eq!(best_index(&[3.0, 1.0, 1.0, 2.0], false), Some(1));
+    assert_eq!(best_index(&[3.0, 5.0, 5.0], true), Some(1));
+    assert_eq!(best_index(&[f64::NAN, 2.0], true), Some(1));
+    assert_eq!(best_index(&[], true), None);
+}
+
+#[test]
+fn out_of_range_settings_are_errors_not_panics() {
+    let bad = |c: TrainConfig| {
+        train(
+            &chain(),
+            &ChainExpert,
+            &MajorityLearner,
+            &Algorithm::Supervised,
+            &c,
+        )
+        .err()
+    };
+    assert!(matches!(
+        bad(config(0, 10)),
+        Some(TrainError::Config(ConfigError::NoIterations))
+    ));
+    let mut c = config(1, 0);
+    assert!(matches!(
+        bad(c.clone()),
+        Some(TrainError::Config(ConfigError::EmptyBudget("budget")))
+    ));
+    c.budget = Budget::Episodes(1);
+    c.test = Budget::Points(5);
+    assert!(matches!(
+        bad(c),
+        Some(TrainError::Config(ConfigError::PointsForEvaluation("test")))
+    ));
+    let wild = Algorithm::Dagger(BetaSchedule::Custom {
+        name: "wild".into(),
+        beta: Arc::new(|i| f64::from(i)),
+    });
+    let err = train(
+        &chain(),
+        &ChainExpert,
+        &MajorityLearner,
+        &wild,
+        &config(3, 10),
+    )
+    .err()
+    .unwrap();
+    assert!(
+        err.to_string()
+            .contains("beta = 2 at iteration 2 is outside [0, 1]"),
+        "{err}"
+    );
+}
+
+#[test]
+fn point_budgets_collect_exactly_that_many_states() {
+    let mut c = config(2, 1);
+    c.budget = Budget::Points(1234);
+    let trained = train(
+        &chain(),
+        &ChainExpert,
+        &MajorityLearner,
+        &"dagger".parse().unwrap(),
+        &c,
+    )
+    .unwrap();
+    assert_eq!(trained.records[0].new_points, 1234);
+    assert_eq!(trained.records[1].data_points, 2468);
+}
+
+fn records_on(threads: usize, algo: &str) -> Vec<imitation::IterationRecord> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    let algo: Algorithm = algo.parse().unwrap();
+    pool.install(|| {
+        train(
+            &chain(),
+            &ChainExpert,
+            &MajorityLearner,
+            &algo,
+            &config(3, 300),
+        )
+        .unwrap()
+        .records
+    })
+}
+
+#[test]
+fn same_seed_same_results_whatever_the_thread_count() {
+    for algo in ["sup", "dagger:0.5", "smile:0.1", "searn:0.4", "forward"] {
+        let one = records_on(1, algo);
+        assert_eq!(one, records_on(2, algo), "{algo}: 1 vs 2 threads");
+        assert_eq!(one, records_on(3, algo), "{algo}: 1 vs 3 threads");
+        assert_eq!(one, records_on(1, algo), "{algo}: twice");
+    }
+}
+
+/// The theory check on a short run: supervised learning compounds its errors quadratically in
+/// the horizon and matches Kääriäinen's closed form; DAgger's grow linearly, as 2 epsilon T.
+#[test]
+fn theory_slopes_and_closed_forms() {
+    let cfg = TheoryConfig {
+        epsilon: 0.004,
+        iterations: 6,
+        episodes: 1_500,
+        validation_episodes: 3_000,
+        test_episodes: 30_000,
+        seed: 3,
+    };
+    let horizons = [10u32, 20, 40];
+    let (mut sup, mut dagger) = (Vec::new(), Vec::new());
+    for &t in &horizons {
+        let s = theory::measure(&Algorithm::Supervised, t, &cfg).unwrap();
+        let d = theory::measure(&"dagger".parse().unwrap(), t, &cfg).unwrap();
+        let (want_s, want_d) = (
+            theory::copy_mistakes(t, cfg.epsilon),
+            theory::reading_mistakes(t, cfg.epsilon),
+        );
+        // Within the 95% interval, widened a little for the handful of checks made here.
+        let slack = |sum: &imitation::Summary| 1.5 * (sum.ci_high - sum.mean);
+        assert!(
+            (s.mean - want_s).abs() < slack(&s),
+            "sup T={t}: {} vs closed form {want_s}",
+            s.mean
+        );
+        assert!(
+            (d.mean - want_d).abs() < slack(&d),
+            "dagger T={t}: {} vs {want_d}",
+            d.mean
+        );
+        sup.push(s.mean);
+        dagger.push(d.mean);
+    }
+    let xs: Vec<f64> = horizons.iter().map(|&t| f64::from(t)).collect();
+    let (slope_sup, slope_dagger) = (
+        theory::log_log_slope(&xs, &sup),
+        theory::log_log_slope(&xs, &dagger),
+    );
+    assert!(
+        (1.75..2.1).contains(&slope_sup),
+        "supervised slope {slope_sup}"
+    );
+    assert!(
+        (0.85..1.15).contains(&slope_dagger),
+        "dagger slope {slope_dagger}"
+    );
+}

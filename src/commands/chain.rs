@@ -1,0 +1,97 @@
+//! `dagger-lab chain`: every algorithm on Kääriäinen's chain, as learning curves in the shared
+//! results format. Seconds to run, so it is the quick way to see the trainers at work.
+
+use std::path::PathBuf;
+
+use anyhow::Result;
+use clap::Args;
+use imitation::theory::{Chain, ChainExpert, MajorityLearner};
+use imitation::{Algorithm, Budget, Env, TrainConfig};
+
+use crate::results::{create_out_dir, print_table, write_results, ResultRow};
+
+#[derive(Args, Debug)]
+pub struct ChainArgs {
+    /// Algorithms, comma-separated: sup, dagger, dagger:P, smile:A, searn:A, forward.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "sup,dagger,dagger:0.5,smile:0.1,searn:0.4,searn:1,forward"
+    )]
+    pub algos: Vec<Algorithm>,
+    /// Length of the chain.
+    #[arg(long, default_value_t = 40, value_parser = clap::value_parser!(u32).range(1..))]
+    pub horizon: u32,
+    #[arg(long, default_value_t = 0.005, value_parser = parse_epsilon)]
+    pub epsilon: f64,
+    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..))]
+    pub iterations: u32,
+    /// Labelled states collected per iteration.
+    #[arg(long, default_value_t = 20_000, value_parser = clap::value_parser!(u64).range(1..))]
+    pub points: u64,
+    /// Test episodes for each iteration's policy.
+    #[arg(long, default_value_t = 4_000, value_parser = clap::value_parser!(u64).range(2..))]
+    pub test_episodes: u64,
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Output folder: writes results.csv.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+fn parse_epsilon(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(e) if e > 0.0 && e < 0.25 => Ok(e),
+        _ => Err(format!("must be a number in (0, 0.25), got `{text}`")),
+    }
+}
+
+pub fn run(args: &ChainArgs) -> Result<()> {
+    create_out_dir(&args.out)?;
+    let chain = Chain::new(args.horizon, args.epsilon)?;
+    let config = TrainConfig {
+        iterations: args.iterations,
+        budget: Budget::Points(args.points as usize),
+        validation: Budget::Episodes((args.test_episodes as usize / 4).max(2)),
+        test: Budget::Episodes(args.test_episodes as usize),
+        seed: args.seed,
+    };
+    let mut rows = Vec::new();
+    let mut table = Vec::new();
+    for algo in &args.algos {
+        let trained = imitation::train(&chain, &ChainExpert, &MajorityLearner, algo, &config)?;
+        let name = algo.to_string();
+        rows.extend(
+            trained
+                .records
+                .iter()
+                .map(|r| ResultRow::from_record(&name, chain.metric_name(), r)),
+        );
+        let last = trained.records.last().expect("at least one iteration");
+        let selected = &trained.records[trained.selected_iteration as usize - 1];
+        table.push(vec![
+            name,
+            format!("{:.3}", trained.records[0].test.mean),
+            format!("{:.3}", last.test.mean),
+            format!("{:.3}", selected.test.mean),
+            trained.selected_iteration.to_string(),
+        ]);
+    }
+    let path = write_results(&args.out, &rows)?;
+    println!(
+        "Kääriäinen's chain, T = {}, epsilon = {}: mistakes per episode",
+        args.horizon, args.epsilon
+    );
+    print_table(
+        &[
+            "algo",
+            "iteration 1",
+            "last",
+            "returned",
+            "returned iteration",
+        ],
+        &table,
+    );
+    println!("wrote {}", path.display());
+    Ok(())
+}

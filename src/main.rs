@@ -1,0 +1,45 @@
+//! `dagger-lab`: the command line of the lab. Every experiment is a subcommand that writes its
+//! results into an output folder and prints a table.
+
+mod commands;
+mod results;
+
+use anyhow::{Context, Result};
+use clap::{Parser, Subcommand};
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "dagger-lab",
+    version,
+    about = "DAgger and its baselines on simulators written in Rust"
+)]
+struct Cli {
+    /// Worker threads for roll-outs (0: one per core). Results do not depend on it.
+    #[arg(long, global = true, default_value_t = 0)]
+    threads: usize,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// The paper's bounds on Kääriäinen's chain: supervised learning's mistakes grow as T^2, DAgger's as T.
+    Theory(commands::theory::TheoryArgs),
+    /// Every algorithm on Kääriäinen's chain, as learning curves (results.csv).
+    Chain(commands::chain::ChainArgs),
+}
+
+fn main() -> Result<()> {
+    let cli = Cli::parse();
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(cli.threads)
+        .build_global()
+        .context("cannot start the worker threads")?;
+    let started = std::time::Instant::now();
+    match &cli.command {
+        Command::Theory(args) => commands::theory::run(args)?,
+        Command::Chain(args) => commands::chain::run(args)?,
+    }
+    eprintln!("done in {:.1} s", started.elapsed().as_secs_f64());
+    Ok(())
+}

@@ -1,0 +1,105 @@
+//! The results format shared by every experiment command: `DIR/results.csv` with one row per
+//! algorithm and iteration.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+use imitation::{IterationRecord, Summary};
+use serde::Serialize;
+
+/// One row of `results.csv`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ResultRow {
+    pub algo: String,
+    pub iteration: u32,
+    /// Training samples used so far.
+    pub data_points: usize,
+    pub metric: String,
+    pub mean: f64,
+    pub ci_low: f64,
+    pub ci_high: f64,
+    /// Evaluation episodes (or folds) behind the mean.
+    pub n: usize,
+}
+
+impl ResultRow {
+    pub fn new(
+        algo: &str,
+        iteration: u32,
+        data_points: usize,
+        metric: &str,
+        summary: &Summary,
+    ) -> ResultRow {
+        ResultRow {
+            algo: algo.to_string(),
+            iteration,
+            data_points,
+            metric: metric.to_string(),
+            mean: summary.mean,
+            ci_low: summary.ci_low,
+            ci_high: summary.ci_high,
+            n: summary.n,
+        }
+    }
+
+    pub fn from_record(algo: &str, metric: &str, record: &IterationRecord) -> ResultRow {
+        ResultRow::new(
+            algo,
+            record.iteration,
+            record.data_points,
+            metric,
+            &record.test,
+        )
+    }
+}
+
+/// Creates `dir` (and its parents) for a command's outputs.
+pub fn create_out_dir(dir: &Path) -> Result<()> {
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("cannot create the output folder {}", dir.display()))
+}
+
+/// Writes serialisable rows as CSV with a header line to `path`.
+pub fn write_csv<T: Serialize>(path: &Path, rows: &[T]) -> Result<PathBuf> {
+    let mut writer =
+        csv::Writer::from_path(path).with_context(|| format!("cannot write {}", path.display()))?;
+    for row in rows {
+        writer
+            .serialize(row)
+            .with_context(|| format!("cannot write {}", path.display()))?;
+    }
+    writer
+        .flush()
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    Ok(path.to_path_buf())
+}
+
+/// Writes `DIR/results.csv`.
+pub fn write_results(dir: &Path, rows: &[ResultRow]) -> Result<PathBuf> {
+    write_csv(&dir.join("results.csv"), rows)
+}
+
+/// Prints rows as an aligned table, the way every command shows its results.
+pub fn print_table(header: &[&str], rows: &[Vec<String>]) {
+    let widths: Vec<usize> = (0..header.len())
+        .map(|c| {
+            rows.iter()
+                .map(|r| r[c].len())
+                .chain([header[c].len()])
+                .max()
+                .unwrap_or(0)
+        })
+        .collect();
+    let line = |cells: Vec<&str>| {
+        let padded: Vec<String> = cells
+            .iter()
+            .zip(&widths)
+            .map(|(c, w)| format!("{c:>w$}"))
+            .collect();
+        println!("{}", padded.join("  "));
+    };
+    line(header.to_vec());
+    for row in rows {
+        line(row.iter().map(String::as_str).collect());
+    }
+}

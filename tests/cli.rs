@@ -1,0 +1,164 @@
+//! End-to-end runs of the `dagger-lab` binary.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn dagger_lab(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_dagger-lab"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn out_dir(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn ok(output: &Output) -> String {
+    assert!(
+        output.status.success(),
+        "failed: {}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    String::from_utf8_lossy(&output.stdout).into_owned()
+}
+
+fn refused(args: &[&str]) -> String {
+    let output = dagger_lab(args);
+    assert!(!output.status.success(), "{args:?} should fail");
+    let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    stderr
+}
+
+#[test]
+fn theory_writes_the_table_and_shows_both_slopes() {
+    let dir = out_dir("theory");
+    let stdout = ok(&dagger_lab(&[
+        "theory",
+        "--horizons",
+        "10,20,40",
+        "--epsilon",
+        "0.004",
+        "--iterations",
+        "5",
+        "--episodes",
+        "1000",
+        "--test-episodes",
+        "20000",
+        "--out",
+        dir.to_str().unwrap(),
+    ]));
+    let csv = std::fs::read_to_string(dir.join("theory.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next(),
+        Some("algo,horizon,epsilon,mistakes_mean,ci_low,ci_high")
+    );
+    let rows: Vec<Vec<String>> = lines
+        .map(|l| l.split(',').map(String::from).collect())
+        .collect();
+    assert_eq!(rows.len(), 6);
+    for algo in ["sup", "dagger"] {
+        let ys: Vec<f64> = rows
+            .iter()
+            .filter(|r| r[0] == algo)
+            .map(|r| r[3].parse().unwrap())
+            .collect();
+        // Slope over a doubling of the horizon, twice: near 2 for sup, near 1 for DAgger.
+        let slope = (ys[2] / ys[0]).log2() / 2.0;
+        let want = if algo == "sup" { 1.75..2.1 } else { 0.85..1.15 };
+        assert!(want.contains(&slope), "{algo} slope {slope} from {ys:?}");
+        for r in rows.iter().filter(|r| r[0] == algo) {
+            let (mean, low, high): (f64, f64, f64) = (
+                r[3].parse().unwrap(),
+                r[4].parse().unwrap(),
+                r[5].parse().unwrap(),
+            );
+            assert!(low <= mean && mean <= high);
+        }
+    }
+    assert!(stdout.contains("log-log slope"), "{stdout}");
+}
+
+fn chain_results(threads: &str, name: &str) -> Vec<u8> {
+    let dir = out_dir(name);
+    ok(&dagger_lab(&[
+        "--threads",
+        threads,
+        "chain",
+        "--horizon",
+        "20",
+        "--iterations",
+        "3",
+        "--points",
+        "3000",
+        "--test-episodes",
+        "500",
+        "--seed",
+        "9",
+        "--out",
+        dir.to_str().unwrap(),
+    ]));
+    std::fs::read(dir.join("results.csv")).unwrap()
+}
+
+#[test]
+fn chain_results_are_byte_identical_across_runs_and_thread_counts() {
+    let one = chain_results("1", "chain-1");
+    assert_eq!(one, chain_results("2", "chain-2"), "1 vs 2 threads");
+    assert_eq!(one, chain_results("1", "chain-1-again"), "same run twice");
+    let text = String::from_utf8(one).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("algo,iteration,data_points,metric,mean,ci_low,ci_high,n")
+    );
+    let rows: Vec<&str> = lines.collect();
+    assert_eq!(rows.len(), 7 * 3, "seven algorithms, three iterations");
+    for algo in [
+        "sup",
+        "dagger",
+        "dagger:0.5",
+        "smile:0.1",
+        "searn:0.4",
+        "searn:1",
+        "forward",
+    ] {
+        assert!(
+            rows.iter().any(|r| r.starts_with(&format!("{algo},3,"))),
+            "{algo} missing"
+        );
+    }
+    assert!(rows[0].starts_with("sup,1,3000,mistakes,"), "{}", rows[0]);
+    assert!(rows[2].starts_with("sup,3,9000,mistakes,"), "{}", rows[2]);
+}
+
+#[test]
+fn out_of_range_parameters_name_the_flag() {
+    let dir = out_dir("refused");
+    let out = dir.to_str().unwrap();
+    let err = refused(&["chain", "--algos", "dagger:1.5", "--out", out]);
+    assert!(
+        err.contains("--algos") && err.contains("beta decay must be a number in [0, 1]"),
+        "{err}"
+    );
+    let err = refused(&["chain", "--algos", "smile:0", "--out", out]);
+    assert!(
+        err.contains("--algos") && err.contains("alpha must be a number in (0, 1]"),
+        "{err}"
+    );
+    let err = refused(&["chain", "--algos", "sup,daggr", "--out", out]);
+    assert!(err.contains("unknown algorithm `daggr`"), "{err}");
+    let err = refused(&["chain", "--iterations", "0", "--out", out]);
+    assert!(err.contains("--iterations"), "{err}");
+    let err = refused(&["theory", "--epsilon", "0.3", "--out", out]);
+    assert!(
+        err.contains("--epsilon") && err.contains("(0, 0.25)"),
+        "{err}"
+    );
+    let err = refused(&["theory", "--horizons", "10,0", "--out", out]);
+    assert!(err.contains("--horizons"), "{err}");
+}
