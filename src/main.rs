@@ -27,6 +27,8 @@ enum Command {
     Theory(commands::theory::TheoryArgs),
     /// Every algorithm on Kääriäinen's chain, as learning curves (results.csv).
     Chain(commands::chain::ChainArgs),
+    /// Speed benchmarks (`bench learners`).
+    Bench(commands::bench::BenchArgs),
 }
 
 fn main() -> Result<()> {
@@ -39,6 +41,7 @@ fn main() -> Result<()> {
     match &cli.command {
         Command::Theory(args) => commands::theory::run(args)?,
         Command::Chain(args) => commands::chain::run(args)?,
+        Command::Bench(args) => commands::bench::run(args)?,
     }
     eprintln!("done in {:.1} s", started.elapsed().as_secs_f64());
     Ok(())

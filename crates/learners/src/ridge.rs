@@ -1,0 +1,221 @@
+//! Ridge regression for one continuous output (kart steering), solved exactly with faer.
+//!
+//! Minimises `(1/n) sum_i (w.x_i + b - y_i)^2 + (lambda/2) |w|^2`, the intercept unpenalised.
+//! It keeps the sufficient statistics (`n`, `sum x`, `sum y`, `X^T X`, `X^T y`), so a refit on a
+//! grown aggregate reads only the new rows and solves one `d x d` system.
+
+use faer::linalg::matmul::triangular::{self, BlockStructure};
+use faer::{Accum, Mat, Par, Side};
+use imitation::{
+    Action, ActionSpace, Dataset, FeatureRow, FeatureSpace, LearnError, Learner, Policy,
+};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{check_parameter, check_rows, LearnerError};
+
+const NAME: &str = "ridge";
+/// Rows converted to f64 at a time while accumulating `X^T X` (bounds memory at 8 x d x this).
+const ROW_CHUNK: usize = 2048;
+/// Columns of `X^T X` per parallel task. Fixed, so that sums are the same whatever the thread count.
+const COLUMN_BLOCK: usize = 96;
+
+/// Ridge regression settings.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Ridge {
+    pub lambda: f64,
+}
+
+impl Default for Ridge {
+    fn default() -> Self {
+        Ridge { lambda: 1e-3 }
+    }
+}
+
+/// A fitted linear model `y = w.x + b`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RidgeModel {
+    pub weights: Vec<f64>,
+    pub bias: f64,
+}
+
+impl RidgeModel {
+    pub fn predict(&self, x: FeatureRow<'_>) -> f64 {
+        x.dot(&self.weights) + self.bias
+    }
+}
+
+impl Policy for RidgeModel {
+    fn act(&self, features: FeatureRow<'_>) -> Action {
+        Action::Continuous(self.predict(features) as f32)
+    }
+}
+
+/// Sufficient statistics of the rows seen so far: the lower triangle of `A^T A` for the
+/// augmented rows `a = [x, 1, y]`, which holds `X^T X`, `sum x`, `X^T y`, `n` and `sum y` at once.
+#[derive(Clone, Debug, Default)]
+pub struct RidgeStats {
+    rows: usize,
+    dim: usize,
+    /// Column blocks of the lower triangle: block `k` holds rows `k*B..d+2` of columns
+    /// `k*B..(k+1)*B`.
+    gram: Vec<Mat<f64>>,
+}
+
+impl RidgeStats {
+    fn new(dim: usize) -> RidgeStats {
+        let width = dim + 2;
+        let gram = (0..width.div_ceil(COLUMN_BLOCK))
+            .map(|k| {
+                let start = k * COLUMN_BLOCK;
+                Mat::zeros(width - start, COLUMN_BLOCK.min(width - start))
+            })
+            .collect();
+        RidgeStats { rows: 0, dim, gram }
+    }
+
+    /// Entry `(row, col)`, `row >= col`, of the augmented Gram matrix.
+    fn at(&self, row: usize, col: usize) -> f64 {
+        let k = col / COLUMN_BLOCK;
+        self.gram[k][(row - k * COLUMN_BLOCK, col - k * COLUMN_BLOCK)]
+    }
+
+    /// Adds rows `from..` of a dense dataset.
+    fn add_rows(&mut self, values: &[f32], labels: &[Action], from: usize) {
+        let d = self.dim;
+        let width = d + 2;
+        let n = labels.len();
+        for start in (from..n).step_by(ROW_CHUNK) {
+            let end = (start + ROW_CHUNK).min(n);
+            // Column i of `rows_t` is augmented row start + i: copied in memory order.
+            let rows_t = Mat::<f64>::from_fn(width, end - start, |j, i| match j {
+                _ if j < d => f64::from(values[(start + i) * d + j]),
+                _ if j == d => 1.0,
+                _ => label_value(&labels[start + i]),
+            });
+            self.gram.par_iter_mut().enumerate().for_each(|(k, block)| {
+                let c0 = k * COLUMN_BLOCK;
+                let c1 = c0 + block.ncols();
+                let lhs = rows_t.subrows(c0, width - c0);
+                let rhs = rows_t.subrows(c0, c1 - c0).transpose();
+                // Only the top square of each block is on the diagonal: fill its lower
+                // triangle, and the rectangle below it in full.
+                let (mut top, mut below) = block.as_mut().split_at_row_mut(c1 - c0);
+                triangular::matmul(
+                    top.as_mut(),
+                    BlockStructure::TriangularLower,
+                    Accum::Add,
+                    lhs.subrows(0, c1 - c0),
+                    BlockStructure::Rectangular,
+                    rhs,
+                    BlockStructure::Rectangular,
+                    1.0,
+                    Par::Seq,
+                );
+                let lower = lhs.subrows(c1 - c0, width - c1);
+                faer::linalg::matmul::matmul(below.as_mut(), Accum::Add, lower, rhs, 1.0, Par::Seq);
+            });
+        }
+        self.rows = n;
+    }
+
+    /// Solves `(S/n + (lambda/2) I) w = c/n` with `S`, `c` the centred statistics.
+    fn solve(&self, lambda: f64) -> Result<RidgeModel, LearnerError> {
+        let d = self.dim;
+        let n = self.at(d, d);
+        let mean: Vec<f64> = (0..d).map(|j| self.at(d, j) / n).collect();
+        let mean_y = self.at(d + 1, d) / n;
+        let system = Mat::<f64>::from_fn(d, d, |i, j| {
+            let (row, col) = (i.max(j), i.min(j));
+            let centred = self.at(row, col) / n - mean[row] * mean[col];
+            centred + if i == j { lambda / 2.0 } else { 0.0 }
+        });
+        let mut rhs = Mat::<f64>::from_fn(d, 1, |j, _| self.at(d + 1, j) / n - mean[j] * mean_y);
+        let llt = system
+            .llt(Side::Lower)
+            .map_err(|_| LearnerError::NotPositiveDefinite { learner: NAME })?;
+        faer::linalg::solvers::Solve::solve_in_place(&llt, rhs.as_mut());
+        let weights: Vec<f64> = (0..d).map(|j| rhs[(j, 0)]).collect();
+        let bias = mean_y - weights.iter().zip(&mean).map(|(w, m)| w * m).sum::<f64>();
+        Ok(RidgeModel { weights, bias })
+    }
+}
+
+fn label_value(action: &Action) -> f64 {
+    match *action {
+        Action::Continuous(v) => f64::from(v),
+        _ => f64::NAN,
+    }
+}
+
+impl Ridge {
+    pub fn check(&self) -> Result<(), LearnerError> {
+        check_parameter(NAME, "lambda", "> 0", self.lambda, self.lambda > 0.0)
+    }
+
+    /// Fits on all of `data`, reading only the rows that `stats` has not seen.
+    pub fn fit_incremental(
+        &self,
+        data: &Dataset,
+        stats: &mut RidgeStats,
+    ) -> Result<RidgeModel, LearnerError> {
+        self.check()?;
+        let FeatureSpace::Dense { dim } = data.feature_space() else {
+            return Err(LearnerError::WrongFeatures {
+                learner: NAME,
+                expected: "dense",
+                found: data.feature_space(),
+            });
+        };
+        if data.action_space() != ActionSpace::Continuous {
+            return Err(LearnerError::WrongActions {
+                learner: NAME,
+                expected: "continuous",
+                found: data.action_space(),
+            });
+        }
+        if stats.rows > data.len() || (stats.rows > 0 && stats.dim != dim) {
+            // Not the same growing dataset: start over.
+            *stats = RidgeStats::default();
+        }
+        if stats.rows == 0 {
+            *stats = RidgeStats::new(dim);
+        }
+        let from = stats.rows;
+        check_rows(NAME, data, from)?;
+        if let Some((row, label)) = data.labels()[from..]
+            .iter()
+            .enumerate()
+            .map(|(i, a)| (from + i, label_value(a)))
+            .find(|(_, y)| !y.is_finite())
+        {
+            return Err(LearnerError::NonFiniteLabel {
+                learner: NAME,
+                row,
+                label: label as f32,
+            });
+        }
+        let values = data.dense_values().expect("dense features");
+        stats.add_rows(values, data.labels(), from);
+        stats.solve(self.lambda)
+    }
+
+    /// Fits on all of `data` from scratch.
+    pub fn fit(&self, data: &Dataset) -> Result<RidgeModel, LearnerError> {
+        self.fit_incremental(data, &mut RidgeStats::default())
+    }
+}
+
+impl Learner for Ridge {
+    type Model = RidgeModel;
+    type Warm = RidgeStats;
+
+    fn fit(
+        &self,
+        data: &Dataset,
+        warm: &mut RidgeStats,
+        _seed: u64,
+    ) -> Result<RidgeModel, LearnError> {
+        Ok(self.fit_incremental(data, warm)?)
+    }
+}

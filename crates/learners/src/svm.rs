@@ -1,0 +1,249 @@
+//! Linear SVMs trained by stochastic gradient descent (Bottou's SGD on the hinge loss, with the
+//! `1 / (lambda (t0 + t))` step of Pegasos), on sparse binary or dense rows. Several outputs
+//! (the platformer's buttons) are independent binary SVMs, trained in parallel.
+//!
+//! Minimises `(lambda/2) |w|^2 + (1/n) sum_i max(0, 1 - y_i (w.x_i + b))`. The weight vector is
+//! kept as `scale * v` so the shrinking step costs nothing on sparse rows.
+
+use imitation::{
+    seed, Action, ActionSpace, Dataset, FeatureRow, FeatureSpace, LearnError, Learner, Policy,
+};
+use rand::seq::SliceRandom;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{check_parameter, check_rows, LearnerError};
+
+const NAME: &str = "linear SVM";
+
+/// SGD settings.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SvmParams {
+    pub lambda: f64,
+    /// Passes over the data at most.
+    pub max_epochs: u32,
+    /// Stop once an epoch's objective (mean hinge loss seen in the epoch plus the regulariser)
+    /// improves by less than this fraction of its best value, `patience` epochs running.
+    pub tol: f64,
+    pub patience: u32,
+    /// Start each fit on a growing aggregate from the previous fit's weights.
+    pub warm_start: bool,
+}
+
+impl Default for SvmParams {
+    fn default() -> Self {
+        SvmParams {
+            lambda: 1e-4,
+            max_epochs: 100,
+            tol: 1e-2,
+            patience: 5,
+            warm_start: false,
+        }
+    }
+}
+
+impl SvmParams {
+    pub fn check(&self) -> Result<(), LearnerError> {
+        check_parameter(NAME, "lambda", "> 0", self.lambda, self.lambda > 0.0)?;
+        check_parameter(
+            NAME,
+            "max_epochs",
+            ">= 1",
+            f64::from(self.max_epochs),
+            self.max_epochs >= 1,
+        )?;
+        check_parameter(NAME, "tol", ">= 0", self.tol, self.tol >= 0.0)
+    }
+}
+
+/// One binary linear classifier: `sign(w.x + b)`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BinarySvm {
+    pub weights: Vec<f64>,
+    pub bias: f64,
+    /// SGD steps taken so far (for warm starts).
+    pub steps: u64,
+}
+
+impl BinarySvm {
+    pub fn zeros(dim: usize) -> BinarySvm {
+        BinarySvm {
+            weights: vec![0.0; dim],
+            bias: 0.0,
+            steps: 0,
+        }
+    }
+
+    pub fn decision(&self, x: FeatureRow<'_>) -> f64 {
+        x.dot(&self.weights) + self.bias
+    }
+}
+
+/// Trains one binary SVM on `rows` of `data` with targets `+1` / `-1`, starting from `start`.
+pub fn train_binary(
+    data: &Dataset,
+    rows: &[usize],
+    targets: &[f64],
+    params: &SvmParams,
+    start: BinarySvm,
+    seed: u64,
+) -> BinarySvm {
+    let lambda = params.lambda;
+    let BinarySvm {
+        weights: mut v,
+        mut bias,
+        mut steps,
+    } = start;
+    let mut scale = 1.0f64;
+    // Bottou's and scikit-learn's choice of t0: the first step is about the size a weight
+    // vector of norm 1/sqrt(lambda) would need.
+    let typical = (1.0 / lambda.sqrt()).sqrt();
+    let t0 = 1.0 / (lambda * typical);
+    // Sparse rows update the bias more gently (as scikit-learn does), since it sees every row.
+    let bias_rate = match data.feature_space() {
+        FeatureSpace::SparseBinary { .. } => 0.01,
+        FeatureSpace::Dense { .. } => 1.0,
+    };
+    let mut order: Vec<usize> = (0..rows.len()).collect();
+    let mut rng = seed::rng(seed, &[]);
+    let (mut best_loss, mut stale) = (f64::INFINITY, 0);
+    for _ in 0..params.max_epochs {
+        order.shuffle(&mut rng);
+        let mut loss = 0.0;
+        for &k in &order {
+            let x = data.row(rows[k]);
+            let y = targets[k];
+            let eta = 1.0 / (lambda * (t0 + steps as f64));
+            let margin = y * (scale * x.dot(&v) + bias);
+            scale *= 1.0 - eta * lambda;
+            if margin < 1.0 {
+                loss += 1.0 - margin;
+                let step = eta * y / scale;
+                x.for_each(|j, value| v[j] += step * value);
+                bias += bias_rate * eta * y;
+            }
+            steps += 1;
+            if scale < 1e-9 {
+                v.iter_mut().for_each(|w| *w *= scale);
+                scale = 1.0;
+            }
+        }
+        // Stop on the objective itself, regulariser included: on separable data the hinge part
+        // alone reaches ~0 long before the weights have shrunk to the regularised optimum.
+        let norm2: f64 = v.iter().map(|w| w * w).sum::<f64>() * scale * scale;
+        let loss = loss / rows.len() as f64 + 0.5 * lambda * norm2;
+        if loss > best_loss * (1.0 - params.tol) {
+            stale += 1;
+            if stale >= params.patience {
+                break;
+            }
+        } else {
+            stale = 0;
+        }
+        best_loss = best_loss.min(loss);
+    }
+    v.iter_mut().for_each(|w| *w *= scale);
+    BinarySvm {
+        weights: v,
+        bias,
+        steps,
+    }
+}
+
+/// Independent binary SVMs, one per output bit.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LinearSvmModel {
+    pub outputs: Vec<BinarySvm>,
+}
+
+impl LinearSvmModel {
+    /// Bit `k` is set when output `k`'s decision value is positive.
+    pub fn predict_bits(&self, x: FeatureRow<'_>) -> u32 {
+        self.outputs.iter().enumerate().fold(0, |bits, (k, svm)| {
+            if svm.decision(x) > 0.0 {
+                bits | 1 << k
+            } else {
+                bits
+            }
+        })
+    }
+}
+
+impl Policy for LinearSvmModel {
+    fn act(&self, features: FeatureRow<'_>) -> Action {
+        Action::Buttons(self.predict_bits(features))
+    }
+}
+
+/// Learner of one linear SVM per button.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct LinearSvm {
+    pub params: SvmParams,
+}
+
+impl LinearSvm {
+    pub fn fit_warm(
+        &self,
+        data: &Dataset,
+        warm: &mut Option<LinearSvmModel>,
+        seed: u64,
+    ) -> Result<LinearSvmModel, LearnerError> {
+        self.params.check()?;
+        let ActionSpace::Buttons(n) = data.action_space() else {
+            return Err(LearnerError::WrongActions {
+                learner: NAME,
+                expected: "button",
+                found: data.action_space(),
+            });
+        };
+        check_rows(NAME, data, 0)?;
+        let dim = data.feature_space().dim();
+        let rows: Vec<usize> = (0..data.len()).collect();
+        let outputs = (0..usize::from(n))
+            .into_par_iter()
+            .map(|k| {
+                let targets: Vec<f64> = data
+                    .labels()
+                    .iter()
+                    .map(|a| match a {
+                        Action::Buttons(bits) if bits >> k & 1 == 1 => 1.0,
+                        _ => -1.0,
+                    })
+                    .collect();
+                let start = match warm.as_ref() {
+                    Some(previous)
+                        if self.params.warm_start && previous.outputs[k].weights.len() == dim =>
+                    {
+                        previous.outputs[k].clone()
+                    }
+                    _ => BinarySvm::zeros(dim),
+                };
+                train_binary(
+                    data,
+                    &rows,
+                    &targets,
+                    &self.params,
+                    start,
+                    seed::derive(seed, &[k as u64]),
+                )
+            })
+            .collect();
+        let model = LinearSvmModel { outputs };
+        *warm = Some(model.clone());
+        Ok(model)
+    }
+}
+
+impl Learner for LinearSvm {
+    type Model = LinearSvmModel;
+    type Warm = Option<LinearSvmModel>;
+
+    fn fit(
+        &self,
+        data: &Dataset,
+        warm: &mut Self::Warm,
+        seed: u64,
+    ) -> Result<LinearSvmModel, LearnError> {
+        Ok(self.fit_warm(data, warm, seed)?)
+    }
+}

@@ -1,0 +1,376 @@
+//! Each learner against a closed-form or brute-force answer, and its refusals of bad input.
+
+use imitation::{
+    Action, ActionSpace, Actor, Dataset, FeatureRow, FeatureSpace, Learner, Provenance,
+};
+use learners::model_file::{self, SavedModel};
+use learners::multiclass::pairs;
+use learners::{
+    synthetic, LinearSvm, Multiclass, MulticlassModel, Reduction, Ridge, RidgeStats, SvmParams,
+};
+
+const P: Provenance = Provenance {
+    iteration: 1,
+    beta: 1.0,
+    actor: Actor::Expert,
+    episode: 0,
+    step: 0,
+};
+
+/// Ridge by the book, in f64: centre, form `(Xc^T Xc / n + lambda/2 I) w = Xc^T yc / n`, and solve
+/// by Gaussian elimination with partial pivoting.
+fn ridge_by_the_book(data: &Dataset, lambda: f64) -> (Vec<f64>, f64) {
+    let (n, d) = (data.len(), data.feature_space().dim());
+    let x: Vec<Vec<f64>> = (0..n)
+        .map(|i| match data.row(i) {
+            FeatureRow::Dense(v) => v.iter().map(|&a| f64::from(a)).collect(),
+            FeatureRow::Sparse(_) => unreachable!(),
+        })
+        .collect();
+    let y: Vec<f64> = data
+        .labels()
+        .iter()
+        .map(|a| {
+            if let Action::Continuous(v) = a {
+                f64::from(*v)
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let mx: Vec<f64> = (0..d)
+        .map(|j| x.iter().map(|r| r[j]).sum::<f64>() / n as f64)
+        .collect();
+    let my = y.iter().sum::<f64>() / n as f64;
+    let mut a = vec![vec![0.0; d + 1]; d];
+    for j in 0..d {
+        for k in 0..d {
+            a[j][k] = (0..n)
+                .map(|i| (x[i][j] - mx[j]) * (x[i][k] - mx[k]))
+                .sum::<f64>()
+                / n as f64;
+        }
+        a[j][j] += lambda / 2.0;
+        a[j][d] = (0..n).map(|i| (x[i][j] - mx[j]) * (y[i] - my)).sum::<f64>() / n as f64;
+    }
+    for col in 0..d {
+        let pivot = (col..d)
+            .max_by(|&p, &q| a[p][col].abs().total_cmp(&a[q][col].abs()))
+            .unwrap();
+        a.swap(col, pivot);
+        for row in 0..d {
+            if row != col {
+                let f = a[row][col] / a[col][col];
+                for k in col..=d {
+                    a[row][k] -= f * a[col][k];
+                }
+            }
+        }
+    }
+    let w: Vec<f64> = (0..d).map(|j| a[j][d] / a[j][j]).collect();
+    let b = my - w.iter().zip(&mx).map(|(w, m)| w * m).sum::<f64>();
+    (w, b)
+}
+
+fn assert_close(a: &[f64], b: &[f64], tol: f64, what: &str) {
+    assert_eq!(a.len(), b.len());
+    for (i, (x, y)) in a.iter().zip(b).enumerate() {
+        assert!(
+            (x - y).abs() <= tol * (1.0 + y.abs()),
+            "{what}[{i}]: {x} vs {y}"
+        );
+    }
+}
+
+#[test]
+fn ridge_matches_the_normal_equations() {
+    // d = 300 spans two column blocks of the Gram accumulation.
+    for (n, d, lambda) in [(60, 5, 1e-3), (40, 8, 0.5), (500, 300, 1e-3)] {
+        let (data, _, _) = synthetic::regression(n, d, 0.3, n as u64);
+        let model = Ridge { lambda }.fit(&data).unwrap();
+        let (w, b) = ridge_by_the_book(&data, lambda);
+        assert_close(&model.weights, &w, 1e-8, "weights");
+        assert_close(&[model.bias], &[b], 1e-8, "bias");
+    }
+}
+
+#[test]
+fn ridge_recovers_a_planted_model() {
+    let (data, w, b) = synthetic::regression(3_000, 20, 0.01, 5);
+    let model = Ridge::default().fit(&data).unwrap();
+    assert_close(&model.weights, &w, 2e-3, "planted weights");
+    assert!((model.bias - b).abs() < 2e-3);
+    assert!(synthetic::r2(&data, |x| model.predict(x)) > 0.999);
+}
+
+#[test]
+fn incremental_ridge_equals_a_fit_from_scratch() {
+    let (all, _, _) = synthetic::regression(5_000, 250, 0.5, 9);
+    let mut growing = Dataset::new(all.feature_space(), all.action_space());
+    let mut stats = RidgeStats::default();
+    let mut last = None;
+    for range in [0..700, 700..3_100, 3_100..5_000] {
+        growing.append(&all.select(range));
+        last = Some(
+            Ridge::default()
+                .fit_incremental(&growing, &mut stats)
+                .unwrap(),
+        );
+    }
+    let scratch = Ridge::default().fit(&all).unwrap();
+    let last = last.unwrap();
+    assert_close(&last.weights, &scratch.weights, 1e-9, "weights");
+    assert_close(&[last.bias], &[scratch.bias], 1e-9, "bias");
+}
+
+#[test]
+fn svm_reaches_a_planted_separator() {
+    let train = synthetic::buttons(20_000, 2_000, 40, 3, 1);
+    let (fit, held) = (train.select(0..16_000), train.select(16_000..20_000));
+    let model = LinearSvm::default().fit_warm(&fit, &mut None, 7).unwrap();
+    let on_train = synthetic::bit_accuracy(&fit, 3, |x| model.predict_bits(x));
+    let on_held = synthetic::bit_accuracy(&held, 3, |x| model.predict_bits(x));
+    assert!(on_train > 0.95, "training accuracy {on_train}");
+    assert!(on_held > 0.9, "held-out accuracy {on_held}");
+}
+
+#[test]
+fn svm_separates_a_separable_toy_problem_exactly() {
+    // Points with x0 set are positive; x1-only points are negative.
+    let mut d = Dataset::new(
+        FeatureSpace::SparseBinary { dim: 3 },
+        ActionSpace::Buttons(1),
+    );
+    for k in 0..200 {
+        let row: &[u32] = if k % 2 == 0 { &[0, 2] } else { &[1, 2] };
+        d.push(
+            FeatureRow::Sparse(row),
+            Action::Buttons(u32::from(k % 2 == 0)),
+            P,
+        );
+    }
+    let model = LinearSvm::default().fit_warm(&d, &mut None, 1).unwrap();
+    assert_eq!(
+        synthetic::bit_accuracy(&d, 1, |x| model.predict_bits(x)),
+        1.0
+    );
+    let w = &model.outputs[0].weights;
+    assert!(w[0] > 0.0 && w[1] < 0.0, "{w:?}");
+}
+
+#[test]
+fn svm_warm_start_continues_from_the_previous_weights() {
+    let data = synthetic::buttons(4_000, 500, 20, 2, 3);
+    let learner = LinearSvm {
+        params: SvmParams {
+            warm_start: true,
+            ..SvmParams::default()
+        },
+    };
+    let mut warm = None;
+    let first = learner
+        .fit_warm(&data.select(0..2_000), &mut warm, 1)
+        .unwrap();
+    let second = learner.fit_warm(&data, &mut warm, 2).unwrap();
+    assert!(
+        second.outputs[0].steps > first.outputs[0].steps,
+        "steps carry on"
+    );
+    let cold = LinearSvm::default().fit_warm(&data, &mut None, 2).unwrap();
+    assert_ne!(second, cold);
+}
+
+#[test]
+fn fits_are_deterministic_whatever_the_thread_count() {
+    let buttons = synthetic::buttons(3_000, 800, 30, 4, 11);
+    let letters = synthetic::classes(3_000, 60, 6, 0.3, 12);
+    let (dense, _, _) = synthetic::regression(3_000, 400, 0.1, 13);
+    let fit_all = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            (
+                LinearSvm::default()
+                    .fit_warm(&buttons, &mut None, 5)
+                    .unwrap(),
+                Multiclass::default().fit(&letters, 5).unwrap(),
+                Ridge::default().fit(&dense).unwrap(),
+            )
+        })
+    };
+    let one = fit_all(1);
+    assert!(one == fit_all(2), "1 vs 2 threads");
+    assert!(one == fit_all(1), "twice");
+}
+
+#[test]
+fn multiclass_reductions_learn_planted_classes() {
+    let data = synthetic::classes(12_000, 100, 8, 0.3, 21);
+    let (fit, held) = (data.select(0..10_000), data.select(10_000..12_000));
+    for reduction in [Reduction::OneVsOne, Reduction::OneVsRest] {
+        let model = Multiclass {
+            reduction,
+            params: SvmParams::default(),
+        }
+        .fit(&fit, 3)
+        .unwrap();
+        let acc = synthetic::accuracy(&held, |x| Action::Class(model.predict(x)));
+        assert!(acc > 0.8, "{reduction:?}: held-out accuracy {acc}");
+    }
+}
+
+#[test]
+fn all_pairs_voting_breaks_ties_deterministically() {
+    // Three classes, no features; pair decisions given by the biases alone.
+    let model = |bias: [f64; 3]| MulticlassModel {
+        reduction: Reduction::OneVsOne,
+        classes: 3,
+        dim: 0,
+        weights: vec![],
+        bias: bias.to_vec(),
+    };
+    assert_eq!(pairs(3), vec![(0, 1), (0, 2), (1, 2)]);
+    // 0 beats 1, 2 beats 0, 1 beats 2: one vote each. Summed margins: 0: 1-1=0, 1: -1+1=0, 2: 1-1=0.
+    let x = FeatureRow::Sparse(&[]);
+    assert_eq!(
+        model([1.0, -1.0, 1.0]).predict(x),
+        0,
+        "all equal: the smallest class"
+    );
+    // Same votes, but 1 beats 2 by more: 1 has the larger summed margin.
+    assert_eq!(model([1.0, -1.0, 3.0]).predict(x), 1);
+    // A clear winner by votes.
+    assert_eq!(model([-1.0, -1.0, -1.0]).predict(x), 2);
+}
+
+#[test]
+fn classes_absent_from_training_are_never_predicted_over_present_ones() {
+    let mut d = Dataset::new(
+        FeatureSpace::SparseBinary { dim: 2 },
+        ActionSpace::Classes(4),
+    );
+    for k in 0..100 {
+        let (row, c): (&[u32], u32) = if k % 2 == 0 { (&[0], 1) } else { (&[1], 3) };
+        d.push(FeatureRow::Sparse(row), Action::Class(c), P);
+    }
+    let model = Multiclass::default().fit(&d, 1).unwrap();
+    assert_eq!(model.predict(FeatureRow::Sparse(&[0])), 1);
+    assert_eq!(model.predict(FeatureRow::Sparse(&[1])), 3);
+}
+
+#[test]
+fn models_save_and_load_exactly() {
+    let dir = std::env::temp_dir().join(format!("learners-models-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (dense, _, _) = synthetic::regression(200, 7, 0.1, 1);
+    let models = [
+        SavedModel::Ridge(Ridge::default().fit(&dense).unwrap()),
+        SavedModel::LinearSvm(
+            LinearSvm::default()
+                .fit_warm(&synthetic::buttons(500, 50, 5, 4, 2), &mut None, 1)
+                .unwrap(),
+        ),
+        SavedModel::Multiclass(
+            Multiclass::default()
+                .fit(&synthetic::classes(500, 20, 5, 0.3, 3), 1)
+                .unwrap(),
+        ),
+    ];
+    for (k, model) in models.iter().enumerate() {
+        let path = dir.join(format!("m{k}.json"));
+        model_file::save(&path, model).unwrap();
+        assert_eq!(&model_file::load(&path).unwrap(), model);
+    }
+}
+
+#[test]
+fn bad_model_files_get_clear_errors() {
+    let err = |text: &str| model_file::parse(text).unwrap_err();
+    assert!(
+        err("{\"format\": \"dagger-lab model\",\n \"version\": ").contains("line 2"),
+        "{}",
+        err("{\"format\": \"dagger-lab model\",\n \"version\": ")
+    );
+    assert!(err("[1, 2]").contains("not a dagger-lab model file"));
+    assert!(err(r#"{"format":"something else","version":1,"model":{}}"#).contains("field `format`"));
+    assert!(
+        err(r#"{"format":"dagger-lab model","version":7,"model":{}}"#)
+            .contains("field `version` is 7")
+    );
+    let bad = r#"{"format":"dagger-lab model","version":1,"model":{"kind":"multiclass","reduction":"OneVsOne","classes":3,"dim":2,"weights":[1,2],"bias":[0,0,0]}}"#;
+    assert!(
+        err(bad).contains("field `weights`: 2 values, expected 6"),
+        "{}",
+        err(bad)
+    );
+    let path = std::path::Path::new("/nonexistent/model.json");
+    let e = model_file::load(path).unwrap_err().to_string();
+    assert!(
+        e.contains("/nonexistent/model.json") && e.contains("cannot read"),
+        "{e}"
+    );
+}
+
+#[test]
+fn bad_inputs_are_errors() {
+    let empty = Dataset::new(FeatureSpace::Dense { dim: 3 }, ActionSpace::Continuous);
+    assert!(Ridge::default()
+        .fit(&empty)
+        .unwrap_err()
+        .to_string()
+        .contains("empty"));
+    let mut nan = Dataset::new(FeatureSpace::Dense { dim: 2 }, ActionSpace::Continuous);
+    nan.push(FeatureRow::Dense(&[1.0, 2.0]), Action::Continuous(1.0), P);
+    nan.push(
+        FeatureRow::Dense(&[f32::NAN, 2.0]),
+        Action::Continuous(1.0),
+        P,
+    );
+    let e = Ridge::default().fit(&nan).unwrap_err().to_string();
+    assert!(e.contains("row 1, feature 0 is NaN"), "{e}");
+    let mut inf_label = Dataset::new(FeatureSpace::Dense { dim: 1 }, ActionSpace::Continuous);
+    inf_label.push(
+        FeatureRow::Dense(&[1.0]),
+        Action::Continuous(f32::INFINITY),
+        P,
+    );
+    assert!(Ridge::default()
+        .fit(&inf_label)
+        .unwrap_err()
+        .to_string()
+        .contains("row 0 has label inf"));
+    assert!(Ridge { lambda: -1.0 }
+        .fit(&nan)
+        .unwrap_err()
+        .to_string()
+        .contains("lambda must be > 0"));
+    let classes = synthetic::classes(10, 4, 3, 0.5, 1);
+    assert!(LinearSvm::default()
+        .fit_warm(&classes, &mut None, 1)
+        .unwrap_err()
+        .to_string()
+        .contains("needs button actions"));
+    assert!(Ridge::default()
+        .fit(&classes)
+        .unwrap_err()
+        .to_string()
+        .contains("needs dense features"));
+    let bad = Multiclass {
+        params: SvmParams {
+            lambda: 0.0,
+            ..SvmParams::default()
+        },
+        ..Multiclass::default()
+    };
+    assert!(bad
+        .fit(&classes, 1)
+        .unwrap_err()
+        .to_string()
+        .contains("lambda must be > 0"));
+    // Through the Learner trait the same errors come back boxed.
+    let boxed = <Ridge as Learner>::fit(&Ridge::default(), &empty, &mut RidgeStats::default(), 0)
+        .unwrap_err();
+    assert!(boxed.to_string().contains("ridge: the dataset is empty"));
+}
