@@ -2,6 +2,7 @@
 //! results into an output folder and prints a table.
 
 mod commands;
+mod plot;
 mod results;
 
 use anyhow::{Context, Result};
@@ -27,6 +28,8 @@ enum Command {
     Theory(commands::theory::TheoryArgs),
     /// Every algorithm on Kääriäinen's chain, as learning curves (results.csv).
     Chain(commands::chain::ChainArgs),
+    /// The paper's handwriting experiment on Taskar's OCR letters.
+    Ocr(commands::ocr::OcrArgs),
     /// Speed benchmarks (`bench learners`).
     Bench(commands::bench::BenchArgs),
 }
@@ -41,6 +44,7 @@ fn main() -> Result<()> {
     match &cli.command {
         Command::Theory(args) => commands::theory::run(args)?,
         Command::Chain(args) => commands::chain::run(args)?,
+        Command::Ocr(args) => commands::ocr::run(args)?,
         Command::Bench(args) => commands::bench::run(args)?,
     }
     eprintln!("done in {:.1} s", started.elapsed().as_secs_f64());

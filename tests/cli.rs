@@ -162,3 +162,105 @@ fn out_of_range_parameters_name_the_flag() {
     let err = refused(&["theory", "--horizons", "10,0", "--out", out]);
     assert!(err.contains("--horizons"), "{err}");
 }
+
+fn ocr_data() -> String {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/ocr/letter.data.gz");
+    assert!(
+        path.exists(),
+        "{} is missing: the OCR tests need Taskar's letters there",
+        path.display()
+    );
+    path.to_string_lossy().into_owned()
+}
+
+#[test]
+fn ocr_writes_results_and_curves_on_a_short_run() {
+    let dir = out_dir("ocr");
+    let stdout = ok(&dagger_lab(&[
+        "ocr",
+        "--data",
+        &ocr_data(),
+        "--folds",
+        "1",
+        "--iterations",
+        "2",
+        "--algos",
+        "none,sup,dagger",
+        "--out",
+        dir.to_str().unwrap(),
+    ]));
+    let csv = std::fs::read_to_string(dir.join("results.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next(),
+        Some("algo,iteration,data_points,metric,mean,ci_low,ci_high,n")
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 6);
+    let accuracy = |algo: &str, it: &str| -> f64 {
+        rows.iter()
+            .find(|r| r[0] == algo && r[1] == it)
+            .map(|r| r[4].parse().unwrap())
+            .unwrap()
+    };
+    for r in &rows {
+        assert_eq!(r[3], "char_accuracy");
+        assert_eq!(r[7], "1", "one fold");
+    }
+    // Fold 0 trains on the other nine folds' letters: 52,152 less fold 0's.
+    let train_letters: usize = rows[0][2].parse().unwrap();
+    assert!((45_000..48_000).contains(&train_letters), "{train_letters}");
+    assert!(
+        rows.iter()
+            .find(|r| r[0] == "dagger" && r[1] == "2")
+            .map(|r| r[2].parse::<usize>().unwrap())
+            == Some(2 * train_letters)
+    );
+    // The paper's ordering, on one fold: structure helps, DAgger helps more.
+    let (none, sup, dagger) = (
+        accuracy("none", "2"),
+        accuracy("sup", "2"),
+        accuracy("dagger", "2"),
+    );
+    assert!(
+        none > 0.78 && sup > none && dagger > sup,
+        "none {none}, sup {sup}, dagger {dagger}"
+    );
+    let png = std::fs::read(dir.join("curves.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+    assert!(stdout.contains("dagger"), "{stdout}");
+}
+
+#[test]
+fn ocr_refuses_bad_input_clearly() {
+    let dir = out_dir("ocr-bad");
+    let out = dir.to_str().unwrap();
+    let err = refused(&["ocr", "--data", "/nonexistent/letter.data", "--out", out]);
+    assert!(
+        err.contains("/nonexistent/letter.data: cannot read"),
+        "{err}"
+    );
+    let err = refused(&[
+        "ocr",
+        "--data",
+        &ocr_data(),
+        "--algos",
+        "none,foo",
+        "--out",
+        out,
+    ]);
+    assert!(
+        err.contains("--algos") && err.contains("unknown algorithm `foo`"),
+        "{err}"
+    );
+    let err = refused(&["ocr", "--data", &ocr_data(), "--folds", "11", "--out", out]);
+    assert!(err.contains("--folds"), "{err}");
+    std::fs::create_dir_all(&dir).unwrap();
+    let broken = dir.join("broken.data");
+    std::fs::write(&broken, "1\ta\t-1\n").unwrap();
+    let err = refused(&["ocr", "--data", broken.to_str().unwrap(), "--out", out]);
+    assert!(
+        err.contains("broken.data, line 1: 3 tab-separated columns"),
+        "{err}"
+    );
+}

@@ -13,7 +13,8 @@ ours = {r["name"]: r for r in map(json.loads, sys.argv[1].splitlines())}
 theirs = {r["name"]: r for r in map(json.loads, sys.argv[2].splitlines())}
 print(f"{'shape':>13} {'dagger-lab s':>13} {'sklearn s':>10} {'speed-up':>9} {'quality (ours / sklearn)':>26}")
 for name, o in ours.items():
-    t = theirs[name]
+    # scikit-learn has no incremental ridge: its refit is a fit on the whole aggregate.
+    t = theirs["ridge" if name == "ridge-refit" else name]
     key = "r2" if "r2" in o else "accuracy"
     print(f"{name:>13} {o['seconds']:>13.3f} {t['seconds']:>10.3f} {t['seconds'] / o['seconds']:>8.1f}x {key + ' ' + format(o[key], '.4f') + ' / ' + format(t[key], '.4f'):>26}")
 PY

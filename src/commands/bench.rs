@@ -5,7 +5,7 @@ use std::time::Instant;
 use anyhow::Result;
 use clap::{Args, Subcommand};
 use imitation::{Action, Dataset};
-use learners::{synthetic, LinearSvm, Multiclass, Reduction, Ridge, SvmParams};
+use learners::{synthetic, LinearSvm, Multiclass, Reduction, Ridge, RidgeStats, Solver, SvmParams};
 use serde_json::json;
 
 use crate::results::print_table;
@@ -33,7 +33,7 @@ pub struct LearnerBenchArgs {
     /// Divide every n by this (for a quick look; the quoted figures use 1).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
     pub shrink: u64,
-    /// Only these shapes (ridge, svm-sparse-4, ovo-26), comma-separated.
+    /// Only these shapes (ridge, ridge-refit, svm-sparse-4, ovo-26), comma-separated.
     #[arg(long, value_delimiter = ',')]
     pub only: Vec<String>,
 }
@@ -102,6 +102,32 @@ fn learners_bench(args: &LearnerBenchArgs) -> Result<()> {
             quality,
         });
     }
+    if wanted("ridge-refit") {
+        // DAgger's refit: 19,000 rows already in the statistics, 1,000 new ones (one kart lap).
+        let (n, d) = (20_000 / shrink, 1_425);
+        let (data, _, _) = synthetic::regression(n + 2_000, d, 1.0, 1);
+        let (fit, test) = split(data, n);
+        let ridge = Ridge { lambda: 1e-3 };
+        let mut seen = RidgeStats::default();
+        ridge
+            .fit_incremental(&fit.select(0..n - n / 20), &mut seen)
+            .expect("ridge fits");
+        let (seconds, model) = time(args.repeats, || {
+            let mut stats = seen.clone();
+            ridge
+                .fit_incremental(&fit, &mut stats)
+                .expect("ridge refits")
+        });
+        let quality = synthetic::r2(&test, |x| model.predict(x));
+        results.push(Measured {
+            name: "ridge-refit",
+            n,
+            d,
+            seconds,
+            quality_key: "r2",
+            quality,
+        });
+    }
     if wanted("svm-sparse-4") {
         let (n, d) = (100_000 / shrink, 27_152);
         let (fit, test) = split(synthetic::buttons(n + 10_000, d, 200, 4, 2), n);
@@ -133,6 +159,7 @@ fn learners_bench(args: &LearnerBenchArgs) -> Result<()> {
                 lambda: 1e-4,
                 ..SvmParams::default()
             },
+            solver: Solver::Sgd,
         };
         let (seconds, model) = time(args.repeats, || learner.fit(&fit, 1).expect("ovo fits"));
         let quality = synthetic::accuracy(&test, |x| Action::Class(model.predict(x)));

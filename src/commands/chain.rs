@@ -8,6 +8,7 @@ use clap::Args;
 use imitation::theory::{Chain, ChainExpert, MajorityLearner};
 use imitation::{Algorithm, Budget, Env, TrainConfig};
 
+use crate::plot::{learning_curves, XAxis};
 use crate::results::{create_out_dir, print_table, write_results, ResultRow};
 
 #[derive(Args, Debug)]
@@ -34,7 +35,7 @@ pub struct ChainArgs {
     pub test_episodes: u64,
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Output folder: writes results.csv.
+    /// Output folder: writes results.csv and curves.png.
     #[arg(long)]
     pub out: PathBuf,
 }
@@ -78,6 +79,17 @@ pub fn run(args: &ChainArgs) -> Result<()> {
         ]);
     }
     let path = write_results(&args.out, &rows)?;
+    let title = format!(
+        "Kääriäinen's chain, T = {}, epsilon = {}",
+        args.horizon, args.epsilon
+    );
+    learning_curves(
+        &args.out.join("curves.png"),
+        &rows,
+        XAxis::DataPoints,
+        &title,
+        "mistakes per episode",
+    )?;
     println!(
         "Kääriäinen's chain, T = {}, epsilon = {}: mistakes per episode",
         args.horizon, args.epsilon

@@ -2,4 +2,5 @@
 
 pub mod bench;
 pub mod chain;
+pub mod ocr;
 pub mod theory;

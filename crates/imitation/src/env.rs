@@ -109,4 +109,18 @@ pub trait Learner: Sync {
         warm: &mut Self::Warm,
         seed: u64,
     ) -> Result<Self::Model, LearnError>;
+
+    /// Fits a model to `data` alone, not grown from the last fit's data (SMILe, SEARN and
+    /// forward training fit each new policy on one iteration's data). `hint` is carried from one
+    /// such fit of a run to the next; a learner may use it to start its solver near the last
+    /// solution, but what it fits is `data` alone.
+    fn fit_fresh(
+        &self,
+        data: &Dataset,
+        hint: &mut Self::Warm,
+        seed: u64,
+    ) -> Result<Self::Model, LearnError> {
+        *hint = Self::Warm::default();
+        self.fit(data, hint, seed)
+    }
 }

@@ -268,18 +268,23 @@ impl Default for TheoryConfig {
     }
 }
 
+/// Why the theory check could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum TheoryError {
+    #[error(transparent)]
+    Chain(#[from] ChainError),
+    #[error(transparent)]
+    Train(#[from] crate::TrainError),
+}
+
 /// Trains `algorithm` on the chain of length `horizon` and returns the mistakes of the policy it
 /// returns, on the test episodes.
 pub fn measure(
     algorithm: &crate::Algorithm,
     horizon: u32,
     config: &TheoryConfig,
-) -> Result<crate::Summary, crate::TrainError> {
-    let chain = Chain::new(horizon, config.epsilon).map_err(|e| crate::TrainError::Learner {
-        algorithm: algorithm.to_string(),
-        iteration: 0,
-        source: Box::new(e),
-    })?;
+) -> Result<crate::Summary, TheoryError> {
+    let chain = Chain::new(horizon, config.epsilon)?;
     let train_config = crate::TrainConfig {
         iterations: config.iterations,
         budget: crate::Budget::Episodes(config.episodes),

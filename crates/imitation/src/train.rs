@@ -213,6 +213,7 @@ where
     let name = algorithm.to_string();
     let mut aggregate = Dataset::new(env.feature_space(), env.action_space());
     let mut warm = L::Warm::default();
+    let mut hint = L::Warm::default();
     // The learner's latest policy: pihat_i for DAgger, the mixture without the expert for SMILe
     // and SEARN, the per-step list for forward training.
     let mut current: Option<LearnedPolicy<L::Model>> = None;
@@ -288,7 +289,7 @@ where
                     return Err(no_data());
                 }
                 let model = learner
-                    .fit(&batch, &mut L::Warm::default(), fit_seed)
+                    .fit_fresh(&batch, &mut hint, fit_seed)
                     .map_err(fail)?;
                 mixture_models.push(Arc::new(model));
                 let (_, weights) = mixture_weights(algorithm, iteration);
@@ -302,7 +303,7 @@ where
                 // Once no episode is long enough to reach the next step, the list is complete.
                 if !batch.is_empty() {
                     let model = learner
-                        .fit(&batch, &mut L::Warm::default(), fit_seed)
+                        .fit_fresh(&batch, &mut hint, fit_seed)
                         .map_err(fail)?;
                     per_step.push(Arc::new(model));
                 }

@@ -20,6 +20,12 @@ pub enum LearnerError {
         row: usize,
         label: f32,
     },
+    #[error("{learner}: row {row} has a label that is not {expected}")]
+    BadLabel {
+        learner: &'static str,
+        row: usize,
+        expected: &'static str,
+    },
     #[error("{learner}: needs {expected} actions, the dataset has {found:?}")]
     WrongActions {
         learner: &'static str,

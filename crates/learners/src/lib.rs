@@ -11,7 +11,7 @@ pub use ridge::{Ridge, RidgeModel, RidgeStats};
 pub mod multiclass;
 pub mod svm;
 
-pub use multiclass::{Multiclass, MulticlassModel, Reduction};
+pub use multiclass::{Multiclass, MulticlassModel, MulticlassWarm, Reduction, Solver};
 pub use svm::{BinarySvm, LinearSvm, LinearSvmModel, SvmParams};
 pub mod model_file;
 pub mod synthetic;

@@ -6,8 +6,9 @@ use imitation::{seed, Action, ActionSpace, Dataset, FeatureRow, LearnError, Lear
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::error::{check_rows, LearnerError};
-use crate::svm::{train_binary, BinarySvm, SvmParams};
+use crate::error::{check_parameter, check_rows, LearnerError};
+use crate::svm::{train_binary, train_binary_dual, BinarySvm, SvmParams};
+use std::collections::HashMap;
 
 const NAME: &str = "multiclass SVM";
 /// Bias given to a pair model with one empty class, so that it always votes for the other.
@@ -96,11 +97,24 @@ impl Policy for MulticlassModel {
     }
 }
 
+/// How each binary SVM is trained.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Solver {
+    /// Stochastic gradient descent ([`train_binary`]), on every row as it comes.
+    Sgd,
+    /// Dual coordinate descent to the exact optimum ([`train_binary_dual`]). Identical rows are
+    /// merged into one with a weight, and on a growing aggregate each fit starts from the last
+    /// fit's dual solution, so refits cost little more than the new rows.
+    Dual { max_passes: u32, eps: f64 },
+}
+
 /// Learner of a multiclass linear SVM.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Multiclass {
     pub reduction: Reduction,
+    /// `lambda` and the SGD settings.
     pub params: SvmParams,
+    pub solver: Solver,
 }
 
 impl Default for Multiclass {
@@ -108,13 +122,121 @@ impl Default for Multiclass {
         Multiclass {
             reduction: Reduction::OneVsOne,
             params: SvmParams::default(),
+            solver: Solver::Sgd,
         }
     }
 }
 
+/// What a dual-solver fit keeps for the next fit on a grown aggregate: the distinct rows with
+/// their counts, and each binary problem's dual variables.
+#[derive(Clone, Debug, Default)]
+pub struct MulticlassWarm {
+    rows_seen: usize,
+    distinct: Option<Dataset>,
+    counts: Vec<f64>,
+    index: HashMap<Vec<u32>, usize>,
+    alphas: Vec<Vec<f64>>,
+}
+
+/// Bit-exact key of a row and its label.
+fn row_key(data: &Dataset, i: usize) -> Vec<u32> {
+    let mut key = vec![data.label(i).as_class().unwrap_or(u32::MAX)];
+    match data.row(i) {
+        FeatureRow::Sparse(set) => key.extend_from_slice(set),
+        FeatureRow::Dense(values) => key.extend(values.iter().map(|v| v.to_bits())),
+    }
+    key
+}
+
+impl MulticlassWarm {
+    /// Merges rows `rows_seen..` of `data` into the distinct rows.
+    fn absorb(&mut self, data: &Dataset) {
+        let distinct = self
+            .distinct
+            .get_or_insert_with(|| Dataset::new(data.feature_space(), data.action_space()));
+        for i in self.rows_seen..data.len() {
+            let key = row_key(data, i);
+            match self.index.get(&key) {
+                Some(&k) => self.counts[k] += 1.0,
+                None => {
+                    self.index.insert(key, distinct.len());
+                    distinct.push(data.row(i), data.label(i), *data.provenance(i));
+                    self.counts.push(1.0);
+                }
+            }
+        }
+        self.rows_seen = data.len();
+    }
+}
+
+/// The binary problems of a reduction: for each, its rows of `labels` and their targets (+1/-1).
+fn problems(reduction: Reduction, classes: u32, labels: &[u32]) -> Vec<(Vec<usize>, Vec<f64>)> {
+    let mut by_class: Vec<Vec<usize>> = vec![Vec::new(); classes as usize];
+    for (row, &c) in labels.iter().enumerate() {
+        if let Some(rows) = by_class.get_mut(c as usize) {
+            rows.push(row);
+        }
+    }
+    match reduction {
+        Reduction::OneVsOne => pairs(classes)
+            .into_iter()
+            .map(|(a, b)| {
+                let mut rows: Vec<usize> = by_class[a as usize]
+                    .iter()
+                    .chain(&by_class[b as usize])
+                    .copied()
+                    .collect();
+                rows.sort_unstable();
+                let targets = rows
+                    .iter()
+                    .map(|&r| if labels[r] == a { 1.0 } else { -1.0 })
+                    .collect();
+                (rows, targets)
+            })
+            .collect(),
+        Reduction::OneVsRest => (0..classes)
+            .map(|c| {
+                (
+                    (0..labels.len()).collect(),
+                    labels
+                        .iter()
+                        .map(|&l| if l == c { 1.0 } else { -1.0 })
+                        .collect(),
+                )
+            })
+            .collect(),
+    }
+}
+
 impl Multiclass {
-    pub fn fit(&self, data: &Dataset, seed: u64) -> Result<MulticlassModel, LearnerError> {
+    pub fn check(&self) -> Result<(), LearnerError> {
         self.params.check()?;
+        if let Solver::Dual { max_passes, eps } = self.solver {
+            check_parameter(
+                NAME,
+                "max_passes",
+                ">= 1",
+                f64::from(max_passes),
+                max_passes >= 1,
+            )?;
+            check_parameter(NAME, "eps", "> 0", eps, eps > 0.0)?;
+        }
+        Ok(())
+    }
+
+    /// Fits afresh on all of `data`.
+    pub fn fit(&self, data: &Dataset, seed: u64) -> Result<MulticlassModel, LearnerError> {
+        self.fit_warm(data, &mut MulticlassWarm::default(), seed)
+    }
+
+    /// Fits on all of `data`; with the dual solver, reuses what `warm` kept of its first rows.
+    pub fn fit_warm(
+        &self,
+        data: &Dataset,
+        warm: &mut MulticlassWarm,
+        seed: u64,
+    ) -> Result<MulticlassModel, LearnerError> {
+        self.check()?;
         let ActionSpace::Classes(classes) = data.action_space() else {
             return Err(LearnerError::WrongActions {
                 learner: NAME,
@@ -123,48 +245,50 @@ impl Multiclass {
             });
         };
         check_rows(NAME, data, 0)?;
-        let dim = data.feature_space().dim();
-        let labels: Vec<u32> = data
+        if let Some((row, _)) = data
             .labels()
             .iter()
-            .map(|a| a.as_class().unwrap_or(u32::MAX))
-            .collect();
-        let mut by_class: Vec<Vec<usize>> = vec![Vec::new(); classes as usize];
-        for (row, &c) in labels.iter().enumerate() {
-            if let Some(rows) = by_class.get_mut(c as usize) {
-                rows.push(row);
-            }
-        }
-        let problems: Vec<(Vec<usize>, Vec<f64>)> = match self.reduction {
-            Reduction::OneVsOne => pairs(classes)
-                .into_iter()
-                .map(|(a, b)| {
-                    let (pos, neg) = (&by_class[a as usize], &by_class[b as usize]);
-                    let mut rows: Vec<usize> = pos.iter().chain(neg).copied().collect();
-                    rows.sort_unstable();
-                    let targets = rows
-                        .iter()
-                        .map(|&r| if labels[r] == a { 1.0 } else { -1.0 })
-                        .collect();
-                    (rows, targets)
-                })
-                .collect(),
-            Reduction::OneVsRest => (0..classes)
-                .map(|c| {
-                    (
-                        (0..data.len()).collect(),
-                        labels
-                            .iter()
-                            .map(|&l| if l == c { 1.0 } else { -1.0 })
-                            .collect(),
-                    )
-                })
-                .collect(),
-        };
-        let models: Vec<BinarySvm> = problems
-            .par_iter()
             .enumerate()
-            .map(|(m, (rows, targets))| {
+            .find(|(_, a)| !a.fits(data.action_space()))
+        {
+            return Err(LearnerError::BadLabel {
+                learner: NAME,
+                row,
+                expected: "a class below the number of classes",
+            });
+        }
+        let dim = data.feature_space().dim();
+        if warm.rows_seen > data.len()
+            || warm
+                .distinct
+                .as_ref()
+                .is_some_and(|d| d.feature_space() != data.feature_space())
+        {
+            *warm = MulticlassWarm::default();
+        }
+        // The rows the binary problems read, and how many times each counts.
+        let (rows_of, counts): (&Dataset, Vec<f64>) = match self.solver {
+            Solver::Sgd => (data, vec![1.0; data.len()]),
+            Solver::Dual { .. } => {
+                warm.absorb(data);
+                (
+                    warm.distinct.as_ref().expect("absorbed"),
+                    warm.counts.clone(),
+                )
+            }
+        };
+        let labels: Vec<u32> = rows_of
+            .labels()
+            .iter()
+            .map(|a| a.as_class().expect("checked"))
+            .collect();
+        let problems = problems(self.reduction, classes, &labels);
+        warm.alphas.resize(problems.len(), Vec::new());
+        let models: Vec<(BinarySvm, Vec<f64>)> = problems
+            .par_iter()
+            .zip(std::mem::take(&mut warm.alphas))
+            .enumerate()
+            .map(|(m, ((rows, targets), alpha))| {
                 let positives = targets.iter().filter(|&&t| t > 0.0).count();
                 if positives == 0 || positives == rows.len() {
                     // One side has no rows: answer the side that has them.
@@ -173,22 +297,55 @@ impl Multiclass {
                         (false, 0) => -ABSENT_CLASS_BIAS,
                         _ => ABSENT_CLASS_BIAS,
                     };
-                    return BinarySvm {
-                        weights: vec![0.0; dim],
-                        bias,
-                        steps: 0,
-                    };
+                    return (
+                        BinarySvm {
+                            weights: vec![0.0; dim],
+                            bias,
+                            steps: 0,
+                        },
+                        Vec::new(),
+                    );
                 }
-                train_binary(
-                    data,
-                    rows,
-                    targets,
-                    &self.params,
-                    BinarySvm::zeros(dim),
-                    seed::derive(seed, &[m as u64]),
-                )
+                let s = seed::derive(seed, &[m as u64]);
+                // The problem's rows, copied together: the solver visits them many times in
+                // random order, and scattered rows would miss the cache on every visit.
+                let block = rows_of.select(rows.iter().copied());
+                let local: Vec<usize> = (0..rows.len()).collect();
+                match self.solver {
+                    Solver::Sgd => (
+                        train_binary(
+                            &block,
+                            &local,
+                            targets,
+                            &self.params,
+                            BinarySvm::zeros(dim),
+                            s,
+                        ),
+                        Vec::new(),
+                    ),
+                    Solver::Dual { max_passes, eps } => {
+                        let weights: Vec<f64> = rows.iter().map(|&r| counts[r]).collect();
+                        let mut alpha = alpha;
+                        let svm = train_binary_dual(
+                            &block,
+                            &local,
+                            targets,
+                            &weights,
+                            self.params.lambda,
+                            max_passes,
+                            eps,
+                            s,
+                            &mut alpha,
+                        );
+                        (svm, alpha)
+                    }
+                }
             })
             .collect();
+        let (models, alphas): (Vec<BinarySvm>, Vec<Vec<f64>>) = models.into_iter().unzip();
+        if matches!(self.solver, Solver::Dual { .. }) {
+            warm.alphas = alphas;
+        }
         let m = models.len();
         let mut weights = vec![0.0; dim * m];
         for (k, model) in models.iter().enumerate() {
@@ -206,16 +363,86 @@ impl Multiclass {
     }
 }
 
+impl Multiclass {
+    /// Fits afresh on `data`; with the dual solver, starts each binary problem from `hint`'s
+    /// dual values for the rows it shares with the problem `hint` last solved. `hint` then holds
+    /// this fit's solution.
+    pub fn fit_hinted(
+        &self,
+        data: &Dataset,
+        hint: &mut MulticlassWarm,
+        seed: u64,
+    ) -> Result<MulticlassModel, LearnerError> {
+        let mut fresh = MulticlassWarm::default();
+        if let (Solver::Dual { .. }, Some(old), ActionSpace::Classes(classes)) =
+            (self.solver, hint.distinct.as_ref(), data.action_space())
+        {
+            if old.feature_space() == data.feature_space()
+                && old.action_space() == data.action_space()
+                && !data.is_empty()
+            {
+                fresh.absorb(data);
+                let label_of = |d: &Dataset| -> Vec<u32> {
+                    d.labels()
+                        .iter()
+                        .map(|a| a.as_class().unwrap_or(u32::MAX))
+                        .collect()
+                };
+                let new_rows = fresh.distinct.as_ref().expect("absorbed");
+                let was: Vec<Option<usize>> = (0..new_rows.len())
+                    .map(|r| hint.index.get(&row_key(new_rows, r)).copied())
+                    .collect();
+                let old_problems = problems(self.reduction, classes, &label_of(old));
+                let new_problems = problems(self.reduction, classes, &label_of(new_rows));
+                fresh.alphas = old_problems
+                    .iter()
+                    .zip(&new_problems)
+                    .zip(&hint.alphas)
+                    .map(|(((old_rows, _), (rows, _)), old_alpha)| {
+                        if old_alpha.len() != old_rows.len() {
+                            return Vec::new();
+                        }
+                        let mut position = vec![usize::MAX; old.len()];
+                        old_rows
+                            .iter()
+                            .enumerate()
+                            .for_each(|(p, &r)| position[r] = p);
+                        rows.iter()
+                            .map(|&r| {
+                                was[r].map_or(0.0, |o| {
+                                    old_alpha.get(position[o]).copied().unwrap_or(0.0)
+                                })
+                            })
+                            .collect()
+                    })
+                    .collect();
+            }
+        }
+        let model = self.fit_warm(data, &mut fresh, seed)?;
+        *hint = fresh;
+        Ok(model)
+    }
+}
+
 impl Learner for Multiclass {
     type Model = MulticlassModel;
-    type Warm = ();
+    type Warm = MulticlassWarm;
 
     fn fit(
         &self,
         data: &Dataset,
-        _warm: &mut (),
+        warm: &mut MulticlassWarm,
         seed: u64,
     ) -> Result<MulticlassModel, LearnError> {
-        Ok(Multiclass::fit(self, data, seed)?)
+        Ok(self.fit_warm(data, warm, seed)?)
+    }
+
+    fn fit_fresh(
+        &self,
+        data: &Dataset,
+        hint: &mut MulticlassWarm,
+        seed: u64,
+    ) -> Result<MulticlassModel, LearnError> {
+        Ok(self.fit_hinted(data, hint, seed)?)
     }
 }

@@ -107,7 +107,7 @@ pub fn train_binary(
     let mut order: Vec<usize> = (0..rows.len()).collect();
     let mut rng = seed::rng(seed, &[]);
     let (mut best_loss, mut stale) = (f64::INFINITY, 0);
-    for _ in 0..params.max_epochs {
+    for _epoch in 0..params.max_epochs {
         order.shuffle(&mut rng);
         let mut loss = 0.0;
         for &k in &order {
@@ -245,5 +245,117 @@ impl Learner for LinearSvm {
         seed: u64,
     ) -> Result<LinearSvmModel, LearnError> {
         Ok(self.fit_warm(data, warm, seed)?)
+    }
+}
+
+/// Trains one binary SVM exactly, by dual coordinate descent (Hsieh et al. 2008, as in
+/// LIBLINEAR's L1-loss solver): the same objective as [`train_binary`], with row `k` counted
+/// `weights[k]` times (`(lambda/2)|w|^2 + (1/sum w) sum_k w_k hinge_k`), and the bias learned as
+/// the weight of a constant feature. Stops when the projected gradients' spread falls under
+/// `eps` or after `max_passes` passes. `alpha` holds the dual variables: given from an earlier
+/// solution of a problem whose rows were a prefix of these (missing ones start at 0), it warm
+/// starts the solver, and it returns the solution.
+#[allow(clippy::too_many_arguments)]
+pub fn train_binary_dual(
+    data: &Dataset,
+    rows: &[usize],
+    targets: &[f64],
+    weights: &[f64],
+    lambda: f64,
+    max_passes: u32,
+    eps: f64,
+    seed: u64,
+    alpha: &mut Vec<f64>,
+) -> BinarySvm {
+    let dim = data.feature_space().dim();
+    let total: f64 = weights.iter().sum();
+    let upper: Vec<f64> = weights.iter().map(|w| w / (lambda * total)).collect();
+    // Diagonal of the dual Hessian: |x|^2 plus 1 for the bias feature.
+    let diag: Vec<f64> = rows
+        .iter()
+        .map(|&r| {
+            let mut q = 1.0;
+            data.row(r).for_each(|_, v| q += v * v);
+            q
+        })
+        .collect();
+    let n = rows.len();
+    alpha.resize(n, 0.0);
+    let mut w = vec![0.0f64; dim];
+    let mut bias = 0.0f64;
+    for k in 0..n {
+        alpha[k] = alpha[k].clamp(0.0, upper[k]);
+        if alpha[k] > 0.0 {
+            let step = alpha[k] * targets[k];
+            data.row(rows[k]).for_each(|j, v| w[j] += step * v);
+            bias += step;
+        }
+    }
+    let mut index: Vec<usize> = (0..n).collect();
+    let mut rng = seed::rng(seed, &[]);
+    let mut steps = 0u64;
+    // Shrinking, as LIBLINEAR does: rows whose multiplier sits at a bound and whose gradient
+    // says it will stay there leave the active set; all come back for a final check.
+    let mut active = n;
+    let (mut pg_max_old, mut pg_min_old) = (f64::INFINITY, f64::NEG_INFINITY);
+    let mut passes = 0;
+    while passes < max_passes {
+        passes += 1;
+        index[..active].shuffle(&mut rng);
+        let (mut pg_max, mut pg_min) = (f64::NEG_INFINITY, f64::INFINITY);
+        let mut s = 0;
+        while s < active {
+            let k = index[s];
+            let x = data.row(rows[k]);
+            let y = targets[k];
+            let g = y * (x.dot(&w) + bias) - 1.0;
+            steps += 1;
+            let pg = if alpha[k] == 0.0 {
+                if g > pg_max_old {
+                    active -= 1;
+                    index.swap(s, active);
+                    continue;
+                }
+                g.min(0.0)
+            } else if alpha[k] >= upper[k] {
+                if g < pg_min_old {
+                    active -= 1;
+                    index.swap(s, active);
+                    continue;
+                }
+                g.max(0.0)
+            } else {
+                g
+            };
+            pg_max = pg_max.max(pg);
+            pg_min = pg_min.min(pg);
+            if pg.abs() > 1e-12 {
+                let old = alpha[k];
+                alpha[k] = (old - g / diag[k]).clamp(0.0, upper[k]);
+                let step = (alpha[k] - old) * y;
+                x.for_each(|j, v| w[j] += step * v);
+                bias += step;
+            }
+            s += 1;
+        }
+        if pg_max - pg_min <= eps {
+            if active == n {
+                break;
+            }
+            active = n;
+            (pg_max_old, pg_min_old) = (f64::INFINITY, f64::NEG_INFINITY);
+            continue;
+        }
+        pg_max_old = if pg_max <= 0.0 { f64::INFINITY } else { pg_max };
+        pg_min_old = if pg_min >= 0.0 {
+            f64::NEG_INFINITY
+        } else {
+            pg_min
+        };
+    }
+    BinarySvm {
+        weights: w,
+        bias,
+        steps,
     }
 }

@@ -1,1 +1,9 @@
-//! ocr
+//! Handwriting recognition as imitation: Taskar's OCR letters (loader with line-level errors)
+//! and the sequence-labelling environment of the paper, where the policy reads a word left to
+//! right and sees the letter it predicted last.
+
+pub mod data;
+pub mod task;
+
+pub use data::{load, Letters, OcrDataError, Word};
+pub use task::{OcrTask, Reading, TrueLabel};

@@ -1,0 +1,191 @@
+//! `dagger-lab ocr`: the paper's handwriting experiment on Taskar's OCR letters.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use clap::Args;
+use imitation::{Algorithm, Budget, Summary, TrainConfig};
+use learners::{Multiclass, Reduction, Solver, SvmParams};
+use ocr::{OcrTask, TrueLabel};
+use rayon::prelude::*;
+
+use crate::plot::{learning_curves, XAxis};
+use crate::results::{create_out_dir, print_table, write_results, ResultRow};
+
+/// An OCR algorithm: `none` (no structure: each letter alone) or one of the imitation algorithms.
+#[derive(Clone, Debug)]
+pub enum OcrAlgorithm {
+    NoStructure,
+    Imitation(Algorithm),
+}
+
+impl std::str::FromStr for OcrAlgorithm {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.trim() {
+            "none" => Ok(OcrAlgorithm::NoStructure),
+            other => other
+                .parse()
+                .map(OcrAlgorithm::Imitation)
+                .map_err(|e: imitation::AlgorithmError| format!("{e}; for OCR also `none`")),
+        }
+    }
+}
+
+impl std::fmt::Display for OcrAlgorithm {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            OcrAlgorithm::NoStructure => write!(f, "none"),
+            OcrAlgorithm::Imitation(a) => write!(f, "{a}"),
+        }
+    }
+}
+
+#[derive(Args, Debug)]
+pub struct OcrArgs {
+    /// Taskar's letter.data or letter.data.gz.
+    #[arg(long)]
+    pub data: PathBuf,
+    /// Test folds to run (the first K of the 10; each trains on the other 9).
+    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u8).range(1..=10))]
+    pub folds: u8,
+    #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u32).range(1..))]
+    pub iterations: u32,
+    /// Algorithms, comma-separated.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "none,sup,dagger,smile:0.1,searn:0.1,searn:0.8,searn:1,forward"
+    )]
+    pub algos: Vec<OcrAlgorithm>,
+    /// Regularisation of the SVMs.
+    #[arg(long, default_value_t = 1e-4, value_parser = parse_positive)]
+    pub lambda: f64,
+    /// Most passes of the dual solver per binary SVM.
+    #[arg(long, default_value_t = 1_000, value_parser = clap::value_parser!(u32).range(1..))]
+    pub max_passes: u32,
+    /// Stopping tolerance of the dual solver (spread of projected gradients).
+    #[arg(long, default_value_t = 0.5, value_parser = parse_positive)]
+    pub eps: f64,
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Output folder: results.csv, curves.png.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+fn parse_positive(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(v) if v > 0.0 && v.is_finite() => Ok(v),
+        _ => Err(format!("must be a positive number, got `{text}`")),
+    }
+}
+
+/// One algorithm on one fold: per iteration, (data points, character accuracy).
+fn run_fold(
+    letters: &Arc<ocr::Letters>,
+    fold: u8,
+    algo: &OcrAlgorithm,
+    args: &OcrArgs,
+) -> Result<Vec<(usize, f64)>> {
+    let (algorithm, structured) = match algo {
+        OcrAlgorithm::NoStructure => (Algorithm::Supervised, false),
+        OcrAlgorithm::Imitation(a) => (a.clone(), true),
+    };
+    let task = OcrTask::fold(Arc::clone(letters), fold, structured);
+    let learner = Multiclass {
+        reduction: Reduction::OneVsOne,
+        params: SvmParams {
+            lambda: args.lambda,
+            ..SvmParams::default()
+        },
+        solver: Solver::Dual {
+            max_passes: args.max_passes,
+            eps: args.eps,
+        },
+    };
+    let config = TrainConfig {
+        iterations: args.iterations,
+        budget: Budget::WholeSplit,
+        validation: Budget::WholeSplit,
+        test: Budget::WholeSplit,
+        seed: imitation::seed::derive(args.seed, &[u64::from(fold)]),
+    };
+    let trained = imitation::train(&task, &TrueLabel, &learner, &algorithm, &config)
+        .with_context(|| format!("{algo} on fold {fold}"))?;
+    Ok(trained
+        .records
+        .iter()
+        .map(|r| (r.data_points, r.test.mean))
+        .collect())
+}
+
+pub fn run(args: &OcrArgs) -> Result<()> {
+    create_out_dir(&args.out)?;
+    let started = Instant::now();
+    let letters = Arc::new(ocr::load(&args.data)?);
+    eprintln!(
+        "{}: {} words, {} letters",
+        args.data.display(),
+        letters.words.len(),
+        letters.letter_count()
+    );
+    let mut rows = Vec::new();
+    let mut table = Vec::new();
+    for algo in &args.algos {
+        let algo_started = Instant::now();
+        let per_fold: Vec<Vec<(usize, f64)>> = (0..args.folds)
+            .into_par_iter()
+            .map(|fold| run_fold(&letters, fold, algo, args))
+            .collect::<Result<_>>()?;
+        let name = algo.to_string();
+        for it in 0..args.iterations as usize {
+            let accuracies: Vec<f64> = per_fold.iter().map(|f| f[it].1).collect();
+            let points = per_fold.iter().map(|f| f[it].0).sum::<usize>() / per_fold.len();
+            rows.push(ResultRow::new(
+                &name,
+                it as u32 + 1,
+                points,
+                "char_accuracy",
+                &Summary::of(&accuracies),
+            ));
+        }
+        let last = rows.last().expect("one row per iteration");
+        table.push(vec![
+            name.clone(),
+            format!("{:.2}%", 100.0 * last.mean),
+            format!("[{:.2}, {:.2}]", 100.0 * last.ci_low, 100.0 * last.ci_high),
+            format!("{:.0}", algo_started.elapsed().as_secs_f64()),
+        ]);
+        eprintln!(
+            "{name}: {:.2}% after {} iterations ({:.0} s)",
+            100.0 * last.mean,
+            args.iterations,
+            algo_started.elapsed().as_secs_f64()
+        );
+    }
+    let path = write_results(&args.out, &rows)?;
+    let curves = args.out.join("curves.png");
+    let title = format!("Handwriting: character accuracy, {} folds", args.folds);
+    learning_curves(
+        &curves,
+        &rows,
+        XAxis::Iteration,
+        &title,
+        "character accuracy",
+    )?;
+    println!(
+        "OCR, {} folds, {} iterations: character accuracy of the last iteration's policy",
+        args.folds, args.iterations
+    );
+    print_table(&["algo", "accuracy", "95% CI", "seconds"], &table);
+    println!(
+        "wrote {} and {} in {:.0} s",
+        path.display(),
+        curves.display(),
+        started.elapsed().as_secs_f64()
+    );
+    Ok(())
+}

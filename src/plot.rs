@@ -1,0 +1,132 @@
+//! Learning-curve plots like the paper's figures: the metric against training data (or
+//! iteration), one colour per algorithm, with its 95% confidence band.
+
+use std::path::Path;
+use std::sync::Once;
+
+use anyhow::{anyhow, Result};
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+
+use crate::results::ResultRow;
+
+/// What the horizontal axis shows.
+#[derive(Clone, Copy, Debug)]
+pub enum XAxis {
+    Iteration,
+    DataPoints,
+}
+
+const COLOURS: [RGBColor; 8] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+];
+
+fn register_font() {
+    static FONT: Once = Once::new();
+    FONT.call_once(|| {
+        // The font travels inside the binary: no system fonts are needed.
+        plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular())
+            .unwrap_or_else(|_| panic!("the embedded DejaVu Sans font is valid"));
+    });
+}
+
+/// Draws `rows` (one series per algorithm, in order of first appearance) to a PNG at `path`.
+pub fn learning_curves(
+    path: &Path,
+    rows: &[ResultRow],
+    x_axis: XAxis,
+    title: &str,
+    y_label: &str,
+) -> Result<()> {
+    register_font();
+    let mut algos: Vec<&str> = Vec::new();
+    for r in rows {
+        if !algos.contains(&r.algo.as_str()) {
+            algos.push(&r.algo);
+        }
+    }
+    let x_of = |r: &ResultRow| match x_axis {
+        XAxis::Iteration => f64::from(r.iteration),
+        XAxis::DataPoints => r.data_points as f64,
+    };
+    let finite = |v: f64| v.is_finite();
+    let xs: Vec<f64> = rows.iter().map(x_of).collect();
+    let ys: Vec<f64> = rows
+        .iter()
+        .flat_map(|r| [r.ci_low, r.ci_high, r.mean])
+        .filter(|v| finite(*v))
+        .collect();
+    if xs.is_empty() || ys.is_empty() {
+        return Err(anyhow!("{}: nothing to plot", path.display()));
+    }
+    let (x0, x1) = (
+        xs.iter().cloned().fold(f64::INFINITY, f64::min),
+        xs.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
+    );
+    let (y0, y1) = (
+        ys.iter().cloned().fold(f64::INFINITY, f64::min),
+        ys.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
+    );
+    let pad = ((y1 - y0) * 0.05).max(1e-9);
+    let x1 = if x1 > x0 { x1 } else { x0 + 1.0 };
+
+    let draw = || -> Result<(), Box<dyn std::error::Error>> {
+        let root = BitMapBackend::new(path, (960, 640)).into_drawing_area();
+        root.fill(&WHITE)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 24))
+            .margin(16)
+            .x_label_area_size(48)
+            .y_label_area_size(72)
+            .build_cartesian_2d(x0..x1, (y0 - pad)..(y1 + pad))?;
+        let x_desc = match x_axis {
+            XAxis::Iteration => "iteration",
+            XAxis::DataPoints => "training data (samples)",
+        };
+        chart
+            .configure_mesh()
+            .x_desc(x_desc)
+            .y_desc(y_label)
+            .x_label_formatter(&|x| format!("{x:.0}"))
+            .label_style(("sans-serif", 15))
+            .draw()?;
+        for (k, algo) in algos.iter().enumerate() {
+            let colour = COLOURS[k % COLOURS.len()];
+            let series: Vec<&ResultRow> = rows.iter().filter(|r| r.algo == *algo).collect();
+            let mut band: Vec<(f64, f64)> = series.iter().map(|r| (x_of(r), r.ci_high)).collect();
+            band.extend(series.iter().rev().map(|r| (x_of(r), r.ci_low)));
+            if band.iter().all(|(_, y)| finite(*y)) {
+                chart.draw_series(std::iter::once(Polygon::new(
+                    band,
+                    colour.mix(0.18).filled(),
+                )))?;
+            }
+            chart
+                .draw_series(LineSeries::new(
+                    series.iter().map(|r| (x_of(r), r.mean)),
+                    colour.stroke_width(2),
+                ))?
+                .label(*algo)
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(3))
+                });
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 15))
+            .position(SeriesLabelPosition::LowerRight)
+            .draw()?;
+        root.present()?;
+        Ok(())
+    };
+    draw().map_err(|e| anyhow!("cannot draw {}: {e}", path.display()))
+}
