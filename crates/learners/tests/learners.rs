@@ -5,8 +5,10 @@ use imitation::{
 };
 use learners::model_file::{self, SavedModel};
 use learners::multiclass::pairs;
+use learners::svm::{train_binary, train_binary_dual, BinarySvm};
 use learners::{
-    synthetic, LinearSvm, Multiclass, MulticlassModel, Reduction, Ridge, RidgeStats, SvmParams,
+    synthetic, LinearSvm, Multiclass, MulticlassModel, MulticlassWarm, Reduction, Ridge,
+    RidgeStats, Solver, SvmParams,
 };
 
 const P: Provenance = Provenance {
@@ -196,6 +198,12 @@ fn fits_are_deterministic_whatever_the_thread_count() {
                     .fit_warm(&buttons, &mut None, 5)
                     .unwrap(),
                 Multiclass::default().fit(&letters, 5).unwrap(),
+                Multiclass {
+                    solver: DUAL,
+                    ..Multiclass::default()
+                }
+                .fit(&letters, 5)
+                .unwrap(),
                 Ridge::default().fit(&dense).unwrap(),
             )
         })
@@ -210,15 +218,152 @@ fn multiclass_reductions_learn_planted_classes() {
     let data = synthetic::classes(12_000, 100, 8, 0.3, 21);
     let (fit, held) = (data.select(0..10_000), data.select(10_000..12_000));
     for reduction in [Reduction::OneVsOne, Reduction::OneVsRest] {
-        let model = Multiclass {
-            reduction,
-            params: SvmParams::default(),
+        for solver in [Solver::Sgd, DUAL] {
+            let model = Multiclass {
+                reduction,
+                params: SvmParams::default(),
+                solver,
+            }
+            .fit(&fit, 3)
+            .unwrap();
+            let acc = synthetic::accuracy(&held, |x| Action::Class(model.predict(x)));
+            assert!(
+                acc > 0.8,
+                "{reduction:?} {solver:?}: held-out accuracy {acc}"
+            );
         }
-        .fit(&fit, 3)
-        .unwrap();
-        let acc = synthetic::accuracy(&held, |x| Action::Class(model.predict(x)));
-        assert!(acc > 0.8, "{reduction:?}: held-out accuracy {acc}");
     }
+}
+
+const DUAL: Solver = Solver::Dual {
+    max_passes: 1_000,
+    eps: 0.1,
+};
+
+/// The primal objective `(lambda/2)|w|^2 + mean hinge` (bias unregularised) of a binary model.
+fn objective(data: &Dataset, targets: &[f64], svm: &BinarySvm, lambda: f64) -> f64 {
+    let hinge: f64 = (0..data.len())
+        .map(|i| (1.0 - targets[i] * svm.decision(data.row(i))).max(0.0))
+        .sum();
+    0.5 * lambda * svm.weights.iter().map(|w| w * w).sum::<f64>() + hinge / data.len() as f64
+}
+
+#[test]
+fn dual_coordinate_descent_reaches_a_lower_objective_than_sgd() {
+    let data = synthetic::buttons(3_000, 300, 20, 1, 4);
+    let targets: Vec<f64> = data
+        .labels()
+        .iter()
+        .map(|a| if *a == Action::Buttons(1) { 1.0 } else { -1.0 })
+        .collect();
+    let rows: Vec<usize> = (0..data.len()).collect();
+    let lambda = 1e-3;
+    let sgd = train_binary(
+        &data,
+        &rows,
+        &targets,
+        &SvmParams {
+            lambda,
+            ..SvmParams::default()
+        },
+        BinarySvm::zeros(300),
+        1,
+    );
+    let dual = train_binary_dual(
+        &data,
+        &rows,
+        &targets,
+        &vec![1.0; rows.len()],
+        lambda,
+        10_000,
+        1e-3,
+        1,
+        &mut Vec::new(),
+    );
+    let (o_sgd, o_dual) = (
+        objective(&data, &targets, &sgd, lambda),
+        objective(&data, &targets, &dual, lambda),
+    );
+    // The dual solver also regularises its bias a little, so allow a hair above.
+    assert!(o_dual <= o_sgd * 1.01, "dual {o_dual} vs sgd {o_sgd}");
+}
+
+#[test]
+fn a_weighted_row_counts_as_that_many_copies() {
+    let data = synthetic::classes(600, 30, 2, 0.3, 6);
+    let targets: Vec<f64> = data
+        .labels()
+        .iter()
+        .map(|a| if *a == Action::Class(0) { 1.0 } else { -1.0 })
+        .collect();
+    // Rows 0..600 plus rows 0..100 twice more, against rows 0..600 with weight 3 on the first 100.
+    let copies: Vec<usize> = (0..600).chain(0..100).chain(0..100).collect();
+    let copy_targets: Vec<f64> = copies.iter().map(|&r| targets[r]).collect();
+    let weights: Vec<f64> = (0..600).map(|r| if r < 100 { 3.0 } else { 1.0 }).collect();
+    let all: Vec<usize> = (0..600).collect();
+    let a = train_binary_dual(
+        &data,
+        &copies,
+        &copy_targets,
+        &vec![1.0; copies.len()],
+        1e-2,
+        100_000,
+        1e-6,
+        1,
+        &mut Vec::new(),
+    );
+    let b = train_binary_dual(
+        &data,
+        &all,
+        &targets,
+        &weights,
+        1e-2,
+        100_000,
+        1e-6,
+        1,
+        &mut Vec::new(),
+    );
+    let (oa, ob) = (
+        objective(&data.select(copies.clone()), &copy_targets, &a, 1e-2),
+        objective(&data.select(copies), &copy_targets, &b, 1e-2),
+    );
+    assert!((oa - ob).abs() < 1e-4 * oa.abs().max(1.0), "{oa} vs {ob}");
+}
+
+#[test]
+fn warm_started_refits_on_a_growing_aggregate_match_fresh_fits() {
+    let data = synthetic::classes(6_000, 50, 5, 0.3, 8);
+    let mut doubled = data.clone();
+    doubled.append(&data.select(0..3_000));
+    let learner = Multiclass {
+        solver: DUAL,
+        ..Multiclass::default()
+    };
+    let mut warm = MulticlassWarm::default();
+    learner.fit_warm(&data, &mut warm, 1).unwrap();
+    let warm_model = learner.fit_warm(&doubled, &mut warm, 1).unwrap();
+    let fresh_model = learner.fit(&doubled, 1).unwrap();
+    let agree = (0..data.len())
+        .filter(|&i| warm_model.predict(data.row(i)) == fresh_model.predict(data.row(i)))
+        .count();
+    assert!(
+        agree as f64 / data.len() as f64 > 0.99,
+        "warm and fresh fits agree on {agree} of {}",
+        data.len()
+    );
+    // Hinted fresh fits (SMILe, SEARN) fit the new data alone.
+    let mut hint = MulticlassWarm::default();
+    learner.fit_hinted(&data, &mut hint, 1).unwrap();
+    let other = synthetic::classes(6_000, 50, 5, 0.3, 9);
+    let hinted = learner.fit_hinted(&other, &mut hint, 1).unwrap();
+    let fresh = learner.fit(&other, 1).unwrap();
+    let agree = (0..other.len())
+        .filter(|&i| hinted.predict(other.row(i)) == fresh.predict(other.row(i)))
+        .count();
+    assert!(
+        agree as f64 / other.len() as f64 > 0.99,
+        "hinted and fresh fits agree on {agree}"
+    );
 }
 
 #[test]
@@ -357,6 +502,18 @@ fn bad_inputs_are_errors() {
         .unwrap_err()
         .to_string()
         .contains("needs dense features"));
+    let bad_dual = Multiclass {
+        solver: Solver::Dual {
+            max_passes: 0,
+            eps: 0.1,
+        },
+        ..Multiclass::default()
+    };
+    assert!(bad_dual
+        .fit(&classes, 1)
+        .unwrap_err()
+        .to_string()
+        .contains("max_passes must be >= 1"));
     let bad = Multiclass {
         params: SvmParams {
             lambda: 0.0,
