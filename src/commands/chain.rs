@@ -23,7 +23,7 @@ pub struct ChainArgs {
     /// Length of the chain.
     #[arg(long, default_value_t = 40, value_parser = clap::value_parser!(u32).range(1..))]
     pub horizon: u32,
-    #[arg(long, default_value_t = 0.005, value_parser = parse_epsilon)]
+    #[arg(long, default_value_t = 0.005, value_parser = super::theory::parse_epsilon)]
     pub epsilon: f64,
     #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..))]
     pub iterations: u32,
@@ -38,13 +38,6 @@ pub struct ChainArgs {
     /// Output folder: writes results.csv and curves.png.
     #[arg(long)]
     pub out: PathBuf,
-}
-
-fn parse_epsilon(text: &str) -> Result<f64, String> {
-    match text.parse::<f64>() {
-        Ok(e) if e > 0.0 && e < 0.25 => Ok(e),
-        _ => Err(format!("must be a number in (0, 0.25), got `{text}`")),
-    }
 }
 
 pub fn run(args: &ChainArgs) -> Result<()> {

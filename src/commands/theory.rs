@@ -34,7 +34,8 @@ pub struct TheoryArgs {
     pub out: PathBuf,
 }
 
-fn parse_epsilon(text: &str) -> Result<f64, String> {
+/// Parses a chain's flip probability for clap.
+pub(crate) fn parse_epsilon(text: &str) -> Result<f64, String> {
     match text.parse::<f64>() {
         Ok(e) if e > 0.0 && e < 0.25 => Ok(e),
         _ => Err(format!("must be a number in (0, 0.25), got `{text}`")),

@@ -52,16 +52,38 @@ pub enum FeatureRow<'a> {
 }
 
 impl FeatureRow<'_> {
-    /// `w . x` for a dense weight vector.
+    /// `w . x` for a dense weight vector. Four partial sums break the chain of dependent
+    /// additions (a sparse dot is otherwise bound by the adder's latency); the order of the
+    /// additions is fixed, so results are reproducible.
     pub fn dot(&self, weights: &[f64]) -> f64 {
+        let mut acc = [0.0f64; 4];
         match *self {
-            FeatureRow::Sparse(indices) => indices.iter().map(|&j| weights[j as usize]).sum(),
-            FeatureRow::Dense(values) => values
-                .iter()
-                .zip(weights)
-                .map(|(&x, &w)| f64::from(x) * w)
-                .sum(),
+            FeatureRow::Sparse(indices) => {
+                let mut chunks = indices.chunks_exact(4);
+                for c in &mut chunks {
+                    for k in 0..4 {
+                        acc[k] += weights[c[k] as usize];
+                    }
+                }
+                for (k, &j) in chunks.remainder().iter().enumerate() {
+                    acc[k] += weights[j as usize];
+                }
+            }
+            FeatureRow::Dense(values) => {
+                let weights = &weights[..values.len()];
+                let mut xs = values.chunks_exact(4);
+                let mut ws = weights.chunks_exact(4);
+                for (x, w) in (&mut xs).zip(&mut ws) {
+                    for k in 0..4 {
+                        acc[k] += f64::from(x[k]) * w[k];
+                    }
+                }
+                for (k, (&x, &w)) in xs.remainder().iter().zip(ws.remainder()).enumerate() {
+                    acc[k] += f64::from(x) * w;
+                }
+            }
         }
+        (acc[0] + acc[1]) + (acc[2] + acc[3])
     }
 
     /// Calls `f(index, value)` for every non-zero entry (every entry of a dense row).
@@ -104,6 +126,13 @@ pub enum Action {
 }
 
 impl Action {
+    pub fn as_continuous(&self) -> Option<f32> {
+        match *self {
+            Action::Continuous(v) => Some(v),
+            _ => None,
+        }
+    }
+
     pub fn as_class(&self) -> Option<u32> {
         match *self {
             Action::Class(c) => Some(c),

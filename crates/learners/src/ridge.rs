@@ -142,10 +142,7 @@ impl RidgeStats {
 }
 
 fn label_value(action: &Action) -> f64 {
-    match *action {
-        Action::Continuous(v) => f64::from(v),
-        _ => f64::NAN,
-    }
+    action.as_continuous().map_or(f64::NAN, f64::from)
 }
 
 impl Ridge {

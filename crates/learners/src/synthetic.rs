@@ -128,13 +128,7 @@ pub fn r2(data: &Dataset, predict: impl Fn(FeatureRow<'_>) -> f64) -> f64 {
     let ys: Vec<f64> = data
         .labels()
         .iter()
-        .map(|a| {
-            if let Action::Continuous(v) = a {
-                f64::from(*v)
-            } else {
-                f64::NAN
-            }
-        })
+        .map(|a| a.as_continuous().map_or(f64::NAN, f64::from))
         .collect();
     let mean = ys.iter().sum::<f64>() / ys.len() as f64;
     let total: f64 = ys.iter().map(|y| (y - mean).powi(2)).sum();

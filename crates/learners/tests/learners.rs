@@ -32,13 +32,7 @@ fn ridge_by_the_book(data: &Dataset, lambda: f64) -> (Vec<f64>, f64) {
     let y: Vec<f64> = data
         .labels()
         .iter()
-        .map(|a| {
-            if let Action::Continuous(v) = a {
-                f64::from(*v)
-            } else {
-                0.0
-            }
-        })
+        .map(|a| a.as_continuous().map_or(0.0, f64::from))
         .collect();
     let mx: Vec<f64> = (0..d)
         .map(|j| x.iter().map(|r| r[j]).sum::<f64>() / n as f64)
