@@ -144,18 +144,18 @@ impl Level {
             let value_column = lines[k - 1].find(value).map_or(1, |i| i + 1);
             match key {
                 "name" => name = Some(value.to_string()),
-                "time" => {
-                    match value.parse::<u32>() {
-                        Ok(t) if (1..=999).contains(&t) => time_limit = Some(t),
-                        _ => return Err(err(
+                "time" => match value.parse::<u32>() {
+                    Ok(t) if (1..=999).contains(&t) => time_limit = Some(t),
+                    _ => {
+                        return Err(err(
                             k,
                             value_column,
                             format!(
                                 "field `time` must be whole seconds in 1..=999, found `{value}`"
                             ),
-                        )),
+                        ))
                     }
-                }
+                },
                 other => {
                     return Err(err(
                         k,
