@@ -1,0 +1,164 @@
+//! The kart's motion: a fixed speed, steering that sets the turn rate through a little inertia,
+//! physics at [`PHYSICS_HZ`], steering decisions at [`CONTROL_HZ`]. There are no walls: leaving
+//! the road is a fall, after which the kart is put back on the centre line at the nearest
+//! point, facing along it.
+
+use crate::track::Track;
+
+pub const PHYSICS_HZ: f64 = 30.0;
+pub const CONTROL_HZ: f64 = 5.0;
+/// Physics steps per steering decision.
+pub const STEPS_PER_DECISION: usize = (PHYSICS_HZ / CONTROL_HZ) as usize;
+
+/// How the kart moves.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Dynamics {
+    /// Metres per second, constant.
+    pub speed: f64,
+    /// Turn rate at full steering, radians per second.
+    pub max_turn_rate: f64,
+    /// Time constant of the steering's response, seconds.
+    pub lag: f64,
+}
+
+impl Default for Dynamics {
+    fn default() -> Self {
+        // 18 m/s with a tightest turn of 8 m radius.
+        Dynamics {
+            speed: 18.0,
+            max_turn_rate: 18.0 / 8.0,
+            lag: 0.15,
+        }
+    }
+}
+
+/// Everything that changes while the kart drives.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Kart {
+    pub x: f64,
+    pub y: f64,
+    pub heading: f64,
+    pub turn_rate: f64,
+    /// The steering held until the next decision, in [-1, 1].
+    pub steering: f64,
+    /// Nearest centre-line sample.
+    pub sample: usize,
+    /// Distance driven along the centre line since the start (falls do not move it back).
+    pub progress: f64,
+    pub falls: u32,
+    pub steps: u64,
+}
+
+/// Samples searched either side of the last nearest one (the kart moves 0.6 m a step).
+const SEARCH_WINDOW: usize = 40;
+
+impl Kart {
+    /// A kart at the start of `track`, facing along it.
+    pub fn at_start(track: &Track) -> Kart {
+        let s = track.samples()[0];
+        Kart {
+            x: s.x,
+            y: s.y,
+            heading: s.heading,
+            turn_rate: 0.0,
+            steering: 0.0,
+            sample: 0,
+            progress: 0.0,
+            falls: 0,
+            steps: 0,
+        }
+    }
+
+    /// Completed laps.
+    pub fn laps(&self, track: &Track) -> u32 {
+        (self.progress / track.length()).floor() as u32
+    }
+
+    /// Signed distance from the centre line, positive to the left.
+    pub fn offset(&self, track: &Track) -> f64 {
+        track.lateral(self.sample, self.x, self.y)
+    }
+
+    /// One physics step. Returns whether the kart fell (and was put back).
+    pub fn step(&mut self, track: &Track, dynamics: &Dynamics) -> bool {
+        let dt = 1.0 / PHYSICS_HZ;
+        let target = self.steering.clamp(-1.0, 1.0) * dynamics.max_turn_rate;
+        self.turn_rate += (target - self.turn_rate) * (1.0 - (-dt / dynamics.lag).exp());
+        self.heading += self.turn_rate * dt;
+        self.x += dynamics.speed * self.heading.cos() * dt;
+        self.y += dynamics.speed * self.heading.sin() * dt;
+        self.steps += 1;
+        let previous = self.sample;
+        self.sample = track.nearest(self.x, self.y, Some(previous), SEARCH_WINDOW);
+        let n = track.samples().len() as i64;
+        let moved = (self.sample as i64 - previous as i64 + n / 2).rem_euclid(n) - n / 2;
+        self.progress = (self.progress + moved as f64 * track.length() / n as f64).max(0.0);
+        let half_width = track.samples()[self.sample].width / 2.0;
+        if self.offset(track).abs() > half_width {
+            let s = track.samples()[self.sample];
+            (self.x, self.y, self.heading, self.turn_rate) = (s.x, s.y, s.heading, 0.0);
+            self.falls += 1;
+            return true;
+        }
+        false
+    }
+
+    /// Holds `steering` for one decision period ([`STEPS_PER_DECISION`] physics steps).
+    pub fn decide(&mut self, track: &Track, dynamics: &Dynamics, steering: f64) -> u32 {
+        self.steering = if steering.is_finite() {
+            steering.clamp(-1.0, 1.0)
+        } else {
+            0.0
+        };
+        (0..STEPS_PER_DECISION)
+            .map(|_| u32::from(self.step(track, dynamics)))
+            .sum()
+    }
+}
+
+/// The expert: pure pursuit of the centre line with full state.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PurePursuit {
+    /// Metres ahead on the centre line to aim at.
+    pub look_ahead: f64,
+}
+
+impl Default for PurePursuit {
+    fn default() -> Self {
+        PurePursuit { look_ahead: 10.0 }
+    }
+}
+
+impl PurePursuit {
+    /// Steering in [-1, 1] that turns the kart onto the arc through the look-ahead point.
+    pub fn steer(&self, track: &Track, dynamics: &Dynamics, kart: &Kart) -> f64 {
+        let target = track.ahead(kart.sample, self.look_ahead);
+        let (dx, dy) = (target.x - kart.x, target.y - kart.y);
+        let alpha = dy.atan2(dx) - kart.heading;
+        let alpha =
+            (alpha + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+        let distance = dx.hypot(dy).max(1.0);
+        let curvature = 2.0 * alpha.sin() / distance;
+        (dynamics.speed * curvature / dynamics.max_turn_rate).clamp(-1.0, 1.0)
+    }
+}
+
+/// Drives `laps` laps with `steer` choosing the steering at every decision; returns the kart.
+pub fn drive(
+    track: &Track,
+    dynamics: &Dynamics,
+    laps: u32,
+    mut steer: impl FnMut(&Kart) -> f64,
+) -> Kart {
+    let mut kart = Kart::at_start(track);
+    // A lap at full speed takes length / speed seconds; allow three times that before giving up.
+    let max_decisions =
+        (3.0 * f64::from(laps) * track.length() / dynamics.speed * CONTROL_HZ).ceil() as u64 + 10;
+    let mut decisions = 0;
+    while kart.laps(track) < laps && decisions < max_decisions {
+        let u = steer(&kart);
+        kart.decide(track, dynamics, u);
+        decisions += 1;
+    }
+    kart
+}
