@@ -2,13 +2,15 @@
 //! (their text format and the sampled centre line), the kart's fixed-speed dynamics with falls
 //! and respawns, lap counting, the pure-pursuit expert, and CIELAB colour for features.
 //!
-//! The offscreen wgpu renderer and the image features come with the kart issue still open; this
-//! crate knows nothing of learners.
+//! It renders the chase view offscreen with wgpu and turns it into the paper's features. It knows
+//! nothing of learners.
 
 pub mod lab;
+pub mod render;
 pub mod sim;
 pub mod track;
 
 pub use lab::{srgb8_to_lab, srgb_to_lab};
+pub use render::{Camera, RenderError, Renderer};
 pub use sim::{drive, Dynamics, Kart, PurePursuit};
 pub use track::{ControlPoint, Track, TrackError};
