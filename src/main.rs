@@ -30,11 +30,24 @@ enum Command {
     Chain(commands::chain::ChainArgs),
     /// The paper's handwriting experiment on Taskar's OCR letters.
     Ocr(commands::ocr::OcrArgs),
-    /// Speed benchmarks (`bench learners`).
+    /// PNG frames of an episode, rendered headless (`frames kart`).
+    Frames(commands::frames::FramesArgs),
+    /// Speed benchmarks (`bench learners`, `bench kart`).
     Bench(commands::bench::BenchArgs),
 }
 
-fn main() -> Result<()> {
+fn main() -> std::process::ExitCode {
+    match run() {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            // The whole chain of causes, one line, without a backtrace: these are messages for users.
+            eprintln!("error: {e:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+fn run() -> Result<()> {
     let cli = Cli::parse();
     rayon::ThreadPoolBuilder::new()
         .num_threads(cli.threads)
@@ -45,6 +58,7 @@ fn main() -> Result<()> {
         Command::Theory(args) => commands::theory::run(args)?,
         Command::Chain(args) => commands::chain::run(args)?,
         Command::Ocr(args) => commands::ocr::run(args)?,
+        Command::Frames(args) => commands::frames::run(args)?,
         Command::Bench(args) => commands::bench::run(args)?,
     }
     eprintln!("done in {:.1} s", started.elapsed().as_secs_f64());

@@ -264,3 +264,47 @@ fn ocr_refuses_bad_input_clearly() {
         "{err}"
     );
 }
+
+#[test]
+fn kart_frames_and_bench_run_headless() {
+    let dir = out_dir("kart-frames");
+    let root = env!("CARGO_MANIFEST_DIR");
+    let track = format!("{root}/tracks/oval.txt");
+    let stdout = ok(&dagger_lab(&[
+        "frames",
+        "kart",
+        "--track",
+        &track,
+        "--decisions",
+        "2",
+        "--out",
+        dir.to_str().unwrap(),
+    ]));
+    assert!(stdout.contains("wrote 2 frames of oval"), "{stdout}");
+    for k in 0..2 {
+        let png = std::fs::read(dir.join(format!("frame-{k:04}.png"))).unwrap();
+        assert_eq!(&png[1..4], b"PNG");
+        // Width and height in the IHDR chunk.
+        assert_eq!(u32::from_be_bytes(png[16..20].try_into().unwrap()), 800);
+        assert_eq!(u32::from_be_bytes(png[20..24].try_into().unwrap()), 600);
+    }
+    let json = ok(&dagger_lab(&[
+        "bench", "kart", "--json", "--frames", "10", "--track", &track,
+    ]));
+    let value: serde_json::Value = serde_json::from_str(json.trim()).unwrap();
+    assert!(value["render_800x600_fps"].as_f64().unwrap() > 0.0);
+    assert!(value["features_fps"].as_f64().unwrap() > 0.0);
+    assert!(!value["adapter"].as_str().unwrap().is_empty());
+    let err = refused(&[
+        "frames",
+        "kart",
+        "--track",
+        &format!("{root}/README.md"),
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(
+        err.contains("README.md, line 1: the first line must be `dagger-lab track 1`"),
+        "{err}"
+    );
+}

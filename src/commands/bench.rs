@@ -20,6 +20,68 @@ pub struct BenchArgs {
 pub enum BenchWhat {
     /// Fit times of the base learners on synthetic data with a planted linear model.
     Learners(LearnerBenchArgs),
+    /// Kart rendering: full 800x600 frames with readback, and complete feature vectors, per second.
+    Kart(KartBenchArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct KartBenchArgs {
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    pub json: bool,
+    /// Frames rendered for each figure (after 10 warm-up frames).
+    #[arg(long, default_value_t = 300, value_parser = clap::value_parser!(u32).range(1..))]
+    pub frames: u32,
+    /// Track file (default: tracks/star.txt).
+    #[arg(long, default_value = "tracks/star.txt")]
+    pub track: std::path::PathBuf,
+}
+
+fn kart_bench(args: &KartBenchArgs) -> Result<()> {
+    use kart::{render, Dynamics, Kart, PurePursuit, Renderer, Track};
+    let track = Track::load(&args.track)?;
+    let mut renderer = Renderer::new(&track)?;
+    let (dynamics, expert) = (Dynamics::default(), PurePursuit::default());
+    // The expert's states along a lap, so that every frame shows something new.
+    let mut kart = Kart::at_start(&track);
+    let mut states = Vec::new();
+    for _ in 0..args.frames + 10 {
+        let u = expert.steer(&track, &dynamics, &kart);
+        kart.decide(&track, &dynamics, u);
+        states.push(kart);
+    }
+    let per_second = |renderer: &mut Renderer, features: bool| -> Result<f64> {
+        for s in &states[..10] {
+            renderer.render(&track, s, render::FRAME)?;
+        }
+        let start = Instant::now();
+        for s in &states[10..] {
+            if features {
+                std::hint::black_box(renderer.features(&track, s)?);
+            } else {
+                std::hint::black_box(renderer.render(&track, s, render::FRAME)?);
+            }
+        }
+        Ok(f64::from(args.frames) / start.elapsed().as_secs_f64())
+    };
+    let frames = per_second(&mut renderer, false)?;
+    let features = per_second(&mut renderer, true)?;
+    if args.json {
+        println!(
+            "{}",
+            json!({"render_800x600_fps": frames, "features_fps": features, "adapter": renderer.adapter})
+        );
+    } else {
+        print_table(
+            &["adapter", "800x600 frames/s", "feature vectors/s"],
+            &[vec![
+                renderer.adapter.clone(),
+                format!("{frames:.0}"),
+                format!("{features:.0}"),
+            ]],
+        );
+    }
+    Ok(())
 }
 
 #[derive(Args, Debug)]
@@ -41,6 +103,7 @@ pub struct LearnerBenchArgs {
 pub fn run(args: &BenchArgs) -> Result<()> {
     match &args.what {
         BenchWhat::Learners(a) => learners_bench(a),
+        BenchWhat::Kart(a) => kart_bench(a),
     }
 }
 

@@ -2,5 +2,6 @@
 
 pub mod bench;
 pub mod chain;
+pub mod frames;
 pub mod ocr;
 pub mod theory;

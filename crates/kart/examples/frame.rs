@@ -4,7 +4,10 @@ use kart::{render, Dynamics, Kart, PurePursuit, Renderer, Track};
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let track = Track::load(std::path::Path::new(args.first().map_or("tracks/star.txt", String::as_str))).unwrap_or_else(|e| panic!("{e}"));
+    let track = Track::load(std::path::Path::new(
+        args.first().map_or("tracks/star.txt", String::as_str),
+    ))
+    .unwrap_or_else(|e| panic!("{e}"));
     let (dynamics, expert) = (Dynamics::default(), PurePursuit::default());
     let mut kart = Kart::at_start(&track);
     for _ in 0..15 {
@@ -14,6 +17,14 @@ fn main() {
     let mut renderer = Renderer::new(&track).unwrap_or_else(|e| panic!("{e}"));
     println!("adapter: {}", renderer.adapter);
     let (w, h) = render::FRAME;
-    let pixels = renderer.render(&track, &kart, render::FRAME).unwrap_or_else(|e| panic!("{e}"));
-    render::write_png(std::path::Path::new(args.get(1).map_or("frame.png", String::as_str)), &pixels, w, h).expect("write the PNG");
+    let pixels = renderer
+        .render(&track, &kart, render::FRAME)
+        .unwrap_or_else(|e| panic!("{e}"));
+    render::write_png(
+        std::path::Path::new(args.get(1).map_or("frame.png", String::as_str)),
+        &pixels,
+        w,
+        h,
+    )
+    .expect("write the PNG");
 }

@@ -67,11 +67,20 @@ pub struct Track {
 
 /// A track file that does not follow the format; `line` counts from 1.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{source_name}, line {line}: {problem}")]
+#[error("{source_name}{}: {problem}", at_line(*.line))]
 pub struct TrackError {
     pub source_name: String,
     pub line: usize,
     pub problem: String,
+}
+
+/// `, line N` for errors in the text, nothing for a file that could not be read (line 0).
+fn at_line(line: usize) -> String {
+    if line > 0 {
+        format!(", line {line}")
+    } else {
+        String::new()
+    }
 }
 
 fn catmull_rom(p0: f64, p1: f64, p2: f64, p3: f64, t: f64) -> f64 {

@@ -28,7 +28,7 @@ pub struct Letters {
 /// A line of the file that is not what the format says.
 #[derive(Debug, thiserror::Error)]
 pub enum OcrDataError {
-    #[error("{path}: cannot read: {source}")]
+    #[error("{path}: cannot read")]
     Io {
         path: PathBuf,
         source: std::io::Error,

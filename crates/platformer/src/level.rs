@@ -40,12 +40,21 @@ pub struct Level {
 
 /// A level file that does not follow the format; `line` and `column` count from 1.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("{source_name}:{line}:{column}: {problem}")]
+#[error("{source_name}{}: {problem}", at(*.line, *.column))]
 pub struct LevelError {
     pub source_name: String,
     pub line: usize,
     pub column: usize,
     pub problem: String,
+}
+
+/// `:line:column` for errors in the text, nothing for a file that could not be read (line 0).
+fn at(line: usize, column: usize) -> String {
+    if line > 0 {
+        format!(":{line}:{column}")
+    } else {
+        String::new()
+    }
 }
 
 impl Level {

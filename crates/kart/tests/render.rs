@@ -1,0 +1,131 @@
+//! The renderer against a stored reference frame, and the features' shape. These tests need a
+//! graphics adapter (Mesa's llvmpipe is enough) and fail, saying what to install, without one.
+
+use std::path::Path;
+
+use kart::{render, Dynamics, Kart, PurePursuit, Renderer, Track};
+
+fn oval() -> Track {
+    Track::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tracks/oval.txt")).unwrap()
+}
+
+/// The expert's kart `decisions` steering decisions into a lap.
+fn kart_after(track: &Track, decisions: usize) -> Kart {
+    let (dynamics, expert) = (Dynamics::default(), PurePursuit::default());
+    let mut kart = Kart::at_start(track);
+    for _ in 0..decisions {
+        let u = expert.steer(track, &dynamics, &kart);
+        kart.decide(track, &dynamics, u);
+    }
+    kart
+}
+
+fn renderer(track: &Track) -> Renderer {
+    Renderer::new(track).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn read_png(path: &Path) -> (Vec<u8>, u32, u32) {
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    buf.truncate(info.buffer_size());
+    (buf, info.width, info.height)
+}
+
+#[test]
+fn a_frame_matches_the_stored_reference() {
+    let track = oval();
+    let kart = kart_after(&track, 15);
+    let mut r = renderer(&track);
+    let pixels = r.render(&track, &kart, render::FRAME).unwrap();
+    let reference = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/reference/oval-3s.png");
+    if std::env::var_os("KART_WRITE_REFERENCE").is_some() {
+        render::write_png(&reference, &pixels, render::FRAME.0, render::FRAME.1).unwrap();
+    }
+    let (want, w, h) = read_png(&reference);
+    assert_eq!((w, h), render::FRAME);
+    assert_eq!(want.len(), pixels.len());
+    // Rasterisers may differ on edge pixels: most pixels must match closely, and on average.
+    let diffs: Vec<u32> = pixels
+        .iter()
+        .zip(&want)
+        .map(|(a, b)| u32::from(a.abs_diff(*b)))
+        .collect();
+    let mean = diffs.iter().sum::<u32>() as f64 / diffs.len() as f64;
+    let close = diffs
+        .chunks(4)
+        .filter(|px| px.iter().all(|&d| d <= 24))
+        .count() as f64
+        / (diffs.len() / 4) as f64;
+    assert!(
+        mean < 2.0 && close > 0.98,
+        "adapter {}: mean difference {mean}, {close} of pixels close",
+        r.adapter
+    );
+}
+
+#[test]
+fn the_view_shows_road_below_and_space_above() {
+    let track = oval();
+    let kart = kart_after(&track, 5);
+    let mut r = renderer(&track);
+    let (w, h) = render::FRAME;
+    let pixels = r.render(&track, &kart, render::FRAME).unwrap();
+    let at = |x: u32, y: u32| {
+        let p = ((y * w + x) * 4) as usize;
+        [pixels[p], pixels[p + 1], pixels[p + 2]]
+    };
+    let road = track.colours.road;
+    let bottom = at(w / 2, h - 5);
+    assert!(
+        bottom.iter().zip(&road).all(|(a, b)| a.abs_diff(*b) <= 8),
+        "road under the camera: {bottom:?}"
+    );
+    let space = track.colours.space;
+    let space_pixels = (0..w).filter(|&x| at(x, 5) == space).count();
+    assert!(space_pixels > w as usize / 2, "space above the horizon");
+}
+
+#[test]
+fn features_are_1425_lab_numbers_and_follow_the_view() {
+    let track = oval();
+    let mut r = renderer(&track);
+    let start = r.features(&track, &Kart::at_start(&track)).unwrap();
+    assert_eq!(start.len(), render::FEATURES);
+    assert_eq!(start.len(), 1_425);
+    for cell in start.chunks(3) {
+        assert!(
+            (0.0..=100.0).contains(&cell[0]) && cell[1].abs() < 130.0 && cell[2].abs() < 130.0,
+            "{cell:?}"
+        );
+    }
+    assert_eq!(
+        start,
+        r.features(&track, &Kart::at_start(&track)).unwrap(),
+        "the same state, the same features"
+    );
+    let later = r.features(&track, &kart_after(&track, 20)).unwrap();
+    assert_ne!(start, later, "another place, another view");
+    // The bottom row of cells is road: grey, so a and b near zero.
+    let bottom = &start[18 * 25 * 3..];
+    assert!(
+        bottom
+            .chunks(3)
+            .take(25)
+            .filter(|c| c[1].abs() < 5.0 && c[2].abs() < 10.0)
+            .count()
+            > 15
+    );
+}
+
+#[test]
+fn averaging_to_the_grid_is_exact_on_flat_colour() {
+    let (w, h) = render::FEATURE_FRAME;
+    let pixels: Vec<u8> = (0..w * h).flat_map(|_| [255u8, 0, 0, 255]).collect();
+    let lab = render::average_to_lab(&pixels, w, h);
+    assert_eq!(lab.len(), 1_425);
+    assert!(lab
+        .chunks(3)
+        .all(|c| (c[0] - 53.24).abs() < 0.05 && (c[1] - 80.09).abs() < 0.05));
+}
