@@ -83,6 +83,7 @@ pub fn learning_curves(
         let mut chart = ChartBuilder::on(&root)
             .caption(title, ("sans-serif", 24))
             .margin(16)
+            .margin_right(40)
             .x_label_area_size(48)
             .y_label_area_size(72)
             .build_cartesian_2d(x0..x1, (y0 - pad)..(y1 + pad))?;

@@ -12,5 +12,5 @@ pub mod track;
 
 pub use lab::{srgb8_to_lab, srgb_to_lab};
 pub use render::{Camera, RenderError, Renderer};
-pub use sim::{drive, Dynamics, Kart, PurePursuit};
+pub use sim::{drive, Dynamics, HumanLike, Kart, PurePursuit};
 pub use track::{ControlPoint, Track, TrackError};

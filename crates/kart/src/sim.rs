@@ -143,6 +143,49 @@ impl PurePursuit {
     }
 }
 
+/// A human-like driver: the expert's steering, seen `delay` decisions late (reaction time) and
+/// perturbed by Gaussian noise of standard deviation `noise`, from its own seeded generator.
+#[derive(Clone, Debug)]
+pub struct HumanLike {
+    pub expert: PurePursuit,
+    pub noise: f64,
+    pub delay: usize,
+    rng: rand_chacha::ChaCha8Rng,
+    pending: std::collections::VecDeque<f64>,
+}
+
+impl HumanLike {
+    pub fn new(expert: PurePursuit, noise: f64, delay: usize, seed: u64) -> HumanLike {
+        use rand::SeedableRng;
+        HumanLike {
+            expert,
+            noise,
+            delay,
+            rng: rand_chacha::ChaCha8Rng::seed_from_u64(seed),
+            pending: Default::default(),
+        }
+    }
+
+    /// The steering for this decision.
+    pub fn steer(&mut self, track: &Track, dynamics: &Dynamics, kart: &Kart) -> f64 {
+        use rand::Rng;
+        self.pending
+            .push_back(self.expert.steer(track, dynamics, kart));
+        let seen = if self.pending.len() > self.delay {
+            self.pending.pop_front().unwrap_or(0.0)
+        } else {
+            0.0
+        };
+        // Box-Muller.
+        let (u, v): (f64, f64) = (
+            self.rng.random::<f64>().max(f64::MIN_POSITIVE),
+            self.rng.random(),
+        );
+        let gauss = (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos();
+        (seen + self.noise * gauss).clamp(-1.0, 1.0)
+    }
+}
+
 /// Drives `laps` laps with `steer` choosing the steering at every decision; returns the kart.
 pub fn drive(
     track: &Track,

@@ -2,7 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
-use kart::{drive, srgb8_to_lab, ControlPoint, Dynamics, Kart, PurePursuit, Track};
+use kart::{drive, srgb8_to_lab, ControlPoint, Dynamics, HumanLike, Kart, PurePursuit, Track};
 
 fn shipped() -> Vec<(PathBuf, Track)> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tracks");
@@ -242,4 +242,33 @@ fn track_errors_name_the_line_and_field() {
         missing.contains("/nonexistent/t.txt") && missing.contains("cannot read"),
         "{missing}"
     );
+}
+
+#[test]
+fn a_human_like_driver_is_noisy_late_and_reproducible() {
+    let dynamics = Dynamics::default();
+    let oval = shipped()
+        .into_iter()
+        .find(|t| t.1.name == "oval")
+        .unwrap()
+        .1;
+    let run = |noise: f64, delay: usize, seed: u64| {
+        let mut human = HumanLike::new(PurePursuit::default(), noise, delay, seed);
+        drive(&oval, &dynamics, 1, |k| human.steer(&oval, &dynamics, k))
+    };
+    // Without noise or delay it is the expert.
+    let expert = PurePursuit::default();
+    assert_eq!(
+        run(0.0, 0, 1),
+        drive(&oval, &dynamics, 1, |k| expert.steer(&oval, &dynamics, k))
+    );
+    assert_eq!(
+        run(0.2, 0, 7),
+        run(0.2, 0, 7),
+        "the same seed, the same lap"
+    );
+    assert_ne!(run(0.2, 0, 7), run(0.2, 0, 8));
+    // A little noise keeps it on the easy track; a full decision of reaction time does not.
+    assert_eq!(run(0.1, 0, 3).falls, 0);
+    assert!(run(0.0, 1, 3).falls > 0);
 }
