@@ -8,9 +8,11 @@
 pub mod lab;
 pub mod render;
 pub mod sim;
+pub mod task;
 pub mod track;
 
 pub use lab::{srgb8_to_lab, srgb_to_lab};
 pub use render::{Camera, RenderError, Renderer};
 pub use sim::{drive, Dynamics, HumanLike, Kart, PurePursuit};
+pub use task::{Drive, KartTask};
 pub use track::{ControlPoint, Track, TrackError};

@@ -129,3 +129,50 @@ fn averaging_to_the_grid_is_exact_on_flat_colour() {
         .chunks(3)
         .all(|c| (c[0] - 53.24).abs() < 0.05 && (c[1] - 80.09).abs() < 0.05));
 }
+
+#[test]
+fn the_kart_task_drives_laps_with_the_expert_and_scores_falls_per_lap() {
+    use imitation::rollout::{run_episode, Controller, Labels};
+    use imitation::{Env, EpisodeSpec, Split};
+    let task = kart::KartTask::new(oval(), 1).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(task.feature_space().dim(), 1_425);
+    let spec = EpisodeSpec {
+        split: Split::Train,
+        iteration: 1,
+        index: 0,
+        seed: 3,
+    };
+    let controller: Controller<learners_free::Never> = Controller {
+        expert_weight: 1.0,
+        learned: None,
+        labels: Labels::Every,
+    };
+    let episode = run_episode(&task, &PurePursuit::default(), &controller, &spec);
+    assert_eq!(episode.metric.value, 0.0, "the expert does not fall");
+    let laps_decisions = (task.track.length() / task.dynamics.speed * 5.0).round() as u32;
+    assert!(
+        episode.steps.abs_diff(laps_decisions) <= 2,
+        "{} decisions for a lap of {laps_decisions}",
+        episode.steps
+    );
+    let samples = episode.samples.unwrap();
+    assert_eq!(
+        samples.len() as u32,
+        episode.steps,
+        "every visited state is labelled"
+    );
+    assert!(samples
+        .labels()
+        .iter()
+        .all(|a| a.as_continuous().is_some_and(|s| (-1.0..=1.0).contains(&s))));
+}
+
+/// A learned-policy type for roll-outs where only the expert acts.
+mod learners_free {
+    pub struct Never;
+    impl imitation::Policy for Never {
+        fn act(&self, _: imitation::FeatureRow<'_>) -> imitation::Action {
+            unreachable!("only the expert acts")
+        }
+    }
+}

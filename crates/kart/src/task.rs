@@ -1,0 +1,113 @@
+//! The kart as an imitation-learning environment: the state is the kart on a track, the
+//! features are the rendered view's 1,425 LAB numbers, the action is the steering, and the
+//! metric is falls per lap.
+
+use std::sync::Mutex;
+
+use imitation::{
+    Action, ActionSpace, Env, EpisodeMetric, EpisodeSpec, Expert, FeatureSpace, Features, Progress,
+};
+
+use crate::render::{RenderError, Renderer, FEATURES};
+use crate::sim::{Dynamics, Kart, PurePursuit, CONTROL_HZ};
+use crate::track::Track;
+
+/// Laps on one track; every episode starts at the start line.
+pub struct KartTask {
+    pub track: Track,
+    pub dynamics: Dynamics,
+    pub laps: u32,
+    /// One renderer for all worker threads: the rasteriser is the bottleneck either way, and
+    /// rendering is a pure function of the state, so the order of use does not change results.
+    renderer: Mutex<Renderer>,
+}
+
+/// An episode: the kart and how many decisions it has made.
+#[derive(Clone, Debug)]
+pub struct Drive {
+    pub kart: Kart,
+    pub decisions: u64,
+}
+
+impl KartTask {
+    pub fn new(track: Track, laps: u32) -> Result<KartTask, RenderError> {
+        let renderer = Mutex::new(Renderer::new(&track)?);
+        Ok(KartTask {
+            track,
+            dynamics: Dynamics::default(),
+            laps: laps.max(1),
+            renderer,
+        })
+    }
+
+    /// Decisions after which an episode stops even if its laps are not done (3x a clean drive).
+    fn max_decisions(&self) -> u64 {
+        (3.0 * f64::from(self.laps) * self.track.length() / self.dynamics.speed * CONTROL_HZ).ceil()
+            as u64
+    }
+}
+
+impl Env for KartTask {
+    type State = Drive;
+
+    fn feature_space(&self) -> FeatureSpace {
+        FeatureSpace::Dense { dim: FEATURES }
+    }
+
+    fn action_space(&self) -> ActionSpace {
+        ActionSpace::Continuous
+    }
+
+    fn metric_name(&self) -> &'static str {
+        "falls_per_lap"
+    }
+
+    fn higher_is_better(&self) -> bool {
+        false
+    }
+
+    fn reset(&self, _episode: &EpisodeSpec) -> Drive {
+        Drive {
+            kart: Kart::at_start(&self.track),
+            decisions: 0,
+        }
+    }
+
+    fn observe(&self, state: &Drive, features: &mut Features) {
+        let Features::Dense(values) = features else {
+            unreachable!("kart features are dense")
+        };
+        let lab = self
+            .renderer
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner())
+            .features(&self.track, &state.kart)
+            .unwrap_or_else(|e| panic!("rendering failed mid-episode: {e}"));
+        values.copy_from_slice(&lab);
+    }
+
+    fn step(&self, state: &mut Drive, action: Action) -> Progress {
+        let steering = action.as_continuous().map_or(0.0, f64::from);
+        state.kart.decide(&self.track, &self.dynamics, steering);
+        state.decisions += 1;
+        if state.kart.laps(&self.track) >= self.laps || state.decisions >= self.max_decisions() {
+            Progress::Done
+        } else {
+            Progress::Running
+        }
+    }
+
+    fn metric(&self, state: &Drive) -> EpisodeMetric {
+        let laps = (state.kart.progress / self.track.length()).max(0.25);
+        EpisodeMetric {
+            value: f64::from(state.kart.falls) / laps,
+            weight: 1.0,
+        }
+    }
+}
+
+impl Expert<KartTask> for PurePursuit {
+    fn act(&self, env: &KartTask, state: &Drive, _: &mut imitation::seed::Rng) -> Action {
+        Action::Continuous(self.steer(&env.track, &env.dynamics, &state.kart) as f32)
+    }
+}
