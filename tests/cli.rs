@@ -102,6 +102,8 @@ fn chain_results(threads: &str, name: &str) -> Vec<u8> {
         "--out",
         dir.to_str().unwrap(),
     ]));
+    let png = std::fs::read(dir.join("curves.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG", "curves.png is a PNG");
     std::fs::read(dir.join("results.csv")).unwrap()
 }
 
