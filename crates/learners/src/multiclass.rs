@@ -402,16 +402,12 @@ impl Multiclass {
                         if old_alpha.len() != old_rows.len() {
                             return Vec::new();
                         }
-                        let mut position = vec![usize::MAX; old.len()];
-                        old_rows
-                            .iter()
-                            .enumerate()
-                            .for_each(|(p, &r)| position[r] = p);
+                        // The old problem's rows are sorted: find each shared row by bisection.
                         rows.iter()
                             .map(|&r| {
-                                was[r].map_or(0.0, |o| {
-                                    old_alpha.get(position[o]).copied().unwrap_or(0.0)
-                                })
+                                was[r]
+                                    .and_then(|o| old_rows.binary_search(&o).ok())
+                                    .map_or(0.0, |p| old_alpha[p])
                             })
                             .collect()
                     })

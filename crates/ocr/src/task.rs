@@ -33,12 +33,13 @@ pub struct Reading {
 
 impl OcrTask {
     /// Fold `test_fold` is the test set; the other folds train. Validation (DAgger's choice of
-    /// policy) reads the training words again: the protocol has no other held-out data.
+    /// policy) reads every fourth training word again: the protocol has no other held-out data.
     pub fn fold(data: Arc<Letters>, test_fold: u8, structured: bool) -> OcrTask {
         let (test, train): (Vec<usize>, Vec<usize>) =
             (0..data.words.len()).partition(|&w| data.words[w].fold == test_fold);
         OcrTask {
-            validation: train.clone(),
+            // Every fourth training word: enough to rank DAgger's policies, a quarter of the cost.
+            validation: train.iter().copied().step_by(4).collect(),
             data,
             train,
             test,
