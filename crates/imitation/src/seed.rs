@@ -26,6 +26,14 @@ pub fn rng(base: u64, path: &[u64]) -> Rng {
     Rng::seed_from_u64(derive(base, path))
 }
 
+/// A standard normal number (Box-Muller), drawing two uniforms from `rng`.
+pub fn normal(rng: &mut Rng) -> f64 {
+    use rand::Rng as _;
+    let u: f64 = rng.random::<f64>().max(f64::MIN_POSITIVE);
+    let v: f64 = rng.random();
+    (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -150,7 +150,7 @@ pub struct HumanLike {
     pub expert: PurePursuit,
     pub noise: f64,
     pub delay: usize,
-    rng: rand_chacha::ChaCha8Rng,
+    rng: imitation::seed::Rng,
     pending: std::collections::VecDeque<f64>,
 }
 
@@ -161,14 +161,13 @@ impl HumanLike {
             expert,
             noise,
             delay,
-            rng: rand_chacha::ChaCha8Rng::seed_from_u64(seed),
+            rng: imitation::seed::Rng::seed_from_u64(seed),
             pending: Default::default(),
         }
     }
 
     /// The steering for this decision.
     pub fn steer(&mut self, track: &Track, dynamics: &Dynamics, kart: &Kart) -> f64 {
-        use rand::Rng;
         self.pending
             .push_back(self.expert.steer(track, dynamics, kart));
         let seen = if self.pending.len() > self.delay {
@@ -176,14 +175,15 @@ impl HumanLike {
         } else {
             0.0
         };
-        // Box-Muller.
-        let (u, v): (f64, f64) = (
-            self.rng.random::<f64>().max(f64::MIN_POSITIVE),
-            self.rng.random(),
-        );
-        let gauss = (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos();
+        let gauss = imitation::seed::normal(&mut self.rng);
         (seen + self.noise * gauss).clamp(-1.0, 1.0)
     }
+}
+
+/// Decisions in which `laps` laps at full speed would be driven three times over: where a drive
+/// gives up on finishing.
+pub fn decision_limit(track: &Track, dynamics: &Dynamics, laps: u32) -> u64 {
+    (3.0 * f64::from(laps) * track.length() / dynamics.speed * CONTROL_HZ).ceil() as u64
 }
 
 /// Drives `laps` laps with `steer` choosing the steering at every decision; returns the kart.
@@ -195,8 +195,7 @@ pub fn drive(
 ) -> Kart {
     let mut kart = Kart::at_start(track);
     // A lap at full speed takes length / speed seconds; allow three times that before giving up.
-    let max_decisions =
-        (3.0 * f64::from(laps) * track.length() / dynamics.speed * CONTROL_HZ).ceil() as u64 + 10;
+    let max_decisions = decision_limit(track, dynamics, laps) + 10;
     let mut decisions = 0;
     while kart.laps(track) < laps && decisions < max_decisions {
         let u = steer(&kart);

@@ -9,7 +9,7 @@ use imitation::{
 };
 
 use crate::render::{RenderError, Renderer, FEATURES};
-use crate::sim::{Dynamics, Kart, PurePursuit, CONTROL_HZ};
+use crate::sim::{decision_limit, Dynamics, Kart, PurePursuit};
 use crate::track::Track;
 
 /// Laps on one track; every episode starts at the start line.
@@ -42,8 +42,7 @@ impl KartTask {
 
     /// Decisions after which an episode stops even if its laps are not done (3x a clean drive).
     fn max_decisions(&self) -> u64 {
-        (3.0 * f64::from(self.laps) * self.track.length() / self.dynamics.speed * CONTROL_HZ).ceil()
-            as u64
+        decision_limit(&self.track, &self.dynamics, self.laps)
     }
 }
 

@@ -1,5 +1,6 @@
 //! Synthetic data with a planted linear model, for tests and benchmarks.
 
+use imitation::seed::normal;
 use imitation::{seed, Action, ActionSpace, Actor, Dataset, FeatureRow, FeatureSpace, Provenance};
 use rand::Rng as _;
 
@@ -10,13 +11,6 @@ const PROVENANCE: Provenance = Provenance {
     episode: 0,
     step: 0,
 };
-
-/// A standard normal number (Box-Muller).
-fn normal(rng: &mut seed::Rng) -> f64 {
-    let u: f64 = rng.random::<f64>().max(f64::MIN_POSITIVE);
-    let v: f64 = rng.random();
-    (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
-}
 
 /// Dense rows `x ~ N(0, 1)^d`, `y = w.x + b + noise`; returns the data and the planted `(w, b)`.
 pub fn regression(n: usize, d: usize, noise: f64, seed: u64) -> (Dataset, Vec<f64>, f64) {
