@@ -22,6 +22,91 @@ pub enum BenchWhat {
     Learners(LearnerBenchArgs),
     /// Kart rendering: full 800x600 frames with readback, and complete feature vectors, per second.
     Kart(KartBenchArgs),
+    /// Platformer speed on one thread: full game steps, and a planner's snapshot-plus-step.
+    Platformer(PlatformerBenchArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct PlatformerBenchArgs {
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    pub json: bool,
+    /// Stages played (generated, seeds 0..N) at `--difficulty`.
+    #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u64).range(1..=1000))]
+    pub stages: u64,
+    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(0..=platformer::generator::TOP_DIFFICULTY as i64))]
+    pub difficulty: u32,
+    /// Timed passes over the recorded games; the median is reported.
+    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..))]
+    pub repeats: u32,
+}
+
+/// Plays stages with the planner to record what a game looks like (states and buttons), then
+/// times replaying them step by step (`game_frames_per_sec`) and branching from every recorded
+/// state with each planner action for one step (`forward_steps_per_sec`).
+fn platformer_bench(args: &PlatformerBenchArgs) -> Result<()> {
+    use platformer::planner::{Planner, ACTIONS};
+    use platformer::{generate, GameState, Stage};
+    let planner = Planner::default();
+    let mut games: Vec<(Stage, Vec<(GameState, platformer::Buttons)>)> = Vec::new();
+    for seed in 0..args.stages {
+        let stage = Stage::new(generate(seed, args.difficulty))?;
+        let mut state = stage.start();
+        let mut trace = Vec::new();
+        while !state.is_over() {
+            let buttons = planner.decide(&stage, &state).buttons;
+            for _ in 0..platformer::planner::HOLD_STEPS {
+                trace.push((state, buttons));
+                state.step(&stage, buttons);
+            }
+        }
+        games.push((stage, trace));
+    }
+    let steps: usize = games.iter().map(|(_, t)| t.len()).sum();
+    let (replay_s, _) = time(args.repeats, || {
+        for (stage, trace) in &games {
+            let mut state = trace[0].0;
+            for (_, buttons) in trace {
+                state.step(stage, *buttons);
+            }
+            std::hint::black_box(&state);
+        }
+    });
+    let (branch_s, _) = time(args.repeats, || {
+        for (stage, trace) in &games {
+            for (k, (snapshot, _)) in trace.iter().enumerate() {
+                let mut branch = *snapshot;
+                branch.step(stage, ACTIONS[k % ACTIONS.len()]);
+                std::hint::black_box(&branch);
+            }
+        }
+    });
+    let frames = steps as f64 / replay_s;
+    let forward = steps as f64 / branch_s;
+    if args.json {
+        println!(
+            "{}",
+            json!({"game_frames_per_sec": frames, "forward_steps_per_sec": forward, "steps": steps, "difficulty": args.difficulty})
+        );
+    } else {
+        print_table(
+            &[
+                "difficulty",
+                "steps timed",
+                "game frames/s",
+                "snapshot+step/s",
+                "state bytes",
+            ],
+            &[vec![
+                args.difficulty.to_string(),
+                steps.to_string(),
+                format!("{frames:.0}"),
+                format!("{forward:.0}"),
+                std::mem::size_of::<GameState>().to_string(),
+            ]],
+        );
+    }
+    Ok(())
 }
 
 #[derive(Args, Debug)]
@@ -104,6 +189,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     match &args.what {
         BenchWhat::Learners(a) => learners_bench(a),
         BenchWhat::Kart(a) => kart_bench(a),
+        BenchWhat::Platformer(a) => platformer_bench(a),
     }
 }
 

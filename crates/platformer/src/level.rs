@@ -14,6 +14,8 @@ pub const HEADER: &str = "dagger-lab level 1";
 pub const MIN_HEIGHT: usize = 8;
 pub const MAX_HEIGHT: usize = 32;
 pub const MAX_WIDTH: usize = 4096;
+/// The line of the grid's first row in files written by [`Level::to_text`].
+pub const GRID_FIRST_LINE: usize = 5;
 
 /// An enemy's place at the start of the stage, in tiles (row 0 is the top).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -213,6 +215,7 @@ impl Level {
             time_limit.unwrap_or(60),
         );
         let mut start = None;
+        let mut blocks = 0usize;
         for (r, row) in rows.iter().enumerate() {
             let line = grid_start + r + 1;
             let found = row.chars().count();
@@ -228,6 +231,19 @@ impl Level {
             }
             for (c, ch) in row.chars().enumerate() {
                 if let Some(tile) = Tile::from_char(ch) {
+                    if matches!(tile, Tile::Brick | Tile::Question(_) | Tile::Coin) {
+                        blocks += 1;
+                        if blocks > crate::game::MAX_BLOCKS {
+                            return Err(err(
+                                line,
+                                c + 1,
+                                format!(
+                                    "more than {} bricks, question blocks and coins",
+                                    crate::game::MAX_BLOCKS
+                                ),
+                            ));
+                        }
+                    }
                     level.set(c, r, tile);
                 } else if let Some(kind) = EnemyKind::from_char(ch) {
                     level.enemies.push(Spawn {

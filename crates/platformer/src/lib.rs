@@ -1,15 +1,20 @@
 //! The platformer of the Mario experiment: stages (tiles, enemies, start, time limit), their
-//! plain-text format with line-and-column errors, the procedural generator, and the player's
-//! movement over the tiles.
-//!
-//! Enemies, power states, the planner expert, features and frames come with the platformer
-//! issues still open; this crate knows nothing of learners.
+//! plain-text format with line-and-column errors, the procedural generator, the game itself
+//! (movement, power states, enemies, blocks, items, time limit), the learners' observation,
+//! frame drawing, and the planner expert. It knows the `imitation` roles (it is an `Env` with an
+//! `Expert`) and nothing of learners.
 
+pub mod draw;
+pub mod features;
+pub mod game;
 pub mod generator;
 pub mod level;
 pub mod physics;
+pub mod planner;
+pub mod task;
 pub mod tile;
 
+pub use game::{Entity, EntityKind, GameState, Outcome, Power, Stage};
 pub use generator::generate;
 pub use level::{Level, LevelError, Spawn, TILE};
 pub use physics::{Body, Buttons};

@@ -1,7 +1,11 @@
-//! The player's movement over the stage's tiles: running with momentum, a jump whose height
-//! depends on how long the button is held, gravity, and collisions with solid tiles, at 60 steps
-//! a second. Everything that moves is in [`Body`], a small `Copy` value, so a planner can
-//! snapshot and branch it; the level is read-only.
+//! Movement over the stage's tiles: running with momentum, a jump whose height depends on how
+//! long the button is held, gravity, and collisions with solid cells, at 60 steps a second.
+//! Everything that moves is in [`Body`] (and, for the whole game, [`crate::game::GameState`]),
+//! small `Copy` values, so a planner can snapshot and branch them; the level is read-only.
+//!
+//! Collisions are own kinematics over the tile grid: a box moves along x, then along y, and
+//! stops flush at the first solid cell it would enter. Which cells are solid is asked of a
+//! [`Solidity`], so broken bricks (game state, not level) are honoured by the same code.
 //!
 //! Units: a tile is 16 units, y grows downwards (row 0 is the top), speeds are per step.
 
@@ -24,8 +28,27 @@ pub mod tuning {
     pub const MAX_FALL_SPEED: f32 = 4.5;
 }
 
+/// Which cells stop a moving box.
+pub trait Solidity {
+    fn solid(&self, column: i64, row: i64) -> bool;
+
+    /// Whether the box `(x, y, w, h)` overlaps a solid cell (touching is not overlapping).
+    fn overlaps(&self, x: f32, y: f32, w: f32, h: f32) -> bool {
+        let (c0, c1) = cell_span(x, w);
+        let (r0, r1) = cell_span(y, h);
+        (r0..=r1).any(|r| (c0..=c1).any(|c| self.solid(c, r)))
+    }
+}
+
+/// The level as loaded: every solid tile is solid, and so is the wall left of column 0.
+impl Solidity for Level {
+    fn solid(&self, column: i64, row: i64) -> bool {
+        column < 0 || self.tile(column, row).is_solid()
+    }
+}
+
 /// The buttons of one step.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub struct Buttons {
     pub left: bool,
     pub right: bool,
@@ -52,6 +75,82 @@ impl Buttons {
     }
 }
 
+/// What a move ran into.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Contacts {
+    /// Stopped by a wall on the left or right.
+    pub wall: bool,
+    /// Landed on (or stands on) a solid cell.
+    pub ground: bool,
+    /// The cell the head bumped moving up: the one under the box's centre if solid, else the other.
+    pub head: Option<(i64, i64)>,
+}
+
+/// How far short of a cell's edge a box's far side must stay not to overlap it.
+pub const CONTACT_SLOP: f32 = TILE * 1e-4;
+
+/// The first and last cell a span `[start, start + length)` covers.
+fn cell_span(start: f32, length: f32) -> (i64, i64) {
+    (
+        (start / TILE).floor() as i64,
+        ((start + length - CONTACT_SLOP) / TILE).floor() as i64,
+    )
+}
+
+fn overlaps_solid(solid: &impl Solidity, x: f32, y: f32, w: f32, h: f32) -> bool {
+    solid.overlaps(x, y, w, h)
+}
+
+/// Moves the box by `(vx, vy)`, x first, stopping flush at solid cells; the velocity
+/// component that was stopped is zeroed.
+pub fn move_box(
+    solid: &impl Solidity,
+    (x, y): (&mut f32, &mut f32),
+    (w, h): (f32, f32),
+    (vx, vy): (&mut f32, &mut f32),
+) -> Contacts {
+    let mut contacts = Contacts::default();
+    let nx = *x + *vx;
+    if !overlaps_solid(solid, nx, *y, w, h) {
+        *x = nx;
+    } else {
+        contacts.wall = true;
+        let flush = if *vx > 0.0 {
+            ((nx + w) / TILE).floor() * TILE - w - 1e-3
+        } else {
+            (nx / TILE).floor() * TILE + TILE + 1e-3
+        };
+        if !overlaps_solid(solid, flush, *y, w, h) {
+            *x = flush;
+        }
+        *vx = 0.0;
+    }
+    let ny = *y + *vy;
+    if !overlaps_solid(solid, *x, ny, w, h) {
+        *y = ny;
+        return contacts;
+    }
+    let flush = if *vy > 0.0 {
+        contacts.ground = true;
+        ((ny + h) / TILE).floor() * TILE - h
+    } else {
+        let row = (ny / TILE).floor() as i64;
+        let centre = ((*x + w / 2.0) / TILE).floor() as i64;
+        let (c0, c1) = cell_span(*x, w);
+        contacts.head = if solid.solid(centre, row) {
+            Some((centre, row))
+        } else {
+            (c0..=c1).find(|&c| solid.solid(c, row)).map(|c| (c, row))
+        };
+        (ny / TILE).floor() * TILE + TILE
+    };
+    if !overlaps_solid(solid, *x, flush, w, h) {
+        *y = flush;
+    }
+    *vy = 0.0;
+    contacts
+}
+
 /// A moving box: position of its top-left corner, size, velocity, and the jump's state.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Body {
@@ -71,9 +170,14 @@ pub struct Body {
 }
 
 impl Body {
+    /// Width and heights of the player's box (small, and big or fire).
+    pub const WIDTH: f32 = 12.0;
+    pub const SMALL_HEIGHT: f32 = 14.0;
+    pub const BIG_HEIGHT: f32 = 28.0;
+
     /// A small player standing in cell `(column, row)` (its feet on the cell's bottom).
     pub fn small_at(column: usize, row: usize) -> Body {
-        let (width, height) = (12.0, 14.0);
+        let (width, height) = (Body::WIDTH, Body::SMALL_HEIGHT);
         Body {
             x: column as f32 * TILE + (TILE - width) / 2.0,
             y: (row + 1) as f32 * TILE - height,
@@ -88,34 +192,31 @@ impl Body {
         }
     }
 
-    /// Whether the box overlaps any solid tile.
-    fn overlaps_solid(level: &Level, x: f32, y: f32, w: f32, h: f32) -> bool {
-        let (c0, c1) = (
-            (x / TILE).floor() as i64,
-            ((x + w) / TILE - 1e-4).floor() as i64,
-        );
-        let (r0, r1) = (
-            (y / TILE).floor() as i64,
-            ((y + h) / TILE - 1e-4).floor() as i64,
-        );
-        (r0..=r1).any(|r| (c0..=c1).any(|c| level.tile(c, r).is_solid() || c < 0))
+    /// One step with `buttons` held, over the level's own tiles.
+    pub fn step(&mut self, level: &Level, buttons: Buttons) -> Contacts {
+        self.step_in(level, level.height(), buttons)
     }
 
-    /// One step with `buttons` held.
-    pub fn step(&mut self, level: &Level, buttons: Buttons) {
+    /// One step with `buttons` held, over cells that `solid` says are solid, in a stage of
+    /// `rows` rows (below them is the pit).
+    pub fn step_in(&mut self, solid: &impl Solidity, rows: usize, buttons: Buttons) -> Contacts {
         use tuning::*;
         if self.in_pit {
-            return;
+            return Contacts::default();
         }
         // Horizontal: accelerate towards the held direction up to walk or run speed.
         let top = if buttons.speed { RUN_SPEED } else { WALK_SPEED };
         let wish = f32::from(u8::from(buttons.right)) - f32::from(u8::from(buttons.left));
         if wish != 0.0 {
-            self.vx = (self.vx + wish * ACCELERATION).clamp(-top, top);
-            // Releasing speed slows down gradually.
-            if self.vx.abs() > top {
-                self.vx -= self.vx.signum() * FRICTION;
-            }
+            let faster = self.vx + wish * ACCELERATION;
+            self.vx = if faster.abs() <= top {
+                faster
+            } else if self.vx.abs() <= top {
+                faster.signum() * top
+            } else {
+                // Releasing speed slows down gradually.
+                self.vx - self.vx.signum() * FRICTION
+            };
         } else {
             let slowed = self.vx.abs() - FRICTION;
             self.vx = if slowed > 0.0 {
@@ -141,49 +242,20 @@ impl Body {
         self.jump_hold = self.jump_hold.saturating_sub(1);
         self.jump_was_held = buttons.jump;
         self.vy = (self.vy + gravity).min(MAX_FALL_SPEED);
-        self.move_x(level);
-        self.move_y(level);
-        if self.y > level.height() as f32 * TILE {
-            self.in_pit = true;
-        }
-    }
-
-    fn move_x(&mut self, level: &Level) {
-        let nx = self.x + self.vx;
-        if !Body::overlaps_solid(level, nx, self.y, self.width, self.height) {
-            self.x = nx;
-            return;
-        }
-        // Stop flush against the tile edge.
-        self.x = if self.vx > 0.0 {
-            ((nx + self.width) / TILE).floor() * TILE - self.width - 1e-3
-        } else {
-            (nx / TILE).floor() * TILE + TILE + 1e-3
-        };
-        if Body::overlaps_solid(level, self.x, self.y, self.width, self.height) {
-            self.x = nx - self.vx;
-        }
-        self.vx = 0.0;
-    }
-
-    fn move_y(&mut self, level: &Level) {
-        let ny = self.y + self.vy;
-        if !Body::overlaps_solid(level, self.x, ny, self.width, self.height) {
-            self.y = ny;
-            self.on_ground = false;
-            return;
-        }
-        if self.vy > 0.0 {
-            self.y = ((ny + self.height) / TILE).floor() * TILE - self.height;
-            self.on_ground = true;
-        } else {
-            self.y = (ny / TILE).floor() * TILE + TILE;
+        let contacts = move_box(
+            solid,
+            (&mut self.x, &mut self.y),
+            (self.width, self.height),
+            (&mut self.vx, &mut self.vy),
+        );
+        self.on_ground = contacts.ground;
+        if contacts.head.is_some() {
             self.jump_hold = 0;
         }
-        if Body::overlaps_solid(level, self.x, self.y, self.width, self.height) {
-            self.y = ny - self.vy;
+        if self.y > rows as f32 * TILE {
+            self.in_pit = true;
         }
-        self.vy = 0.0;
+        contacts
     }
 
     /// Distance travelled, as the paper scores it: the x of the player's centre.

@@ -1,0 +1,223 @@
+//! The learners' observation, the paper's 27,152 sparse binary features:
+//!
+//! | indices | what |
+//! |---|---|
+//! | `0 .. 27,104` | a 22x22 grid of cells around the player, 14 binary features a cell ([`CellFeature`]), over the last 4 decision frames: index `((frame * 22 + row) * 22 + column) * 14 + feature`, frame 0 the newest |
+//! | `27,104 .. 27,128` | the last 6 actions, newest first: `27,104 + 4 * k + button` (0 left, 1 right, 2 jump, 3 speed) |
+//! | `27,128 .. 27,152` | the player's state ([`STATE_NAMES`]): small, big, fire, on ground, can jump, rising on a held jump, horizontal speed (8 bins), vertical speed (8 bins), invulnerable, fireball ready |
+//!
+//! The grid's cell (row 11, column 11) holds the player's centre; rows go down, columns right.
+//! Cells outside the stage read as empty, except below it (the pit), which is empty too.
+
+use crate::game::{EntityKind, GameState, Power, Stage, MAX_ENTITIES};
+use crate::level::TILE;
+use crate::physics::tuning::{MAX_FALL_SPEED, RUN_SPEED};
+use crate::tile::Tile;
+
+/// Cells a side of the grid.
+pub const GRID: usize = 22;
+/// Binary features a cell.
+pub const CELL_FEATURES: usize = 14;
+/// Decision frames of grid history.
+pub const FRAMES: usize = 4;
+/// Past actions in the observation.
+pub const PAST_ACTIONS: usize = 6;
+pub const BUTTONS: usize = 4;
+/// Player-state features.
+pub const STATE_FEATURES: usize = 24;
+pub const GRID_FEATURES: usize = GRID * GRID * CELL_FEATURES * FRAMES;
+pub const ACTIONS_OFFSET: usize = GRID_FEATURES;
+pub const STATE_OFFSET: usize = ACTIONS_OFFSET + PAST_ACTIONS * BUTTONS;
+/// All features: 27,152.
+pub const DIM: usize = STATE_OFFSET + STATE_FEATURES;
+
+/// What a cell can hold, one binary feature each.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u8)]
+pub enum CellFeature {
+    /// Ground, hard and used blocks: solid terrain.
+    Terrain = 0,
+    Pipe,
+    Cannon,
+    Brick,
+    Question,
+    Coin,
+    Walker,
+    Shelled,
+    Winged,
+    Shell,
+    Plant,
+    Bullet,
+    Mushroom,
+    Flower,
+}
+
+/// Names of the 24 player-state features, in order.
+pub const STATE_NAMES: [&str; STATE_FEATURES] = [
+    "small",
+    "big",
+    "fire",
+    "on_ground",
+    "can_jump",
+    "jump_rising",
+    "vx0",
+    "vx1",
+    "vx2",
+    "vx3",
+    "vx4",
+    "vx5",
+    "vx6",
+    "vx7",
+    "vy0",
+    "vy1",
+    "vy2",
+    "vy3",
+    "vy4",
+    "vy5",
+    "vy6",
+    "vy7",
+    "invulnerable",
+    "fireball_ready",
+];
+
+/// One frame of the grid: a bit mask of [`CellFeature`]s per cell, row-major.
+pub type Grid = [u16; GRID * GRID];
+
+/// The cell of the player's centre: the grid's (11, 11).
+fn centre_cell(state: &GameState) -> (i64, i64) {
+    let p = &state.player;
+    (
+        ((p.x + p.width / 2.0) / TILE).floor() as i64,
+        ((p.y + p.height / 2.0) / TILE).floor() as i64,
+    )
+}
+
+/// The grid around the player in `state`.
+pub fn grid(stage: &Stage, state: &GameState) -> Grid {
+    let mut out = [0u16; GRID * GRID];
+    let (pc, pr) = centre_cell(state);
+    let half = (GRID / 2) as i64;
+    for gr in 0..GRID {
+        for gc in 0..GRID {
+            let (c, r) = (pc - half + gc as i64, pr - half + gr as i64);
+            let feature = match stage.tile(state, c, r) {
+                Tile::Empty | Tile::Pole => None,
+                Tile::Ground | Tile::Hard | Tile::Used => Some(CellFeature::Terrain),
+                Tile::PipeTopLeft | Tile::PipeTopRight | Tile::PipeLeft | Tile::PipeRight => {
+                    Some(CellFeature::Pipe)
+                }
+                Tile::Cannon => Some(CellFeature::Cannon),
+                Tile::Brick => Some(CellFeature::Brick),
+                Tile::Question(_) => Some(CellFeature::Question),
+                Tile::Coin => Some(CellFeature::Coin),
+            };
+            if let Some(f) = feature {
+                out[gr * GRID + gc] |= 1 << f as u8;
+            }
+        }
+    }
+    for e in state.entities.iter().take(MAX_ENTITIES) {
+        let feature = match e.kind {
+            EntityKind::None | EntityKind::Fireball => continue,
+            EntityKind::Plant if e.height == 0.0 => continue,
+            EntityKind::Walker => CellFeature::Walker,
+            EntityKind::Shelled => CellFeature::Shelled,
+            EntityKind::Winged => CellFeature::Winged,
+            EntityKind::Shell => CellFeature::Shell,
+            EntityKind::Plant => CellFeature::Plant,
+            EntityKind::Bullet => CellFeature::Bullet,
+            EntityKind::Mushroom => CellFeature::Mushroom,
+            EntityKind::Flower => CellFeature::Flower,
+        };
+        let cy = if e.kind == EntityKind::Plant {
+            e.y - e.height / 2.0
+        } else {
+            e.y + e.height / 2.0
+        };
+        let c = (e.centre_x() / TILE).floor() as i64 - pc + half;
+        let r = (cy / TILE).floor() as i64 - pr + half;
+        if (0..GRID as i64).contains(&c) && (0..GRID as i64).contains(&r) {
+            out[r as usize * GRID + c as usize] |= 1 << feature as u8;
+        }
+    }
+    out
+}
+
+/// The last grids and actions an agent has seen, newest first.
+#[derive(Clone, Debug, PartialEq)]
+pub struct History {
+    pub grids: [Grid; FRAMES],
+    /// Button bits (bit 0 left, 1 right, 2 jump, 3 speed).
+    pub actions: [u8; PAST_ACTIONS],
+}
+
+impl History {
+    /// A history that begins at `state`: every frame is its grid, no actions yet.
+    pub fn start(stage: &Stage, state: &GameState) -> History {
+        History {
+            grids: [grid(stage, state); FRAMES],
+            actions: [0; PAST_ACTIONS],
+        }
+    }
+
+    /// Records the action just taken and the state it led to.
+    pub fn push(&mut self, stage: &Stage, state: &GameState, action_bits: u32) {
+        self.grids.rotate_right(1);
+        self.grids[0] = grid(stage, state);
+        self.actions.rotate_right(1);
+        self.actions[0] = (action_bits & 0xf) as u8;
+    }
+}
+
+/// Which of 8 equal bins of `[-limit, limit]` holds `value`.
+fn bin(value: f32, limit: f32) -> usize {
+    (((value / limit + 1.0) / 2.0 * 8.0).floor() as i64).clamp(0, 7) as usize
+}
+
+/// Writes the indices of the set features, ascending, into `out` (cleared first).
+pub fn write(history: &History, state: &GameState, out: &mut Vec<u32>) {
+    out.clear();
+    for (frame, grid) in history.grids.iter().enumerate() {
+        for (cell, &mask) in grid.iter().enumerate() {
+            let mut bits = mask;
+            while bits != 0 {
+                let f = bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                out.push(((frame * GRID * GRID + cell) * CELL_FEATURES + f) as u32);
+            }
+        }
+    }
+    for (k, &a) in history.actions.iter().enumerate() {
+        for b in 0..BUTTONS {
+            if a & (1 << b) != 0 {
+                out.push((ACTIONS_OFFSET + k * BUTTONS + b) as u32);
+            }
+        }
+    }
+    let p = &state.player;
+    let live_fireballs = state
+        .entities
+        .iter()
+        .filter(|e| e.kind == EntityKind::Fireball)
+        .count();
+    let flags = [
+        (0, state.power == Power::Small),
+        (1, state.power == Power::Big),
+        (2, state.power == Power::Fire),
+        (3, p.on_ground),
+        (4, p.on_ground && !p.jump_was_held),
+        (5, p.jump_hold > 0),
+        (6 + bin(p.vx, RUN_SPEED), true),
+        (14 + bin(p.vy, MAX_FALL_SPEED), true),
+        (22, state.invulnerable > 0),
+        (
+            23,
+            state.power == Power::Fire && state.fire_cooldown == 0 && live_fireballs < 2,
+        ),
+    ];
+    for (index, set) in flags {
+        if set {
+            out.push((STATE_OFFSET + index) as u32);
+        }
+    }
+}

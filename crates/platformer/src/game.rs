@@ -1,0 +1,812 @@
+//! The whole game: the player with its power state, enemies, items, fireballs, cannon bullets,
+//! bricks and question blocks, the time limit and the stage end.
+//!
+//! A [`Stage`] is the read-only part (the level and indexes into it), shared by every episode
+//! and every branch of a planner's search. A [`GameState`] is everything that changes, a `Copy`
+//! value of about a kilobyte: snapshotting it is a memcpy, and stepping a copy gives exactly what
+//! the game would have done. Enemies enter the state when they come within a screen of the
+//! player and leave it when they fall behind, so the state stays small on any stage.
+//!
+//! Collisions with the level's geometry are parry2d queries on one `Voxels` shape holding every
+//! solid cell (no box per tile, so nothing snags on seams); the few cells that change in play
+//! (broken bricks) are bits in the state that the query's answers are filtered by.
+
+use parry2d::bounding_volume::Aabb;
+use parry2d::math::{IVector, Vector};
+use parry2d::shape::Voxels;
+
+use crate::level::{Level, LevelError, TILE};
+use crate::physics::{move_box, Body, Buttons, Contacts, Solidity, CONTACT_SLOP, STEPS_PER_SECOND};
+use crate::tile::{EnemyKind, Item, Tile};
+
+/// Most moving things (enemies, items, fireballs, bullets) alive at once.
+pub const MAX_ENTITIES: usize = 24;
+/// Most bricks, question blocks and coins a stage may hold (their state is a bit each).
+pub const MAX_BLOCKS: usize = 512;
+/// How far ahead of the player enemies wake up, and behind it they are dropped (a screen).
+const WAKE_DISTANCE: f32 = 17.0 * TILE;
+const DROP_DISTANCE: f32 = 12.0 * TILE;
+/// Steps of invulnerability after being hit.
+const INVULNERABLE_STEPS: u16 = 120;
+const WALKER_SPEED: f32 = 0.5;
+const SHELL_SPEED: f32 = 3.5;
+const ITEM_SPEED: f32 = 1.0;
+const FIREBALL_SPEED: f32 = 4.0;
+const BULLET_SPEED: f32 = 1.5;
+const STOMP_BOUNCE: f32 = 3.5;
+/// A cannon fires every this many steps while the player is near but not next to it.
+const CANNON_PERIOD: u32 = 150;
+/// A plant's cycle: hidden, rising, out, sinking (steps).
+const PLANT_CYCLE: [u16; 4] = [70, 24, 60, 24];
+const PLANT_HEIGHT: f32 = 24.0;
+
+/// The player's power state.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Power {
+    Small,
+    Big,
+    Fire,
+}
+
+/// How an episode ended, if it has.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Outcome {
+    Playing,
+    Win,
+    Death,
+    Timeout,
+}
+
+impl Outcome {
+    pub fn name(self) -> &'static str {
+        match self {
+            Outcome::Playing => "playing",
+            Outcome::Win => "win",
+            Outcome::Death => "death",
+            Outcome::Timeout => "timeout",
+        }
+    }
+}
+
+/// What a moving thing is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum EntityKind {
+    /// An empty slot.
+    None,
+    Walker,
+    Shelled,
+    Winged,
+    /// A shelled walker's shell: still until kicked, then it slides and kills what it hits.
+    Shell,
+    Plant,
+    Bullet,
+    Mushroom,
+    Flower,
+    Fireball,
+}
+
+impl EntityKind {
+    /// Whether touching it hurts the player (a still shell does not: it is kicked).
+    fn is_enemy(self) -> bool {
+        matches!(
+            self,
+            EntityKind::Walker
+                | EntityKind::Shelled
+                | EntityKind::Winged
+                | EntityKind::Shell
+                | EntityKind::Plant
+                | EntityKind::Bullet
+        )
+    }
+}
+
+/// A moving thing: its box (top-left corner and size), velocity and a timer whose meaning
+/// depends on the kind (a plant's phase, a fireball's life, a kicked shell's grace time).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Entity {
+    pub kind: EntityKind,
+    pub x: f32,
+    pub y: f32,
+    pub width: f32,
+    pub height: f32,
+    pub vx: f32,
+    pub vy: f32,
+    pub timer: u16,
+    pub on_ground: bool,
+}
+
+impl Entity {
+    const NONE: Entity = Entity {
+        kind: EntityKind::None,
+        x: 0.0,
+        y: 0.0,
+        width: 0.0,
+        height: 0.0,
+        vx: 0.0,
+        vy: 0.0,
+        timer: 0,
+        on_ground: false,
+    };
+
+    fn new(kind: EntityKind, x: f32, y: f32, width: f32, height: f32, vx: f32) -> Entity {
+        Entity {
+            kind,
+            x,
+            y,
+            width,
+            height,
+            vx,
+            vy: 0.0,
+            timer: 0,
+            on_ground: false,
+        }
+    }
+
+    /// An enemy of the level, standing in cell `(column, row)`.
+    fn spawn(kind: EnemyKind, column: usize, row: usize) -> Entity {
+        let (x, bottom) = (column as f32 * TILE, (row + 1) as f32 * TILE);
+        match kind {
+            EnemyKind::Walker => Entity::new(
+                EntityKind::Walker,
+                x + 1.0,
+                bottom - 14.0,
+                14.0,
+                14.0,
+                -WALKER_SPEED,
+            ),
+            EnemyKind::Shelled => Entity::new(
+                EntityKind::Shelled,
+                x + 1.0,
+                bottom - 22.0,
+                14.0,
+                22.0,
+                -WALKER_SPEED,
+            ),
+            EnemyKind::Winged => Entity::new(
+                EntityKind::Winged,
+                x + 1.0,
+                bottom - 22.0,
+                14.0,
+                22.0,
+                -WALKER_SPEED,
+            ),
+            // A plant sits between the pipe's two columns, hidden in the pipe at first; `y` is
+            // the pipe's top and the visible part is above it.
+            EnemyKind::Plant => Entity::new(EntityKind::Plant, x + 8.0, bottom, 16.0, 0.0, 0.0),
+        }
+    }
+
+    /// The box that touches things (a plant's visible part only).
+    fn hit_box(&self) -> (f32, f32, f32, f32) {
+        if self.kind == EntityKind::Plant {
+            (
+                self.x + 2.0,
+                self.y - self.height,
+                self.width - 4.0,
+                self.height,
+            )
+        } else {
+            (self.x, self.y, self.width, self.height)
+        }
+    }
+
+    pub fn centre_x(&self) -> f32 {
+        self.x + self.width / 2.0
+    }
+}
+
+fn overlap(a: (f32, f32, f32, f32), b: (f32, f32, f32, f32)) -> bool {
+    a.0 < b.0 + b.2 && b.0 < a.0 + a.2 && a.1 < b.1 + b.3 && b.1 < a.1 + a.3
+}
+
+/// The read-only part of a game: the level and what the game looks up in it.
+#[derive(Clone)]
+pub struct Stage {
+    pub level: Level,
+    /// Every solid cell of the level as loaded, as one parry2d shape (cell `(c, r)` is the
+    /// voxel `(c, r)`, 16 units a side).
+    terrain: Voxels,
+    /// For each cell, the index of its bit in [`GameState::changed`] (bricks, question blocks,
+    /// coins), or `u16::MAX`.
+    block_ids: Vec<u16>,
+    /// The level's enemies, by column (they wake in this order).
+    spawns: Vec<crate::level::Spawn>,
+    /// Each cannon's column and top row.
+    cannons: Vec<(usize, usize)>,
+    /// The x the player's right edge must reach to finish.
+    pub goal_x: f32,
+}
+
+impl Stage {
+    /// Indexes a level; fails for one with more than [`MAX_BLOCKS`] bricks, question blocks and
+    /// coins, naming the first cell over the limit (line and column as in its level file).
+    pub fn new(level: Level) -> Result<Stage, LevelError> {
+        let (width, height) = (level.width(), level.height());
+        let mut block_ids = vec![u16::MAX; width * height];
+        let mut count = 0usize;
+        let mut cannons = Vec::new();
+        let mut solid_cells = Vec::new();
+        for r in 0..height {
+            for c in 0..width {
+                let tile = level.tile(c as i64, r as i64);
+                if tile.is_solid() {
+                    solid_cells.push(IVector::new(c as i32, r as i32));
+                }
+                if matches!(tile, Tile::Brick | Tile::Question(_) | Tile::Coin) {
+                    if count == MAX_BLOCKS {
+                        return Err(LevelError {
+                            source_name: level.name.clone(),
+                            line: crate::level::GRID_FIRST_LINE + r,
+                            column: c + 1,
+                            problem: format!(
+                                "more than {MAX_BLOCKS} bricks, question blocks and coins"
+                            ),
+                        });
+                    }
+                    block_ids[r * width + c] = count as u16;
+                    count += 1;
+                }
+                if tile == Tile::Cannon && level.tile(c as i64, r as i64 - 1) != Tile::Cannon {
+                    cannons.push((c, r));
+                }
+            }
+        }
+        let mut spawns = level.enemies.clone();
+        spawns.sort_by_key(|s| (s.column, s.row));
+        let goal_x = level.goal_column().unwrap_or(width) as f32 * TILE;
+        Ok(Stage {
+            level,
+            terrain: Voxels::new(Vector::new(TILE, TILE), &solid_cells),
+            block_ids,
+            spawns,
+            cannons,
+            goal_x,
+        })
+    }
+
+    /// The length the paper scores against: start of the grid to the flag pole.
+    pub fn length(&self) -> f32 {
+        self.goal_x
+    }
+
+    fn block_id(&self, column: i64, row: i64) -> Option<usize> {
+        if column < 0
+            || row < 0
+            || column >= self.level.width() as i64
+            || row >= self.level.height() as i64
+        {
+            return None;
+        }
+        let id = self.block_ids[row as usize * self.level.width() + column as usize];
+        (id != u16::MAX).then_some(usize::from(id))
+    }
+
+    /// The tile as the game shows it in `state`: broken bricks and taken coins are empty, hit
+    /// question blocks are used.
+    pub fn tile(&self, state: &GameState, column: i64, row: i64) -> Tile {
+        let tile = self.level.tile(column, row);
+        match self.block_id(column, row) {
+            Some(id) if state.is_changed(id) => match tile {
+                Tile::Question(_) => Tile::Used,
+                _ => Tile::Empty,
+            },
+            _ => tile,
+        }
+    }
+
+    /// The state at the start of the stage.
+    pub fn start(&self) -> GameState {
+        let (column, row) = self.level.start;
+        let mut state = GameState {
+            player: Body::small_at(column, row),
+            power: Power::Small,
+            invulnerable: 0,
+            fire_cooldown: 0,
+            speed_was_held: false,
+            entities: [Entity::NONE; MAX_ENTITIES],
+            next_spawn: 0,
+            changed: [0; MAX_BLOCKS / 64],
+            frame: 0,
+            coins: 0,
+            kills: 0,
+            farthest: 0.0,
+            outcome: Outcome::Playing,
+        };
+        state.farthest = state.player.distance();
+        state
+    }
+
+    /// Steps of game time before the stage times out.
+    pub fn step_limit(&self) -> u32 {
+        self.level.time_limit * STEPS_PER_SECOND
+    }
+}
+
+/// Solid cells as the game sees them in one state (broken bricks are gone).
+struct Cells<'a> {
+    stage: &'a Stage,
+    state: &'a GameState,
+}
+
+impl Solidity for Cells<'_> {
+    fn solid(&self, column: i64, row: i64) -> bool {
+        column < 0 || self.stage.tile(self.state, column, row).is_solid()
+    }
+
+    fn overlaps(&self, x: f32, y: f32, w: f32, h: f32) -> bool {
+        if x < 0.0 {
+            return true;
+        }
+        let query = Aabb::new(
+            Vector::new(x, y),
+            Vector::new(x + w - CONTACT_SLOP, y + h - CONTACT_SLOP),
+        );
+        self.stage
+            .terrain
+            .voxels_intersecting_local_aabb(&query)
+            .any(|voxel| {
+                let (c, r) = (
+                    i64::from(voxel.grid_coords.x),
+                    i64::from(voxel.grid_coords.y),
+                );
+                // Broken bricks are gone; every other solid cell of the level stays solid.
+                self.stage
+                    .block_id(c, r)
+                    .is_none_or(|id| !self.state.is_changed(id))
+            })
+    }
+}
+
+impl std::fmt::Debug for Stage {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Stage")
+            .field("level", &self.level.name)
+            .field("goal_x", &self.goal_x)
+            .finish_non_exhaustive()
+    }
+}
+
+/// Everything in a game that changes: `Copy`, so a snapshot is an assignment.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GameState {
+    pub player: Body,
+    pub power: Power,
+    /// Steps left of invulnerability after a hit.
+    pub invulnerable: u16,
+    pub fire_cooldown: u8,
+    pub speed_was_held: bool,
+    pub entities: [Entity; MAX_ENTITIES],
+    /// The next of the stage's enemies (by column) to wake.
+    pub next_spawn: u16,
+    /// One bit per brick, question block and coin: broken, hit, taken.
+    pub changed: [u64; MAX_BLOCKS / 64],
+    /// Steps played.
+    pub frame: u32,
+    pub coins: u16,
+    pub kills: u16,
+    /// The farthest the player's centre has been (the paper's distance).
+    pub farthest: f32,
+    pub outcome: Outcome,
+}
+
+impl GameState {
+    fn is_changed(&self, id: usize) -> bool {
+        self.changed[id / 64] & (1 << (id % 64)) != 0
+    }
+
+    fn mark_changed(&mut self, id: usize) {
+        self.changed[id / 64] |= 1 << (id % 64);
+    }
+
+    pub fn is_over(&self) -> bool {
+        self.outcome != Outcome::Playing
+    }
+
+    /// Game seconds left.
+    pub fn seconds_left(&self, stage: &Stage) -> f32 {
+        stage.step_limit().saturating_sub(self.frame) as f32 / STEPS_PER_SECOND as f32
+    }
+
+    /// Distance travelled, as scored: the farthest point, the whole stage on a win.
+    pub fn distance(&self, stage: &Stage) -> f32 {
+        if self.outcome == Outcome::Win {
+            stage.length()
+        } else {
+            self.farthest.min(stage.length())
+        }
+    }
+
+    fn free_slot(&mut self) -> Option<&mut Entity> {
+        self.entities
+            .iter_mut()
+            .find(|e| e.kind == EntityKind::None)
+    }
+
+    fn add(&mut self, entity: Entity) {
+        if let Some(slot) = self.free_slot() {
+            *slot = entity;
+        }
+    }
+
+    /// One step of game time (1/60 s) with `buttons` held.
+    pub fn step(&mut self, stage: &Stage, buttons: Buttons) {
+        if self.is_over() {
+            return;
+        }
+        self.frame += 1;
+        self.invulnerable = self.invulnerable.saturating_sub(1);
+        self.fire_cooldown = self.fire_cooldown.saturating_sub(1);
+        let bottom_before = self.player.y + self.player.height;
+        let mut body = self.player;
+        let contacts = body.step_in(&Cells { stage, state: self }, stage.level.height(), buttons);
+        self.player = body;
+        if let Some((column, row)) = contacts.head {
+            self.bump(stage, column, row);
+        }
+        if self.power == Power::Fire
+            && buttons.speed
+            && !self.speed_was_held
+            && self.fire_cooldown == 0
+        {
+            self.throw_fireball();
+        }
+        self.speed_was_held = buttons.speed;
+        self.wake_enemies(stage);
+        self.fire_cannons(stage);
+        self.move_entities(stage);
+        self.touch_entities(bottom_before);
+        self.take_coins(stage);
+        self.farthest = self.farthest.max(self.player.distance());
+        if self.player.in_pit {
+            self.outcome = Outcome::Death;
+        } else if self.player.x + self.player.width >= stage.goal_x {
+            self.outcome = Outcome::Win;
+        } else if self.frame >= stage.step_limit() {
+            self.outcome = Outcome::Timeout;
+        }
+    }
+
+    /// The player's head hit cell `(column, row)` from below.
+    fn bump(&mut self, stage: &Stage, column: i64, row: i64) {
+        let Some(id) = stage.block_id(column, row) else {
+            return;
+        };
+        if self.is_changed(id) {
+            return;
+        }
+        match stage.level.tile(column, row) {
+            Tile::Brick if self.power != Power::Small => self.mark_changed(id),
+            Tile::Question(item) => {
+                self.mark_changed(id);
+                let (x, y) = (column as f32 * TILE, (row - 1) as f32 * TILE);
+                match (item, self.power) {
+                    (Item::Coin, _) => self.coins += 1,
+                    (Item::Mushroom, _) | (Item::Flower, Power::Small) => self.add(Entity::new(
+                        EntityKind::Mushroom,
+                        x + 1.0,
+                        y + 2.0,
+                        14.0,
+                        14.0,
+                        ITEM_SPEED,
+                    )),
+                    (Item::Flower, _) => self.add(Entity::new(
+                        EntityKind::Flower,
+                        x + 1.0,
+                        y + 2.0,
+                        14.0,
+                        14.0,
+                        0.0,
+                    )),
+                }
+            }
+            _ => {}
+        }
+    }
+
+    fn throw_fireball(&mut self) {
+        let live = self
+            .entities
+            .iter()
+            .filter(|e| e.kind == EntityKind::Fireball)
+            .count();
+        if live >= 2 {
+            return;
+        }
+        let facing = if self.player.vx < 0.0 { -1.0 } else { 1.0 };
+        let p = self.player;
+        let x = if facing > 0.0 {
+            p.x + p.width
+        } else {
+            p.x - 8.0
+        };
+        let mut ball = Entity::new(
+            EntityKind::Fireball,
+            x,
+            p.y + 4.0,
+            8.0,
+            8.0,
+            facing * FIREBALL_SPEED,
+        );
+        ball.vy = 1.0;
+        ball.timer = 90;
+        self.add(ball);
+        self.fire_cooldown = 10;
+    }
+
+    fn wake_enemies(&mut self, stage: &Stage) {
+        while let Some(spawn) = stage.spawns.get(usize::from(self.next_spawn)) {
+            if spawn.column as f32 * TILE > self.player.x + WAKE_DISTANCE {
+                break;
+            }
+            self.next_spawn += 1;
+            // Enemies already behind the player when it gets there stay asleep.
+            if (spawn.column as f32 + 1.0) * TILE >= self.player.x - DROP_DISTANCE {
+                self.add(Entity::spawn(spawn.kind, spawn.column, spawn.row));
+            }
+        }
+    }
+
+    fn fire_cannons(&mut self, stage: &Stage) {
+        for (k, &(column, row)) in stage.cannons.iter().enumerate() {
+            let x = column as f32 * TILE;
+            let dx = x + TILE / 2.0 - self.player.distance();
+            if dx.abs() > WAKE_DISTANCE || dx.abs() < 2.0 * TILE {
+                continue;
+            }
+            if (self.frame + 37 * k as u32).is_multiple_of(CANNON_PERIOD) {
+                let dir = if dx > 0.0 { -1.0 } else { 1.0 };
+                let bx = if dir < 0.0 { x - 16.0 } else { x + TILE };
+                self.add(Entity::new(
+                    EntityKind::Bullet,
+                    bx,
+                    row as f32 * TILE + 2.0,
+                    16.0,
+                    12.0,
+                    dir * BULLET_SPEED,
+                ));
+            }
+        }
+    }
+
+    fn move_entities(&mut self, stage: &Stage) {
+        let rows = stage.level.height() as f32 * TILE;
+        for k in 0..MAX_ENTITIES {
+            let mut e = self.entities[k];
+            match e.kind {
+                EntityKind::None => continue,
+                EntityKind::Plant => self.move_plant(&mut e),
+                EntityKind::Bullet => e.x += e.vx,
+                EntityKind::Flower => {}
+                EntityKind::Fireball => {
+                    e.vy = (e.vy + 0.35).min(4.0);
+                    let contacts = self.walk(stage, &mut e);
+                    if contacts.ground {
+                        e.vy = -2.5;
+                    }
+                    e.timer = e.timer.saturating_sub(1);
+                    if contacts.wall || e.timer == 0 {
+                        e.kind = EntityKind::None;
+                    }
+                }
+                EntityKind::Walker
+                | EntityKind::Shelled
+                | EntityKind::Winged
+                | EntityKind::Shell
+                | EntityKind::Mushroom => {
+                    let speed = e.vx;
+                    e.vy = (e.vy + crate::physics::tuning::GRAVITY)
+                        .min(crate::physics::tuning::MAX_FALL_SPEED);
+                    let contacts = self.walk(stage, &mut e);
+                    if contacts.wall {
+                        e.vx = -speed;
+                    }
+                    if e.kind == EntityKind::Winged && contacts.ground {
+                        e.vy = -3.0;
+                    }
+                    e.timer = e.timer.saturating_sub(1);
+                }
+            }
+            let behind = e.x + e.width < self.player.x - DROP_DISTANCE;
+            let ahead = e.x > self.player.x + WAKE_DISTANCE + 4.0 * TILE;
+            if e.y > rows || behind || ahead {
+                e.kind = EntityKind::None;
+            }
+            self.entities[k] = e;
+        }
+        self.shells_and_fireballs_hit_enemies();
+    }
+
+    fn walk(&self, stage: &Stage, e: &mut Entity) -> Contacts {
+        let contacts = move_box(
+            &Cells { stage, state: self },
+            (&mut e.x, &mut e.y),
+            (e.width, e.height),
+            (&mut e.vx, &mut e.vy),
+        );
+        e.on_ground = contacts.ground;
+        contacts
+    }
+
+    fn move_plant(&self, e: &mut Entity) {
+        let [hidden, rising, out, sinking] = PLANT_CYCLE;
+        let cycle = hidden + rising + out + sinking;
+        // A plant does not come out while the player stands next to its pipe.
+        let near = (self.player.distance() - e.centre_x()).abs() < 1.5 * TILE + 8.0;
+        if !(e.timer + 1 == hidden && near) {
+            e.timer = (e.timer + 1) % cycle;
+        }
+        let t = e.timer;
+        let shown = if t < hidden {
+            0.0
+        } else if t < hidden + rising {
+            f32::from(t - hidden + 1) / f32::from(rising)
+        } else if t < hidden + rising + out {
+            1.0
+        } else {
+            1.0 - f32::from(t - hidden - rising - out + 1) / f32::from(sinking)
+        };
+        e.height = (shown * PLANT_HEIGHT).round();
+    }
+
+    /// Sliding shells and fireballs kill the enemies they touch (a fireball is spent doing so;
+    /// bullets and other shells are not stopped by fireballs).
+    fn shells_and_fireballs_hit_enemies(&mut self) {
+        for a in 0..MAX_ENTITIES {
+            let hitter = self.entities[a];
+            let sliding_shell = hitter.kind == EntityKind::Shell && hitter.vx != 0.0;
+            if !sliding_shell && hitter.kind != EntityKind::Fireball {
+                continue;
+            }
+            for b in 0..MAX_ENTITIES {
+                let target = self.entities[b];
+                if a == b || !target.kind.is_enemy() || target.height == 0.0 {
+                    continue;
+                }
+                if hitter.kind == EntityKind::Fireball && target.kind == EntityKind::Bullet {
+                    continue;
+                }
+                if overlap(hitter.hit_box(), target.hit_box()) {
+                    self.entities[b].kind = EntityKind::None;
+                    self.kills += 1;
+                    if hitter.kind == EntityKind::Fireball {
+                        self.entities[a].kind = EntityKind::None;
+                        break;
+                    }
+                }
+            }
+        }
+    }
+
+    /// The player meets enemies and items: stomps, kicks, hits, power-ups.
+    fn touch_entities(&mut self, bottom_before: f32) {
+        let p = self.player;
+        let player_box = (p.x, p.y, p.width, p.height);
+        for k in 0..MAX_ENTITIES {
+            let e = self.entities[k];
+            if e.kind == EntityKind::None || e.kind == EntityKind::Fireball {
+                continue;
+            }
+            if e.kind == EntityKind::Plant && e.height == 0.0 {
+                continue;
+            }
+            if !overlap(player_box, e.hit_box()) {
+                continue;
+            }
+            let falling_onto = self.player.vy > 0.0 && bottom_before <= e.y + 6.0;
+            match e.kind {
+                EntityKind::Mushroom => {
+                    self.entities[k].kind = EntityKind::None;
+                    self.grow();
+                }
+                EntityKind::Flower => {
+                    self.entities[k].kind = EntityKind::None;
+                    if self.power == Power::Small {
+                        self.grow();
+                    } else {
+                        self.power = Power::Fire;
+                    }
+                }
+                EntityKind::Shell if e.vx == 0.0 || falling_onto => {
+                    let slot = &mut self.entities[k];
+                    if e.vx != 0.0 {
+                        slot.vx = 0.0;
+                    } else {
+                        let kick = if p.distance() < e.centre_x() {
+                            1.0
+                        } else {
+                            -1.0
+                        };
+                        slot.vx = kick * SHELL_SPEED;
+                        slot.x += kick * 4.0;
+                    }
+                    // A kicked shell does not hurt the player who kicked it for a moment.
+                    slot.timer = 12;
+                    if falling_onto {
+                        self.player.vy = -STOMP_BOUNCE;
+                    }
+                }
+                EntityKind::Shell if e.timer > 0 => {}
+                EntityKind::Walker
+                | EntityKind::Shelled
+                | EntityKind::Winged
+                | EntityKind::Bullet
+                    if falling_onto =>
+                {
+                    let slot = &mut self.entities[k];
+                    match e.kind {
+                        EntityKind::Winged => slot.kind = EntityKind::Shelled,
+                        EntityKind::Shelled => {
+                            *slot = Entity::new(
+                                EntityKind::Shell,
+                                e.x,
+                                e.y + e.height - 14.0,
+                                14.0,
+                                14.0,
+                                0.0,
+                            );
+                            slot.timer = 12;
+                        }
+                        _ => {
+                            slot.kind = EntityKind::None;
+                            self.kills += 1;
+                        }
+                    }
+                    self.player.vy = -STOMP_BOUNCE;
+                    self.player.on_ground = false;
+                }
+                _ => self.hurt(),
+            }
+            if self.is_over() {
+                return;
+            }
+        }
+    }
+
+    fn grow(&mut self) {
+        if self.power != Power::Small {
+            return;
+        }
+        self.power = Power::Big;
+        let p = &mut self.player;
+        p.y -= Body::BIG_HEIGHT - p.height;
+        p.height = Body::BIG_HEIGHT;
+    }
+
+    fn hurt(&mut self) {
+        if self.invulnerable > 0 {
+            return;
+        }
+        self.invulnerable = INVULNERABLE_STEPS;
+        match self.power {
+            Power::Fire => self.power = Power::Big,
+            Power::Big => {
+                self.power = Power::Small;
+                let p = &mut self.player;
+                p.y += p.height - Body::SMALL_HEIGHT;
+                p.height = Body::SMALL_HEIGHT;
+            }
+            Power::Small => self.outcome = Outcome::Death,
+        }
+    }
+
+    fn take_coins(&mut self, stage: &Stage) {
+        let p = self.player;
+        let (c0, c1) = ((p.x / TILE) as i64, ((p.x + p.width) / TILE) as i64);
+        let (r0, r1) = (
+            (p.y / TILE).floor() as i64,
+            ((p.y + p.height) / TILE) as i64,
+        );
+        for r in r0..=r1 {
+            for c in c0..=c1 {
+                if stage.level.tile(c, r) == Tile::Coin {
+                    if let Some(id) = stage.block_id(c, r) {
+                        if !self.is_changed(id) {
+                            self.mark_changed(id);
+                            self.coins += 1;
+                        }
+                    }
+                }
+            }
+        }
+    }
+}

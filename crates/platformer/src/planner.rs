@@ -1,0 +1,215 @@
+//! The expert: an A* search over button combinations, run with the game's own step function on
+//! copies of the state, replanning at every decision.
+//!
+//! A node is a game state at a decision (5 Hz: every [`HOLD_STEPS`] game steps); its children
+//! hold one of [`ACTIONS`] for the next decision. A node's cost is the game time it took plus a
+//! penalty for each power state lost; the heuristic is the time left to reach the search horizon
+//! ahead at full running speed, weighted to make the search greedy. Deaths are dropped, and
+//! states that round to one already seen are not expanded again. The search ends when a node
+//! reaches the horizon (or wins), or when the budget of simulated children is spent; it answers
+//! the first buttons on the path to the best node. The budget is a node count, never a clock,
+//! so a run is reproducible on any machine.
+
+use std::cmp::Ordering;
+use std::collections::{BinaryHeap, HashSet};
+
+use crate::game::{GameState, Outcome, Power, Stage};
+use crate::physics::tuning::RUN_SPEED;
+use crate::physics::Buttons;
+
+/// Game steps one decision holds its buttons (60 steps/s at 5 Hz).
+pub const HOLD_STEPS: u32 = 12;
+
+const fn buttons(left: bool, right: bool, jump: bool, speed: bool) -> Buttons {
+    Buttons {
+        left,
+        right,
+        jump,
+        speed,
+    }
+}
+
+/// The button combinations the planner tries, in order of preference on ties.
+pub const ACTIONS: [Buttons; 10] = [
+    buttons(false, true, false, true),
+    buttons(false, true, true, true),
+    buttons(false, true, false, false),
+    buttons(false, true, true, false),
+    buttons(false, false, true, false),
+    buttons(false, false, false, false),
+    buttons(true, false, false, false),
+    buttons(true, false, true, false),
+    buttons(true, false, false, true),
+    buttons(true, false, true, true),
+];
+
+/// The planner's settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Planner {
+    /// Children simulated (each [`HOLD_STEPS`] game steps) per decision, at most.
+    pub budget: usize,
+    /// Decisions looked ahead before a path counts as safe.
+    pub horizon: u32,
+    /// Weight of the heuristic (1 is plain A*; more is greedier and faster).
+    pub greed: f32,
+    /// Cost, in game steps, of losing a power state.
+    pub hit_penalty: f32,
+}
+
+impl Default for Planner {
+    fn default() -> Planner {
+        Planner {
+            budget: 6000,
+            horizon: 8,
+            greed: 1.5,
+            hit_penalty: 600.0,
+        }
+    }
+}
+
+/// What one decision cost.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Decision {
+    pub buttons: Buttons,
+    /// Children simulated.
+    pub nodes: usize,
+    /// Whether a path reached the horizon alive.
+    pub found: bool,
+}
+
+struct Node {
+    state: GameState,
+    depth: u32,
+    cost: f32,
+    first: u8,
+}
+
+#[derive(PartialEq)]
+struct Open {
+    f: f32,
+    id: usize,
+}
+
+impl Eq for Open {}
+
+impl Ord for Open {
+    fn cmp(&self, other: &Self) -> Ordering {
+        // Smallest f first; among equals the earlier node (deterministic).
+        other
+            .f
+            .total_cmp(&self.f)
+            .then_with(|| other.id.cmp(&self.id))
+    }
+}
+
+impl PartialOrd for Open {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+fn power_rank(power: Power) -> f32 {
+    match power {
+        Power::Small => 0.0,
+        Power::Big => 1.0,
+        Power::Fire => 2.0,
+    }
+}
+
+/// A coarse fingerprint of where a state is, to skip expanding near-duplicates.
+fn fingerprint(state: &GameState, depth: u32) -> u64 {
+    let p = &state.player;
+    let q = |v: f32, scale: f32| (v * scale).round() as i64 as u64 & 0xffff;
+    q(p.x, 0.5)
+        | q(p.y, 0.5) << 16
+        | q(p.vx, 4.0) << 32
+        | q(p.vy, 2.0) << 40 & 0xff << 40
+        | u64::from(depth) << 48
+        | (power_rank(state.power) as u64) << 56
+        | u64::from(p.on_ground) << 58
+}
+
+impl Planner {
+    /// Holds `buttons` for one decision from `state`.
+    pub fn advance(stage: &Stage, state: &mut GameState, buttons: Buttons) {
+        for _ in 0..HOLD_STEPS {
+            state.step(stage, buttons);
+            if state.is_over() {
+                return;
+            }
+        }
+    }
+
+    /// Which buttons to hold for the next decision from `state`.
+    pub fn decide(&self, stage: &Stage, state: &GameState) -> Decision {
+        let speed_per_step = RUN_SPEED;
+        let target = (state.player.x + speed_per_step * (self.horizon * HOLD_STEPS) as f32)
+            .min(stage.goal_x);
+        let heuristic = |s: &GameState| ((target - s.player.x).max(0.0)) / speed_per_step;
+        let mut nodes: Vec<Node> = vec![Node {
+            state: *state,
+            depth: 0,
+            cost: 0.0,
+            first: 0,
+        }];
+        let mut open = BinaryHeap::new();
+        open.push(Open {
+            f: self.greed * heuristic(state),
+            id: 0,
+        });
+        let mut seen = HashSet::new();
+        let mut simulated = 0usize;
+        // The best fallback: deepest, then farthest, then cheapest.
+        let mut best: Option<usize> = None;
+        let better = |a: &Node, b: &Node| {
+            (a.depth, a.state.player.x - a.cost) > (b.depth, b.state.player.x - b.cost)
+        };
+        while let Some(Open { id, .. }) = open.pop() {
+            let (depth, cost, first) = (nodes[id].depth, nodes[id].cost, nodes[id].first);
+            if id != 0 && (depth >= self.horizon || nodes[id].state.outcome == Outcome::Win) {
+                return Decision {
+                    buttons: ACTIONS[usize::from(nodes[id].first)],
+                    nodes: simulated,
+                    found: true,
+                };
+            }
+            if simulated + ACTIONS.len() > self.budget {
+                break;
+            }
+            if !seen.insert(fingerprint(&nodes[id].state, depth)) {
+                continue;
+            }
+            let parent = nodes[id].state;
+            for (k, &buttons) in ACTIONS.iter().enumerate() {
+                let mut child = parent;
+                Planner::advance(stage, &mut child, buttons);
+                simulated += 1;
+                if matches!(child.outcome, Outcome::Death | Outcome::Timeout) {
+                    continue;
+                }
+                let lost = (power_rank(parent.power) - power_rank(child.power)).max(0.0);
+                let steps = (child.frame - parent.frame) as f32;
+                let child_cost = cost + steps + lost * self.hit_penalty;
+                let node = Node {
+                    state: child,
+                    depth: depth + 1,
+                    cost: child_cost,
+                    first: if id == 0 { k as u8 } else { first },
+                };
+                if best.is_none_or(|b| better(&node, &nodes[b])) {
+                    best = Some(nodes.len());
+                }
+                open.push(Open {
+                    f: child_cost + self.greed * heuristic(&child),
+                    id: nodes.len(),
+                });
+                nodes.push(node);
+            }
+        }
+        Decision {
+            buttons: best.map_or(ACTIONS[0], |b| ACTIONS[usize::from(nodes[b].first)]),
+            nodes: simulated,
+            found: false,
+        }
+    }
+}

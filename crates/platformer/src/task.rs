@@ -1,0 +1,139 @@
+//! The platformer as an imitation-learning environment: an episode plays one stage (generated
+//! from the episode's seed at the task's difficulty, or one fixed level); the features are the
+//! 27,152 of [`crate::features`]; the action is 4 buttons held for a decision (5 Hz); the metric
+//! is the distance travelled. The planner is its expert.
+
+use std::sync::Arc;
+
+use imitation::{
+    Action, ActionSpace, Env, EpisodeMetric, EpisodeSpec, Expert, FeatureSpace, Features, Progress,
+};
+
+use crate::features::{self, History};
+use crate::game::{GameState, Stage};
+use crate::generator::generate;
+use crate::level::{Level, LevelError};
+use crate::physics::Buttons;
+use crate::planner::Planner;
+
+/// Where a task's stages come from.
+#[derive(Clone, Debug)]
+pub enum Stages {
+    /// A new stage for every episode seed, at this difficulty.
+    Generated { difficulty: u32 },
+    /// The same stage every episode.
+    Fixed(Arc<Stage>),
+}
+
+pub struct MarioTask {
+    pub stages: Stages,
+}
+
+/// An episode: the stage, the game and what the agent has seen of it.
+#[derive(Clone, Debug)]
+pub struct Episode {
+    pub stage: Arc<Stage>,
+    pub game: GameState,
+    pub history: History,
+}
+
+impl MarioTask {
+    pub fn generated(difficulty: u32) -> MarioTask {
+        MarioTask {
+            stages: Stages::Generated { difficulty },
+        }
+    }
+
+    pub fn fixed(level: Level) -> Result<MarioTask, LevelError> {
+        Ok(MarioTask {
+            stages: Stages::Fixed(Arc::new(Stage::new(level)?)),
+        })
+    }
+
+    /// The stage an episode with `seed` plays.
+    pub fn stage(&self, seed: u64) -> Arc<Stage> {
+        match &self.stages {
+            Stages::Generated { difficulty } => Arc::new(
+                Stage::new(generate(seed, *difficulty))
+                    .expect("generated stages stay within the block limit"),
+            ),
+            Stages::Fixed(stage) => Arc::clone(stage),
+        }
+    }
+
+    /// An episode on `stage` from its start.
+    pub fn episode_on(stage: Arc<Stage>) -> Episode {
+        let game = stage.start();
+        let history = History::start(&stage, &game);
+        Episode {
+            stage,
+            game,
+            history,
+        }
+    }
+
+    /// Holds `buttons` for one decision.
+    pub fn advance(episode: &mut Episode, buttons: Buttons) -> Progress {
+        Planner::advance(&episode.stage, &mut episode.game, buttons);
+        episode
+            .history
+            .push(&episode.stage, &episode.game, buttons.bits());
+        if episode.game.is_over() {
+            Progress::Done
+        } else {
+            Progress::Running
+        }
+    }
+}
+
+impl Env for MarioTask {
+    type State = Episode;
+
+    fn feature_space(&self) -> FeatureSpace {
+        FeatureSpace::SparseBinary { dim: features::DIM }
+    }
+
+    fn action_space(&self) -> ActionSpace {
+        ActionSpace::Buttons(features::BUTTONS as u8)
+    }
+
+    fn metric_name(&self) -> &'static str {
+        "distance"
+    }
+
+    fn higher_is_better(&self) -> bool {
+        true
+    }
+
+    fn reset(&self, episode: &EpisodeSpec) -> Episode {
+        MarioTask::episode_on(self.stage(episode.seed))
+    }
+
+    fn observe(&self, state: &Episode, out: &mut Features) {
+        let Features::Sparse(indices) = out else {
+            unreachable!("platformer features are sparse")
+        };
+        features::write(&state.history, &state.game, indices);
+    }
+
+    fn step(&self, state: &mut Episode, action: Action) -> Progress {
+        let bits = match action {
+            Action::Buttons(bits) => bits,
+            _ => 0,
+        };
+        MarioTask::advance(state, Buttons::from_bits(bits))
+    }
+
+    fn metric(&self, state: &Episode) -> EpisodeMetric {
+        EpisodeMetric {
+            value: f64::from(state.game.distance(&state.stage)),
+            weight: 1.0,
+        }
+    }
+}
+
+impl Expert<MarioTask> for Planner {
+    fn act(&self, _: &MarioTask, state: &Episode, _: &mut imitation::seed::Rng) -> Action {
+        Action::Buttons(self.decide(&state.stage, &state.game).buttons.bits())
+    }
+}
