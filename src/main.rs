@@ -30,9 +30,11 @@ enum Command {
     Chain(commands::chain::ChainArgs),
     /// The paper's handwriting experiment on Taskar's OCR letters.
     Ocr(commands::ocr::OcrArgs),
+    /// An expert playing on its own (`expert mario`: the planner on generated stages).
+    Expert(commands::expert::ExpertArgs),
     /// PNG frames of an episode, rendered headless (`frames kart`).
     Frames(commands::frames::FramesArgs),
-    /// Speed benchmarks (`bench learners`, `bench kart`).
+    /// Speed benchmarks (`bench learners`, `bench kart`, `bench platformer`).
     Bench(commands::bench::BenchArgs),
 }
 
@@ -58,6 +60,7 @@ fn run() -> Result<()> {
         Command::Theory(args) => commands::theory::run(args)?,
         Command::Chain(args) => commands::chain::run(args)?,
         Command::Ocr(args) => commands::ocr::run(args)?,
+        Command::Expert(args) => commands::expert::run(args)?,
         Command::Frames(args) => commands::frames::run(args)?,
         Command::Bench(args) => commands::bench::run(args)?,
     }

@@ -1,7 +1,42 @@
-//! One module per subcommand.
+//! One module per subcommand, and the argument parsers they share.
 
 pub mod bench;
 pub mod chain;
+pub mod expert;
 pub mod frames;
 pub mod ocr;
 pub mod theory;
+
+use platformer::generator::TOP_DIFFICULTY;
+
+/// Stage difficulties, in the order given.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Difficulties(pub Vec<u32>);
+
+/// One difficulty (`5`), a list (`0,5,10`) or an inclusive range (`0-10`), each in
+/// `0..=TOP_DIFFICULTY`.
+pub fn parse_difficulties(text: &str) -> Result<Difficulties, String> {
+    let one = |s: &str| -> Result<u32, String> {
+        let d: u32 = s
+            .trim()
+            .parse()
+            .map_err(|_| format!("`{s}` is not a difficulty (a whole number 0 to {TOP_DIFFICULTY})"))?;
+        if d > TOP_DIFFICULTY {
+            return Err(format!("difficulty {d} is above the highest, {TOP_DIFFICULTY}"));
+        }
+        Ok(d)
+    };
+    let mut out = Vec::new();
+    for part in text.split(',') {
+        if let Some((a, b)) = part.split_once('-') {
+            let (a, b) = (one(a)?, one(b)?);
+            if a > b {
+                return Err(format!("the range `{part}` is empty"));
+            }
+            out.extend(a..=b);
+        } else {
+            out.push(one(part)?);
+        }
+    }
+    Ok(Difficulties(out))
+}
