@@ -2,6 +2,8 @@
 //! results into an output folder and prints a table.
 
 mod commands;
+mod config;
+mod experiment;
 mod plot;
 mod results;
 
@@ -30,6 +32,8 @@ enum Command {
     Chain(commands::chain::ChainArgs),
     /// The paper's handwriting experiment on Taskar's OCR letters.
     Ocr(commands::ocr::OcrArgs),
+    /// The paper's Mario experiment on the platformer (learning curves, policies, config).
+    Mario(commands::mario::MarioArgs),
     /// An expert playing on its own (`expert mario`: the planner on generated stages).
     Expert(commands::expert::ExpertArgs),
     /// PNG frames of an episode, rendered headless (`frames kart`).
@@ -60,6 +64,7 @@ fn run() -> Result<()> {
         Command::Theory(args) => commands::theory::run(args)?,
         Command::Chain(args) => commands::chain::run(args)?,
         Command::Ocr(args) => commands::ocr::run(args)?,
+        Command::Mario(args) => commands::mario::run(args)?,
         Command::Expert(args) => commands::expert::run(args)?,
         Command::Frames(args) => commands::frames::run(args)?,
         Command::Bench(args) => commands::bench::run(args)?,

@@ -15,6 +15,9 @@ use crate::results::ResultRow;
 pub enum XAxis {
     Iteration,
     DataPoints,
+    /// Another whole number carried in the rows' `iteration` field, with its axis name
+    /// (sweeps: the difficulty, or the track's place in the list).
+    Other(&'static str),
 }
 
 const COLOURS: [RGBColor; 8] = [
@@ -53,7 +56,7 @@ pub fn learning_curves(
         }
     }
     let x_of = |r: &ResultRow| match x_axis {
-        XAxis::Iteration => f64::from(r.iteration),
+        XAxis::Iteration | XAxis::Other(_) => f64::from(r.iteration),
         XAxis::DataPoints => r.data_points as f64,
     };
     let finite = |v: f64| v.is_finite();
@@ -90,6 +93,7 @@ pub fn learning_curves(
         let x_desc = match x_axis {
             XAxis::Iteration => "iteration",
             XAxis::DataPoints => "training data (samples)",
+            XAxis::Other(name) => name,
         };
         chart
             .configure_mesh()

@@ -5,10 +5,10 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use imitation::{IterationRecord, Summary};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// One row of `results.csv`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ResultRow {
     pub algo: String,
     pub iteration: u32,

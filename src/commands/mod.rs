@@ -4,6 +4,7 @@ pub mod bench;
 pub mod chain;
 pub mod expert;
 pub mod frames;
+pub mod mario;
 pub mod ocr;
 pub mod theory;
 
@@ -39,4 +40,16 @@ pub fn parse_difficulties(text: &str) -> Result<Difficulties, String> {
         }
     }
     Ok(Difficulties(out))
+}
+
+/// Parses algorithm names from a configuration, naming the entry that is wrong.
+pub fn parse_algos(names: &[String], source: &str) -> anyhow::Result<Vec<imitation::Algorithm>> {
+    names
+        .iter()
+        .enumerate()
+        .map(|(k, name)| {
+            name.parse::<imitation::Algorithm>()
+                .map_err(|e| anyhow::anyhow!("{source}: field `algos`, entry {}: {e}", k + 1))
+        })
+        .collect()
 }

@@ -69,6 +69,24 @@ impl Kart {
         }
     }
 
+    /// A kart at sample `k` of `track`, `lateral` metres left of the centre line, its heading
+    /// `heading_error` radians off the track's (progress counts from here).
+    pub fn at_sample(track: &Track, k: usize, lateral: f64, heading_error: f64) -> Kart {
+        let k = k % track.samples().len();
+        let s = track.samples()[k];
+        let half = s.width / 2.0;
+        let lateral = lateral.clamp(-0.9 * half, 0.9 * half);
+        // Left of the direction of travel is +90 degrees.
+        let (nx, ny) = (-s.heading.sin(), s.heading.cos());
+        Kart {
+            x: s.x + lateral * nx,
+            y: s.y + lateral * ny,
+            heading: s.heading + heading_error,
+            sample: k,
+            ..Kart::at_start(track)
+        }
+    }
+
     /// Completed laps.
     pub fn laps(&self, track: &Track) -> u32 {
         (self.progress / track.length()).floor() as u32

@@ -17,6 +17,9 @@ pub struct KartTask {
     pub track: Track,
     pub dynamics: Dynamics,
     pub laps: u32,
+    /// Whether episodes start at a point of the track drawn from the episode's seed (a little
+    /// off the centre line and its heading), rather than all on the start line.
+    pub random_starts: bool,
     /// One renderer for all worker threads: the rasteriser is the bottleneck either way, and
     /// rendering is a pure function of the state, so the order of use does not change results.
     renderer: Mutex<Renderer>,
@@ -36,6 +39,7 @@ impl KartTask {
             track,
             dynamics: Dynamics::default(),
             laps: laps.max(1),
+            random_starts: false,
             renderer,
         })
     }
@@ -65,11 +69,22 @@ impl Env for KartTask {
         false
     }
 
-    fn reset(&self, _episode: &EpisodeSpec) -> Drive {
-        Drive {
-            kart: Kart::at_start(&self.track),
-            decisions: 0,
-        }
+    fn reset(&self, episode: &EpisodeSpec) -> Drive {
+        let kart = if self.random_starts {
+            use rand::Rng as _;
+            let mut rng = imitation::seed::rng(episode.seed, &[0x57a7]);
+            let k = rng.random_range(0..self.track.samples().len());
+            let half = self.track.samples()[k].width / 2.0;
+            Kart::at_sample(
+                &self.track,
+                k,
+                rng.random_range(-0.3..=0.3) * half,
+                rng.random_range(-0.1..=0.1),
+            )
+        } else {
+            Kart::at_start(&self.track)
+        };
+        Drive { kart, decisions: 0 }
     }
 
     fn observe(&self, state: &Drive, features: &mut Features) {

@@ -16,4 +16,4 @@ pub use svm::{BinarySvm, LinearSvm, LinearSvmModel, SvmParams};
 pub mod model_file;
 pub mod synthetic;
 
-pub use model_file::{ModelFileError, SavedModel};
+pub use model_file::{ModelFileError, PolicyParts, SavedModel, SavedPolicy};

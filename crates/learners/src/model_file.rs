@@ -148,3 +148,172 @@ fn check(model: &SavedModel) -> Result<(), String> {
         }
     }
 }
+
+/// The `format` field of every policy file.
+pub const POLICY_FORMAT: &str = "dagger-lab policy";
+
+/// A trained policy as saved: the algorithm that made it and its models.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SavedPolicy {
+    /// The algorithm, as written in results files (`dagger`, `smile:0.1`).
+    pub algorithm: String,
+    pub policy: PolicyParts,
+}
+
+/// How a policy's models act (see [`imitation::LearnedPolicy`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum PolicyParts {
+    Single { model: SavedModel },
+    Mixture { weights: Vec<f64>, models: Vec<SavedModel> },
+    PerStep { models: Vec<SavedModel> },
+}
+
+#[derive(Serialize, Deserialize)]
+struct PolicyDocument {
+    format: String,
+    version: u32,
+    #[serde(flatten)]
+    saved: SavedPolicy,
+}
+
+impl imitation::Policy for SavedModel {
+    fn act(&self, features: imitation::FeatureRow<'_>) -> imitation::Action {
+        match self {
+            SavedModel::Ridge(m) => m.act(features),
+            SavedModel::LinearSvm(m) => m.act(features),
+            SavedModel::Multiclass(m) => m.act(features),
+        }
+    }
+}
+
+impl SavedPolicy {
+    /// The saved form of `policy`, trained by `algorithm`.
+    pub fn of<M: Clone + Into<SavedModel>>(
+        algorithm: &str,
+        policy: &imitation::LearnedPolicy<M>,
+    ) -> SavedPolicy {
+        use imitation::LearnedPolicy as P;
+        let saved = |m: &std::sync::Arc<M>| m.as_ref().clone().into();
+        let policy = match policy {
+            P::Single(m) => PolicyParts::Single { model: saved(m) },
+            P::Mixture(parts) => PolicyParts::Mixture {
+                weights: parts.iter().map(|(w, _)| *w).collect(),
+                models: parts.iter().map(|(_, m)| saved(m)).collect(),
+            },
+            P::PerStep(models) => PolicyParts::PerStep {
+                models: models.iter().map(saved).collect(),
+            },
+        };
+        SavedPolicy {
+            algorithm: algorithm.to_string(),
+            policy,
+        }
+    }
+
+    /// The policy, ready to act.
+    pub fn to_policy(&self) -> imitation::LearnedPolicy<SavedModel> {
+        use imitation::LearnedPolicy as P;
+        use std::sync::Arc;
+        match &self.policy {
+            PolicyParts::Single { model } => P::Single(Arc::new(model.clone())),
+            PolicyParts::Mixture { weights, models } => P::Mixture(
+                weights
+                    .iter()
+                    .zip(models)
+                    .map(|(w, m)| (*w, Arc::new(m.clone())))
+                    .collect(),
+            ),
+            PolicyParts::PerStep { models } => {
+                P::PerStep(models.iter().map(|m| Arc::new(m.clone())).collect())
+            }
+        }
+    }
+
+    fn models(&self) -> Vec<&SavedModel> {
+        match &self.policy {
+            PolicyParts::Single { model } => vec![model],
+            PolicyParts::Mixture { models, .. } | PolicyParts::PerStep { models } => {
+                models.iter().collect()
+            }
+        }
+    }
+}
+
+impl From<RidgeModel> for SavedModel {
+    fn from(m: RidgeModel) -> SavedModel {
+        SavedModel::Ridge(m)
+    }
+}
+
+impl From<LinearSvmModel> for SavedModel {
+    fn from(m: LinearSvmModel) -> SavedModel {
+        SavedModel::LinearSvm(m)
+    }
+}
+
+impl From<MulticlassModel> for SavedModel {
+    fn from(m: MulticlassModel) -> SavedModel {
+        SavedModel::Multiclass(m)
+    }
+}
+
+/// Writes a policy file (atomically, like [`save`]).
+pub fn save_policy(path: &Path, policy: &SavedPolicy) -> Result<(), ModelFileError> {
+    let doc = PolicyDocument {
+        format: POLICY_FORMAT.into(),
+        version: VERSION,
+        saved: policy.clone(),
+    };
+    let text = serde_json::to_string(&doc).map_err(|e| problem(path, e.to_string()))?;
+    let partial = path.with_extension("partial");
+    std::fs::write(&partial, text).map_err(|e| problem(path, format!("cannot write: {e}")))?;
+    std::fs::rename(&partial, path).map_err(|e| problem(path, format!("cannot write: {e}")))
+}
+
+/// Reads and checks a policy file.
+pub fn load_policy(path: &Path) -> Result<SavedPolicy, ModelFileError> {
+    let text =
+        std::fs::read_to_string(path).map_err(|e| problem(path, format!("cannot read: {e}")))?;
+    parse_policy(&text).map_err(|p| problem(path, p))
+}
+
+/// Parses and checks the text of a policy file.
+pub fn parse_policy(text: &str) -> Result<SavedPolicy, String> {
+    let header: Header = serde_json::from_str(text)
+        .map_err(|e| format!("not a dagger-lab policy file: {}", located(&e)))?;
+    if header.format != POLICY_FORMAT {
+        return Err(format!(
+            "field `format` is {:?}, expected {POLICY_FORMAT:?}",
+            header.format
+        ));
+    }
+    if header.version != VERSION {
+        return Err(format!(
+            "field `version` is {}, this build reads version {VERSION}",
+            header.version
+        ));
+    }
+    let doc: PolicyDocument = serde_json::from_str(text).map_err(|e| located(&e))?;
+    let saved = doc.saved;
+    if let PolicyParts::Mixture { weights, models } = &saved.policy {
+        if weights.len() != models.len() || models.is_empty() {
+            return Err(format!(
+                "field `policy.weights`: {} weights for {} models",
+                weights.len(),
+                models.len()
+            ));
+        }
+        finite("policy.weights", weights)?;
+        if weights.iter().any(|w| *w < 0.0) {
+            return Err("field `policy.weights`: a weight is negative".into());
+        }
+    }
+    if saved.models().is_empty() {
+        return Err("field `policy.models`: no models".into());
+    }
+    for (k, model) in saved.models().into_iter().enumerate() {
+        check(model).map_err(|e| format!("model {k}: {e}"))?;
+    }
+    Ok(saved)
+}

@@ -27,6 +27,8 @@ pub enum Stages {
 
 pub struct MarioTask {
     pub stages: Stages,
+    /// Game seconds every stage lasts (generated stages are made with 60).
+    time_limit: Option<u32>,
 }
 
 /// An episode: the stage, the game and what the agent has seen of it.
@@ -41,22 +43,38 @@ impl MarioTask {
     pub fn generated(difficulty: u32) -> MarioTask {
         MarioTask {
             stages: Stages::Generated { difficulty },
+            time_limit: None,
         }
     }
 
     pub fn fixed(level: Level) -> Result<MarioTask, LevelError> {
         Ok(MarioTask {
             stages: Stages::Fixed(Arc::new(Stage::new(level)?)),
+            time_limit: None,
         })
+    }
+
+    /// Makes every stage last `seconds` of game time.
+    pub fn set_time_limit(&mut self, seconds: u32) -> Result<(), LevelError> {
+        self.time_limit = Some(seconds);
+        if let Stages::Fixed(stage) = &self.stages {
+            let mut level = stage.level.clone();
+            level.time_limit = seconds;
+            self.stages = Stages::Fixed(Arc::new(Stage::new(level)?));
+        }
+        Ok(())
     }
 
     /// The stage an episode with `seed` plays.
     pub fn stage(&self, seed: u64) -> Arc<Stage> {
         match &self.stages {
-            Stages::Generated { difficulty } => Arc::new(
-                Stage::new(generate(seed, *difficulty))
-                    .expect("generated stages stay within the block limit"),
-            ),
+            Stages::Generated { difficulty } => {
+                let mut level = generate(seed, *difficulty);
+                if let Some(seconds) = self.time_limit {
+                    level.time_limit = seconds;
+                }
+                Arc::new(Stage::new(level).expect("generated stages stay within the block limit"))
+            }
             Stages::Fixed(stage) => Arc::clone(stage),
         }
     }

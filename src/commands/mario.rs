@@ -1,0 +1,264 @@
+//! `dagger-lab mario`: the paper's Mario experiment on the platformer. Every algorithm trains
+//! 4 independent linear SVMs (SGD, lambda 1e-4) on the 27,152 features from the planner's
+//! labels, and is scored by the distance its policy travels on test stages.
+
+use std::path::PathBuf;
+
+use anyhow::{bail, Result};
+use clap::Args;
+use imitation::{Algorithm, Budget, TrainConfig};
+use learners::{LinearSvm, SvmParams};
+use platformer::generator::TOP_DIFFICULTY;
+use platformer::planner::Planner;
+use platformer::task::MarioTask;
+use platformer::Level;
+use serde::{Deserialize, Serialize};
+
+use crate::config;
+use crate::experiment::{self, summary_table, Experiment, Finished, SUMMARY_HEADER};
+use crate::results::print_table;
+
+/// The experiment's settings, as written to `config.toml`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MarioConfig {
+    pub algos: Vec<String>,
+    pub iterations: u32,
+    /// Labelled decisions collected per iteration.
+    pub points: u64,
+    pub difficulty: u32,
+    /// Test stages scored for every iteration's policy (the same stages for every algorithm).
+    pub eval_stages: u64,
+    /// Validation stages on which DAgger picks its best iteration.
+    pub validation_stages: u64,
+    /// Game seconds a stage lasts.
+    pub time_limit: u32,
+    pub seed: u64,
+    /// A level file to play instead of generated stages.
+    pub level: Option<PathBuf>,
+    pub svm_lambda: f64,
+    /// The planner's children simulated per decision.
+    pub planner_budget: u64,
+}
+
+impl Default for MarioConfig {
+    fn default() -> MarioConfig {
+        MarioConfig {
+            algos: "sup,smile:0.1,searn:0.4,searn:1.0,dagger,dagger:0.5,dagger:0.9"
+                .split(',')
+                .map(String::from)
+                .collect(),
+            iterations: 20,
+            points: 5_000,
+            difficulty: 1,
+            eval_stages: 24,
+            validation_stages: 8,
+            time_limit: 60,
+            seed: 1,
+            level: None,
+            svm_lambda: 1e-4,
+            planner_budget: Planner::default().budget as u64,
+        }
+    }
+}
+
+impl MarioConfig {
+    /// Checks every field; `source` names where the values came from in errors.
+    pub fn check(&self, source: &str) -> Result<Vec<Algorithm>> {
+        let bad = |field: &str, expected: &str, found: String| {
+            Err(config::out_of_range(source, field, expected, found))
+        };
+        if self.algos.is_empty() {
+            return bad("algos", "a non-empty list", "[]".into());
+        }
+        let algos = super::parse_algos(&self.algos, source)?;
+        if !(1..=1_000).contains(&self.iterations) {
+            return bad("iterations", "1 to 1000", self.iterations.to_string());
+        }
+        if !(1..=10_000_000).contains(&self.points) {
+            return bad("points", "1 to 10000000", self.points.to_string());
+        }
+        if self.difficulty > TOP_DIFFICULTY {
+            return bad("difficulty", &format!("0 to {TOP_DIFFICULTY}"), self.difficulty.to_string());
+        }
+        if !(2..=100_000).contains(&self.eval_stages) {
+            return bad("eval_stages", "2 to 100000 (a confidence interval needs 2)", self.eval_stages.to_string());
+        }
+        if self.validation_stages > 100_000 {
+            return bad("validation_stages", "0 to 100000", self.validation_stages.to_string());
+        }
+        if !(1..=999).contains(&self.time_limit) {
+            return bad("time_limit", "1 to 999 seconds", self.time_limit.to_string());
+        }
+        if !(self.svm_lambda.is_finite() && self.svm_lambda > 0.0) {
+            return bad("svm_lambda", "a positive number", self.svm_lambda.to_string());
+        }
+        if !(10..=10_000_000).contains(&self.planner_budget) {
+            return bad("planner_budget", "10 to 10000000", self.planner_budget.to_string());
+        }
+        Ok(algos)
+    }
+
+    pub fn task(&self) -> Result<MarioTask> {
+        let mut task = match &self.level {
+            Some(path) => MarioTask::fixed(Level::load(path)?)?,
+            None => MarioTask::generated(self.difficulty),
+        };
+        task.set_time_limit(self.time_limit)?;
+        Ok(task)
+    }
+
+    pub fn train_config(&self) -> TrainConfig {
+        TrainConfig {
+            iterations: self.iterations,
+            budget: Budget::Points(self.points as usize),
+            validation: Budget::Episodes(self.validation_stages as usize),
+            test: Budget::Episodes(self.eval_stages as usize),
+            seed: self.seed,
+        }
+    }
+
+    pub fn planner(&self) -> Planner {
+        Planner {
+            budget: self.planner_budget as usize,
+            ..Planner::default()
+        }
+    }
+
+    pub fn learner(&self) -> LinearSvm {
+        LinearSvm {
+            params: SvmParams {
+                lambda: self.svm_lambda,
+                ..SvmParams::default()
+            },
+        }
+    }
+}
+
+#[derive(Args, Debug, Default)]
+pub struct MarioArgs {
+    /// Algorithms, comma-separated: sup, dagger, dagger:P, smile:A, searn:A, forward
+    /// [default: sup,smile:0.1,searn:0.4,searn:1.0,dagger,dagger:0.5,dagger:0.9].
+    #[arg(long, value_delimiter = ',')]
+    pub algos: Option<Vec<String>>,
+    /// Training iterations [default: 20].
+    #[arg(long)]
+    pub iterations: Option<u32>,
+    /// Labelled decisions collected per iteration [default: 5000].
+    #[arg(long)]
+    pub points: Option<u64>,
+    /// Difficulty of the generated stages, 0 to 10 [default: 1].
+    #[arg(long)]
+    pub difficulty: Option<u32>,
+    /// Test stages for each iteration's policy [default: 24].
+    #[arg(long)]
+    pub eval_stages: Option<u64>,
+    /// Validation stages for DAgger's choice of iteration [default: 8].
+    #[arg(long)]
+    pub validation_stages: Option<u64>,
+    /// Game seconds per stage [default: 60].
+    #[arg(long)]
+    pub time_limit: Option<u32>,
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Play this level file in every episode instead of generated stages.
+    #[arg(long)]
+    pub level: Option<PathBuf>,
+    /// The SVMs' regularisation [default: 1e-4].
+    #[arg(long)]
+    pub svm_lambda: Option<f64>,
+    /// The planner's children simulated per decision [default: 6000].
+    #[arg(long)]
+    pub planner_budget: Option<u64>,
+    /// Read the settings from this TOML file (flags given as well override it).
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Go on with an interrupted run in this folder, with the settings saved there.
+    #[arg(long, conflicts_with_all = ["config", "out"])]
+    pub resume: Option<PathBuf>,
+    /// Output folder: results.csv, curves.png, policy-<algo>.json, config.toml.
+    #[arg(long, required_unless_present = "resume")]
+    pub out: Option<PathBuf>,
+}
+
+impl MarioArgs {
+    fn overrides_given(&self) -> bool {
+        self.algos.is_some()
+            || self.iterations.is_some()
+            || self.points.is_some()
+            || self.difficulty.is_some()
+            || self.eval_stages.is_some()
+            || self.validation_stages.is_some()
+            || self.time_limit.is_some()
+            || self.seed.is_some()
+            || self.level.is_some()
+            || self.svm_lambda.is_some()
+            || self.planner_budget.is_some()
+    }
+
+    /// The configuration these flags ask for, with where it came from (for errors).
+    pub fn resolve(&self) -> Result<(MarioConfig, String, PathBuf, bool)> {
+        if let Some(dir) = &self.resume {
+            if self.overrides_given() {
+                bail!("--resume takes every setting from {}; drop the other flags", dir.join(experiment::CONFIG_FILE).display());
+            }
+            let (path, text) = experiment::saved_config(dir)?;
+            let source = path.display().to_string();
+            return Ok((config::parse(&text, &source)?, source, dir.clone(), true));
+        }
+        let (mut c, source) = match &self.config {
+            Some(path) => (config::read::<MarioConfig>(path)?, path.display().to_string()),
+            None => (MarioConfig::default(), "the command line".to_string()),
+        };
+        macro_rules! take {
+            ($($field:ident),*) => {$(if let Some(v) = &self.$field { c.$field = v.clone(); })*};
+        }
+        take!(algos, iterations, points, difficulty, eval_stages, validation_stages, time_limit, seed, svm_lambda, planner_budget);
+        if let Some(level) = &self.level {
+            c.level = Some(level.clone());
+        }
+        let out = self.out.clone().expect("clap requires --out without --resume");
+        Ok((c, source, out, false))
+    }
+}
+
+pub fn run(args: &MarioArgs) -> Result<()> {
+    let (config, source, out, resume) = args.resolve()?;
+    let finished = run_config(&config, &source, &out, resume, true)?;
+    println!(
+        "Mario, {}: distance travelled on {} test stages",
+        match &config.level {
+            Some(level) => level.display().to_string(),
+            None => format!("difficulty {}", config.difficulty),
+        },
+        config.eval_stages
+    );
+    print_table(&SUMMARY_HEADER, &summary_table(&finished));
+    println!("wrote {}", out.join("results.csv").display());
+    Ok(())
+}
+
+/// Runs the experiment `config` describes into `out`.
+pub fn run_config(
+    config: &MarioConfig,
+    source: &str,
+    out: &std::path::Path,
+    resume: bool,
+    progress: bool,
+) -> Result<Vec<Finished>> {
+    let algos = config.check(source)?;
+    let task = config.task()?;
+    let title = match &config.level {
+        Some(level) => format!("Mario, {}", level.display()),
+        None => format!("Mario, difficulty {}", config.difficulty),
+    };
+    let experiment = Experiment {
+        out,
+        resume,
+        config_toml: config::write(config),
+        title,
+        y_label: "distance travelled",
+        progress,
+    };
+    experiment.run(&task, &config.planner(), &config.learner(), &algos, &config.train_config())
+}

@@ -1,0 +1,285 @@
+//! Running one experiment (a task, its expert and learner, a list of algorithms) into an output
+//! folder, the way `mario`, `kart` and `sweep` do:
+//!
+//! - `DIR/config.toml`: the resolved configuration, written first;
+//! - `DIR/checkpoints/<algo>.csv`: an algorithm's rows, written when it finishes, with
+//!   `DIR/policy-<algo>.json`, the policy it returns;
+//! - `DIR/results.csv` and `DIR/curves.png`: rewritten after every algorithm.
+//!
+//! Resuming an interrupted run skips the algorithms with a checkpoint and reruns the others
+//! from their start. Every algorithm is a deterministic function of the configuration, so the
+//! resumed run's files are the uninterrupted run's, byte for byte.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{bail, Context, Result};
+use imitation::{Algorithm, Env, Expert, Learner, TrainConfig};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use learners::{model_file, SavedModel, SavedPolicy};
+
+use crate::plot::{learning_curves, XAxis};
+use crate::results::{create_out_dir, write_results, ResultRow};
+
+/// The file name of the resolved configuration in an output folder.
+pub const CONFIG_FILE: &str = "config.toml";
+
+/// Where an experiment writes and how it names things.
+pub struct Experiment<'a> {
+    pub out: &'a Path,
+    /// Keep the checkpoints found in `out` (a resumed run) rather than starting afresh.
+    pub resume: bool,
+    /// The resolved configuration, as TOML.
+    pub config_toml: String,
+    /// The plot's title and vertical axis.
+    pub title: String,
+    pub y_label: &'static str,
+    /// Whether to show progress bars (off in quiet sub-runs).
+    pub progress: bool,
+}
+
+/// One algorithm's finished run.
+pub struct Finished {
+    pub algo: String,
+    pub rows: Vec<ResultRow>,
+    /// The iteration whose policy the algorithm returns (DAgger: its best on validation).
+    pub selected_iteration: u32,
+    /// Whether it was read from a checkpoint rather than run now.
+    pub from_checkpoint: bool,
+}
+
+/// A file-name-safe form of an algorithm's name (`smile:0.1` -> `smile-0.1`).
+pub fn file_stem(algo: &str) -> String {
+    algo.chars()
+        .map(|c| if c.is_ascii_alphanumeric() || c == '.' || c == '_' { c } else { '-' })
+        .collect()
+}
+
+pub fn policy_path(out: &Path, algo: &str) -> PathBuf {
+    out.join(format!("policy-{}.json", file_stem(algo)))
+}
+
+fn checkpoint_path(out: &Path, algo: &str) -> PathBuf {
+    out.join("checkpoints")
+        .join(format!("{}.csv", file_stem(algo)))
+}
+
+/// Reads the configuration a run left in `dir`, for `--resume`.
+pub fn saved_config(dir: &Path) -> Result<(PathBuf, String)> {
+    let path = dir.join(CONFIG_FILE);
+    let text = std::fs::read_to_string(&path).with_context(|| {
+        format!(
+            "cannot resume from {}: no readable {CONFIG_FILE} (was it written by this command?)",
+            dir.display()
+        )
+    })?;
+    Ok((path, text))
+}
+
+fn read_checkpoint(path: &Path) -> Result<Vec<ResultRow>> {
+    let mut reader =
+        csv::Reader::from_path(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let mut rows = Vec::new();
+    for (k, row) in reader.deserialize().enumerate() {
+        rows.push(row.with_context(|| format!("{}: line {}", path.display(), k + 2))?);
+    }
+    if rows.is_empty() {
+        bail!("{}: no rows", path.display());
+    }
+    Ok(rows)
+}
+
+impl Experiment<'_> {
+    /// Prepares the folder: a fresh run writes its configuration and drops old checkpoints; a
+    /// resumed one checks that the configuration is the one saved there.
+    fn prepare(&self) -> Result<()> {
+        create_out_dir(self.out)?;
+        let config = self.out.join(CONFIG_FILE);
+        if self.resume {
+            let (_, saved) = saved_config(self.out)?;
+            if saved != self.config_toml {
+                bail!(
+                    "{} does not match this run's configuration; resume with the same settings",
+                    config.display()
+                );
+            }
+        } else {
+            let checkpoints = self.out.join("checkpoints");
+            if checkpoints.exists() {
+                std::fs::remove_dir_all(&checkpoints)
+                    .with_context(|| format!("cannot clear {}", checkpoints.display()))?;
+            }
+            std::fs::write(&config, &self.config_toml)
+                .with_context(|| format!("cannot write {}", config.display()))?;
+        }
+        let checkpoints = self.out.join("checkpoints");
+        std::fs::create_dir_all(&checkpoints)
+            .with_context(|| format!("cannot create {}", checkpoints.display()))
+    }
+
+    /// Runs every algorithm not already checkpointed, writing files as it goes.
+    pub fn run<E, X, L>(
+        &self,
+        env: &E,
+        expert: &X,
+        learner: &L,
+        algos: &[Algorithm],
+        config: &TrainConfig,
+    ) -> Result<Vec<Finished>>
+    where
+        E: Env,
+        X: Expert<E>,
+        L: Learner,
+        L::Model: Into<SavedModel>,
+    {
+        self.prepare()?;
+        let metric = env.metric_name();
+        let mut finished: Vec<Finished> = Vec::new();
+        for algo in algos {
+            let name = algo.to_string();
+            let (checkpoint, policy) = (checkpoint_path(self.out, &name), policy_path(self.out, &name));
+            if self.resume
+                && checkpoint.exists()
+                && policy.exists()
+                && selected_path(&checkpoint).exists()
+            {
+                let rows = read_checkpoint(&checkpoint)?;
+                let selected = model_file::load_policy(&policy)?;
+                if selected.algorithm != name {
+                    bail!("{}: holds a policy of {}, not {name}", policy.display(), selected.algorithm);
+                }
+                let selected_iteration = selected_iteration_of(&rows, &checkpoint)?;
+                finished.push(Finished {
+                    algo: name,
+                    rows,
+                    selected_iteration,
+                    from_checkpoint: true,
+                });
+                continue;
+            }
+            let bar = self.bar(&name, config.iterations);
+            let started = Instant::now();
+            let trained = imitation::train_with(env, expert, learner, algo, config, &mut |r| {
+                bar.set_message(format!("{metric} {:.2}", r.test.mean));
+                bar.inc(1);
+            })
+            .with_context(|| format!("training {name}"))?;
+            bar.finish_and_clear();
+            let rows: Vec<ResultRow> = trained
+                .records
+                .iter()
+                .map(|r| ResultRow::from_record(&name, metric, r))
+                .collect();
+            // The policy first, then the rows, then the returned iteration: a checkpoint
+            // counts only once all three are there.
+            model_file::save_policy(&policy, &SavedPolicy::of(&name, &trained.policy))?;
+            crate::results::write_csv(&checkpoint, &rows)?;
+            write_selected(&checkpoint, trained.selected_iteration)?;
+            if self.progress {
+                eprintln!(
+                    "{name}: {} iterations in {:.0} s",
+                    config.iterations,
+                    started.elapsed().as_secs_f64()
+                );
+            }
+            finished.push(Finished {
+                algo: name,
+                rows,
+                selected_iteration: trained.selected_iteration,
+                from_checkpoint: false,
+            });
+            self.write_outputs(&finished)?;
+        }
+        self.write_outputs(&finished)?;
+        Ok(finished)
+    }
+
+    fn bar(&self, name: &str, iterations: u32) -> ProgressBar {
+        if !self.progress {
+            return ProgressBar::hidden();
+        }
+        let bar = ProgressBar::with_draw_target(Some(u64::from(iterations)), ProgressDrawTarget::stderr());
+        bar.set_style(
+            ProgressStyle::with_template(
+                "{prefix:>12} [{bar:30}] iteration {pos}/{len}  {elapsed_precise} elapsed, ETA {eta}  {msg}",
+            )
+            .expect("a valid template")
+            .progress_chars("=> "),
+        );
+        bar.set_prefix(name.to_string());
+        bar.tick();
+        bar
+    }
+
+    fn write_outputs(&self, finished: &[Finished]) -> Result<()> {
+        let rows: Vec<ResultRow> = finished.iter().flat_map(|f| f.rows.clone()).collect();
+        write_results(self.out, &rows)?;
+        learning_curves(
+            &self.out.join("curves.png"),
+            &rows,
+            XAxis::DataPoints,
+            &self.title,
+            self.y_label,
+        )
+    }
+}
+
+fn selected_path(checkpoint: &Path) -> PathBuf {
+    checkpoint.with_extension("selected")
+}
+
+fn write_selected(checkpoint: &Path, iteration: u32) -> Result<()> {
+    let path = selected_path(checkpoint);
+    std::fs::write(&path, format!("{iteration}\n"))
+        .with_context(|| format!("cannot write {}", path.display()))
+}
+
+fn selected_iteration_of(rows: &[ResultRow], checkpoint: &Path) -> Result<u32> {
+    let path = selected_path(checkpoint);
+    let text =
+        std::fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))?;
+    let iteration: u32 = text
+        .trim()
+        .parse()
+        .with_context(|| format!("{}: line 1: not an iteration number", path.display()))?;
+    if !rows.iter().any(|r| r.iteration == iteration) {
+        bail!("{}: iteration {iteration} is not in the checkpoint", path.display());
+    }
+    Ok(iteration)
+}
+
+/// The summary table every experiment prints: first, last and returned iteration's metric.
+pub fn summary_table(finished: &[Finished]) -> Vec<Vec<String>> {
+    finished
+        .iter()
+        .map(|f| {
+            let first = &f.rows[0];
+            let last = f.rows.last().expect("rows");
+            let returned = f
+                .rows
+                .iter()
+                .find(|r| r.iteration == f.selected_iteration)
+                .unwrap_or(last);
+            vec![
+                f.algo.clone(),
+                format!("{:.2}", first.mean),
+                format!("{:.2} [{:.2}, {:.2}]", last.mean, last.ci_low, last.ci_high),
+                format!(
+                    "{:.2} [{:.2}, {:.2}]",
+                    returned.mean, returned.ci_low, returned.ci_high
+                ),
+                f.selected_iteration.to_string(),
+                last.data_points.to_string(),
+            ]
+        })
+        .collect()
+}
+
+pub const SUMMARY_HEADER: [&str; 6] = [
+    "algo",
+    "iteration 1",
+    "last (95% CI)",
+    "returned (95% CI)",
+    "returned iteration",
+    "data points",
+];
