@@ -1,7 +1,7 @@
 //! Experiment configurations as TOML files: read with errors that name the file, line and
 //! field; written back resolved (every field, defaults included) into the output folder.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use serde::de::DeserializeOwned;
@@ -33,6 +33,63 @@ pub fn write<T: Serialize>(value: &T) -> String {
 }
 
 /// An error for a field outside its range, naming where the value came from.
-pub fn out_of_range(source: &str, field: &str, expected: &str, found: impl std::fmt::Display) -> anyhow::Error {
+pub fn out_of_range(
+    source: &str,
+    field: &str,
+    expected: &str,
+    found: impl std::fmt::Display,
+) -> anyhow::Error {
     anyhow::anyhow!("{source}: field `{field}` must be {expected}, found {found}")
+}
+
+/// A configuration as a command resolved it from its flags.
+pub struct Resolved<C> {
+    pub config: C,
+    /// Where the values came from, for errors (a file, or "the command line").
+    pub source: String,
+    pub out: PathBuf,
+    /// Whether this goes on with an interrupted run in `out`.
+    pub resume: bool,
+}
+
+/// The configuration a command's flags ask for: `--resume DIR` takes DIR's saved
+/// configuration (and no other settings); otherwise the defaults or `--config FILE`, with the
+/// flags given (`apply`) on top.
+pub fn resolve<C: Default + DeserializeOwned>(
+    config_file: Option<&Path>,
+    resume: Option<&Path>,
+    out: Option<&Path>,
+    overrides_given: bool,
+    apply: impl FnOnce(&mut C),
+) -> Result<Resolved<C>> {
+    if let Some(dir) = resume {
+        let (path, text) = crate::experiment::saved_config(dir)?;
+        if overrides_given {
+            anyhow::bail!(
+                "--resume takes every setting from {}; drop the other flags",
+                path.display()
+            );
+        }
+        let source = path.display().to_string();
+        return Ok(Resolved {
+            config: parse(&text, &source)?,
+            source,
+            out: dir.to_path_buf(),
+            resume: true,
+        });
+    }
+    let (mut config, source) = match config_file {
+        Some(path) => (read::<C>(path)?, path.display().to_string()),
+        None => (C::default(), "the command line".to_string()),
+    };
+    apply(&mut config);
+    let out = out
+        .ok_or_else(|| anyhow::anyhow!("--out DIR is needed (or --resume DIR)"))?
+        .to_path_buf();
+    Ok(Resolved {
+        config,
+        source,
+        out,
+        resume: false,
+    })
 }

@@ -44,14 +44,18 @@ pub struct Finished {
     pub rows: Vec<ResultRow>,
     /// The iteration whose policy the algorithm returns (DAgger: its best on validation).
     pub selected_iteration: u32,
-    /// Whether it was read from a checkpoint rather than run now.
-    pub from_checkpoint: bool,
 }
 
 /// A file-name-safe form of an algorithm's name (`smile:0.1` -> `smile-0.1`).
 pub fn file_stem(algo: &str) -> String {
     algo.chars()
-        .map(|c| if c.is_ascii_alphanumeric() || c == '.' || c == '_' { c } else { '-' })
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '.' || c == '_' {
+                c
+            } else {
+                '-'
+            }
+        })
         .collect()
 }
 
@@ -137,7 +141,10 @@ impl Experiment<'_> {
         let mut finished: Vec<Finished> = Vec::new();
         for algo in algos {
             let name = algo.to_string();
-            let (checkpoint, policy) = (checkpoint_path(self.out, &name), policy_path(self.out, &name));
+            let (checkpoint, policy) = (
+                checkpoint_path(self.out, &name),
+                policy_path(self.out, &name),
+            );
             if self.resume
                 && checkpoint.exists()
                 && policy.exists()
@@ -146,15 +153,25 @@ impl Experiment<'_> {
                 let rows = read_checkpoint(&checkpoint)?;
                 let selected = model_file::load_policy(&policy)?;
                 if selected.algorithm != name {
-                    bail!("{}: holds a policy of {}, not {name}", policy.display(), selected.algorithm);
+                    bail!(
+                        "{}: holds a policy of {}, not {name}",
+                        policy.display(),
+                        selected.algorithm
+                    );
                 }
                 let selected_iteration = selected_iteration_of(&rows, &checkpoint)?;
                 finished.push(Finished {
                     algo: name,
                     rows,
                     selected_iteration,
-                    from_checkpoint: true,
                 });
+                if self.progress {
+                    eprintln!(
+                        "{}: finished before, kept from {}",
+                        finished.last().expect("pushed").algo,
+                        checkpoint.display()
+                    );
+                }
                 continue;
             }
             let bar = self.bar(&name, config.iterations);
@@ -186,7 +203,6 @@ impl Experiment<'_> {
                 algo: name,
                 rows,
                 selected_iteration: trained.selected_iteration,
-                from_checkpoint: false,
             });
             self.write_outputs(&finished)?;
         }
@@ -198,7 +214,10 @@ impl Experiment<'_> {
         if !self.progress {
             return ProgressBar::hidden();
         }
-        let bar = ProgressBar::with_draw_target(Some(u64::from(iterations)), ProgressDrawTarget::stderr());
+        let bar = ProgressBar::with_draw_target(
+            Some(u64::from(iterations)),
+            ProgressDrawTarget::stderr(),
+        );
         bar.set_style(
             ProgressStyle::with_template(
                 "{prefix:>12} [{bar:30}] iteration {pos}/{len}  {elapsed_precise} elapsed, ETA {eta}  {msg}",
@@ -236,14 +255,17 @@ fn write_selected(checkpoint: &Path, iteration: u32) -> Result<()> {
 
 fn selected_iteration_of(rows: &[ResultRow], checkpoint: &Path) -> Result<u32> {
     let path = selected_path(checkpoint);
-    let text =
-        std::fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))?;
+    let text = std::fs::read_to_string(&path)
+        .with_context(|| format!("cannot read {}", path.display()))?;
     let iteration: u32 = text
         .trim()
         .parse()
         .with_context(|| format!("{}: line 1: not an iteration number", path.display()))?;
     if !rows.iter().any(|r| r.iteration == iteration) {
-        bail!("{}: iteration {iteration} is not in the checkpoint", path.display());
+        bail!(
+            "{}: iteration {iteration} is not in the checkpoint",
+            path.display()
+        );
     }
     Ok(iteration)
 }

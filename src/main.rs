@@ -34,6 +34,10 @@ enum Command {
     Ocr(commands::ocr::OcrArgs),
     /// The paper's Mario experiment on the platformer (learning curves, policies, config).
     Mario(commands::mario::MarioArgs),
+    /// The paper's kart experiment (learning curves, policies, config).
+    Kart(commands::kart::KartArgs),
+    /// The Mario experiment over difficulties, or the kart one over tracks.
+    Sweep(commands::sweep::SweepArgs),
     /// An expert playing on its own (`expert mario`: the planner on generated stages).
     Expert(commands::expert::ExpertArgs),
     /// PNG frames of an episode, rendered headless (`frames kart`).
@@ -65,6 +69,8 @@ fn run() -> Result<()> {
         Command::Chain(args) => commands::chain::run(args)?,
         Command::Ocr(args) => commands::ocr::run(args)?,
         Command::Mario(args) => commands::mario::run(args)?,
+        Command::Kart(args) => commands::kart::run(args)?,
+        Command::Sweep(args) => commands::sweep::run(args)?,
         Command::Expert(args) => commands::expert::run(args)?,
         Command::Frames(args) => commands::frames::run(args)?,
         Command::Bench(args) => commands::bench::run(args)?,

@@ -1,10 +1,17 @@
-//! `dagger-lab frames`: PNG frames of an episode, rendered headless.
+//! `dagger-lab frames`: PNG frames of an episode, drawn headless, one per decision (5 a second),
+//! played by a saved policy (`--policy`) or by the game's expert; and a contact sheet of them.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
-use kart::{render, Dynamics, Kart, PurePursuit, Renderer, Track};
+use imitation::{Action, Env, EpisodeSpec, LearnedPolicy, Progress, Split};
+use kart::{render, KartTask, PurePursuit, Renderer, Track};
+use learners::{model_file, SavedModel};
+use platformer::planner::Planner;
+use platformer::task::MarioTask;
+use platformer::{draw, Level};
 
 use crate::results::create_out_dir;
 
@@ -16,52 +23,214 @@ pub struct FramesArgs {
 
 #[derive(Subcommand, Debug)]
 pub enum FramesGame {
-    /// The kart's 800x600 chase view, one frame per steering decision (5 a second), driven by
-    /// the pure-pursuit expert.
+    /// The platformer's screen with its HUD (320x256), one frame per decision.
+    Mario(MarioFramesArgs),
+    /// The kart's 800x600 chase view, one frame per steering decision.
     Kart(KartFramesArgs),
 }
 
 #[derive(Args, Debug)]
+pub struct MarioFramesArgs {
+    /// A policy file written by `dagger-lab mario` (default: the planner expert plays).
+    #[arg(long)]
+    pub policy: Option<PathBuf>,
+    /// Seed of the generated stage (and of a mixture policy's draws).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(0..=platformer::generator::TOP_DIFFICULTY as i64))]
+    pub difficulty: u32,
+    /// Play this level file instead of a generated stage.
+    #[arg(long)]
+    pub level: Option<PathBuf>,
+    /// Decisions to record at most (the episode may end sooner).
+    #[arg(long, default_value_t = 400, value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    pub decisions: u32,
+    /// Output folder: frame-0000.png, ... and sheet.png.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+#[derive(Args, Debug)]
 pub struct KartFramesArgs {
-    /// Track file.
-    #[arg(long, default_value = "tracks/star.txt")]
-    pub track: PathBuf,
+    /// A policy file written by `dagger-lab kart` (default: the pure-pursuit expert drives).
+    #[arg(long)]
+    pub policy: Option<PathBuf>,
+    /// A built-in track (oval, kidney, star) or a track file.
+    #[arg(long, default_value = "star")]
+    pub track: String,
+    /// Seed of a mixture policy's draws.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
     /// Steering decisions to record (5 a second).
     #[arg(long, default_value_t = 50, value_parser = clap::value_parser!(u32).range(1..=100_000))]
     pub decisions: u32,
-    /// Output folder: frame-0000.png, frame-0001.png, ...
+    /// Output folder: frame-0000.png, ... and sheet.png.
     #[arg(long)]
     pub out: PathBuf,
 }
 
 pub fn run(args: &FramesArgs) -> Result<()> {
     match &args.game {
+        FramesGame::Mario(a) => mario_frames(a),
         FramesGame::Kart(a) => kart_frames(a),
     }
 }
 
+/// A saved policy, checked to fit the game's features and actions.
+fn load_policy(path: &Path, env: &impl Env) -> Result<(String, LearnedPolicy<SavedModel>)> {
+    let saved = model_file::load_policy(path)?;
+    let dim = env.feature_space().dim();
+    for (_, model) in saved.to_policy().models() {
+        let found = match model {
+            SavedModel::Ridge(m) => m.weights.len(),
+            SavedModel::LinearSvm(m) => m.outputs.first().map_or(0, |o| o.weights.len()),
+            SavedModel::Multiclass(m) => m.dim,
+        };
+        if found != dim {
+            anyhow::bail!(
+                "{}: a model of {found} features, this game has {dim} (a policy of another game?)",
+                path.display()
+            );
+        }
+    }
+    Ok((saved.algorithm.clone(), saved.to_policy()))
+}
+
+/// Every `k`-th frame side by side, 4 a row, halved when they are large.
+fn contact_sheet(frames: &[(u32, u32, Vec<u8>)], path: &Path) -> Result<()> {
+    let Some(&(w, h, _)) = frames.first() else {
+        return Ok(());
+    };
+    let shrink = if w > 400 { 4 } else { 1 };
+    let picked: Vec<&(u32, u32, Vec<u8>)> = frames
+        .iter()
+        .step_by(frames.len().div_ceil(16).max(1))
+        .collect();
+    let (fw, fh) = ((w / shrink) as usize, (h / shrink) as usize);
+    let columns = 4.min(picked.len());
+    let rows = picked.len().div_ceil(columns);
+    let (sw, sh) = (columns * (fw + 2), rows * (fh + 2));
+    let mut sheet: Vec<u8> = [0, 0, 0, 255].repeat(sw * sh);
+    for (k, (_, _, pixels)) in picked.iter().enumerate() {
+        let (x0, y0) = ((k % columns) * (fw + 2) + 1, (k / columns) * (fh + 2) + 1);
+        for y in 0..fh {
+            for x in 0..fw {
+                let src = ((y * shrink as usize) * w as usize + x * shrink as usize) * 4;
+                let dst = ((y0 + y) * sw + x0 + x) * 4;
+                sheet[dst..dst + 4].copy_from_slice(&pixels[src..src + 4]);
+            }
+        }
+    }
+    render::write_png(path, &sheet, sw as u32, sh as u32)
+        .with_context(|| format!("cannot write {}", path.display()))
+}
+
+fn write_frames(out: &Path, frames: &[(u32, u32, Vec<u8>)]) -> Result<()> {
+    for (k, (w, h, pixels)) in frames.iter().enumerate() {
+        let path = out.join(format!("frame-{k:04}.png"));
+        render::write_png(&path, pixels, *w, *h)
+            .with_context(|| format!("cannot write {}", path.display()))?;
+    }
+    contact_sheet(frames, &out.join("sheet.png"))
+}
+
+fn mario_frames(args: &MarioFramesArgs) -> Result<()> {
+    create_out_dir(&args.out)?;
+    let task = match &args.level {
+        Some(path) => MarioTask::fixed(Level::load(path)?)?,
+        None => MarioTask::generated(args.difficulty),
+    };
+    let policy = args
+        .policy
+        .as_deref()
+        .map(|p| load_policy(p, &task))
+        .transpose()?;
+    let spec = EpisodeSpec {
+        split: Split::Test,
+        iteration: 0,
+        index: 0,
+        seed: args.seed,
+    };
+    let mut episode = task.reset(&spec);
+    let planner = Planner::default();
+    let mut rng = imitation::seed::rng(args.seed, &[0xf4a3e]);
+    let mut features = task.feature_space().buffer();
+    let mut frames = Vec::new();
+    let snapshot = |e: &platformer::task::Episode| {
+        let image = draw::draw(&e.stage, &e.game);
+        (image.width as u32, image.height as u32, image.pixels)
+    };
+    for step in 0..args.decisions as usize {
+        frames.push(snapshot(&episode));
+        let action = match &policy {
+            Some((_, p)) => {
+                task.observe(&episode, &mut features);
+                p.act(features.row(), step, &mut rng)
+            }
+            None => Action::Buttons(planner.decide(&episode.stage, &episode.game).buttons.bits()),
+        };
+        if task.step(&mut episode, action) == Progress::Done {
+            break;
+        }
+    }
+    frames.push(snapshot(&episode));
+    write_frames(&args.out, &frames)?;
+    let stage = Arc::clone(&episode.stage);
+    println!(
+        "wrote {} frames of {} played by {} to {}: {} at distance {:.0} of {:.0}",
+        frames.len(),
+        stage.level.name,
+        policy.as_ref().map_or("the planner", |(a, _)| a.as_str()),
+        args.out.display(),
+        episode.game.outcome.name(),
+        episode.game.distance(&stage),
+        stage.length()
+    );
+    Ok(())
+}
+
 fn kart_frames(args: &KartFramesArgs) -> Result<()> {
     create_out_dir(&args.out)?;
-    let track = Track::load(&args.track)?;
+    let track = Track::named_or_file(&args.track)?;
     let mut renderer = Renderer::new(&track)?;
-    let (dynamics, expert) = (Dynamics::default(), PurePursuit::default());
-    let mut kart = Kart::at_start(&track);
+    let task = KartTask::new(track.clone(), 1)?;
+    let policy = args
+        .policy
+        .as_deref()
+        .map(|p| load_policy(p, &task))
+        .transpose()?;
+    let expert = PurePursuit::default();
+    let spec = EpisodeSpec {
+        split: Split::Test,
+        iteration: 0,
+        index: 0,
+        seed: args.seed,
+    };
+    let mut drive = task.reset(&spec);
+    let mut rng = imitation::seed::rng(args.seed, &[0xf4a3e]);
+    let mut features = task.feature_space().buffer();
     let (w, h) = render::FRAME;
-    for k in 0..args.decisions {
-        let pixels = renderer.render(&track, &kart, render::FRAME)?;
-        let path = args.out.join(format!("frame-{k:04}.png"));
-        render::write_png(&path, &pixels, w, h)
-            .with_context(|| format!("cannot write {}", path.display()))?;
-        let u = expert.steer(&track, &dynamics, &kart);
-        kart.decide(&track, &dynamics, u);
+    let mut frames = Vec::new();
+    for step in 0..args.decisions as usize {
+        frames.push((w, h, renderer.render(&track, &drive.kart, render::FRAME)?));
+        let action = match &policy {
+            Some((_, p)) => {
+                task.observe(&drive, &mut features);
+                p.act(features.row(), step, &mut rng)
+            }
+            None => Action::Continuous(expert.steer(&track, &task.dynamics, &drive.kart) as f32),
+        };
+        task.step(&mut drive, action);
     }
+    write_frames(&args.out, &frames)?;
     println!(
-        "wrote {} frames of {} to {} ({}; {} falls)",
-        args.decisions,
+        "wrote {} frames of {} driven by {} to {} ({}; {} falls)",
+        frames.len(),
         track.name,
+        policy.as_ref().map_or("the expert", |(a, _)| a.as_str()),
         args.out.display(),
         renderer.adapter,
-        kart.falls
+        drive.kart.falls
     );
     Ok(())
 }

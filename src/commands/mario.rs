@@ -4,7 +4,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::{bail, Result};
+use anyhow::Result;
 use clap::Args;
 use imitation::{Algorithm, Budget, TrainConfig};
 use learners::{LinearSvm, SvmParams};
@@ -15,7 +15,7 @@ use platformer::Level;
 use serde::{Deserialize, Serialize};
 
 use crate::config;
-use crate::experiment::{self, summary_table, Experiment, Finished, SUMMARY_HEADER};
+use crate::experiment::{summary_table, Experiment, Finished, SUMMARY_HEADER};
 use crate::results::print_table;
 
 /// The experiment's settings, as written to `config.toml`.
@@ -79,22 +79,46 @@ impl MarioConfig {
             return bad("points", "1 to 10000000", self.points.to_string());
         }
         if self.difficulty > TOP_DIFFICULTY {
-            return bad("difficulty", &format!("0 to {TOP_DIFFICULTY}"), self.difficulty.to_string());
+            return bad(
+                "difficulty",
+                &format!("0 to {TOP_DIFFICULTY}"),
+                self.difficulty.to_string(),
+            );
         }
         if !(2..=100_000).contains(&self.eval_stages) {
-            return bad("eval_stages", "2 to 100000 (a confidence interval needs 2)", self.eval_stages.to_string());
+            return bad(
+                "eval_stages",
+                "2 to 100000 (a confidence interval needs 2)",
+                self.eval_stages.to_string(),
+            );
         }
         if self.validation_stages > 100_000 {
-            return bad("validation_stages", "0 to 100000", self.validation_stages.to_string());
+            return bad(
+                "validation_stages",
+                "0 to 100000",
+                self.validation_stages.to_string(),
+            );
         }
         if !(1..=999).contains(&self.time_limit) {
-            return bad("time_limit", "1 to 999 seconds", self.time_limit.to_string());
+            return bad(
+                "time_limit",
+                "1 to 999 seconds",
+                self.time_limit.to_string(),
+            );
         }
         if !(self.svm_lambda.is_finite() && self.svm_lambda > 0.0) {
-            return bad("svm_lambda", "a positive number", self.svm_lambda.to_string());
+            return bad(
+                "svm_lambda",
+                "a positive number",
+                self.svm_lambda.to_string(),
+            );
         }
         if !(10..=10_000_000).contains(&self.planner_budget) {
-            return bad("planner_budget", "10 to 10000000", self.planner_budget.to_string());
+            return bad(
+                "planner_budget",
+                "10 to 10000000",
+                self.planner_budget.to_string(),
+            );
         }
         Ok(algos)
     }
@@ -196,34 +220,50 @@ impl MarioArgs {
             || self.planner_budget.is_some()
     }
 
-    /// The configuration these flags ask for, with where it came from (for errors).
-    pub fn resolve(&self) -> Result<(MarioConfig, String, PathBuf, bool)> {
-        if let Some(dir) = &self.resume {
-            if self.overrides_given() {
-                bail!("--resume takes every setting from {}; drop the other flags", dir.join(experiment::CONFIG_FILE).display());
-            }
-            let (path, text) = experiment::saved_config(dir)?;
-            let source = path.display().to_string();
-            return Ok((config::parse(&text, &source)?, source, dir.clone(), true));
-        }
-        let (mut c, source) = match &self.config {
-            Some(path) => (config::read::<MarioConfig>(path)?, path.display().to_string()),
-            None => (MarioConfig::default(), "the command line".to_string()),
-        };
-        macro_rules! take {
-            ($($field:ident),*) => {$(if let Some(v) = &self.$field { c.$field = v.clone(); })*};
-        }
-        take!(algos, iterations, points, difficulty, eval_stages, validation_stages, time_limit, seed, svm_lambda, planner_budget);
-        if let Some(level) = &self.level {
-            c.level = Some(level.clone());
-        }
-        let out = self.out.clone().expect("clap requires --out without --resume");
-        Ok((c, source, out, false))
+    /// The configuration these flags ask for.
+    pub fn resolve(&self) -> Result<config::Resolved<MarioConfig>> {
+        self.resolve_for_sweep(false)
+    }
+
+    /// The same, where `more_given` says whether a sweep's own flags were given (they cannot
+    /// go with `--resume` either).
+    pub fn resolve_for_sweep(&self, more_given: bool) -> Result<config::Resolved<MarioConfig>> {
+        config::resolve(
+            self.config.as_deref(),
+            self.resume.as_deref(),
+            self.out.as_deref(),
+            self.overrides_given() || more_given,
+            |c: &mut MarioConfig| {
+                macro_rules! take {
+                    ($($field:ident),*) => {$(if let Some(v) = &self.$field { c.$field = v.clone(); })*};
+                }
+                take!(
+                    algos,
+                    iterations,
+                    points,
+                    difficulty,
+                    eval_stages,
+                    validation_stages,
+                    time_limit,
+                    seed,
+                    svm_lambda,
+                    planner_budget
+                );
+                if let Some(level) = &self.level {
+                    c.level = Some(level.clone());
+                }
+            },
+        )
     }
 }
 
 pub fn run(args: &MarioArgs) -> Result<()> {
-    let (config, source, out, resume) = args.resolve()?;
+    let config::Resolved {
+        config,
+        source,
+        out,
+        resume,
+    } = args.resolve()?;
     let finished = run_config(&config, &source, &out, resume, true)?;
     println!(
         "Mario, {}: distance travelled on {} test stages",
@@ -260,5 +300,11 @@ pub fn run_config(
         y_label: "distance travelled",
         progress,
     };
-    experiment.run(&task, &config.planner(), &config.learner(), &algos, &config.train_config())
+    experiment.run(
+        &task,
+        &config.planner(),
+        &config.learner(),
+        &algos,
+        &config.train_config(),
+    )
 }

@@ -4,8 +4,10 @@ pub mod bench;
 pub mod chain;
 pub mod expert;
 pub mod frames;
+pub mod kart;
 pub mod mario;
 pub mod ocr;
+pub mod sweep;
 pub mod theory;
 
 use platformer::generator::TOP_DIFFICULTY;
@@ -18,12 +20,13 @@ pub struct Difficulties(pub Vec<u32>);
 /// `0..=TOP_DIFFICULTY`.
 pub fn parse_difficulties(text: &str) -> Result<Difficulties, String> {
     let one = |s: &str| -> Result<u32, String> {
-        let d: u32 = s
-            .trim()
-            .parse()
-            .map_err(|_| format!("`{s}` is not a difficulty (a whole number 0 to {TOP_DIFFICULTY})"))?;
+        let d: u32 = s.trim().parse().map_err(|_| {
+            format!("`{s}` is not a difficulty (a whole number 0 to {TOP_DIFFICULTY})")
+        })?;
         if d > TOP_DIFFICULTY {
-            return Err(format!("difficulty {d} is above the highest, {TOP_DIFFICULTY}"));
+            return Err(format!(
+                "difficulty {d} is above the highest, {TOP_DIFFICULTY}"
+            ));
         }
         Ok(d)
     };

@@ -65,6 +65,13 @@ pub struct Track {
     length: f64,
 }
 
+/// The tracks shipped in `tracks/`, by name.
+pub const BUILT_IN_TRACKS: [(&str, &str); 3] = [
+    ("oval", include_str!("../../../tracks/oval.txt")),
+    ("kidney", include_str!("../../../tracks/kidney.txt")),
+    ("star", include_str!("../../../tracks/star.txt")),
+];
+
 /// A track file that does not follow the format; `line` counts from 1.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{source_name}{}: {problem}", at_line(*.line))]
@@ -223,6 +230,28 @@ impl Track {
                 (step as f64 * self.length / n as f64) / turn.abs().max(1e-9)
             })
             .fold(f64::INFINITY, f64::min)
+    }
+
+    /// A built-in track by name (`oval`, `kidney`, `star`: the files of the repository's
+    /// `tracks/` folder, compiled in), or else the track file at that path.
+    pub fn named_or_file(name_or_path: &str) -> Result<Track, TrackError> {
+        match BUILT_IN_TRACKS
+            .iter()
+            .find(|(name, _)| *name == name_or_path)
+        {
+            Some((name, text)) => Track::parse(text, &format!("built-in track {name}")),
+            None => Track::load(Path::new(name_or_path)).map_err(|mut e| {
+                if e.line == 0 {
+                    let names: Vec<&str> = BUILT_IN_TRACKS.iter().map(|(n, _)| *n).collect();
+                    e.problem = format!(
+                        "{} (and it is not a built-in track: {})",
+                        e.problem,
+                        names.join(", ")
+                    );
+                }
+                e
+            }),
+        }
     }
 
     pub fn load(path: &Path) -> Result<Track, TrackError> {

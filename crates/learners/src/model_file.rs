@@ -164,9 +164,16 @@ pub struct SavedPolicy {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum PolicyParts {
-    Single { model: SavedModel },
-    Mixture { weights: Vec<f64>, models: Vec<SavedModel> },
-    PerStep { models: Vec<SavedModel> },
+    Single {
+        model: SavedModel,
+    },
+    Mixture {
+        weights: Vec<f64>,
+        models: Vec<SavedModel>,
+    },
+    PerStep {
+        models: Vec<SavedModel>,
+    },
 }
 
 #[derive(Serialize, Deserialize)]

@@ -1,6 +1,5 @@
 //! Drawing a game state to an RGBA image: the screen around the player (tiles, player, enemies,
-//! items, fireballs, bullets) and a HUD with distance, time left and coins; PNG files and
-//! contact sheets of several frames. One pixel per distance unit (a tile is 16x16 pixels).
+//! items, fireballs, bullets) and a HUD with distance, time left and coins; PNG files. One pixel per distance unit (a tile is 16x16 pixels).
 
 use std::io::BufWriter;
 use std::path::Path;
@@ -86,16 +85,6 @@ impl Image {
         }
     }
 
-    /// Copies `other` in with its top-left corner at `(x, y)`.
-    pub fn blit(&mut self, other: &Image, x: usize, y: usize) {
-        for row in 0..other.height.min(self.height.saturating_sub(y)) {
-            let width = other.width.min(self.width.saturating_sub(x));
-            let src = row * other.width * 4;
-            let dst = ((y + row) * self.width + x) * 4;
-            self.pixels[dst..dst + width * 4].copy_from_slice(&other.pixels[src..src + width * 4]);
-        }
-    }
-
     pub fn write_png(&self, path: &Path) -> std::io::Result<()> {
         let file = std::fs::File::create(path)?;
         let mut encoder =
@@ -107,40 +96,6 @@ impl Image {
             .write_image_data(&self.pixels)
             .map_err(std::io::Error::other)?;
         Ok(())
-    }
-
-    /// Frames side by side, `columns` a row, scaled down by `shrink` (1 keeps their size).
-    pub fn contact_sheet(frames: &[Image], columns: usize, shrink: usize) -> Image {
-        let columns = columns.max(1);
-        let shrink = shrink.max(1);
-        let (fw, fh) = frames
-            .first()
-            .map_or((1, 1), |f| (f.width / shrink, f.height / shrink));
-        let rows = frames.len().div_ceil(columns).max(1);
-        let mut sheet = Image::new(columns * (fw + 2), rows * (fh + 2), BLACK);
-        for (k, frame) in frames.iter().enumerate() {
-            let small = frame.shrunk(shrink);
-            sheet.blit(
-                &small,
-                (k % columns) * (fw + 2) + 1,
-                (k / columns) * (fh + 2) + 1,
-            );
-        }
-        sheet
-    }
-
-    /// Every `factor`-th pixel in each direction.
-    fn shrunk(&self, factor: usize) -> Image {
-        let (w, h) = (self.width / factor, self.height / factor);
-        let mut out = Image::new(w, h, BLACK);
-        for y in 0..h {
-            for x in 0..w {
-                let src = ((y * factor) * self.width + x * factor) * 4;
-                let dst = (y * w + x) * 4;
-                out.pixels[dst..dst + 4].copy_from_slice(&self.pixels[src..src + 4]);
-            }
-        }
-        out
     }
 }
 

@@ -1,0 +1,339 @@
+//! End-to-end runs of the lab's experiment commands on small settings: `mario`, `kart`, `sweep`,
+//! `frames`, `expert`, `bench platformer`; their files, configurations, resuming, bad input.
+
+mod common;
+use common::{dagger_lab, ok, out_dir, refused};
+
+use std::path::Path;
+
+fn read(path: &Path) -> String {
+    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+fn is_png(path: &Path) -> bool {
+    std::fs::read(path).is_ok_and(|b| b.len() > 100 && &b[1..4] == b"PNG")
+}
+
+/// A quick Mario run: 2 algorithms, 2 iterations of 60 decisions, a cheap planner.
+const SMALL_MARIO: [&str; 12] = [
+    "--algos",
+    "sup,dagger",
+    "--iterations",
+    "2",
+    "--points",
+    "60",
+    "--eval-stages",
+    "2",
+    "--validation-stages",
+    "2",
+    "--planner-budget",
+    "300",
+];
+
+fn mario(dir: &Path, extra: &[&str]) -> String {
+    let mut args = vec!["mario"];
+    args.extend(SMALL_MARIO);
+    args.extend(extra);
+    args.extend(["--out", dir.to_str().unwrap()]);
+    ok(&dagger_lab(&args))
+}
+
+#[test]
+fn mario_writes_results_curves_policies_and_its_configuration() {
+    let dir = out_dir("mario-small");
+    let stdout = mario(&dir, &[]);
+    assert!(
+        stdout.contains("distance travelled on 2 test stages"),
+        "{stdout}"
+    );
+    let results = read(&dir.join("results.csv"));
+    let lines: Vec<&str> = results.lines().collect();
+    assert_eq!(
+        lines[0],
+        "algo,iteration,data_points,metric,mean,ci_low,ci_high,n"
+    );
+    assert_eq!(lines.len(), 1 + 2 * 2);
+    assert!(lines[1].starts_with("sup,1,60,distance,"), "{}", lines[1]);
+    assert!(
+        lines[4].starts_with("dagger,2,120,distance,"),
+        "{}",
+        lines[4]
+    );
+    assert!(is_png(&dir.join("curves.png")));
+    for algo in ["sup", "dagger"] {
+        let policy = read(&dir.join(format!("policy-{algo}.json")));
+        assert!(policy.contains("\"dagger-lab policy\""));
+        assert!(policy.contains(&format!("\"algorithm\":\"{algo}\"")));
+    }
+    let config = read(&dir.join("config.toml"));
+    assert!(config.contains("points = 60"), "{config}");
+    assert!(config.contains("svm_lambda = 0.0001"), "{config}");
+
+    // The saved configuration, read back with --config, reproduces the run byte for byte.
+    let again = out_dir("mario-small-again");
+    ok(&dagger_lab(&[
+        "mario",
+        "--config",
+        dir.join("config.toml").to_str().unwrap(),
+        "--out",
+        again.to_str().unwrap(),
+    ]));
+    assert_eq!(results, read(&again.join("results.csv")));
+
+    // A learned policy plays the platformer in frames.
+    let frames = out_dir("mario-frames");
+    let stdout = ok(&dagger_lab(&[
+        "frames",
+        "mario",
+        "--policy",
+        dir.join("policy-dagger.json").to_str().unwrap(),
+        "--seed",
+        "4",
+        "--decisions",
+        "5",
+        "--out",
+        frames.to_str().unwrap(),
+    ]));
+    assert!(stdout.contains("played by dagger"), "{stdout}");
+    assert!(is_png(&frames.join("frame-0000.png")));
+    assert!(is_png(&frames.join("sheet.png")));
+    // ...and a Mario policy is refused by the kart.
+    let err = refused(&[
+        "frames",
+        "kart",
+        "--policy",
+        dir.join("policy-dagger.json").to_str().unwrap(),
+        "--out",
+        frames.to_str().unwrap(),
+    ]);
+    assert!(err.contains("27152 features, this game has 1425"), "{err}");
+}
+
+#[test]
+fn an_interrupted_mario_run_resumes_to_the_same_files() {
+    let whole = out_dir("mario-whole");
+    mario(&whole, &[]);
+    // An interrupted run: the first algorithm finished, the second did not.
+    let cut = out_dir("mario-cut");
+    mario(&cut, &[]);
+    for file in [
+        "checkpoints/dagger.csv",
+        "checkpoints/dagger.selected",
+        "policy-dagger.json",
+        "results.csv",
+    ] {
+        std::fs::remove_file(cut.join(file)).unwrap();
+    }
+    let stderr_run = dagger_lab(&["mario", "--resume", cut.to_str().unwrap()]);
+    ok(&stderr_run);
+    let stderr = String::from_utf8_lossy(&stderr_run.stderr);
+    assert!(stderr.contains("sup: finished before"), "{stderr}");
+    for file in [
+        "results.csv",
+        "policy-sup.json",
+        "policy-dagger.json",
+        "config.toml",
+    ] {
+        assert_eq!(read(&whole.join(file)), read(&cut.join(file)), "{file}");
+    }
+    // Resuming takes every setting from the folder.
+    let err = refused(&["mario", "--resume", cut.to_str().unwrap(), "--points", "5"]);
+    assert!(err.contains("--resume takes every setting from"), "{err}");
+    let err = refused(&[
+        "mario",
+        "--resume",
+        out_dir("mario-nothing").to_str().unwrap(),
+    ]);
+    assert!(err.contains("no readable config.toml"), "{err}");
+}
+
+#[test]
+fn bad_mario_configurations_name_the_file_line_and_field() {
+    let dir = out_dir("mario-bad-config");
+    std::fs::create_dir_all(&dir).unwrap();
+    let config = dir.join("bad.toml");
+    let out = dir.join("out");
+    let run = |text: &str| {
+        std::fs::write(&config, text).unwrap();
+        refused(&[
+            "mario",
+            "--config",
+            config.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+    };
+    let err = run("iterations = 3\npoints = \"many\"\n");
+    assert!(err.contains("bad.toml:2"), "{err}");
+    let err = run("iterations = 3\nspeed = 2\n");
+    assert!(err.contains("bad.toml:2") && err.contains("speed"), "{err}");
+    let err = run("difficulty = 11\n");
+    assert!(
+        err.contains("bad.toml: field `difficulty` must be 0 to 10, found 11"),
+        "{err}"
+    );
+    let err = run("algos = [\"sup\", \"dager\"]\n");
+    assert!(err.contains("field `algos`, entry 2"), "{err}");
+    let err = refused(&[
+        "mario",
+        "--eval-stages",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        err.contains("field `eval_stages` must be 2 to 100000"),
+        "{err}"
+    );
+    let err = refused(&[
+        "mario",
+        "--level",
+        "no/such/level.txt",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(err.contains("no/such/level.txt: cannot read"), "{err}");
+}
+
+#[test]
+fn kart_writes_results_curves_and_policies() {
+    let dir = out_dir("kart-small");
+    let stdout = ok(&dagger_lab(&[
+        "kart",
+        "--algos",
+        "sup,dagger",
+        "--iterations",
+        "2",
+        "--track",
+        "oval",
+        "--eval-laps",
+        "2",
+        "--validation-laps",
+        "1",
+        "--out",
+        dir.to_str().unwrap(),
+    ]));
+    assert!(
+        stdout.contains("Kart, oval: falls per lap on 2 test laps"),
+        "{stdout}"
+    );
+    let results = read(&dir.join("results.csv"));
+    assert_eq!(results.lines().count(), 1 + 2 * 2);
+    assert!(results.lines().nth(1).unwrap().starts_with("sup,1,"));
+    assert!(results.contains(",falls_per_lap,"));
+    assert!(is_png(&dir.join("curves.png")));
+    assert!(read(&dir.join("policy-dagger.json")).contains("\"kind\":\"ridge\""));
+    assert!(read(&dir.join("config.toml")).contains("track = \"oval\""));
+    let frames = out_dir("kart-policy-frames");
+    let stdout = ok(&dagger_lab(&[
+        "frames",
+        "kart",
+        "--track",
+        "oval",
+        "--policy",
+        dir.join("policy-dagger.json").to_str().unwrap(),
+        "--decisions",
+        "2",
+        "--out",
+        frames.to_str().unwrap(),
+    ]));
+    assert!(stdout.contains("driven by dagger"), "{stdout}");
+    let err = refused(&["kart", "--track", "moon", "--out", dir.to_str().unwrap()]);
+    assert!(
+        err.contains("moon: cannot read") && err.contains("oval, kidney, star"),
+        "{err}"
+    );
+}
+
+#[test]
+fn sweep_adds_the_difficulty_column_and_plots_the_final_metric() {
+    let dir = out_dir("sweep-mario");
+    let mut args = vec!["sweep", "mario", "--difficulties", "0,3"];
+    args.extend(SMALL_MARIO);
+    args.extend(["--out", dir.to_str().unwrap()]);
+    let stdout = ok(&dagger_lab(&args));
+    assert!(stdout.contains("difficulty"), "{stdout}");
+    let results = read(&dir.join("results.csv"));
+    let lines: Vec<&str> = results.lines().collect();
+    assert_eq!(
+        lines[0],
+        "difficulty,algo,iteration,data_points,metric,mean,ci_low,ci_high,n"
+    );
+    assert_eq!(lines.len(), 1 + 2 * 2 * 2);
+    assert!(lines[1].starts_with("0,sup,1,"));
+    assert!(lines.last().unwrap().starts_with("3,dagger,2,"));
+    assert!(is_png(&dir.join("final.png")));
+    assert!(read(&dir.join("sweep.toml")).contains("points = [\"0\", \"3\"]"));
+    let err = refused(&[
+        "sweep",
+        "mario",
+        "--difficulties",
+        "0-12",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(
+        err.contains("difficulty 12 is above the highest, 10"),
+        "{err}"
+    );
+    let err = refused(&[
+        "sweep",
+        "mario",
+        "--difficulty",
+        "2",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(err.contains("takes --difficulties"), "{err}");
+}
+
+#[test]
+fn the_expert_writes_its_csv_and_the_platformer_bench_prints_json() {
+    let dir = out_dir("expert-mario");
+    let stdout = ok(&dagger_lab(&[
+        "expert",
+        "mario",
+        "--difficulty",
+        "0,4",
+        "--stages",
+        "1",
+        "--budget",
+        "1000",
+        "--out",
+        dir.to_str().unwrap(),
+    ]));
+    assert!(stdout.contains("win rate"), "{stdout}");
+    let csv = read(&dir.join("expert.csv"));
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(
+        lines[0],
+        "seed,difficulty,outcome,distance,stage_length,frames,ms_per_decision,nodes"
+    );
+    assert_eq!(lines.len(), 3);
+    assert!(lines[1].starts_with("1,0,win,4256.0,4256,"), "{}", lines[1]);
+    let level = format!("{}/levels/gaps-and-pipes.txt", env!("CARGO_MANIFEST_DIR"));
+    let stdout = ok(&dagger_lab(&[
+        "expert",
+        "mario",
+        "--level",
+        &level,
+        "--budget",
+        "1000",
+        "--out",
+        dir.to_str().unwrap(),
+    ]));
+    assert!(stdout.contains("(1/1)"), "{stdout}");
+
+    let json = ok(&dagger_lab(&[
+        "bench",
+        "platformer",
+        "--json",
+        "--stages",
+        "1",
+        "--repeats",
+        "1",
+    ]));
+    let value: serde_json::Value = serde_json::from_str(json.trim()).unwrap();
+    assert!(value["game_frames_per_sec"].as_f64().unwrap() > 0.0);
+    assert!(value["forward_steps_per_sec"].as_f64().unwrap() > 0.0);
+}
