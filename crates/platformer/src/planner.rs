@@ -3,7 +3,7 @@
 //!
 //! A node is a game state at a decision (5 Hz: every [`HOLD_STEPS`] game steps); its children
 //! hold one of [`ACTIONS`] for the next decision. A node's cost is the game time it took plus a
-//! penalty for each power state lost; the heuristic is the time left to reach the search horizon
+//! penalty for each power state lost and a small one for each decision that holds jump; the heuristic is the time left to reach the search horizon
 //! ahead at full running speed, weighted to make the search greedy. Deaths are dropped, and
 //! states that round to one already seen are not expanded again. The search ends when a node
 //! reaches the horizon (or wins), or when the budget of simulated children is spent; it answers
@@ -54,6 +54,10 @@ pub struct Planner {
     pub greed: f32,
     /// Cost, in game steps, of losing a power state.
     pub hit_penalty: f32,
+    /// Cost, in game steps, of a decision that holds jump: among equally fast paths the
+    /// planner takes the one with the fewest jumps, so it jumps when something is in the way
+    /// and a learner sees one reason for each jump.
+    pub jump_cost: f32,
 }
 
 impl Default for Planner {
@@ -63,6 +67,7 @@ impl Default for Planner {
             horizon: 8,
             greed: 1.5,
             hit_penalty: 600.0,
+            jump_cost: 2.0,
         }
     }
 }
@@ -189,7 +194,8 @@ impl Planner {
                 }
                 let lost = (power_rank(parent.power) - power_rank(child.power)).max(0.0);
                 let steps = (child.frame - parent.frame) as f32;
-                let child_cost = cost + steps + lost * self.hit_penalty;
+                let jumped = if buttons.jump { self.jump_cost } else { 0.0 };
+                let child_cost = cost + steps + lost * self.hit_penalty + jumped;
                 let node = Node {
                     state: child,
                     depth: depth + 1,
