@@ -52,44 +52,74 @@ pub struct Resolved<C> {
     pub resume: bool,
 }
 
-/// The configuration a command's flags ask for: `--resume DIR` takes DIR's saved
-/// configuration (and no other settings); otherwise the defaults or `--config FILE`, with the
-/// flags given (`apply`) on top.
-pub fn resolve<C: Default + DeserializeOwned>(
-    config_file: Option<&Path>,
-    resume: Option<&Path>,
-    out: Option<&Path>,
-    overrides_given: bool,
-    apply: impl FnOnce(&mut C),
-) -> Result<Resolved<C>> {
-    if let Some(dir) = resume {
-        let (path, text) = crate::experiment::saved_config(dir)?;
-        if overrides_given {
-            anyhow::bail!(
-                "--resume takes every setting from {}; drop the other flags",
-                path.display()
-            );
+/// The flags every experiment command has besides its settings.
+#[derive(clap::Args, Debug, Default)]
+pub struct RunFlags {
+    /// Read the settings from this TOML file (flags given as well override it).
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Go on with an interrupted run in this folder, with the settings saved there.
+    #[arg(long, conflicts_with_all = ["config", "out"])]
+    pub resume: Option<PathBuf>,
+    /// Output folder: results.csv, curves.png, policy-<algo>.json, config.toml.
+    #[arg(long, required_unless_present = "resume")]
+    pub out: Option<PathBuf>,
+}
+
+/// Copies each `Option` field of `$flags` that is set into the same field of `$config`;
+/// says whether any was set.
+macro_rules! overlay {
+    ($flags:expr, $config:expr, [$($field:ident),* $(,)?]) => {{
+        let mut any = false;
+        $(if let Some(v) = &$flags.$field {
+            $config.$field = v.clone();
+            any = true;
+        })*
+        any
+    }};
+}
+pub(crate) use overlay;
+
+impl RunFlags {
+    /// The settings these flags ask for: `--resume DIR` takes DIR's saved configuration (and
+    /// no other settings); otherwise the defaults or `--config FILE`, with the flags given
+    /// on top (`apply` copies them and says whether there were any; `more_given` says whether
+    /// a sweep's own flags were given).
+    pub fn resolve<C: Default + DeserializeOwned>(
+        &self,
+        more_given: bool,
+        apply: impl Fn(&mut C) -> bool,
+    ) -> Result<Resolved<C>> {
+        if let Some(dir) = &self.resume {
+            let (path, text) = crate::experiment::saved_config(dir)?;
+            if more_given || apply(&mut C::default()) {
+                anyhow::bail!(
+                    "--resume takes every setting from {}; drop the other flags",
+                    path.display()
+                );
+            }
+            let source = path.display().to_string();
+            return Ok(Resolved {
+                config: parse(&text, &source)?,
+                source,
+                out: dir.clone(),
+                resume: true,
+            });
         }
-        let source = path.display().to_string();
-        return Ok(Resolved {
-            config: parse(&text, &source)?,
+        let (mut config, source) = match &self.config {
+            Some(path) => (read::<C>(path)?, path.display().to_string()),
+            None => (C::default(), "the command line".to_string()),
+        };
+        apply(&mut config);
+        let out = self
+            .out
+            .clone()
+            .ok_or_else(|| anyhow::anyhow!("--out DIR is needed (or --resume DIR)"))?;
+        Ok(Resolved {
+            config,
             source,
-            out: dir.to_path_buf(),
-            resume: true,
-        });
+            out,
+            resume: false,
+        })
     }
-    let (mut config, source) = match config_file {
-        Some(path) => (read::<C>(path)?, path.display().to_string()),
-        None => (C::default(), "the command line".to_string()),
-    };
-    apply(&mut config);
-    let out = out
-        .ok_or_else(|| anyhow::anyhow!("--out DIR is needed (or --resume DIR)"))?
-        .to_path_buf();
-    Ok(Resolved {
-        config,
-        source,
-        out,
-        resume: false,
-    })
 }

@@ -38,6 +38,51 @@ pub struct Experiment<'a> {
     pub progress: bool,
 }
 
+/// Settings that run as one experiment (`mario`, `kart`).
+pub trait Settings: serde::Serialize {
+    /// The plot's title.
+    fn title(&self) -> String;
+    fn y_label(&self) -> &'static str;
+    /// The line printed above the summary table.
+    fn headline(&self) -> String;
+    /// Checks the settings (naming `source` in errors) and runs them in `experiment`.
+    fn run_in(&self, source: &str, experiment: &Experiment) -> Result<Vec<Finished>>;
+}
+
+/// Runs `settings` into `out`; `resume` keeps the checkpoints there.
+pub fn run_settings<C: Settings>(
+    settings: &C,
+    source: &str,
+    out: &Path,
+    resume: bool,
+    progress: bool,
+) -> Result<Vec<Finished>> {
+    let experiment = Experiment {
+        out,
+        resume,
+        config_toml: crate::config::write(settings),
+        title: settings.title(),
+        y_label: settings.y_label(),
+        progress,
+    };
+    settings.run_in(source, &experiment)
+}
+
+/// Runs resolved settings and prints the summary table, as the experiment commands do.
+pub fn run_and_report<C: Settings>(resolved: crate::config::Resolved<C>) -> Result<()> {
+    let crate::config::Resolved {
+        config,
+        source,
+        out,
+        resume,
+    } = resolved;
+    let finished = run_settings(&config, &source, &out, resume, true)?;
+    println!("{}", config.headline());
+    crate::results::print_table(&SUMMARY_HEADER, &summary_table(&finished));
+    println!("wrote {}", out.join("results.csv").display());
+    Ok(())
+}
+
 /// One algorithm's finished run.
 pub struct Finished {
     pub algo: String,

@@ -1,7 +1,6 @@
 //! End-to-end runs of the `dagger-lab` binary.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
 
 mod common;
 use common::{dagger_lab, ok, out_dir, refused};

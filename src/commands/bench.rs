@@ -8,7 +8,7 @@ use imitation::{Action, Dataset};
 use learners::{synthetic, LinearSvm, Multiclass, Reduction, Ridge, RidgeStats, Solver, SvmParams};
 use serde_json::json;
 
-use crate::results::print_table;
+use crate::results::{median, print_table};
 
 #[derive(Args, Debug)]
 pub struct BenchArgs {
@@ -202,16 +202,6 @@ struct Measured {
     quality: f64,
 }
 
-fn median(mut xs: Vec<f64>) -> f64 {
-    xs.sort_by(f64::total_cmp);
-    let m = xs.len() / 2;
-    if xs.len() % 2 == 1 {
-        xs[m]
-    } else {
-        (xs[m - 1] + xs[m]) / 2.0
-    }
-}
-
 /// Times `fit` `repeats` times, returns the median seconds and the last model.
 fn time<M>(repeats: u32, mut fit: impl FnMut() -> M) -> (f64, M) {
     let mut times = Vec::new();
@@ -221,7 +211,7 @@ fn time<M>(repeats: u32, mut fit: impl FnMut() -> M) -> (f64, M) {
         model = Some(fit());
         times.push(start.elapsed().as_secs_f64());
     }
-    (median(times), model.expect("repeats >= 1"))
+    (median(&mut times), model.expect("repeats >= 1"))
 }
 
 /// Splits generated rows into the first `n` for fitting and the rest for measuring.

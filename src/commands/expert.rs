@@ -12,7 +12,7 @@ use platformer::task::MarioTask;
 use platformer::{generate, Level, Outcome, Stage};
 use rayon::prelude::*;
 
-use crate::results::{create_out_dir, print_table};
+use crate::results::{create_out_dir, median, print_table};
 
 #[derive(Args, Debug)]
 pub struct ExpertArgs {
@@ -85,19 +85,6 @@ fn play(planner: &Planner, stage: Stage, seed: u64, difficulty: u32) -> Played {
         frames: episode.game.frame,
         decision_ms,
         nodes,
-    }
-}
-
-pub(crate) fn median(values: &mut [f64]) -> f64 {
-    if values.is_empty() {
-        return f64::NAN;
-    }
-    values.sort_by(f64::total_cmp);
-    let m = values.len() / 2;
-    if values.len() % 2 == 1 {
-        values[m]
-    } else {
-        (values[m - 1] + values[m]) / 2.0
     }
 }
 

@@ -3,8 +3,6 @@
 //! steering, one lap of data an iteration, and is scored by falls per lap on test laps that
 //! start at seeded points of the track.
 
-use std::path::PathBuf;
-
 use anyhow::Result;
 use clap::Args;
 use imitation::{Algorithm, Budget, TrainConfig};
@@ -13,8 +11,7 @@ use learners::Ridge;
 use serde::{Deserialize, Serialize};
 
 use crate::config;
-use crate::experiment::{summary_table, Experiment, Finished, SUMMARY_HEADER};
-use crate::results::print_table;
+use crate::experiment::{self, Experiment, Finished, Settings};
 
 /// The experiment's settings, as written to `config.toml`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -138,29 +135,11 @@ pub struct KartArgs {
     /// Ridge regularisation [default: 1e-3].
     #[arg(long)]
     pub ridge_lambda: Option<f64>,
-    /// Read the settings from this TOML file (flags given as well override it).
-    #[arg(long)]
-    pub config: Option<PathBuf>,
-    /// Go on with an interrupted run in this folder, with the settings saved there.
-    #[arg(long, conflicts_with_all = ["config", "out"])]
-    pub resume: Option<PathBuf>,
-    /// Output folder: results.csv, curves.png, policy-<algo>.json, config.toml.
-    #[arg(long, required_unless_present = "resume")]
-    pub out: Option<PathBuf>,
+    #[command(flatten)]
+    pub run: config::RunFlags,
 }
 
 impl KartArgs {
-    fn overrides_given(&self) -> bool {
-        self.algos.is_some()
-            || self.iterations.is_some()
-            || self.track.is_some()
-            || self.train_laps.is_some()
-            || self.eval_laps.is_some()
-            || self.validation_laps.is_some()
-            || self.seed.is_some()
-            || self.ridge_lambda.is_some()
-    }
-
     /// The configuration these flags ask for.
     pub fn resolve(&self) -> Result<config::Resolved<KartConfig>> {
         self.resolve_for_sweep(false)
@@ -169,16 +148,11 @@ impl KartArgs {
     /// The same, where `more_given` says whether a sweep's own flags were given (they cannot
     /// go with `--resume` either).
     pub fn resolve_for_sweep(&self, more_given: bool) -> Result<config::Resolved<KartConfig>> {
-        config::resolve(
-            self.config.as_deref(),
-            self.resume.as_deref(),
-            self.out.as_deref(),
-            self.overrides_given() || more_given,
-            |c: &mut KartConfig| {
-                macro_rules! take {
-                    ($($field:ident),*) => {$(if let Some(v) = &self.$field { c.$field = v.clone(); })*};
-                }
-                take!(
+        self.run.resolve(more_given, |c: &mut KartConfig| {
+            config::overlay!(
+                self,
+                c,
+                [
                     algos,
                     iterations,
                     track,
@@ -187,52 +161,42 @@ impl KartArgs {
                     validation_laps,
                     seed,
                     ridge_lambda
-                );
-            },
-        )
+                ]
+            )
+        })
     }
 }
 
 pub fn run(args: &KartArgs) -> Result<()> {
-    let config::Resolved {
-        config,
-        source,
-        out,
-        resume,
-    } = args.resolve()?;
-    let finished = run_config(&config, &source, &out, resume, true)?;
-    println!(
-        "Kart, {}: falls per lap on {} test laps",
-        config.track, config.eval_laps
-    );
-    print_table(&SUMMARY_HEADER, &summary_table(&finished));
-    println!("wrote {}", out.join("results.csv").display());
-    Ok(())
+    experiment::run_and_report(args.resolve()?)
 }
 
-/// Runs the experiment `config` describes into `out`.
-pub fn run_config(
-    config: &KartConfig,
-    source: &str,
-    out: &std::path::Path,
-    resume: bool,
-    progress: bool,
-) -> Result<Vec<Finished>> {
-    let algos = config.check(source)?;
-    let task = config.task()?;
-    let experiment = Experiment {
-        out,
-        resume,
-        config_toml: config::write(config),
-        title: format!("Kart, {}", config.track),
-        y_label: "falls per lap",
-        progress,
-    };
-    experiment.run(
-        &task,
-        &PurePursuit::default(),
-        &config.learner(),
-        &algos,
-        &config.train_config(),
-    )
+impl Settings for KartConfig {
+    fn title(&self) -> String {
+        format!("Kart, {}", self.track)
+    }
+
+    fn y_label(&self) -> &'static str {
+        "falls per lap"
+    }
+
+    fn headline(&self) -> String {
+        format!(
+            "{}: falls per lap on {} test laps",
+            self.title(),
+            self.eval_laps
+        )
+    }
+
+    fn run_in(&self, source: &str, experiment: &Experiment) -> Result<Vec<Finished>> {
+        let algos = self.check(source)?;
+        let task = self.task()?;
+        experiment.run(
+            &task,
+            &PurePursuit::default(),
+            &self.learner(),
+            &algos,
+            &self.train_config(),
+        )
+    }
 }

@@ -15,8 +15,7 @@ use platformer::Level;
 use serde::{Deserialize, Serialize};
 
 use crate::config;
-use crate::experiment::{summary_table, Experiment, Finished, SUMMARY_HEADER};
-use crate::results::print_table;
+use crate::experiment::{self, Experiment, Finished, Settings};
 
 /// The experiment's settings, as written to `config.toml`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -194,32 +193,11 @@ pub struct MarioArgs {
     /// The planner's children simulated per decision [default: 6000].
     #[arg(long)]
     pub planner_budget: Option<u64>,
-    /// Read the settings from this TOML file (flags given as well override it).
-    #[arg(long)]
-    pub config: Option<PathBuf>,
-    /// Go on with an interrupted run in this folder, with the settings saved there.
-    #[arg(long, conflicts_with_all = ["config", "out"])]
-    pub resume: Option<PathBuf>,
-    /// Output folder: results.csv, curves.png, policy-<algo>.json, config.toml.
-    #[arg(long, required_unless_present = "resume")]
-    pub out: Option<PathBuf>,
+    #[command(flatten)]
+    pub run: config::RunFlags,
 }
 
 impl MarioArgs {
-    fn overrides_given(&self) -> bool {
-        self.algos.is_some()
-            || self.iterations.is_some()
-            || self.points.is_some()
-            || self.difficulty.is_some()
-            || self.eval_stages.is_some()
-            || self.validation_stages.is_some()
-            || self.time_limit.is_some()
-            || self.seed.is_some()
-            || self.level.is_some()
-            || self.svm_lambda.is_some()
-            || self.planner_budget.is_some()
-    }
-
     /// The configuration these flags ask for.
     pub fn resolve(&self) -> Result<config::Resolved<MarioConfig>> {
         self.resolve_for_sweep(false)
@@ -228,16 +206,15 @@ impl MarioArgs {
     /// The same, where `more_given` says whether a sweep's own flags were given (they cannot
     /// go with `--resume` either).
     pub fn resolve_for_sweep(&self, more_given: bool) -> Result<config::Resolved<MarioConfig>> {
-        config::resolve(
-            self.config.as_deref(),
-            self.resume.as_deref(),
-            self.out.as_deref(),
-            self.overrides_given() || more_given,
-            |c: &mut MarioConfig| {
-                macro_rules! take {
-                    ($($field:ident),*) => {$(if let Some(v) = &self.$field { c.$field = v.clone(); })*};
-                }
-                take!(
+        self.run.resolve(more_given, |c: &mut MarioConfig| {
+            let level = self
+                .level
+                .as_ref()
+                .inspect(|level| c.level = Some((*level).clone()));
+            config::overlay!(
+                self,
+                c,
+                [
                     algos,
                     iterations,
                     points,
@@ -248,63 +225,45 @@ impl MarioArgs {
                     seed,
                     svm_lambda,
                     planner_budget
-                );
-                if let Some(level) = &self.level {
-                    c.level = Some(level.clone());
-                }
-            },
-        )
+                ]
+            ) || level.is_some()
+        })
     }
 }
 
 pub fn run(args: &MarioArgs) -> Result<()> {
-    let config::Resolved {
-        config,
-        source,
-        out,
-        resume,
-    } = args.resolve()?;
-    let finished = run_config(&config, &source, &out, resume, true)?;
-    println!(
-        "Mario, {}: distance travelled on {} test stages",
-        match &config.level {
-            Some(level) => level.display().to_string(),
-            None => format!("difficulty {}", config.difficulty),
-        },
-        config.eval_stages
-    );
-    print_table(&SUMMARY_HEADER, &summary_table(&finished));
-    println!("wrote {}", out.join("results.csv").display());
-    Ok(())
+    experiment::run_and_report(args.resolve()?)
 }
 
-/// Runs the experiment `config` describes into `out`.
-pub fn run_config(
-    config: &MarioConfig,
-    source: &str,
-    out: &std::path::Path,
-    resume: bool,
-    progress: bool,
-) -> Result<Vec<Finished>> {
-    let algos = config.check(source)?;
-    let task = config.task()?;
-    let title = match &config.level {
-        Some(level) => format!("Mario, {}", level.display()),
-        None => format!("Mario, difficulty {}", config.difficulty),
-    };
-    let experiment = Experiment {
-        out,
-        resume,
-        config_toml: config::write(config),
-        title,
-        y_label: "distance travelled",
-        progress,
-    };
-    experiment.run(
-        &task,
-        &config.planner(),
-        &config.learner(),
-        &algos,
-        &config.train_config(),
-    )
+impl Settings for MarioConfig {
+    fn title(&self) -> String {
+        match &self.level {
+            Some(level) => format!("Mario, {}", level.display()),
+            None => format!("Mario, difficulty {}", self.difficulty),
+        }
+    }
+
+    fn y_label(&self) -> &'static str {
+        "distance travelled"
+    }
+
+    fn headline(&self) -> String {
+        format!(
+            "{}: distance travelled on {} test stages",
+            self.title(),
+            self.eval_stages
+        )
+    }
+
+    fn run_in(&self, source: &str, experiment: &Experiment) -> Result<Vec<Finished>> {
+        let algos = self.check(source)?;
+        let task = self.task()?;
+        experiment.run(
+            &task,
+            &self.planner(),
+            &self.learner(),
+            &algos,
+            &self.train_config(),
+        )
+    }
 }

@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 use super::kart::{KartArgs, KartConfig};
 use super::mario::{MarioArgs, MarioConfig};
 use crate::config;
-use crate::experiment::Finished;
+use crate::experiment::{run_settings, Settings};
 use crate::plot::{learning_curves, XAxis};
 use crate::results::{create_out_dir, print_table, ResultRow};
 
@@ -99,7 +99,6 @@ pub fn run(args: &SweepArgs) -> Result<()> {
                     c.difficulty = point.parse().context("a difficulty")?;
                     Ok(c)
                 },
-                super::mario::run_config,
                 "distance travelled",
             )
         }
@@ -121,7 +120,6 @@ pub fn run(args: &SweepArgs) -> Result<()> {
                     c.track = point.to_string();
                     Ok(c)
                 },
-                super::kart::run_config,
                 "falls per lap",
             )
         }
@@ -137,18 +135,15 @@ fn sub_folder(out: &Path, column: &str, k: usize, point: &str) -> PathBuf {
     out.join(format!("{column}-{:02}-{safe}", k))
 }
 
-type RunConfig<C> = fn(&C, &str, &Path, bool, bool) -> Result<Vec<Finished>>;
-
 fn sweep<C>(
     resolved: config::Resolved<C>,
     points: Vec<String>,
     column: &'static str,
     at: impl Fn(&C, &str) -> Result<C>,
-    run_config: RunConfig<C>,
     y_label: &'static str,
 ) -> Result<()>
 where
-    C: Serialize + DeserializeOwned,
+    C: Settings + DeserializeOwned,
 {
     let out = &resolved.out;
     create_out_dir(out)?;
@@ -178,7 +173,7 @@ where
         let dir = sub_folder(out, column, k, point);
         let resume = resolved.resume && dir.join(crate::experiment::CONFIG_FILE).exists();
         eprintln!("{column} {point}: {}", dir.display());
-        let finished = run_config(&config, &source, &dir, resume, true)?;
+        let finished = run_settings(&config, &source, &dir, resume, true)?;
         for f in &finished {
             all.extend(f.rows.iter().map(|r| (point.clone(), r.clone())));
             // The plot's x rides in `iteration`: the difficulty, or the track's place (from 1).

@@ -60,8 +60,13 @@ pub fn save(path: &Path, model: &SavedModel) -> Result<(), ModelFileError> {
         version: VERSION,
         model: model.clone(),
     };
-    let text = serde_json::to_string(&doc).map_err(|e| problem(path, e.to_string()))?;
-    // Write beside the target, then rename: an interrupted save never leaves half a model.
+    write_json(path, &doc)
+}
+
+/// Writes `value` as JSON beside `path`, then renames it there: an interrupted save never
+/// leaves half a file.
+fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<(), ModelFileError> {
+    let text = serde_json::to_string(value).map_err(|e| problem(path, e.to_string()))?;
     let partial = path.with_extension("partial");
     std::fs::write(&partial, text).map_err(|e| problem(path, format!("cannot write: {e}")))?;
     std::fs::rename(&partial, path).map_err(|e| problem(path, format!("cannot write: {e}")))
@@ -272,10 +277,7 @@ pub fn save_policy(path: &Path, policy: &SavedPolicy) -> Result<(), ModelFileErr
         version: VERSION,
         saved: policy.clone(),
     };
-    let text = serde_json::to_string(&doc).map_err(|e| problem(path, e.to_string()))?;
-    let partial = path.with_extension("partial");
-    std::fs::write(&partial, text).map_err(|e| problem(path, format!("cannot write: {e}")))?;
-    std::fs::rename(&partial, path).map_err(|e| problem(path, format!("cannot write: {e}")))
+    write_json(path, &doc)
 }
 
 /// Reads and checks a policy file.
