@@ -512,3 +512,60 @@ fn the_planner_rescues_bad_states() {
     }
     assert_eq!(state.outcome, Outcome::Win);
 }
+
+#[test]
+fn the_planner_saves_a_jump_over_a_gap_and_plays_on_small_after_a_hit() {
+    // Mid-air over a 4-tile gap, rising and moving right: holding right saves it; letting go
+    // or turning back does not.
+    let stage = stage(|level| {
+        for c in 10..14 {
+            for r in 12..15 {
+                level.set(c, r, Tile::Empty);
+            }
+        }
+        level.enemies.push(platformer::Spawn {
+            kind: platformer::EnemyKind::Walker,
+            column: 20,
+            row: 11,
+        });
+    });
+    let mut state = settled(&stage);
+    state.player.x = 11.0 * TILE;
+    state.player.y = 9.0 * TILE;
+    state.player.vx = 2.5;
+    state.player.vy = -2.0;
+    state.player.on_ground = false;
+    // ...and just hit: small and blinking.
+    state.invulnerable = 60;
+    let mut let_go = state;
+    for _ in 0..6 {
+        Planner::advance(&stage, &mut let_go, Buttons::default());
+    }
+    assert_eq!(
+        let_go.outcome,
+        Outcome::Death,
+        "the test's state needs saving"
+    );
+    let planner = Planner::default();
+    while !state.is_over() {
+        let decision = planner.decide(&stage, &state);
+        Planner::advance(&stage, &mut state, decision.buttons);
+    }
+    assert_eq!(state.outcome, Outcome::Win, "{:?}", state.player);
+}
+
+#[test]
+fn every_generated_stage_indexes_and_plays_without_panicking() {
+    for difficulty in 0..=platformer::generator::TOP_DIFFICULTY {
+        for seed in 0..300 {
+            let stage = Stage::new(generate(seed, difficulty))
+                .unwrap_or_else(|e| panic!("seed {seed} difficulty {difficulty}: {e}"));
+            assert_eq!(stage.length(), 4_256.0);
+            let mut state = stage.start();
+            for k in 0..240 {
+                state.step(&stage, pattern(k + seed as u32));
+            }
+            assert!(state.farthest >= stage.start().farthest);
+        }
+    }
+}
