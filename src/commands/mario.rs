@@ -50,8 +50,8 @@ impl Default for MarioConfig {
             iterations: 20,
             points: 5_000,
             difficulty: 1,
-            eval_stages: 24,
-            validation_stages: 8,
+            eval_stages: 48,
+            validation_stages: 24,
             time_limit: 60,
             seed: 1,
             level: None,
@@ -173,10 +173,10 @@ pub struct MarioArgs {
     /// Difficulty of the generated stages, 0 to 10 [default: 1].
     #[arg(long)]
     pub difficulty: Option<u32>,
-    /// Test stages for each iteration's policy [default: 24].
+    /// Test stages for each iteration's policy [default: 48].
     #[arg(long)]
     pub eval_stages: Option<u64>,
-    /// Validation stages for DAgger's choice of iteration [default: 8].
+    /// Validation stages for DAgger's choice of iteration [default: 24].
     #[arg(long)]
     pub validation_stages: Option<u64>,
     /// Game seconds per stage [default: 60].

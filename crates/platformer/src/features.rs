@@ -7,6 +7,7 @@
 //! | `27,128 .. 27,152` | the player's state ([`STATE_NAMES`]): small, big, fire, on ground, can jump, rising on a held jump, horizontal speed (8 bins), vertical speed (8 bins), invulnerable, fireball ready |
 //!
 //! The grid's cell (row 11, column 11) holds the player's centre; rows go down, columns right.
+//! An enemy or item marks the cell of its centre; a plant hidden in its pipe marks the pipe's rim.
 //! Cells outside the stage read as empty, except below it (the pit), which is empty too.
 
 use crate::game::{EntityKind, GameState, Power, Stage, MAX_ENTITIES};
@@ -119,7 +120,6 @@ pub fn grid(stage: &Stage, state: &GameState) -> Grid {
     for e in state.entities.iter().take(MAX_ENTITIES) {
         let feature = match e.kind {
             EntityKind::None | EntityKind::Fireball => continue,
-            EntityKind::Plant if e.height == 0.0 => continue,
             EntityKind::Walker => CellFeature::Walker,
             EntityKind::Shelled => CellFeature::Shelled,
             EntityKind::Winged => CellFeature::Winged,
@@ -129,8 +129,14 @@ pub fn grid(stage: &Stage, state: &GameState) -> Grid {
             EntityKind::Mushroom => CellFeature::Mushroom,
             EntityKind::Flower => CellFeature::Flower,
         };
+        // A plant shows in its pipe's rim while hidden (as the sprite sits there in Super
+        // Mario Bros.), and above it once out: rising is visible over the frames.
         let cy = if e.kind == EntityKind::Plant {
-            e.y - e.height / 2.0
+            if e.height == 0.0 {
+                e.y + TILE / 2.0
+            } else {
+                e.y - e.height / 2.0
+            }
         } else {
             e.y + e.height / 2.0
         };
