@@ -6,6 +6,7 @@ use std::sync::Mutex;
 
 use imitation::{
     Action, ActionSpace, Env, EpisodeMetric, EpisodeSpec, Expert, FeatureSpace, Features, Progress,
+    Split,
 };
 
 use crate::render::{RenderError, Renderer, FEATURES};
@@ -17,8 +18,9 @@ pub struct KartTask {
     pub track: Track,
     pub dynamics: Dynamics,
     pub laps: u32,
-    /// Whether episodes start at a point of the track drawn from the episode's seed (a little
-    /// off the centre line and its heading), rather than all on the start line.
+    /// Whether validation and test episodes start at a point of the track drawn from the
+    /// episode's seed (a little off the centre line and its heading), rather than on the start
+    /// line. Training laps always start on the line, as the paper's demonstrations did.
     pub random_starts: bool,
     /// One renderer for all worker threads: the rasteriser is the bottleneck either way, and
     /// rendering is a pure function of the state, so the order of use does not change results.
@@ -70,7 +72,7 @@ impl Env for KartTask {
     }
 
     fn reset(&self, episode: &EpisodeSpec) -> Drive {
-        let kart = if self.random_starts {
+        let kart = if self.random_starts && episode.split != Split::Train {
             use rand::Rng as _;
             let mut rng = imitation::seed::rng(episode.seed, &[0x57a7]);
             let k = rng.random_range(0..self.track.samples().len());
