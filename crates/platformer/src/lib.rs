@@ -1,6 +1,7 @@
 //! The platformer of the Mario experiment: stages (tiles, enemies, start, time limit), their
 //! plain-text format with line-and-column errors, the procedural generator, the game itself
-//! (movement, power states, enemies, blocks, items, time limit), the learners' observation,
+//! (movement, power states, enemies, blocks, items, time limit; level geometry as a parry2d
+//! `Voxels` shape), the learners' observation,
 //! frame drawing, and the planner expert. It knows the `imitation` roles (it is an `Env` with an
 //! `Expert`) and nothing of learners.
 
