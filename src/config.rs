@@ -39,8 +39,16 @@ pub fn out_of_range(
     expected: &str,
     found: impl std::fmt::Display,
 ) -> anyhow::Error {
-    anyhow::anyhow!("{source}: field `{field}` must be {expected}, found {found}")
+    if source == COMMAND_LINE {
+        let flag = field.replace('_', "-");
+        anyhow::anyhow!("--{flag} must be {expected}, found {found}")
+    } else {
+        anyhow::anyhow!("{source}: field `{field}` must be {expected}, found {found}")
+    }
 }
+
+/// The source of settings that came from flags alone.
+pub const COMMAND_LINE: &str = "the command line";
 
 /// A configuration as a command resolved it from its flags.
 pub struct Resolved<C> {
@@ -108,7 +116,7 @@ impl RunFlags {
         }
         let (mut config, source) = match &self.config {
             Some(path) => (read::<C>(path)?, path.display().to_string()),
-            None => (C::default(), "the command line".to_string()),
+            None => (C::default(), COMMAND_LINE.to_string()),
         };
         apply(&mut config);
         let out = self

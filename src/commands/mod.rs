@@ -51,8 +51,13 @@ pub fn parse_algos(names: &[String], source: &str) -> anyhow::Result<Vec<imitati
         .iter()
         .enumerate()
         .map(|(k, name)| {
-            name.parse::<imitation::Algorithm>()
-                .map_err(|e| anyhow::anyhow!("{source}: field `algos`, entry {}: {e}", k + 1))
+            name.parse::<imitation::Algorithm>().map_err(|e| {
+                if source == crate::config::COMMAND_LINE {
+                    anyhow::anyhow!("--algos, entry {}: {e}", k + 1)
+                } else {
+                    anyhow::anyhow!("{source}: field `algos`, entry {}: {e}", k + 1)
+                }
+            })
         })
         .collect()
 }
