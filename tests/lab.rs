@@ -69,9 +69,12 @@ fn mario_writes_results_curves_policies_and_its_configuration() {
     assert!(config.contains("points = 60"), "{config}");
     assert!(config.contains("svm_lambda = 0.0001"), "{config}");
 
-    // The saved configuration, read back with --config, reproduces the run byte for byte.
+    // The saved configuration, read back with --config, reproduces the run byte for byte,
+    // on one thread as on all of them.
     let again = out_dir("mario-small-again");
     ok(&dagger_lab(&[
+        "--threads",
+        "1",
         "mario",
         "--config",
         dir.join("config.toml").to_str().unwrap(),
@@ -181,10 +184,7 @@ fn bad_mario_configurations_name_the_file_line_and_field() {
         "--out",
         out.to_str().unwrap(),
     ]);
-    assert!(
-        err.contains("field `eval_stages` must be 2 to 100000"),
-        "{err}"
-    );
+    assert!(err.contains("--eval-stages must be 2 to 100000"), "{err}");
     let err = refused(&[
         "mario",
         "--level",
@@ -336,4 +336,37 @@ fn the_expert_writes_its_csv_and_the_platformer_bench_prints_json() {
     let value: serde_json::Value = serde_json::from_str(json.trim()).unwrap();
     assert!(value["game_frames_per_sec"].as_f64().unwrap() > 0.0);
     assert!(value["forward_steps_per_sec"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn sweep_kart_adds_the_track_column() {
+    let dir = out_dir("sweep-kart");
+    let stdout = ok(&dagger_lab(&[
+        "sweep",
+        "kart",
+        "--tracks",
+        "oval,kidney",
+        "--algos",
+        "dagger",
+        "--iterations",
+        "2",
+        "--eval-laps",
+        "2",
+        "--validation-laps",
+        "1",
+        "--out",
+        dir.to_str().unwrap(),
+    ]));
+    assert!(stdout.contains("track"), "{stdout}");
+    let results = read(&dir.join("results.csv"));
+    let lines: Vec<&str> = results.lines().collect();
+    assert_eq!(
+        lines[0],
+        "track,algo,iteration,data_points,metric,mean,ci_low,ci_high,n"
+    );
+    assert_eq!(lines.len(), 1 + 2 * 2);
+    assert!(lines[1].starts_with("oval,dagger,1,"), "{}", lines[1]);
+    assert!(lines[4].starts_with("kidney,dagger,2,"), "{}", lines[4]);
+    assert!(is_png(&dir.join("final.png")));
+    assert!(read(&dir.join("track-01-kidney").join("config.toml")).contains("track = \"kidney\""));
 }
