@@ -1,4 +1,4 @@
-//! A first look at the kart experiment (the full one is `dagger-lab kart`, still to come):
+//! A first look at the kart experiment (the full one is `dagger-lab kart`):
 //! supervised vs DAgger with ridge regression on the 1,425 LAB features, one lap of data an
 //! iteration, falls per lap of each iteration's policy.
 //! `cargo run --release --example kart_preview -- tracks/star.txt 8`
