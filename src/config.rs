@@ -90,22 +90,32 @@ pub(crate) use overlay;
 
 impl RunFlags {
     /// The settings these flags ask for: `--resume DIR` takes DIR's saved configuration (and
-    /// no other settings); otherwise the defaults or `--config FILE`, with the flags given
-    /// on top (`apply` copies them and says whether there were any; `more_given` says whether
-    /// a sweep's own flags were given).
+    /// no other settings; with `read_saved` false the caller reads its own file there and
+    /// gets the default); otherwise the defaults or `--config FILE`, with the flags given on
+    /// top (`apply` copies them and says whether there were any; `more_given` says whether a
+    /// sweep's own flags were given).
     pub fn resolve<C: Default + DeserializeOwned>(
         &self,
         more_given: bool,
+        read_saved: bool,
         apply: impl Fn(&mut C) -> bool,
     ) -> Result<Resolved<C>> {
         if let Some(dir) = &self.resume {
-            let (path, text) = crate::experiment::saved_config(dir)?;
             if more_given || apply(&mut C::default()) {
                 anyhow::bail!(
                     "--resume takes every setting from {}; drop the other flags",
-                    path.display()
+                    dir.display()
                 );
             }
+            if !read_saved {
+                return Ok(Resolved {
+                    config: C::default(),
+                    source: String::new(),
+                    out: dir.clone(),
+                    resume: true,
+                });
+            }
+            let (path, text) = crate::experiment::saved_config(dir)?;
             let source = path.display().to_string();
             return Ok(Resolved {
                 config: parse(&text, &source)?,

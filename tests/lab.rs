@@ -369,4 +369,19 @@ fn sweep_kart_adds_the_track_column() {
     assert!(lines[4].starts_with("kidney,dagger,2,"), "{}", lines[4]);
     assert!(is_png(&dir.join("final.png")));
     assert!(read(&dir.join("track-01-kidney").join("config.toml")).contains("track = \"kidney\""));
+    // Interrupted in the second track's run: the sweep resumes to the same results.
+    std::fs::remove_file(dir.join("track-01-kidney/checkpoints/dagger.selected")).unwrap();
+    let resumed = dagger_lab(&["sweep", "kart", "--resume", dir.to_str().unwrap()]);
+    ok(&resumed);
+    assert!(String::from_utf8_lossy(&resumed.stderr).contains("dagger: finished before"));
+    assert_eq!(results, read(&dir.join("results.csv")));
+    let err = refused(&[
+        "sweep",
+        "kart",
+        "--resume",
+        dir.to_str().unwrap(),
+        "--tracks",
+        "oval",
+    ]);
+    assert!(err.contains("--resume takes every setting"), "{err}");
 }

@@ -142,28 +142,32 @@ pub struct KartArgs {
 impl KartArgs {
     /// The configuration these flags ask for.
     pub fn resolve(&self) -> Result<config::Resolved<KartConfig>> {
-        self.resolve_for_sweep(false)
+        self.run.resolve(false, true, |c| self.apply(c))
     }
 
-    /// The same, where `more_given` says whether a sweep's own flags were given (they cannot
-    /// go with `--resume` either).
+    /// The same for a sweep, where `more_given` says whether the sweep's own flags were given
+    /// (they cannot go with `--resume` either); resuming, the sweep reads its own file, so
+    /// the configuration returned is the default.
     pub fn resolve_for_sweep(&self, more_given: bool) -> Result<config::Resolved<KartConfig>> {
-        self.run.resolve(more_given, |c: &mut KartConfig| {
-            config::overlay!(
-                self,
-                c,
-                [
-                    algos,
-                    iterations,
-                    track,
-                    train_laps,
-                    eval_laps,
-                    validation_laps,
-                    seed,
-                    ridge_lambda
-                ]
-            )
-        })
+        self.run.resolve(more_given, false, |c| self.apply(c))
+    }
+
+    /// Copies the settings given as flags into `c`; says whether there were any.
+    fn apply(&self, c: &mut KartConfig) -> bool {
+        config::overlay!(
+            self,
+            c,
+            [
+                algos,
+                iterations,
+                track,
+                train_laps,
+                eval_laps,
+                validation_laps,
+                seed,
+                ridge_lambda
+            ]
+        )
     }
 }
 

@@ -200,34 +200,38 @@ pub struct MarioArgs {
 impl MarioArgs {
     /// The configuration these flags ask for.
     pub fn resolve(&self) -> Result<config::Resolved<MarioConfig>> {
-        self.resolve_for_sweep(false)
+        self.run.resolve(false, true, |c| self.apply(c))
     }
 
-    /// The same, where `more_given` says whether a sweep's own flags were given (they cannot
-    /// go with `--resume` either).
+    /// The same for a sweep, where `more_given` says whether the sweep's own flags were given
+    /// (they cannot go with `--resume` either); resuming, the sweep reads its own file, so
+    /// the configuration returned is the default.
     pub fn resolve_for_sweep(&self, more_given: bool) -> Result<config::Resolved<MarioConfig>> {
-        self.run.resolve(more_given, |c: &mut MarioConfig| {
-            let level = self
-                .level
-                .as_ref()
-                .inspect(|level| c.level = Some((*level).clone()));
-            config::overlay!(
-                self,
-                c,
-                [
-                    algos,
-                    iterations,
-                    points,
-                    difficulty,
-                    eval_stages,
-                    validation_stages,
-                    time_limit,
-                    seed,
-                    svm_lambda,
-                    planner_budget
-                ]
-            ) || level.is_some()
-        })
+        self.run.resolve(more_given, false, |c| self.apply(c))
+    }
+
+    /// Copies the settings given as flags into `c`; says whether there were any.
+    fn apply(&self, c: &mut MarioConfig) -> bool {
+        let level = self
+            .level
+            .as_ref()
+            .inspect(|level| c.level = Some((*level).clone()));
+        config::overlay!(
+            self,
+            c,
+            [
+                algos,
+                iterations,
+                points,
+                difficulty,
+                eval_stages,
+                validation_stages,
+                time_limit,
+                seed,
+                svm_lambda,
+                planner_budget
+            ]
+        ) || level.is_some()
     }
 }
 
