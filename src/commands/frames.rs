@@ -96,42 +96,80 @@ fn load_policy(path: &Path, env: &impl Env) -> Result<(String, LearnedPolicy<Sav
     Ok((saved.algorithm.clone(), saved.to_policy()))
 }
 
-/// Every `k`-th frame side by side, 4 a row, halved when they are large.
-fn contact_sheet(frames: &[(u32, u32, Vec<u8>)], path: &Path) -> Result<()> {
-    let Some(&(w, h, _)) = frames.first() else {
-        return Ok(());
-    };
-    let shrink = if w > 400 { 4 } else { 1 };
-    let picked: Vec<&(u32, u32, Vec<u8>)> = frames
-        .iter()
-        .step_by(frames.len().div_ceil(16).max(1))
-        .collect();
-    let (fw, fh) = ((w / shrink) as usize, (h / shrink) as usize);
-    let columns = 4.min(picked.len());
-    let rows = picked.len().div_ceil(columns);
-    let (sw, sh) = (columns * (fw + 2), rows * (fh + 2));
-    let mut sheet: Vec<u8> = [0, 0, 0, 255].repeat(sw * sh);
-    for (k, (_, _, pixels)) in picked.iter().enumerate() {
-        let (x0, y0) = ((k % columns) * (fw + 2) + 1, (k / columns) * (fh + 2) + 1);
-        for y in 0..fh {
-            for x in 0..fw {
-                let src = ((y * shrink as usize) * w as usize + x * shrink as usize) * 4;
-                let dst = ((y0 + y) * sw + x0 + x) * 4;
-                sheet[dst..dst + 4].copy_from_slice(&pixels[src..src + 4]);
-            }
-        }
-    }
-    render::write_png(path, &sheet, sw as u32, sh as u32)
-        .with_context(|| format!("cannot write {}", path.display()))
+type Frame = (u32, u32, Vec<u8>);
+
+/// Writes frames as they come (`frame-0000.png`, ...) and keeps a thinning sample of them for
+/// the contact sheet, so a long episode never sits in memory.
+struct FrameWriter<'a> {
+    out: &'a Path,
+    written: usize,
+    /// Every `stride`-th frame so far, with its number.
+    kept: Vec<(usize, Frame)>,
+    stride: usize,
 }
 
-fn write_frames(out: &Path, frames: &[(u32, u32, Vec<u8>)]) -> Result<()> {
-    for (k, (w, h, pixels)) in frames.iter().enumerate() {
-        let path = out.join(format!("frame-{k:04}.png"));
-        render::write_png(&path, pixels, *w, *h)
-            .with_context(|| format!("cannot write {}", path.display()))?;
+/// Frames kept for the sheet at most (it shows up to 16 of them).
+const KEPT: usize = 32;
+
+impl FrameWriter<'_> {
+    fn new(out: &Path) -> FrameWriter<'_> {
+        FrameWriter {
+            out,
+            written: 0,
+            kept: Vec::new(),
+            stride: 1,
+        }
     }
-    contact_sheet(frames, &out.join("sheet.png"))
+
+    fn push(&mut self, frame: Frame) -> Result<()> {
+        let path = self.out.join(format!("frame-{:04}.png", self.written));
+        render::write_png(&path, &frame.2, frame.0, frame.1)
+            .with_context(|| format!("cannot write {}", path.display()))?;
+        if self.written % self.stride == 0 {
+            self.kept.push((self.written, frame));
+            if self.kept.len() > KEPT {
+                self.stride *= 2;
+                let stride = self.stride;
+                self.kept.retain(|(k, _)| k % stride == 0);
+            }
+        }
+        self.written += 1;
+        Ok(())
+    }
+
+    /// Writes `sheet.png`: up to 16 of the frames, evenly spaced, 4 a row, quartered when large.
+    fn finish(self) -> Result<usize> {
+        let path = self.out.join("sheet.png");
+        let Some((_, (w, h, _))) = self.kept.first() else {
+            return Ok(0);
+        };
+        let (w, h) = (*w, *h);
+        let shrink = if w > 400 { 4 } else { 1 };
+        let picked: Vec<&Frame> = self
+            .kept
+            .iter()
+            .step_by(self.kept.len().div_ceil(16).max(1))
+            .map(|(_, f)| f)
+            .collect();
+        let (fw, fh) = ((w / shrink) as usize, (h / shrink) as usize);
+        let columns = 4.min(picked.len());
+        let rows = picked.len().div_ceil(columns);
+        let (sw, sh) = (columns * (fw + 2), rows * (fh + 2));
+        let mut sheet: Vec<u8> = [0, 0, 0, 255].repeat(sw * sh);
+        for (k, (_, _, pixels)) in picked.iter().enumerate() {
+            let (x0, y0) = ((k % columns) * (fw + 2) + 1, (k / columns) * (fh + 2) + 1);
+            for y in 0..fh {
+                for x in 0..fw {
+                    let src = ((y * shrink as usize) * w as usize + x * shrink as usize) * 4;
+                    let dst = ((y0 + y) * sw + x0 + x) * 4;
+                    sheet[dst..dst + 4].copy_from_slice(&pixels[src..src + 4]);
+                }
+            }
+        }
+        render::write_png(&path, &sheet, sw as u32, sh as u32)
+            .with_context(|| format!("cannot write {}", path.display()))?;
+        Ok(self.written)
+    }
 }
 
 fn mario_frames(args: &MarioFramesArgs) -> Result<()> {
@@ -155,13 +193,13 @@ fn mario_frames(args: &MarioFramesArgs) -> Result<()> {
     let planner = Planner::default();
     let mut rng = imitation::seed::rng(args.seed, &[0xf4a3e]);
     let mut features = task.feature_space().buffer();
-    let mut frames = Vec::new();
+    let mut frames = FrameWriter::new(&args.out);
     let snapshot = |e: &platformer::task::Episode| {
         let image = draw::draw(&e.stage, &e.game);
         (image.width as u32, image.height as u32, image.pixels)
     };
     for step in 0..args.decisions as usize {
-        frames.push(snapshot(&episode));
+        frames.push(snapshot(&episode))?;
         let action = match &policy {
             Some((_, p)) => {
                 task.observe(&episode, &mut features);
@@ -173,12 +211,12 @@ fn mario_frames(args: &MarioFramesArgs) -> Result<()> {
             break;
         }
     }
-    frames.push(snapshot(&episode));
-    write_frames(&args.out, &frames)?;
+    frames.push(snapshot(&episode))?;
+    let written = frames.finish()?;
     let stage = Arc::clone(&episode.stage);
     println!(
         "wrote {} frames of {} played by {} to {}: {} at distance {:.0} of {:.0}",
-        frames.len(),
+        written,
         stage.level.name,
         policy.as_ref().map_or("the planner", |(a, _)| a.as_str()),
         args.out.display(),
@@ -210,9 +248,9 @@ fn kart_frames(args: &KartFramesArgs) -> Result<()> {
     let mut rng = imitation::seed::rng(args.seed, &[0xf4a3e]);
     let mut features = task.feature_space().buffer();
     let (w, h) = render::FRAME;
-    let mut frames = Vec::new();
+    let mut frames = FrameWriter::new(&args.out);
     for step in 0..args.decisions as usize {
-        frames.push((w, h, renderer.render(&track, &drive.kart, render::FRAME)?));
+        frames.push((w, h, renderer.render(&track, &drive.kart, render::FRAME)?))?;
         let action = match &policy {
             Some((_, p)) => {
                 task.observe(&drive, &mut features);
@@ -222,10 +260,10 @@ fn kart_frames(args: &KartFramesArgs) -> Result<()> {
         };
         task.step(&mut drive, action);
     }
-    write_frames(&args.out, &frames)?;
+    let written = frames.finish()?;
     println!(
         "wrote {} frames of {} driven by {} to {} ({}; {} falls)",
-        frames.len(),
+        written,
         track.name,
         policy.as_ref().map_or("the expert", |(a, _)| a.as_str()),
         args.out.display(),
