@@ -36,6 +36,8 @@ pub struct MarioConfig {
     /// A level file to play instead of generated stages.
     pub level: Option<PathBuf>,
     pub svm_lambda: f64,
+    /// Start each SVM fit on a grown aggregate from the last fit's weights.
+    pub svm_warm_start: bool,
     /// The planner's children simulated per decision.
     pub planner_budget: u64,
 }
@@ -56,6 +58,7 @@ impl Default for MarioConfig {
             seed: 1,
             level: None,
             svm_lambda: 1e-4,
+            svm_warm_start: false,
             planner_budget: Planner::default().budget as u64,
         }
     }
@@ -152,6 +155,7 @@ impl MarioConfig {
         LinearSvm {
             params: SvmParams {
                 lambda: self.svm_lambda,
+                warm_start: self.svm_warm_start,
                 ..SvmParams::default()
             },
         }
@@ -190,6 +194,9 @@ pub struct MarioArgs {
     /// The SVMs' regularisation [default: 1e-4].
     #[arg(long)]
     pub svm_lambda: Option<f64>,
+    /// Start each SVM fit from the last fit's weights (true or false) [default: false].
+    #[arg(long)]
+    pub svm_warm_start: Option<bool>,
     /// The planner's children simulated per decision [default: 6000].
     #[arg(long)]
     pub planner_budget: Option<u64>,
@@ -229,6 +236,7 @@ impl MarioArgs {
                 time_limit,
                 seed,
                 svm_lambda,
+                svm_warm_start,
                 planner_budget
             ]
         ) || level.is_some()
