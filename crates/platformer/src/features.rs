@@ -10,7 +10,7 @@
 //! An enemy or item marks the cell of its centre; a plant hidden in its pipe marks the pipe's rim.
 //! Cells outside the stage read as empty, except below it (the pit), which is empty too.
 
-use crate::game::{EntityKind, GameState, Power, Stage, MAX_ENTITIES};
+use crate::game::{EntityKind, GameState, Power, Stage};
 use crate::level::TILE;
 use crate::physics::tuning::{MAX_FALL_SPEED, RUN_SPEED};
 use crate::tile::Tile;
@@ -117,7 +117,7 @@ pub fn grid(stage: &Stage, state: &GameState) -> Grid {
             }
         }
     }
-    for e in state.entities.iter().take(MAX_ENTITIES) {
+    for e in &state.entities {
         let feature = match e.kind {
             EntityKind::None | EntityKind::Fireball => continue,
             EntityKind::Walker => CellFeature::Walker,

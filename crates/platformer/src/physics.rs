@@ -97,10 +97,6 @@ fn cell_span(start: f32, length: f32) -> (i64, i64) {
     )
 }
 
-fn overlaps_solid(solid: &impl Solidity, x: f32, y: f32, w: f32, h: f32) -> bool {
-    solid.overlaps(x, y, w, h)
-}
-
 /// Moves the box by `(vx, vy)`, x first, stopping flush at solid cells; the velocity
 /// component that was stopped is zeroed.
 pub fn move_box(
@@ -111,7 +107,7 @@ pub fn move_box(
 ) -> Contacts {
     let mut contacts = Contacts::default();
     let nx = *x + *vx;
-    if !overlaps_solid(solid, nx, *y, w, h) {
+    if !solid.overlaps(nx, *y, w, h) {
         *x = nx;
     } else {
         contacts.wall = true;
@@ -120,13 +116,13 @@ pub fn move_box(
         } else {
             (nx / TILE).floor() * TILE + TILE + 1e-3
         };
-        if !overlaps_solid(solid, flush, *y, w, h) {
+        if !solid.overlaps(flush, *y, w, h) {
             *x = flush;
         }
         *vx = 0.0;
     }
     let ny = *y + *vy;
-    if !overlaps_solid(solid, *x, ny, w, h) {
+    if !solid.overlaps(*x, ny, w, h) {
         *y = ny;
         return contacts;
     }
@@ -144,7 +140,7 @@ pub fn move_box(
         };
         (ny / TILE).floor() * TILE + TILE
     };
-    if !overlaps_solid(solid, *x, flush, w, h) {
+    if !solid.overlaps(*x, flush, w, h) {
         *y = flush;
     }
     *vy = 0.0;
