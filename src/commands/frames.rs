@@ -2,12 +2,11 @@
 //! played by a saved policy (`--policy`) or by the game's expert; and a contact sheet of them.
 
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
-use imitation::{Action, Env, EpisodeSpec, LearnedPolicy, Progress, Split};
-use kart::{render, KartTask, PurePursuit, Renderer, Track};
+use imitation::{Action, Env, EpisodeSpec, Expert, Features, LearnedPolicy, Progress, Split};
+use kart::{render, KartTask, PurePursuit, Track};
 use learners::{model_file, SavedModel};
 use platformer::planner::Planner;
 use platformer::task::MarioTask;
@@ -73,6 +72,59 @@ pub fn run(args: &FramesArgs) -> Result<()> {
     match &args.game {
         FramesGame::Mario(a) => mario_frames(a),
         FramesGame::Kart(a) => kart_frames(a),
+    }
+}
+
+/// Who plays a frames episode: a saved policy (on the features it sees) or the game's expert.
+struct Player<'a, E: Env> {
+    env: &'a E,
+    policy: Option<(String, LearnedPolicy<SavedModel>)>,
+    expert: &'a dyn Expert<E>,
+    features: Features,
+    rng: imitation::seed::Rng,
+}
+
+impl<'a, E: Env> Player<'a, E> {
+    /// The policy at `policy` if given (checked against `env`), else `expert`; `seed` seeds a
+    /// mixture policy's draws.
+    fn new(
+        env: &'a E,
+        policy: Option<&Path>,
+        expert: &'a dyn Expert<E>,
+        seed: u64,
+    ) -> Result<Self> {
+        Ok(Player {
+            env,
+            policy: policy.map(|p| load_policy(p, env)).transpose()?,
+            expert,
+            features: env.feature_space().buffer(),
+            rng: imitation::seed::rng(seed, &[0xf4a3e]),
+        })
+    }
+
+    /// The episode a frames run plays.
+    fn start(&self, seed: u64) -> E::State {
+        self.env.reset(&EpisodeSpec {
+            split: Split::Test,
+            iteration: 0,
+            index: 0,
+            seed,
+        })
+    }
+
+    fn act(&mut self, state: &E::State, step: usize) -> Action {
+        match &self.policy {
+            Some((_, p)) => {
+                self.env.observe(state, &mut self.features);
+                p.act(self.features.row(), step, &mut self.rng)
+            }
+            None => self.expert.act(self.env, state, &mut self.rng),
+        }
+    }
+
+    /// Who played, for the report.
+    fn name(&self, expert: &'a str) -> &str {
+        self.policy.as_ref().map_or(expert, |(a, _)| a.as_str())
     }
 }
 
@@ -178,21 +230,9 @@ fn mario_frames(args: &MarioFramesArgs) -> Result<()> {
         Some(path) => MarioTask::fixed(Level::load(path)?)?,
         None => MarioTask::generated(args.difficulty),
     };
-    let policy = args
-        .policy
-        .as_deref()
-        .map(|p| load_policy(p, &task))
-        .transpose()?;
-    let spec = EpisodeSpec {
-        split: Split::Test,
-        iteration: 0,
-        index: 0,
-        seed: args.seed,
-    };
-    let mut episode = task.reset(&spec);
     let planner = Planner::default();
-    let mut rng = imitation::seed::rng(args.seed, &[0xf4a3e]);
-    let mut features = task.feature_space().buffer();
+    let mut player = Player::new(&task, args.policy.as_deref(), &planner, args.seed)?;
+    let mut episode = player.start(args.seed);
     let mut frames = FrameWriter::new(&args.out);
     let snapshot = |e: &platformer::task::Episode| {
         let image = draw::draw(&e.stage, &e.game);
@@ -200,25 +240,19 @@ fn mario_frames(args: &MarioFramesArgs) -> Result<()> {
     };
     for step in 0..args.decisions as usize {
         frames.push(snapshot(&episode))?;
-        let action = match &policy {
-            Some((_, p)) => {
-                task.observe(&episode, &mut features);
-                p.act(features.row(), step, &mut rng)
-            }
-            None => Action::Buttons(planner.decide(&episode.stage, &episode.game).buttons.bits()),
-        };
+        let action = player.act(&episode, step);
         if task.step(&mut episode, action) == Progress::Done {
             break;
         }
     }
     frames.push(snapshot(&episode))?;
     let written = frames.finish()?;
-    let stage = Arc::clone(&episode.stage);
+    let stage = &episode.stage;
     println!(
         "wrote {} frames of {} played by {} to {}: {} at distance {:.0} of {:.0}",
         written,
         stage.level.name,
-        policy.as_ref().map_or("the planner", |(a, _)| a.as_str()),
+        player.name("the planner"),
         args.out.display(),
         episode.game.outcome.name(),
         episode.game.distance(&stage),
@@ -229,45 +263,28 @@ fn mario_frames(args: &MarioFramesArgs) -> Result<()> {
 
 fn kart_frames(args: &KartFramesArgs) -> Result<()> {
     create_out_dir(&args.out)?;
-    let track = Track::named_or_file(&args.track)?;
-    let mut renderer = Renderer::new(&track)?;
-    let task = KartTask::new(track.clone(), 1)?;
-    let policy = args
-        .policy
-        .as_deref()
-        .map(|p| load_policy(p, &task))
-        .transpose()?;
+    let task = KartTask::new(Track::named_or_file(&args.track)?, 1)?;
     let expert = PurePursuit::default();
-    let spec = EpisodeSpec {
-        split: Split::Test,
-        iteration: 0,
-        index: 0,
-        seed: args.seed,
-    };
-    let mut drive = task.reset(&spec);
-    let mut rng = imitation::seed::rng(args.seed, &[0xf4a3e]);
-    let mut features = task.feature_space().buffer();
+    let mut player = Player::new(&task, args.policy.as_deref(), &expert, args.seed)?;
+    let mut drive = player.start(args.seed);
     let (w, h) = render::FRAME;
     let mut frames = FrameWriter::new(&args.out);
     for step in 0..args.decisions as usize {
-        frames.push((w, h, renderer.render(&track, &drive.kart, render::FRAME)?))?;
-        let action = match &policy {
-            Some((_, p)) => {
-                task.observe(&drive, &mut features);
-                p.act(features.row(), step, &mut rng)
-            }
-            None => Action::Continuous(expert.steer(&track, &task.dynamics, &drive.kart) as f32),
-        };
+        let pixels = task
+            .renderer()
+            .render(&task.track, &drive.kart, render::FRAME)?;
+        frames.push((w, h, pixels))?;
+        let action = player.act(&drive, step);
         task.step(&mut drive, action);
     }
     let written = frames.finish()?;
     println!(
         "wrote {} frames of {} driven by {} to {} ({}; {} falls)",
         written,
-        track.name,
-        policy.as_ref().map_or("the expert", |(a, _)| a.as_str()),
+        task.track.name,
+        player.name("the expert"),
         args.out.display(),
-        renderer.adapter,
+        task.renderer().adapter,
         drive.kart.falls
     );
     Ok(())

@@ -46,6 +46,13 @@ impl KartTask {
         })
     }
 
+    /// The task's renderer (for full frames of an episode, as `frames kart` draws them).
+    pub fn renderer(&self) -> std::sync::MutexGuard<'_, Renderer> {
+        self.renderer
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner())
+    }
+
     /// Decisions after which an episode stops even if its laps are not done (3x a clean drive).
     fn max_decisions(&self) -> u64 {
         decision_limit(&self.track, &self.dynamics, self.laps)
@@ -94,9 +101,7 @@ impl Env for KartTask {
             unreachable!("kart features are dense")
         };
         let lab = self
-            .renderer
-            .lock()
-            .unwrap_or_else(|poisoned| poisoned.into_inner())
+            .renderer()
             .features(&self.track, &state.kart)
             .unwrap_or_else(|e| panic!("rendering failed mid-episode: {e}"));
         values.copy_from_slice(&lab);
