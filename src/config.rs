@@ -39,11 +39,19 @@ pub fn out_of_range(
     expected: &str,
     found: impl std::fmt::Display,
 ) -> anyhow::Error {
+    anyhow::anyhow!(
+        "{} must be {expected}, found {found}",
+        where_set(source, field)
+    )
+}
+
+/// How an error names a setting: its flag (`--eval-stages`) when it came from the command
+/// line, else its file and field (`bad.toml: field `eval_stages``).
+pub fn where_set(source: &str, field: &str) -> String {
     if source == COMMAND_LINE {
-        let flag = field.replace('_', "-");
-        anyhow::anyhow!("--{flag} must be {expected}, found {found}")
+        format!("--{}", field.replace('_', "-"))
     } else {
-        anyhow::anyhow!("{source}: field `{field}` must be {expected}, found {found}")
+        format!("{source}: field `{field}`")
     }
 }
 

@@ -184,6 +184,8 @@ impl Experiment<'_> {
         self.prepare()?;
         let metric = env.metric_name();
         let mut finished: Vec<Finished> = Vec::new();
+        // Whether results.csv and curves.png show every algorithm in `finished`.
+        let mut up_to_date = false;
         for algo in algos {
             let name = algo.to_string();
             let (checkpoint, policy) = (
@@ -210,6 +212,7 @@ impl Experiment<'_> {
                     rows,
                     selected_iteration,
                 });
+                up_to_date = false;
                 if self.progress {
                     eprintln!(
                         "{}: finished before, kept from {}",
@@ -250,8 +253,12 @@ impl Experiment<'_> {
                 selected_iteration: trained.selected_iteration,
             });
             self.write_outputs(&finished)?;
+            up_to_date = true;
         }
-        self.write_outputs(&finished)?;
+        // A run whose last algorithms came from checkpoints has not written them yet.
+        if !up_to_date {
+            self.write_outputs(&finished)?;
+        }
         Ok(finished)
     }
 

@@ -255,7 +255,7 @@ fn mario_frames(args: &MarioFramesArgs) -> Result<()> {
         player.name("the planner"),
         args.out.display(),
         episode.game.outcome.name(),
-        episode.game.distance(&stage),
+        episode.game.distance(stage),
         stage.length()
     );
     Ok(())

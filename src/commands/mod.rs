@@ -52,11 +52,8 @@ pub fn parse_algos(names: &[String], source: &str) -> anyhow::Result<Vec<imitati
         .enumerate()
         .map(|(k, name)| {
             name.parse::<imitation::Algorithm>().map_err(|e| {
-                if source == crate::config::COMMAND_LINE {
-                    anyhow::anyhow!("--algos, entry {}: {e}", k + 1)
-                } else {
-                    anyhow::anyhow!("{source}: field `algos`, entry {}: {e}", k + 1)
-                }
+                let algos = crate::config::where_set(source, "algos");
+                anyhow::anyhow!("{algos}, entry {}: {e}", k + 1)
             })
         })
         .collect()

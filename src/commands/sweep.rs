@@ -61,20 +61,6 @@ struct SweepFile<C> {
     base: C,
 }
 
-/// One row of a sweep's `results.csv`: the results format after the swept value.
-#[derive(Serialize)]
-struct SweepRow<'a> {
-    point: &'a str,
-    algo: &'a str,
-    iteration: u32,
-    data_points: usize,
-    metric: &'a str,
-    mean: f64,
-    ci_low: f64,
-    ci_high: f64,
-    n: usize,
-}
-
 pub fn run(args: &SweepArgs) -> Result<()> {
     match &args.game {
         SweepGame::Mario(a) => {
@@ -206,17 +192,8 @@ where
         .with_context(cannot)?;
     for (point, r) in &all {
         writer
-            .serialize(SweepRow {
-                point,
-                algo: &r.algo,
-                iteration: r.iteration,
-                data_points: r.data_points,
-                metric: &r.metric,
-                mean: r.mean,
-                ci_low: r.ci_low,
-                ci_high: r.ci_high,
-                n: r.n,
-            })
+            // The swept value, then the row as in every results.csv.
+            .serialize((point, r))
             .with_context(cannot)?;
     }
     writer.flush().with_context(cannot)?;
