@@ -20,6 +20,7 @@ fn main() {
         budget: Budget::Episodes(1),
         validation: Budget::Episodes(1),
         test: Budget::Episodes(1),
+        diagnostics: Budget::Episodes(0),
         seed: 1,
     };
     for algo in ["sup", "dagger", "smile:0.1"] {

@@ -4,7 +4,9 @@
 //! - `DIR/config.toml`: the resolved configuration, written first;
 //! - `DIR/checkpoints/<algo>.csv`: an algorithm's rows, written when it finishes, with
 //!   `DIR/policy-<algo>.json`, the policy it returns;
-//! - `DIR/results.csv` and `DIR/curves.png`: rewritten after every algorithm.
+//! - `DIR/results.csv` and `DIR/curves.png`: rewritten after every algorithm;
+//! - `DIR/outcomes.csv`, `DIR/outcomes.png` and `DIR/disagreement.csv`, for tasks that name
+//!   how episodes end and runs that measure disagreement (see [`crate::diagnostics`]).
 //!
 //! Resuming an interrupted run skips the algorithms with a checkpoint and reruns the others
 //! from their start. Every algorithm is a deterministic function of the configuration, so the
@@ -18,8 +20,11 @@ use imitation::{Algorithm, Env, Expert, Learner, TrainConfig};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use learners::{model_file, SavedModel, SavedPolicy};
 
+use crate::diagnostics::{
+    disagreement_rows, outcome_bars, outcome_rows, time_table, DisagreementRow, OutcomeRow,
+};
 use crate::plot::{learning_curves, XAxis};
-use crate::results::{create_out_dir, write_results, ResultRow};
+use crate::results::{create_out_dir, write_csv, write_results, ResultRow};
 
 /// The file name of the resolved configuration in an output folder.
 pub const CONFIG_FILE: &str = "config.toml";
@@ -76,17 +81,38 @@ pub fn run_and_report<C: Settings>(resolved: crate::config::Resolved<C>) -> Resu
         out,
         resume,
     } = resolved;
+    let started = Instant::now();
     let finished = run_settings(&config, &source, &out, resume, true)?;
     println!("{}", config.headline());
     crate::results::print_table(&SUMMARY_HEADER, &summary_table(&finished));
+    print_time(&finished, started.elapsed());
     println!("wrote {}", out.join("results.csv").display());
     Ok(())
+}
+
+/// Prints where the algorithms trained in this run spent their time.
+pub fn print_time(finished: &[Finished], total: std::time::Duration) {
+    let mut time = imitation::TimeSpent::default();
+    let mut trained = 0;
+    for t in finished.iter().filter_map(|f| f.time.as_ref()) {
+        time.add(t);
+        trained += 1;
+    }
+    if trained == 0 {
+        return;
+    }
+    println!("where the time went ({trained} algorithms trained in this run):");
+    crate::results::print_table(&["phase", "seconds"], &time_table(&time, total));
 }
 
 /// One algorithm's finished run.
 pub struct Finished {
     pub algo: String,
     pub rows: Vec<ResultRow>,
+    pub outcomes: Vec<OutcomeRow>,
+    pub disagreement: Vec<DisagreementRow>,
+    /// Where its time went, when it was trained in this run (not kept from a checkpoint).
+    pub time: Option<imitation::TimeSpent>,
     /// The iteration whose policy the algorithm returns (DAgger: its best on validation).
     pub selected_iteration: u32,
 }
@@ -113,6 +139,11 @@ fn checkpoint_path(out: &Path, algo: &str) -> PathBuf {
         .join(format!("{}.csv", file_stem(algo)))
 }
 
+/// A checkpoint's companion file: `checkpoints/<algo>.<what>.csv`.
+fn companion(checkpoint: &Path, what: &str) -> PathBuf {
+    checkpoint.with_extension(format!("{what}.csv"))
+}
+
 /// Reads the configuration a run left in `dir`, for `--resume`.
 pub fn saved_config(dir: &Path) -> Result<(PathBuf, String)> {
     let path = dir.join(CONFIG_FILE);
@@ -125,13 +156,18 @@ pub fn saved_config(dir: &Path) -> Result<(PathBuf, String)> {
     Ok((path, text))
 }
 
-fn read_checkpoint(path: &Path) -> Result<Vec<ResultRow>> {
+fn read_rows<T: serde::de::DeserializeOwned>(path: &Path) -> Result<Vec<T>> {
     let mut reader =
         csv::Reader::from_path(path).with_context(|| format!("cannot read {}", path.display()))?;
     let mut rows = Vec::new();
     for (k, row) in reader.deserialize().enumerate() {
         rows.push(row.with_context(|| format!("{}: line {}", path.display(), k + 2))?);
     }
+    Ok(rows)
+}
+
+fn read_checkpoint(path: &Path) -> Result<Vec<ResultRow>> {
+    let rows = read_rows(path)?;
     if rows.is_empty() {
         bail!("{}: no rows", path.display());
     }
@@ -210,6 +246,9 @@ impl Experiment<'_> {
                 finished.push(Finished {
                     algo: name,
                     rows,
+                    outcomes: read_rows(&companion(&checkpoint, "outcomes"))?,
+                    disagreement: read_rows(&companion(&checkpoint, "disagreement"))?,
+                    time: None,
                     selected_iteration,
                 });
                 up_to_date = false;
@@ -235,10 +274,22 @@ impl Experiment<'_> {
                 .iter()
                 .map(|r| ResultRow::from_record(&name, metric, r))
                 .collect();
+            let outcomes: Vec<OutcomeRow> = trained
+                .records
+                .iter()
+                .flat_map(|r| outcome_rows(&name, r))
+                .collect();
+            let disagreement: Vec<DisagreementRow> = trained
+                .records
+                .iter()
+                .flat_map(|r| disagreement_rows(&name, r))
+                .collect();
             // The policy first, then the rows, then the returned iteration: a checkpoint
-            // counts only once all three are there.
+            // counts only once all of them are there.
             model_file::save_policy(&policy, &SavedPolicy::of(&name, &trained.policy))?;
-            crate::results::write_csv(&checkpoint, &rows)?;
+            write_csv(&companion(&checkpoint, "outcomes"), &outcomes)?;
+            write_csv(&companion(&checkpoint, "disagreement"), &disagreement)?;
+            write_csv(&checkpoint, &rows)?;
             write_selected(&checkpoint, trained.selected_iteration)?;
             if self.progress {
                 eprintln!(
@@ -250,6 +301,9 @@ impl Experiment<'_> {
             finished.push(Finished {
                 algo: name,
                 rows,
+                outcomes,
+                disagreement,
+                time: Some(trained.time),
                 selected_iteration: trained.selected_iteration,
             });
             self.write_outputs(&finished)?;
@@ -291,7 +345,24 @@ impl Experiment<'_> {
             XAxis::DataPoints,
             &self.title,
             self.y_label,
-        )
+        )?;
+        let outcomes: Vec<OutcomeRow> = finished.iter().flat_map(|f| f.outcomes.clone()).collect();
+        if !outcomes.is_empty() {
+            write_csv(&self.out.join("outcomes.csv"), &outcomes)?;
+            outcome_bars(
+                &self.out.join("outcomes.png"),
+                &outcomes,
+                &format!("{}: how test episodes end", self.title),
+            )?;
+        }
+        let disagreement: Vec<DisagreementRow> = finished
+            .iter()
+            .flat_map(|f| f.disagreement.clone())
+            .collect();
+        if !disagreement.is_empty() {
+            write_csv(&self.out.join("disagreement.csv"), &disagreement)?;
+        }
+        Ok(())
     }
 }
 

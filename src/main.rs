@@ -3,6 +3,7 @@
 
 mod commands;
 mod config;
+mod diagnostics;
 mod experiment;
 mod plot;
 mod results;

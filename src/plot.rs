@@ -31,7 +31,7 @@ const COLOURS: [RGBColor; 8] = [
     RGBColor(127, 127, 127),
 ];
 
-fn register_font() {
+pub fn register_font() {
     static FONT: Once = Once::new();
     FONT.call_once(|| {
         // The font travels inside the binary: no system fonts are needed.

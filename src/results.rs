@@ -59,17 +59,23 @@ pub fn create_out_dir(dir: &Path) -> Result<()> {
         .with_context(|| format!("cannot create the output folder {}", dir.display()))
 }
 
-/// Writes serialisable rows as CSV with a header line to `path`.
+/// Writes serialisable rows as CSV with a header line to `path`, through a file beside it that
+/// is renamed into place, so an interrupted write never leaves half a file.
 pub fn write_csv<T: Serialize>(path: &Path, rows: &[T]) -> Result<PathBuf> {
-    let mut writer =
-        csv::Writer::from_path(path).with_context(|| format!("cannot write {}", path.display()))?;
+    let mut writer = csv::Writer::from_writer(Vec::new());
     for row in rows {
         writer
             .serialize(row)
             .with_context(|| format!("cannot write {}", path.display()))?;
     }
-    writer
-        .flush()
+    let bytes = writer
+        .into_inner()
+        .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", path.display()))?;
+    let mut partial = path.as_os_str().to_owned();
+    partial.push(".partial");
+    let partial = PathBuf::from(partial);
+    std::fs::write(&partial, bytes)
+        .and_then(|()| std::fs::rename(&partial, path))
         .with_context(|| format!("cannot write {}", path.display()))?;
     Ok(path.to_path_buf())
 }

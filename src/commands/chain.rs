@@ -48,6 +48,7 @@ pub fn run(args: &ChainArgs) -> Result<()> {
         budget: Budget::Points(args.points as usize),
         validation: Budget::Episodes((args.test_episodes as usize / 4).max(2)),
         test: Budget::Episodes(args.test_episodes as usize),
+        diagnostics: Budget::Episodes(0),
         seed: args.seed,
     };
     let mut rows = Vec::new();

@@ -99,6 +99,7 @@ impl KartConfig {
             budget: Budget::Episodes(self.train_laps as usize),
             validation: Budget::Episodes(self.validation_laps as usize),
             test: Budget::Episodes(self.eval_laps as usize),
+            diagnostics: Budget::Episodes(0),
             seed: self.seed,
         }
     }

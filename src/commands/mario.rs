@@ -30,6 +30,9 @@ pub struct MarioConfig {
     pub eval_stages: u64,
     /// Validation stages on which DAgger picks its best iteration.
     pub validation_stages: u64,
+    /// Test stages replayed with the planner labelling every state, by each iteration's policy
+    /// and by the planner, to measure the policy's disagreement with it (0: not measured).
+    pub diagnostic_stages: u64,
     /// Game seconds a stage lasts.
     pub time_limit: u32,
     pub seed: u64,
@@ -54,6 +57,7 @@ impl Default for MarioConfig {
             difficulty: 1,
             eval_stages: 48,
             validation_stages: 24,
+            diagnostic_stages: 8,
             time_limit: 60,
             seed: 1,
             level: None,
@@ -101,6 +105,13 @@ impl MarioConfig {
                 self.validation_stages.to_string(),
             );
         }
+        if self.diagnostic_stages > self.eval_stages {
+            return bad(
+                "diagnostic_stages",
+                &format!("0 to eval_stages ({})", self.eval_stages),
+                self.diagnostic_stages.to_string(),
+            );
+        }
         if !(1..=999).contains(&self.time_limit) {
             return bad(
                 "time_limit",
@@ -140,6 +151,7 @@ impl MarioConfig {
             budget: Budget::Points(self.points as usize),
             validation: Budget::Episodes(self.validation_stages as usize),
             test: Budget::Episodes(self.eval_stages as usize),
+            diagnostics: Budget::Episodes(self.diagnostic_stages as usize),
             seed: self.seed,
         }
     }
@@ -183,6 +195,9 @@ pub struct MarioArgs {
     /// Validation stages for DAgger's choice of iteration [default: 24].
     #[arg(long)]
     pub validation_stages: Option<u64>,
+    /// Test stages replayed with planner labels to measure disagreement, 0 for none [default: 8].
+    #[arg(long)]
+    pub diagnostic_stages: Option<u64>,
     /// Game seconds per stage [default: 60].
     #[arg(long)]
     pub time_limit: Option<u32>,
@@ -233,6 +248,7 @@ impl MarioArgs {
                 difficulty,
                 eval_stages,
                 validation_stages,
+                diagnostic_stages,
                 time_limit,
                 seed,
                 svm_lambda,

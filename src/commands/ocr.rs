@@ -112,6 +112,7 @@ fn run_fold(
         budget: Budget::WholeSplit,
         validation: Budget::WholeSplit,
         test: Budget::WholeSplit,
+        diagnostics: Budget::Episodes(0),
         seed: imitation::seed::derive(args.seed, &[u64::from(fold)]),
     };
     let trained = imitation::train(&task, &TrueLabel, &learner, &algorithm, &config)

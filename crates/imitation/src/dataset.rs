@@ -127,6 +127,11 @@ impl Dataset {
         self.labels[i]
     }
 
+    /// Replaces row `i`'s label (a roll-out labels some rows after the episode).
+    pub fn set_label(&mut self, i: usize, label: Action) {
+        self.labels[i] = label;
+    }
+
     pub fn labels(&self) -> &[Action] {
         &self.labels
     }

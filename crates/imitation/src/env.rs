@@ -60,7 +60,8 @@ pub struct EpisodeMetric {
 /// Implementations hold only read-only data (levels, tracks, words); everything that changes in an
 /// episode lives in [`Env::State`], so many episodes run in parallel on one `Env`.
 pub trait Env: Sync {
-    type State: Send;
+    /// Everything that changes in an episode; cloned to label a state after the roll-out.
+    type State: Clone + Send + Sync;
 
     fn feature_space(&self) -> FeatureSpace;
     fn action_space(&self) -> ActionSpace;
@@ -78,6 +79,11 @@ pub trait Env: Sync {
     fn observe(&self, state: &Self::State, features: &mut Features);
     fn step(&self, state: &mut Self::State, action: Action) -> Progress;
     fn metric(&self, state: &Self::State) -> EpisodeMetric;
+    /// How a finished episode ended, in a word or two that results files can tally (`win`,
+    /// `pit`, `walker`); `None` for tasks that have nothing to say beyond the metric.
+    fn outcome(&self, _state: &Self::State) -> Option<&'static str> {
+        None
+    }
 }
 
 /// The teacher: it may read the environment and the whole state (a planner may clone and search it).

@@ -1,5 +1,12 @@
 //! Running episodes: who acts at each step, which states get the expert's label, in parallel and
 //! deterministically (an episode's randomness depends only on its own seed).
+//!
+//! A state in which the learned policy acts needs the expert only for its label, so its label is
+//! asked for after the roll-out, and only for the states a point budget keeps: an expert that
+//! plans is the costly part of a roll-out, and labelling states that are then dropped is waste.
+
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::{Duration, Instant};
 
 use rand::Rng as _;
 use rayon::prelude::*;
@@ -8,6 +15,7 @@ use crate::dataset::{Actor, Dataset, Provenance};
 use crate::env::{Env, EpisodeMetric, EpisodeSpec, Expert, Policy, Progress, Split};
 use crate::policy::LearnedPolicy;
 use crate::seed;
+use crate::space::Action;
 
 /// Which visited states are labelled with the expert's action.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -21,20 +29,57 @@ pub enum Labels {
     AtStep(u32),
 }
 
+/// Thread time spent in the expert and in the environment's features, summed over threads.
+#[derive(Debug, Default)]
+pub struct Clock {
+    expert_ns: AtomicU64,
+    features_ns: AtomicU64,
+}
+
+impl Clock {
+    fn time<T>(counter: &AtomicU64, work: impl FnOnce() -> T) -> T {
+        let started = Instant::now();
+        let out = work();
+        counter.fetch_add(started.elapsed().as_nanos() as u64, Ordering::Relaxed);
+        out
+    }
+
+    /// Time spent in [`Expert::act`].
+    pub fn expert(&self) -> Duration {
+        Duration::from_nanos(self.expert_ns.load(Ordering::Relaxed))
+    }
+
+    /// Time spent in [`Env::observe`].
+    pub fn features(&self) -> Duration {
+        Duration::from_nanos(self.features_ns.load(Ordering::Relaxed))
+    }
+}
+
 /// Who acts in a roll-out: the expert with probability `expert_weight` at each step, otherwise
 /// the learned policy.
 pub struct Controller<'a, M> {
     pub expert_weight: f64,
     pub learned: Option<&'a LearnedPolicy<M>>,
     pub labels: Labels,
+    /// Where to add the time spent in the expert and the features, if anywhere.
+    pub clock: Option<&'a Clock>,
 }
 
 /// One finished episode.
 pub struct Episode {
     pub metric: EpisodeMetric,
     pub steps: u32,
+    /// How the episode ended, in the environment's words ([`Env::outcome`]).
+    pub outcome: Option<&'static str>,
     /// Labelled states, when the controller asked for any.
     pub samples: Option<Dataset>,
+}
+
+/// An episode whose learner-acted states still wait for the expert's label.
+struct Unlabelled<S> {
+    episode: Episode,
+    /// Each state to label: its row in the samples, the state and its step.
+    pending: Vec<(usize, S, u32)>,
 }
 
 /// Seeds of an episode: one for the environment, one for choosing who acts, one for the expert.
@@ -48,13 +93,32 @@ fn spec(run_seed: u64, split: Split, iteration: u32, index: u64) -> EpisodeSpec 
     }
 }
 
-/// Runs one episode to its end.
-pub fn run_episode<E, X, M>(
+/// The expert's answer at `step` of the episode seeded `episode_seed`: its randomness depends
+/// on the episode and step alone, so a label asked for later is the label asked for at once.
+fn ask<E: Env, X: Expert<E>>(
+    env: &E,
+    expert: &X,
+    state: &E::State,
+    episode_seed: u64,
+    step: u32,
+    clock: Option<&Clock>,
+) -> Action {
+    let mut rng = seed::rng(episode_seed, &[2, u64::from(step)]);
+    match clock {
+        Some(clock) => Clock::time(&clock.expert_ns, || expert.act(env, state, &mut rng)),
+        None => expert.act(env, state, &mut rng),
+    }
+}
+
+/// Plays one episode to its end, or until `cap` states are labelled; the states where the
+/// learned policy acted are left for [`label`].
+fn roll_out<E, X, M>(
     env: &E,
     expert: &X,
     controller: &Controller<M>,
     spec: &EpisodeSpec,
-) -> Episode
+    cap: usize,
+) -> Unlabelled<E::State>
 where
     E: Env,
     X: Expert<E>,
@@ -63,14 +127,17 @@ where
     let mut state = env.reset(spec);
     let mut features = env.feature_space().buffer();
     let mut mixing = seed::rng(spec.seed, &[1]);
-    let mut expert_rng = seed::rng(spec.seed, &[2]);
     let mut samples = match controller.labels {
         Labels::Never => None,
         _ => Some(Dataset::new(env.feature_space(), env.action_space())),
     };
+    let mut pending = Vec::new();
     let mut step: u32 = 0;
     loop {
-        env.observe(&state, &mut features);
+        match controller.clock {
+            Some(clock) => Clock::time(&clock.features_ns, || env.observe(&state, &mut features)),
+            None => env.observe(&state, &mut features),
+        }
         let expert_acts = match (controller.labels, controller.learned) {
             (Labels::AtStep(t), _) if step >= t => true,
             (_, None) => true,
@@ -84,14 +151,11 @@ where
             Labels::Every => true,
             Labels::AtStep(t) => step == t,
         };
-        let expert_action =
-            (expert_acts || label_here).then(|| expert.act(env, &state, &mut expert_rng));
-        let action = match (expert_action, controller.learned) {
-            (Some(a), _) if expert_acts => a,
-            (_, Some(policy)) => policy.act(features.row(), step as usize, &mut mixing),
-            _ => unreachable!("the expert acts when there is no learned policy"),
+        let action = match controller.learned {
+            Some(policy) if !expert_acts => policy.act(features.row(), step as usize, &mut mixing),
+            _ => ask(env, expert, &state, spec.seed, step, controller.clock),
         };
-        if label_here {
+        if let (true, Some(samples)) = (label_here, samples.as_mut()) {
             let provenance = Provenance {
                 iteration: spec.iteration,
                 beta: controller.expert_weight,
@@ -103,24 +167,101 @@ where
                 episode: spec.index,
                 step,
             };
-            let label = expert_action.expect("labelled states have the expert's action");
-            samples
-                .as_mut()
-                .expect("labelling")
-                .push(features.row(), label, provenance);
+            if !expert_acts {
+                // The learner's action holds the row's place until the expert's label comes.
+                pending.push((samples.len(), state.clone(), step));
+            }
+            samples.push(features.row(), action, provenance);
         }
         let stop_here = matches!(controller.labels, Labels::AtStep(t) if step == t);
         let progress = env.step(&mut state, action);
         step += 1;
-        if stop_here || progress == Progress::Done {
+        let full = samples.as_ref().is_some_and(|s| s.len() >= cap);
+        if stop_here || full || progress == Progress::Done {
             break;
         }
     }
-    Episode {
-        metric: env.metric(&state),
-        steps: step,
-        samples,
+    Unlabelled {
+        episode: Episode {
+            metric: env.metric(&state),
+            steps: step,
+            outcome: env.outcome(&state),
+            samples,
+        },
+        pending,
     }
+}
+
+/// Keeps the first `keep[k]` samples of episode `k` and asks the expert, in parallel, for the
+/// labels of the kept states it has not labelled yet.
+fn label<E, X>(
+    env: &E,
+    expert: &X,
+    clock: Option<&Clock>,
+    seeds: &[u64],
+    episodes: Vec<Unlabelled<E::State>>,
+    keep: &[usize],
+) -> Vec<Episode>
+where
+    E: Env,
+    X: Expert<E>,
+{
+    let asks: Vec<(usize, usize, &E::State, u32)> = episodes
+        .iter()
+        .enumerate()
+        .flat_map(|(k, e)| {
+            e.pending
+                .iter()
+                .filter(move |(row, _, _)| *row < keep[k])
+                .map(move |(row, state, step)| (k, *row, state, *step))
+        })
+        .collect();
+    let answers: Vec<Action> = asks
+        .par_iter()
+        .map(|&(k, _, state, step)| ask(env, expert, state, seeds[k], step, clock))
+        .collect();
+    let places: Vec<(usize, usize)> = asks.iter().map(|&(k, row, _, _)| (k, row)).collect();
+    let mut out: Vec<Episode> = episodes.into_iter().map(|e| e.episode).collect();
+    for ((k, row), answer) in places.into_iter().zip(answers) {
+        out[k]
+            .samples
+            .as_mut()
+            .expect("pending states belong to labelled episodes")
+            .set_label(row, answer);
+    }
+    for (episode, &keep) in out.iter_mut().zip(keep) {
+        if let Some(samples) = episode.samples.as_mut() {
+            if samples.len() > keep {
+                *samples = samples.select(0..keep);
+            }
+        }
+    }
+    out
+}
+
+/// Runs one episode to its end, every state it labels labelled.
+pub fn run_episode<E, X, M>(
+    env: &E,
+    expert: &X,
+    controller: &Controller<M>,
+    spec: &EpisodeSpec,
+) -> Episode
+where
+    E: Env,
+    X: Expert<E>,
+    M: Policy,
+{
+    let played = roll_out(env, expert, controller, spec, usize::MAX);
+    label(
+        env,
+        expert,
+        controller.clock,
+        &[spec.seed],
+        vec![played],
+        &[usize::MAX],
+    )
+    .pop()
+    .expect("one episode")
 }
 
 /// How much data one training iteration collects.
@@ -134,12 +275,15 @@ pub enum Budget {
     WholeSplit,
 }
 
-/// Episodes run per parallel batch when collecting a number of points; results do not depend on it.
+/// Most episodes run per parallel batch when collecting a number of points; results do not
+/// depend on the batch sizes.
 const BATCH: usize = 64;
 /// Give up on a point budget after this many episodes in a row with no labelled state.
 const MAX_EMPTY_EPISODES: usize = 10_000;
 
 /// Runs the episodes of `split` that `budget` asks for, in parallel, and returns them in order.
+/// With a point budget only the states kept are labelled where the learned policy acted, and an
+/// episode stops once it alone has labelled as many states as were still wanted.
 pub fn run_split<E, X, M>(
     env: &E,
     expert: &X,
@@ -155,35 +299,62 @@ where
     M: Policy,
 {
     let limit = env.split_size(split);
-    let run = |index: usize| {
-        let spec = spec(run_seed, split, iteration, index as u64);
-        run_episode(env, expert, controller, &spec)
-    };
-    let run_range =
-        |range: std::ops::Range<usize>| range.into_par_iter().map(run).collect::<Vec<_>>();
+    let batch =
+        |range: std::ops::Range<usize>, cap: usize, keep: &dyn Fn(&[usize]) -> Vec<usize>| {
+            let specs: Vec<EpisodeSpec> = range
+                .map(|i| spec(run_seed, split, iteration, i as u64))
+                .collect();
+            let played: Vec<Unlabelled<E::State>> = specs
+                .par_iter()
+                .map(|s| roll_out(env, expert, controller, s, cap))
+                .collect();
+            let sizes: Vec<usize> = played
+                .iter()
+                .map(|p| p.episode.samples.as_ref().map_or(0, Dataset::len))
+                .collect();
+            let seeds: Vec<u64> = specs.iter().map(|s| s.seed).collect();
+            label(env, expert, controller.clock, &seeds, played, &keep(&sizes))
+        };
+    let keep_all = |sizes: &[usize]| sizes.to_vec();
     match budget {
-        Budget::Episodes(n) => run_range(0..limit.map_or(n, |l| n.min(l))),
-        Budget::WholeSplit => run_range(0..limit.unwrap_or(0)),
+        Budget::Episodes(n) => batch(0..limit.map_or(n, |l| n.min(l)), usize::MAX, &keep_all),
+        Budget::WholeSplit => batch(0..limit.unwrap_or(0), usize::MAX, &keep_all),
         Budget::Points(points) => {
-            let mut episodes = Vec::new();
+            let mut episodes: Vec<Episode> = Vec::new();
             let (mut have, mut empty_run, mut next) = (0usize, 0usize, 0usize);
-            'batches: while have < points && empty_run < MAX_EMPTY_EPISODES {
-                let end = limit.map_or(next + BATCH, |l| (next + BATCH).min(l));
+            while have < points && empty_run < MAX_EMPTY_EPISODES {
+                // As many episodes as the points per episode so far say are still needed (a
+                // few per thread to start), so that few are played only to be dropped.
+                let wanted = if have == 0 {
+                    2 * rayon::current_num_threads()
+                } else {
+                    (points - have).div_ceil(have.div_ceil(episodes.len()))
+                };
+                let end = next + wanted.clamp(1, BATCH);
+                let end = limit.map_or(end, |l| end.min(l));
                 if end <= next {
                     break;
                 }
-                for mut episode in run_range(next..end) {
+                let remaining = points - have;
+                let keep = |sizes: &[usize]| {
+                    let mut left = remaining;
+                    sizes
+                        .iter()
+                        .map(|&got| {
+                            let k = got.min(left);
+                            left -= k;
+                            k
+                        })
+                        .collect::<Vec<usize>>()
+                };
+                for episode in batch(next..end, remaining, &keep) {
+                    if have >= points {
+                        break;
+                    }
                     let got = episode.samples.as_ref().map_or(0, Dataset::len);
                     empty_run = if got == 0 { empty_run + 1 } else { 0 };
-                    if have + got > points {
-                        let keep = points - have;
-                        episode.samples = episode.samples.map(|s| s.select(0..keep));
-                    }
-                    have += episode.samples.as_ref().map_or(0, Dataset::len);
+                    have += got;
                     episodes.push(episode);
-                    if have >= points {
-                        break 'batches;
-                    }
                 }
                 next = end;
             }

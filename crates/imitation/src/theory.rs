@@ -290,6 +290,7 @@ pub fn measure(
         budget: crate::Budget::Episodes(config.episodes),
         validation: crate::Budget::Episodes(config.validation_episodes),
         test: crate::Budget::Episodes(1),
+        diagnostics: crate::Budget::Episodes(0),
         seed: config.seed,
     };
     let trained = crate::train(

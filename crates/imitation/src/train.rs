@@ -1,13 +1,15 @@
 //! The training loop shared by every algorithm: roll in, label with the expert, fit, evaluate.
 
 use std::sync::Arc;
+use std::time::{Duration, Instant};
 
 use crate::algo::Algorithm;
 use crate::dataset::Dataset;
 use crate::env::{Env, EpisodeMetric, Expert, LearnError, Learner, Policy, Split};
 use crate::policy::LearnedPolicy;
-use crate::rollout::{run_split, Budget, Controller, Labels};
+use crate::rollout::{run_split, Budget, Clock, Controller, Episode, Labels};
 use crate::seed;
+use crate::space::{Action, ActionSpace};
 use crate::stats::Summary;
 
 /// How long to train and how to measure it.
@@ -20,6 +22,11 @@ pub struct TrainConfig {
     pub validation: Budget,
     /// Episodes that measure each iteration's policy.
     pub test: Budget,
+    /// The first this many test episodes are played again with every state labelled by the
+    /// expert, by each iteration's policy and once by the expert, to measure how often the
+    /// policy disagrees with the expert on its own states and on the expert's (`Episodes(0)`:
+    /// not measured).
+    pub diagnostics: Budget,
     pub seed: u64,
 }
 
@@ -45,7 +52,11 @@ impl TrainConfig {
         if matches!(self.test, Budget::Episodes(0)) {
             return Err(ConfigError::EmptyBudget("test"));
         }
-        for (name, budget) in [("validation", self.validation), ("test", self.test)] {
+        for (name, budget) in [
+            ("validation", self.validation),
+            ("test", self.test),
+            ("diagnostics", self.diagnostics),
+        ] {
             if matches!(budget, Budget::Points(_)) {
                 return Err(ConfigError::PointsForEvaluation(name));
             }
@@ -89,6 +100,93 @@ pub struct IterationRecord {
     pub validation: Option<Summary>,
     /// The iteration's policy on the test episodes.
     pub test: Summary,
+    /// How its test episodes ended ([`Env::outcome`]): each outcome with its count, in order
+    /// of first appearance; empty for tasks that name no outcomes.
+    pub outcomes: Vec<(&'static str, usize)>,
+    /// How often the policy disagrees with the expert, when measured.
+    pub disagreement: Option<Disagreement>,
+}
+
+/// How often a policy's action differs from the expert's label, per action component (each
+/// button; the class; for a real action, the mean absolute difference).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Disagreement {
+    /// On the states the policy reaches itself.
+    pub own: Vec<f64>,
+    /// On the states the expert reaches.
+    pub expert: Vec<f64>,
+}
+
+/// Where a run's time went: wall-clock time per phase, and thread time (summed over threads)
+/// spent in the expert and in computing features, whatever the phase.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TimeSpent {
+    /// Training roll-outs with their labels.
+    pub roll_in: Duration,
+    pub fit: Duration,
+    /// Test and validation episodes.
+    pub evaluation: Duration,
+    /// The disagreement measurements.
+    pub diagnostics: Duration,
+    pub expert_threads: Duration,
+    pub features_threads: Duration,
+}
+
+impl TimeSpent {
+    /// The sum of two runs' times.
+    pub fn add(&mut self, other: &TimeSpent) {
+        self.roll_in += other.roll_in;
+        self.fit += other.fit;
+        self.evaluation += other.evaluation;
+        self.diagnostics += other.diagnostics;
+        self.expert_threads += other.expert_threads;
+        self.features_threads += other.features_threads;
+    }
+}
+
+/// Each outcome of `episodes` with its count, in order of first appearance.
+pub fn tally_outcomes(episodes: &[Episode]) -> Vec<(&'static str, usize)> {
+    let mut counts: Vec<(&'static str, usize)> = Vec::new();
+    for outcome in episodes.iter().filter_map(|e| e.outcome) {
+        match counts.iter_mut().find(|(name, _)| *name == outcome) {
+            Some((_, n)) => *n += 1,
+            None => counts.push((outcome, 1)),
+        }
+    }
+    counts
+}
+
+/// The number of components [`disagreement`] reports for an action space.
+pub fn action_components(space: ActionSpace) -> usize {
+    match space {
+        ActionSpace::Buttons(n) => usize::from(n),
+        ActionSpace::Continuous | ActionSpace::Classes(_) => 1,
+    }
+}
+
+/// How often `policy` disagrees with the labels of `data`, per action component: the share of
+/// rows where each button (or the class) differs, or the mean absolute difference of a real
+/// action. A mixture draws its component per row from a seed of the row's episode and step.
+pub fn disagreement<M: Policy>(policy: &LearnedPolicy<M>, data: &Dataset, seed: u64) -> Vec<f64> {
+    let components = action_components(data.action_space());
+    let mut sums = vec![0.0f64; components];
+    for i in 0..data.len() {
+        let p = data.provenance(i);
+        let mut rng = seed::rng(seed, &[0xd15a, p.episode, u64::from(p.step)]);
+        let acted = policy.act(data.row(i), p.step as usize, &mut rng);
+        match (acted, data.label(i)) {
+            (Action::Buttons(a), Action::Buttons(b)) => {
+                for (k, sum) in sums.iter_mut().enumerate() {
+                    *sum += f64::from((a ^ b) >> k & 1);
+                }
+            }
+            (Action::Class(a), Action::Class(b)) => sums[0] += f64::from(u8::from(a != b)),
+            (Action::Continuous(a), Action::Continuous(b)) => sums[0] += f64::from((a - b).abs()),
+            _ => sums.iter_mut().for_each(|s| *s += 1.0),
+        }
+    }
+    let n = data.len().max(1) as f64;
+    sums.into_iter().map(|s| s / n).collect()
 }
 
 /// A finished run.
@@ -99,6 +197,7 @@ pub struct Trained<M> {
     pub selected_iteration: u32,
     /// Every labelled state collected, with its provenance.
     pub dataset: Dataset,
+    pub time: TimeSpent,
 }
 
 /// Mean (and CI) of a metric over episodes, weighted as the environment says.
@@ -122,15 +221,63 @@ where
     X: Expert<E>,
     M: Policy,
 {
+    play(env, expert, policy, split, episodes, seed)
+        .into_iter()
+        .map(|e| e.metric)
+        .collect()
+}
+
+/// Runs `policy` on the episodes of `split`, in order, with nothing labelled.
+pub fn play<E, X, M>(
+    env: &E,
+    expert: &X,
+    policy: &LearnedPolicy<M>,
+    split: Split,
+    episodes: Budget,
+    seed: u64,
+) -> Vec<Episode>
+where
+    E: Env,
+    X: Expert<E>,
+    M: Policy,
+{
     let controller = Controller {
         expert_weight: 0.0,
         learned: Some(policy),
         labels: Labels::Never,
+        clock: None,
     };
     run_split(env, expert, &controller, seed, split, 0, episodes)
-        .into_iter()
-        .map(|e| e.metric)
-        .collect()
+}
+
+/// The states of the first `episodes` test episodes as `actor` plays them (the expert when
+/// `None`), every one labelled by the expert.
+fn labelled_test_states<E, X, M>(
+    env: &E,
+    expert: &X,
+    actor: Option<&LearnedPolicy<M>>,
+    episodes: Budget,
+    seed: u64,
+    clock: &Clock,
+) -> Dataset
+where
+    E: Env,
+    X: Expert<E>,
+    M: Policy,
+{
+    let controller = Controller {
+        expert_weight: if actor.is_some() { 0.0 } else { 1.0 },
+        learned: actor,
+        labels: Labels::Every,
+        clock: Some(clock),
+    };
+    let mut data = Dataset::new(env.feature_space(), env.action_space());
+    for episode in run_split(env, expert, &controller, seed, Split::Test, 0, episodes) {
+        if let Some(samples) = &episode.samples {
+            data.append(samples);
+        }
+    }
+    data
 }
 
 /// The index of the best score (the first of equals), for "return the best policy on validation".
@@ -223,6 +370,21 @@ where
     let mut candidates: Vec<LearnedPolicy<L::Model>> = Vec::new();
     let use_validation =
         matches!(algorithm, Algorithm::Dagger(_)) && config.validation != Budget::Episodes(0);
+    let clock = Clock::default();
+    let mut time = TimeSpent::default();
+    let diagnose = config.diagnostics != Budget::Episodes(0);
+    let started = Instant::now();
+    let expert_states = diagnose.then(|| {
+        labelled_test_states::<E, X, L::Model>(
+            env,
+            expert,
+            None,
+            config.diagnostics,
+            config.seed,
+            &clock,
+        )
+    });
+    time.diagnostics += started.elapsed();
 
     for iteration in 1..=config.iterations {
         let (beta, labels) = match algorithm {
@@ -248,7 +410,9 @@ where
             expert_weight: beta,
             learned: current.as_ref(),
             labels,
+            clock: Some(&clock),
         };
+        let started = Instant::now();
         let episodes = run_split(
             env,
             expert,
@@ -264,6 +428,8 @@ where
         }
         let new_points = batch.len();
         aggregate.append(&batch);
+        time.roll_in += started.elapsed();
+        let started = Instant::now();
 
         let fit_seed = seed::derive(config.seed, &[0xf17, u64::from(iteration)]);
         let fail = |source| TrainError::Learner {
@@ -313,14 +479,18 @@ where
                 LearnedPolicy::PerStep(per_step.clone())
             }
         };
-        let test = summarise(&evaluate(
+        time.fit += started.elapsed();
+        let started = Instant::now();
+        let test_episodes = play(
             env,
             expert,
             &candidate,
             Split::Test,
             config.test,
             config.seed,
-        ));
+        );
+        let metrics: Vec<EpisodeMetric> = test_episodes.iter().map(|e| e.metric).collect();
+        let test = summarise(&metrics);
         let validation = use_validation.then(|| {
             summarise(&evaluate(
                 env,
@@ -331,6 +501,23 @@ where
                 config.seed,
             ))
         });
+        time.evaluation += started.elapsed();
+        let started = Instant::now();
+        let disagreement = expert_states.as_ref().map(|expert_states| {
+            let own = labelled_test_states(
+                env,
+                expert,
+                Some(&candidate),
+                config.diagnostics,
+                config.seed,
+                &clock,
+            );
+            Disagreement {
+                own: disagreement(&candidate, &own, config.seed),
+                expert: disagreement(&candidate, expert_states, config.seed),
+            }
+        });
+        time.diagnostics += started.elapsed();
         let record = IterationRecord {
             iteration,
             beta,
@@ -338,6 +525,8 @@ where
             data_points: aggregate.len(),
             validation,
             test,
+            outcomes: tally_outcomes(&test_episodes),
+            disagreement,
         };
         on_iteration(&record);
         records.push(record);
@@ -354,10 +543,13 @@ where
     } else {
         candidates.len() - 1
     };
+    time.expert_threads = clock.expert();
+    time.features_threads = clock.features();
     Ok(Trained {
         selected_iteration: records[selected].iteration,
         policy: candidates.swap_remove(selected),
         records,
         dataset: aggregate,
+        time,
     })
 }

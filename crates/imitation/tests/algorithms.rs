@@ -1,11 +1,14 @@
 //! The mechanics of each algorithm, on Kääriäinen's chain with a majority-table learner.
 
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 
+use imitation::seed::Rng;
 use imitation::theory::{self, Chain, ChainExpert, MajorityLearner, MajorityTable, TheoryConfig};
 use imitation::{
-    best_index, mixture_weights, train, Actor, Algorithm, BetaSchedule, Budget, ConfigError,
-    Dataset, LearnError, Learner, TrainConfig, TrainError,
+    best_index, mixture_weights, train, train_with, Action, ActionSpace, Actor, Algorithm,
+    BetaSchedule, Budget, ConfigError, Dataset, Env, EpisodeMetric, EpisodeSpec, Expert,
+    FeatureSpace, Features, LearnError, Learner, Progress, TrainConfig, TrainError,
 };
 
 fn config(iterations: u32, episodes: usize) -> TrainConfig {
@@ -14,6 +17,7 @@ fn config(iterations: u32, episodes: usize) -> TrainConfig {
         budget: Budget::Episodes(episodes),
         validation: Budget::Episodes(200),
         test: Budget::Episodes(200),
+        diagnostics: Budget::Episodes(0),
         seed: 42,
     }
 }
@@ -83,8 +87,148 @@ fn dagger_mixes_expert_and_learner_at_every_step() {
         episode0.contains(&Actor::Expert) && episode0.contains(&Actor::Learner),
         "{episode0:?}"
     );
-    // Every label is the expert's action, whoever acted.
-    assert!((0..data.len()).all(|i| data.provenance(i).beta >= 0.0));
+}
+
+/// A task whose expert's action is known from a row's provenance: at step `t` of episode `k`
+/// the expert says class `(k + t) % 2`. The features show only the step, so a learned policy
+/// cannot follow the expert and often acts otherwise.
+struct Parity;
+
+#[derive(Clone)]
+struct ParityState {
+    index: u64,
+    step: u32,
+}
+
+const PARITY_STEPS: u32 = 10;
+
+impl Env for Parity {
+    type State = ParityState;
+
+    fn feature_space(&self) -> FeatureSpace {
+        FeatureSpace::SparseBinary {
+            dim: PARITY_STEPS as usize,
+        }
+    }
+
+    fn action_space(&self) -> ActionSpace {
+        ActionSpace::Classes(2)
+    }
+
+    fn metric_name(&self) -> &'static str {
+        "steps"
+    }
+
+    fn higher_is_better(&self) -> bool {
+        true
+    }
+
+    fn reset(&self, episode: &EpisodeSpec) -> ParityState {
+        ParityState {
+            index: episode.index,
+            step: 0,
+        }
+    }
+
+    fn observe(&self, state: &ParityState, features: &mut Features) {
+        if let Features::Sparse(set) = features {
+            set.clear();
+            set.push(state.step);
+        }
+    }
+
+    fn step(&self, state: &mut ParityState, _: Action) -> Progress {
+        state.step += 1;
+        if state.step >= PARITY_STEPS {
+            Progress::Done
+        } else {
+            Progress::Running
+        }
+    }
+
+    fn metric(&self, state: &ParityState) -> EpisodeMetric {
+        EpisodeMetric {
+            value: f64::from(state.step),
+            weight: 1.0,
+        }
+    }
+}
+
+/// The parity expert, counting how often it is asked.
+#[derive(Default)]
+struct ParityExpert {
+    asked: AtomicUsize,
+}
+
+impl Expert<Parity> for ParityExpert {
+    fn act(&self, _: &Parity, state: &ParityState, _: &mut Rng) -> Action {
+        self.asked.fetch_add(1, Ordering::Relaxed);
+        Action::Class(((state.index + u64::from(state.step)) % 2) as u32)
+    }
+}
+
+#[test]
+fn every_label_is_the_experts_action_whoever_acted() {
+    let algo: Algorithm = "dagger:0.5".parse().unwrap();
+    let trained = train(
+        &Parity,
+        &ParityExpert::default(),
+        &MajorityLearner,
+        &algo,
+        &config(3, 40),
+    )
+    .unwrap();
+    let data = &trained.dataset;
+    let learner_rows = (0..data.len())
+        .filter(|&i| data.provenance(i).actor == Actor::Learner)
+        .count();
+    assert!(
+        learner_rows > 20,
+        "the learner acted in {learner_rows} rows"
+    );
+    for i in 0..data.len() {
+        let p = data.provenance(i);
+        let expected = Action::Class(((p.episode + u64::from(p.step)) % 2) as u32);
+        assert_eq!(data.label(i), expected, "row {i}: {p:?}");
+    }
+}
+
+#[test]
+fn a_point_budget_asks_the_expert_only_for_the_states_it_keeps() {
+    // DAgger with beta I(i=1): from iteration 2 on the learner does all the acting, so the
+    // expert is asked only for labels, and only for the 95 states kept (9 whole episodes and
+    // half of a tenth), however many episodes a parallel batch plays.
+    let algo: Algorithm = "dagger".parse().unwrap();
+    let expert = ParityExpert::default();
+    let mut config = config(3, 0);
+    config.budget = Budget::Points(95);
+    config.validation = Budget::Episodes(5);
+    let mut asked_after = Vec::new();
+    let trained = train_with(
+        &Parity,
+        &expert,
+        &MajorityLearner,
+        &algo,
+        &config,
+        &mut |_| asked_after.push(expert.asked.load(Ordering::Relaxed)),
+    )
+    .unwrap();
+    assert_eq!(
+        trained
+            .records
+            .iter()
+            .map(|r| r.new_points)
+            .collect::<Vec<_>>(),
+        [95, 95, 95]
+    );
+    assert_eq!(asked_after[1] - asked_after[0], 95);
+    assert_eq!(asked_after[2] - asked_after[1], 95);
+    // Where the expert acts it is asked for every step it plays, but an episode stops once it
+    // has all the points still wanted.
+    assert!(
+        asked_after[0] >= 95 && asked_after[0] <= 95 + 10 * 64,
+        "{asked_after:?}"
+    );
 }
 
 #[test]

@@ -68,6 +68,15 @@ impl Outcome {
     }
 }
 
+/// How a game can end, as the outcome tables name it: won; timed out while still getting
+/// farther, or stuck (no progress for [`STUCK_SECONDS`] before time ran out); fell in a pit;
+/// killed by a kind of enemy or projectile.
+pub const ENDINGS: [&str; 10] = [
+    "win", "timeout", "stuck", "pit", "walker", "shelled", "winged", "shell", "plant", "bullet",
+];
+/// Game seconds without progress after which a time-out counts as stuck.
+pub const STUCK_SECONDS: u32 = 3;
+
 /// What a moving thing is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum EntityKind {
@@ -310,6 +319,8 @@ impl Stage {
             coins: 0,
             kills: 0,
             farthest: 0.0,
+            progress_frame: 0,
+            killer: EntityKind::None,
             outcome: Outcome::Playing,
         };
         state.farthest = state.player.distance();
@@ -349,10 +360,8 @@ impl Solidity for Cells<'_> {
                     i64::from(voxel.grid_coords.x),
                     i64::from(voxel.grid_coords.y),
                 );
-                // Broken bricks are gone; every other solid cell of the level stays solid.
-                self.stage
-                    .block_id(c, r)
-                    .is_none_or(|id| !self.state.is_changed(id))
+                // Broken bricks are gone; a hit question block is used, and still solid.
+                self.stage.tile(self.state, c, r).is_solid()
             })
     }
 }
@@ -386,6 +395,10 @@ pub struct GameState {
     pub kills: u16,
     /// The farthest the player's centre has been (the paper's distance).
     pub farthest: f32,
+    /// The step at which `farthest` last grew.
+    pub progress_frame: u32,
+    /// What killed the player, when an enemy or projectile did (`None` otherwise).
+    pub killer: EntityKind,
     pub outcome: Outcome,
 }
 
@@ -400,6 +413,31 @@ impl GameState {
 
     pub fn is_over(&self) -> bool {
         self.outcome != Outcome::Playing
+    }
+
+    /// How the game ended, one of [`ENDINGS`]; `None` while it is still playing.
+    pub fn ending(&self) -> Option<&'static str> {
+        Some(match self.outcome {
+            Outcome::Playing => return None,
+            Outcome::Win => "win",
+            Outcome::Timeout
+                if self.frame - self.progress_frame >= STUCK_SECONDS * STEPS_PER_SECOND =>
+            {
+                "stuck"
+            }
+            Outcome::Timeout => "timeout",
+            Outcome::Death if self.player.in_pit => "pit",
+            Outcome::Death => match self.killer {
+                EntityKind::Walker => "walker",
+                EntityKind::Shelled => "shelled",
+                EntityKind::Winged => "winged",
+                EntityKind::Shell => "shell",
+                EntityKind::Plant => "plant",
+                EntityKind::Bullet => "bullet",
+                // Only enemies hurt; a death is a pit or one of them.
+                _ => unreachable!("a death without a pit or a killer"),
+            },
+        })
     }
 
     /// Game seconds left.
@@ -456,7 +494,10 @@ impl GameState {
         self.move_entities(stage);
         self.touch_entities(bottom_before);
         self.take_coins(stage);
-        self.farthest = self.farthest.max(self.player.distance());
+        if self.player.distance() > self.farthest {
+            self.farthest = self.player.distance();
+            self.progress_frame = self.frame;
+        }
         if self.player.in_pit {
             self.outcome = Outcome::Death;
         } else if self.player.x + self.player.width >= stage.goal_x {
@@ -754,7 +795,7 @@ impl GameState {
                     self.player.vy = -STOMP_BOUNCE;
                     self.player.on_ground = false;
                 }
-                _ => self.hurt(),
+                _ => self.hurt(e.kind),
             }
             if self.is_over() {
                 return;
@@ -772,7 +813,7 @@ impl GameState {
         p.height = Body::BIG_HEIGHT;
     }
 
-    fn hurt(&mut self) {
+    fn hurt(&mut self, by: EntityKind) {
         if self.invulnerable > 0 {
             return;
         }
@@ -785,7 +826,10 @@ impl GameState {
                 p.y += p.height - Body::SMALL_HEIGHT;
                 p.height = Body::SMALL_HEIGHT;
             }
-            Power::Small => self.outcome = Outcome::Death,
+            Power::Small => {
+                self.outcome = Outcome::Death;
+                self.killer = by;
+            }
         }
     }
 

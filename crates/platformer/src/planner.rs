@@ -121,17 +121,20 @@ fn power_rank(power: Power) -> f32 {
     }
 }
 
-/// A coarse fingerprint of where a state is, to skip expanding near-duplicates.
-fn fingerprint(state: &GameState, depth: u32) -> u64 {
+/// A coarse fingerprint of where a state is, to skip expanding near-duplicates: each quantity
+/// rounded and kept in a field of its own, so no two fields share a bit (a negative number is
+/// cut to its field's width, not sign-extended into the next).
+pub fn fingerprint(state: &GameState, depth: u32) -> u64 {
     let p = &state.player;
-    let q = |v: f32, scale: f32| (v * scale).round() as i64 as u64 & 0xffff;
-    q(p.x, 0.5)
-        | q(p.y, 0.5) << 16
-        | q(p.vx, 4.0) << 32
-        | q(p.vy, 2.0) << 40 & 0xff << 40
-        | u64::from(depth) << 48
-        | (power_rank(state.power) as u64) << 56
-        | u64::from(p.on_ground) << 58
+    let field =
+        |v: f32, scale: f32, bits: u32| (v * scale).round() as i64 as u64 & ((1 << bits) - 1);
+    field(p.x, 0.5, 16)
+        | field(p.y, 0.5, 12) << 16
+        | field(p.vx, 4.0, 8) << 28
+        | field(p.vy, 2.0, 8) << 36
+        | u64::from(depth & 0xff) << 44
+        | (power_rank(state.power) as u64) << 52
+        | u64::from(p.on_ground) << 54
 }
 
 impl Planner {

@@ -148,6 +148,10 @@ impl Env for MarioTask {
             weight: 1.0,
         }
     }
+
+    fn outcome(&self, state: &Episode) -> Option<&'static str> {
+        state.game.ending()
+    }
 }
 
 impl Expert<MarioTask> for Planner {

@@ -569,3 +569,120 @@ fn every_generated_stage_indexes_and_plays_without_panicking() {
         }
     }
 }
+
+#[test]
+fn a_hit_question_block_stays_solid_and_only_broken_bricks_vanish() {
+    let stage = stage(|level| level.set(2, 9, Tile::Question(Item::Mushroom)));
+    let mut state = settled(&stage);
+    let jump = Buttons { jump: true, ..IDLE };
+    let mut steps = 0;
+    while stage.tile(&state, 2, 9) != Tile::Used && steps < 20 {
+        state.step(&stage, jump);
+        steps += 1;
+    }
+    assert_eq!(stage.tile(&state, 2, 9), Tile::Used);
+    // The mushroom comes out on top of the used block and stays there while it is over it.
+    run(&stage, &mut state, IDLE, 3);
+    let mushroom = state
+        .entities
+        .iter()
+        .find(|e| e.kind == EntityKind::Mushroom)
+        .expect("a mushroom");
+    assert!(mushroom.on_ground, "{mushroom:?}");
+    assert_eq!(mushroom.y + mushroom.height, 9.0 * TILE, "{mushroom:?}");
+    // Jumping into the used block again, the player's head stops under it.
+    let mut again = settled(&stage);
+    again.changed = state.changed;
+    let mut top = f32::INFINITY;
+    for _ in 0..40 {
+        again.step(&stage, jump);
+        top = top.min(again.player.y);
+    }
+    assert!(
+        top >= 10.0 * TILE - 0.01,
+        "the head went into the block: {top}"
+    );
+}
+
+#[test]
+fn how_a_game_ended_is_recorded() {
+    let flat = stage(|level| level.time_limit = 5);
+    let mut idle = flat.start();
+    run(&flat, &mut idle, IDLE, 5 * 60);
+    assert_eq!(
+        (idle.outcome, idle.ending()),
+        (Outcome::Timeout, Some("stuck"))
+    );
+    let mut walking = stage(|level| level.time_limit = 2).start();
+    let short = stage(|level| level.time_limit = 2);
+    run(&short, &mut walking, RIGHT, 2 * 60);
+    assert_eq!(walking.ending(), Some("timeout"), "still getting farther");
+
+    let mut state = settled(&flat);
+    let p = state.player;
+    state.entities[0] = entity(
+        EntityKind::Walker,
+        p.x + 30.0,
+        12.0 * TILE - 14.0,
+        14.0,
+        14.0,
+        -0.5,
+    );
+    run(&flat, &mut state, RIGHT, 40);
+    assert_eq!(state.ending(), Some("walker"));
+    let mut shot = settled(&flat);
+    let p = shot.player;
+    shot.entities[0] = entity(EntityKind::Bullet, p.x + 20.0, p.y, 16.0, 12.0, -1.5);
+    run(&flat, &mut shot, IDLE, 20);
+    assert_eq!(shot.ending(), Some("bullet"));
+
+    let pit = stage(|level| {
+        for c in 10..14 {
+            for r in 12..15 {
+                level.set(c, r, Tile::Empty);
+            }
+        }
+    });
+    let mut falling = settled(&pit);
+    run(&pit, &mut falling, RIGHT, 600);
+    assert_eq!(falling.ending(), Some("pit"));
+    assert_eq!(settled(&pit).ending(), None, "still playing");
+
+    let mut winner = settled(&flat);
+    let run_right = Buttons {
+        speed: true,
+        ..RIGHT
+    };
+    while !winner.is_over() {
+        winner.step(&flat, run_right);
+    }
+    assert_eq!(winner.ending(), Some("win"));
+    for ending in [idle, walking, state, shot, falling, winner].map(|s| s.ending().unwrap()) {
+        assert!(platformer::game::ENDINGS.contains(&ending));
+    }
+}
+
+#[test]
+fn the_planner_tells_apart_states_that_differ_only_in_vertical_speed() {
+    let stage = stage(|_| {});
+    let mut a = settled(&stage);
+    a.player.vx = -0.5;
+    a.player.vy = 1.0;
+    let mut b = a;
+    b.player.vy = 3.0;
+    assert_ne!(
+        platformer::planner::fingerprint(&a, 1),
+        platformer::planner::fingerprint(&b, 1),
+        "a negative vx must not fill vy's bits"
+    );
+    let mut c = a;
+    c.player.vx = 0.5;
+    assert_ne!(
+        platformer::planner::fingerprint(&a, 1),
+        platformer::planner::fingerprint(&c, 1)
+    );
+    assert_eq!(
+        platformer::planner::fingerprint(&a, 1),
+        platformer::planner::fingerprint(&a, 1)
+    );
+}

@@ -1,0 +1,185 @@
+//! Why policies fail: how each test episode ended (`outcomes.csv`, drawn as stacked bars in
+//! `outcomes.png`), how often each iteration's policy disagrees with the expert on its own
+//! states and on the expert's (`disagreement.csv`), and where a run's time went.
+
+use std::path::Path;
+
+use anyhow::{anyhow, Result};
+use imitation::{IterationRecord, TimeSpent};
+use plotters::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// One row of `outcomes.csv`: how many test episodes of an iteration's policy ended this way.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct OutcomeRow {
+    pub algo: String,
+    pub iteration: u32,
+    pub outcome: String,
+    pub episodes: usize,
+}
+
+/// One row of `disagreement.csv`: the share of states where an action component (a button, by
+/// its index in the action) differs from the expert's label, on the policy's own states
+/// (`states = own`) or the expert's (`states = expert`); for a real action, the mean absolute
+/// difference.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DisagreementRow {
+    pub algo: String,
+    pub iteration: u32,
+    pub states: String,
+    pub component: usize,
+    pub rate: f64,
+}
+
+pub fn outcome_rows(algo: &str, record: &IterationRecord) -> Vec<OutcomeRow> {
+    record
+        .outcomes
+        .iter()
+        .map(|&(outcome, episodes)| OutcomeRow {
+            algo: algo.to_string(),
+            iteration: record.iteration,
+            outcome: outcome.to_string(),
+            episodes,
+        })
+        .collect()
+}
+
+pub fn disagreement_rows(algo: &str, record: &IterationRecord) -> Vec<DisagreementRow> {
+    let Some(d) = &record.disagreement else {
+        return Vec::new();
+    };
+    let side = |states: &str, rates: &[f64]| {
+        rates
+            .iter()
+            .enumerate()
+            .map(|(component, &rate)| DisagreementRow {
+                algo: algo.to_string(),
+                iteration: record.iteration,
+                states: states.to_string(),
+                component,
+                rate,
+            })
+            .collect::<Vec<_>>()
+    };
+    let mut rows = side("own", &d.own);
+    rows.extend(side("expert", &d.expert));
+    rows
+}
+
+/// The table a run prints at its end: wall-clock seconds per phase, and the thread seconds
+/// spent in the expert and the features.
+pub fn time_table(time: &TimeSpent, total: std::time::Duration) -> Vec<Vec<String>> {
+    let row = |what: &str, d: std::time::Duration| {
+        vec![what.to_string(), format!("{:.1}", d.as_secs_f64())]
+    };
+    vec![
+        row("training roll-outs and labels (wall)", time.roll_in),
+        row("fits (wall)", time.fit),
+        row("evaluation (wall)", time.evaluation),
+        row("disagreement roll-outs (wall)", time.diagnostics),
+        row("all algorithms (wall)", total),
+        row("expert labels (thread s, every phase)", time.expert_threads),
+        row("features (thread s, every phase)", time.features_threads),
+    ]
+}
+
+const OUTCOME_COLOURS: [RGBColor; 10] = [
+    RGBColor(44, 160, 44),
+    RGBColor(188, 189, 34),
+    RGBColor(255, 127, 14),
+    RGBColor(60, 60, 60),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(227, 119, 194),
+    RGBColor(140, 86, 75),
+    RGBColor(31, 119, 180),
+    RGBColor(23, 190, 207),
+];
+
+/// Draws `rows` as one panel per algorithm: a bar per iteration, stacked by outcome share.
+pub fn outcome_bars(path: &Path, rows: &[OutcomeRow], title: &str) -> Result<()> {
+    crate::plot::register_font();
+    let mut algos: Vec<&str> = Vec::new();
+    let mut outcomes: Vec<&str> = Vec::new();
+    for r in rows {
+        if !algos.contains(&r.algo.as_str()) {
+            algos.push(&r.algo);
+        }
+        if !outcomes.contains(&r.outcome.as_str()) {
+            outcomes.push(&r.outcome);
+        }
+    }
+    if algos.is_empty() {
+        return Err(anyhow!("{}: no outcomes to draw", path.display()));
+    }
+    let iterations = rows.iter().map(|r| r.iteration).max().unwrap_or(1);
+    let columns = algos.len().min(4);
+    let panel_rows = algos.len().div_ceil(columns);
+    let draw = || -> Result<(), Box<dyn std::error::Error>> {
+        let (w, h) = (300 * columns as u32 + 40, 260 * panel_rows as u32 + 110);
+        let root = BitMapBackend::new(path, (w, h)).into_drawing_area();
+        root.fill(&WHITE)?;
+        let (top, rest) = root.split_vertically(40);
+        top.titled(title, ("sans-serif", 22))?;
+        let (body, legend) = rest.split_vertically(h - 40 - 60);
+        let panels = body.split_evenly((panel_rows, columns));
+        for (algo, panel) in algos.iter().zip(panels.iter()) {
+            let mut chart = ChartBuilder::on(panel)
+                .caption(*algo, ("sans-serif", 16))
+                .margin(8)
+                .x_label_area_size(28)
+                .y_label_area_size(40)
+                .build_cartesian_2d(0.5f64..(f64::from(iterations) + 0.5), 0f64..1f64)?;
+            chart
+                .configure_mesh()
+                .disable_mesh()
+                .x_desc("iteration")
+                .x_labels(iterations.min(10) as usize)
+                .x_label_formatter(&|x| format!("{x:.0}"))
+                .y_label_formatter(&|y| format!("{:.0}%", y * 100.0))
+                .label_style(("sans-serif", 12))
+                .draw()?;
+            for iteration in 1..=iterations {
+                let of_bar: Vec<&OutcomeRow> = rows
+                    .iter()
+                    .filter(|r| r.algo == *algo && r.iteration == iteration)
+                    .collect();
+                let total: usize = of_bar.iter().map(|r| r.episodes).sum();
+                if total == 0 {
+                    continue;
+                }
+                let x = f64::from(iteration);
+                let mut bottom = 0.0;
+                for (k, outcome) in outcomes.iter().enumerate() {
+                    let n: usize = of_bar
+                        .iter()
+                        .filter(|r| r.outcome == *outcome)
+                        .map(|r| r.episodes)
+                        .sum();
+                    let share = n as f64 / total as f64;
+                    if share > 0.0 {
+                        let colour = OUTCOME_COLOURS[k % OUTCOME_COLOURS.len()];
+                        chart.draw_series(std::iter::once(Rectangle::new(
+                            [(x - 0.4, bottom), (x + 0.4, bottom + share)],
+                            colour.filled(),
+                        )))?;
+                    }
+                    bottom += share;
+                }
+            }
+        }
+        let slots = legend.split_evenly((1, outcomes.len()));
+        for (k, (outcome, slot)) in outcomes.iter().zip(slots.iter()).enumerate() {
+            let colour = OUTCOME_COLOURS[k % OUTCOME_COLOURS.len()];
+            slot.draw(&Rectangle::new([(10, 20), (28, 38)], colour.filled()))?;
+            slot.draw(&Text::new(
+                outcome.to_string(),
+                (34, 22),
+                ("sans-serif", 15).into_font(),
+            ))?;
+        }
+        root.present()?;
+        Ok(())
+    };
+    draw().map_err(|e| anyhow!("cannot draw {}: {e}", path.display()))
+}
