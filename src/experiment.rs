@@ -232,6 +232,8 @@ impl Experiment<'_> {
                 && checkpoint.exists()
                 && policy.exists()
                 && selected_path(&checkpoint).exists()
+                && companion(&checkpoint, "outcomes").exists()
+                && companion(&checkpoint, "disagreement").exists()
             {
                 let rows = read_checkpoint(&checkpoint)?;
                 let selected = model_file::load_policy(&policy)?;

@@ -65,6 +65,34 @@ fn mario_writes_results_curves_policies_and_its_configuration() {
         assert!(policy.contains("\"dagger-lab policy\""));
         assert!(policy.contains(&format!("\"algorithm\":\"{algo}\"")));
     }
+    // How every test episode ended, and the disagreement with the planner.
+    let outcomes = read(&dir.join("outcomes.csv"));
+    let mut per_iteration = std::collections::BTreeMap::new();
+    for line in outcomes.lines().skip(1) {
+        let cells: Vec<&str> = line.split(',').collect();
+        assert!(
+            platformer::game::ENDINGS.contains(&cells[2]),
+            "unknown outcome in {line}"
+        );
+        *per_iteration
+            .entry((cells[0].to_string(), cells[1].to_string()))
+            .or_insert(0) += cells[3].parse::<usize>().unwrap();
+    }
+    assert!(outcomes.starts_with("algo,iteration,outcome,episodes\n"));
+    assert_eq!(per_iteration.len(), 4, "{outcomes}");
+    assert!(per_iteration.values().all(|&n| n == 2), "{outcomes}");
+    assert!(is_png(&dir.join("outcomes.png")));
+    let disagreement = read(&dir.join("disagreement.csv"));
+    let lines: Vec<&str> = disagreement.lines().collect();
+    assert_eq!(lines[0], "algo,iteration,states,component,rate");
+    // 2 algorithms x 2 iterations x (own, expert) x 4 buttons.
+    assert_eq!(lines.len(), 1 + 2 * 2 * 2 * 4, "{disagreement}");
+    for line in &lines[1..] {
+        let rate: f64 = line.rsplit(',').next().unwrap().parse().unwrap();
+        assert!((0.0..=1.0).contains(&rate), "{line}");
+    }
+    assert!(stdout.contains("where the time went"), "{stdout}");
+    assert!(stdout.contains("expert labels (thread s"), "{stdout}");
     let config = read(&dir.join("config.toml"));
     assert!(config.contains("points = 60"), "{config}");
     assert!(config.contains("svm_lambda = 0.0001"), "{config}");
@@ -81,7 +109,9 @@ fn mario_writes_results_curves_policies_and_its_configuration() {
         "--out",
         again.to_str().unwrap(),
     ]));
-    assert_eq!(results, read(&again.join("results.csv")));
+    for file in ["results.csv", "outcomes.csv", "disagreement.csv"] {
+        assert_eq!(read(&dir.join(file)), read(&again.join(file)), "{file}");
+    }
 
     // A learned policy plays the platformer in frames.
     let frames = out_dir("mario-frames");
@@ -133,6 +163,8 @@ fn an_interrupted_mario_run_resumes_to_the_same_files() {
     assert!(stderr.contains("sup: finished before"), "{stderr}");
     for file in [
         "results.csv",
+        "outcomes.csv",
+        "disagreement.csv",
         "policy-sup.json",
         "policy-dagger.json",
         "config.toml",

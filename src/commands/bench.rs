@@ -275,6 +275,7 @@ fn learners_bench(args: &LearnerBenchArgs) -> Result<()> {
                 lambda: 1e-4,
                 ..SvmParams::default()
             },
+            solver: learners::Solver::Sgd,
         };
         let (seconds, model) = time(args.repeats, || {
             learner.fit_warm(&fit, &mut None, 1).expect("svm fits")

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::Args;
 use imitation::{Algorithm, Budget, TrainConfig};
-use learners::{LinearSvm, SvmParams};
+use learners::{LinearSvm, Solver, SvmParams};
 use platformer::generator::TOP_DIFFICULTY;
 use platformer::planner::Planner;
 use platformer::task::MarioTask;
@@ -16,6 +16,16 @@ use serde::{Deserialize, Serialize};
 
 use crate::config;
 use crate::experiment::{self, Experiment, Finished, Settings};
+
+/// How the 4 button SVMs are trained.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum SvmSolver {
+    /// Stochastic gradient descent, as the paper.
+    Sgd,
+    /// Dual coordinate descent to the exact optimum of the same objective.
+    Dual,
+}
 
 /// The experiment's settings, as written to `config.toml`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -31,7 +41,8 @@ pub struct MarioConfig {
     /// Validation stages on which DAgger picks its best iteration.
     pub validation_stages: u64,
     /// Test stages replayed with the planner labelling every state, by each iteration's policy
-    /// and by the planner, to measure the policy's disagreement with it (0: not measured).
+    /// and by the planner, to measure the policy's disagreement with it (0: not measured; at
+    /// most `eval_stages` are used).
     pub diagnostic_stages: u64,
     /// Game seconds a stage lasts.
     pub time_limit: u32,
@@ -39,8 +50,9 @@ pub struct MarioConfig {
     /// A level file to play instead of generated stages.
     pub level: Option<PathBuf>,
     pub svm_lambda: f64,
-    /// Start each SVM fit on a grown aggregate from the last fit's weights.
+    /// Start each SVM fit on a grown aggregate from the last fit's weights (SGD only).
     pub svm_warm_start: bool,
+    pub svm_solver: SvmSolver,
     /// The planner's children simulated per decision.
     pub planner_budget: u64,
 }
@@ -63,6 +75,7 @@ impl Default for MarioConfig {
             level: None,
             svm_lambda: 1e-4,
             svm_warm_start: false,
+            svm_solver: SvmSolver::Sgd,
             planner_budget: Planner::default().budget as u64,
         }
     }
@@ -105,10 +118,10 @@ impl MarioConfig {
                 self.validation_stages.to_string(),
             );
         }
-        if self.diagnostic_stages > self.eval_stages {
+        if self.diagnostic_stages > 100_000 {
             return bad(
                 "diagnostic_stages",
-                &format!("0 to eval_stages ({})", self.eval_stages),
+                "0 to 100000",
                 self.diagnostic_stages.to_string(),
             );
         }
@@ -151,7 +164,7 @@ impl MarioConfig {
             budget: Budget::Points(self.points as usize),
             validation: Budget::Episodes(self.validation_stages as usize),
             test: Budget::Episodes(self.eval_stages as usize),
-            diagnostics: Budget::Episodes(self.diagnostic_stages as usize),
+            diagnostics: Budget::Episodes(self.diagnostic_stages.min(self.eval_stages) as usize),
             seed: self.seed,
         }
     }
@@ -169,6 +182,10 @@ impl MarioConfig {
                 lambda: self.svm_lambda,
                 warm_start: self.svm_warm_start,
                 ..SvmParams::default()
+            },
+            solver: match self.svm_solver {
+                SvmSolver::Sgd => Solver::Sgd,
+                SvmSolver::Dual => Solver::DUAL,
             },
         }
     }
@@ -212,6 +229,9 @@ pub struct MarioArgs {
     /// Start each SVM fit from the last fit's weights (true or false) [default: false].
     #[arg(long)]
     pub svm_warm_start: Option<bool>,
+    /// How the SVMs are trained: sgd (as the paper) or dual (exact) [default: sgd].
+    #[arg(long, value_enum)]
+    pub svm_solver: Option<SvmSolver>,
     /// The planner's children simulated per decision [default: 6000].
     #[arg(long)]
     pub planner_budget: Option<u64>,
@@ -253,6 +273,7 @@ impl MarioArgs {
                 seed,
                 svm_lambda,
                 svm_warm_start,
+                svm_solver,
                 planner_budget
             ]
         ) || level.is_some()

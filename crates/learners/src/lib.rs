@@ -12,7 +12,7 @@ pub mod multiclass;
 pub mod svm;
 
 pub use multiclass::{Multiclass, MulticlassModel, MulticlassWarm, Reduction, Solver};
-pub use svm::{BinarySvm, LinearSvm, LinearSvmModel, SvmParams};
+pub use svm::{BinarySvm, LinearSvm, LinearSvmModel, LinearSvmWarm, SvmParams};
 pub mod model_file;
 pub mod synthetic;
 

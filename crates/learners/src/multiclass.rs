@@ -7,6 +7,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{check_parameter, check_rows, LearnerError};
+pub use crate::svm::Solver;
 use crate::svm::{train_binary, train_binary_dual, BinarySvm, SvmParams};
 use std::collections::HashMap;
 
@@ -95,17 +96,6 @@ impl Policy for MulticlassModel {
     fn act(&self, features: FeatureRow<'_>) -> Action {
         Action::Class(self.predict(features))
     }
-}
-
-/// How each binary SVM is trained.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub enum Solver {
-    /// Stochastic gradient descent ([`train_binary`]), on every row as it comes.
-    Sgd,
-    /// Dual coordinate descent to the exact optimum ([`train_binary_dual`]). Identical rows are
-    /// merged into one with a weight, and on a growing aggregate each fit starts from the last
-    /// fit's dual solution, so refits cost little more than the new rows.
-    Dual { max_passes: u32, eps: f64 },
 }
 
 /// Learner of a multiclass linear SVM.

@@ -150,6 +150,17 @@ pub fn train_binary(
     }
 }
 
+/// `+1` where button `k` is held in a row's label, `-1` elsewhere.
+fn button_targets(data: &Dataset, k: usize) -> Vec<f64> {
+    data.labels()
+        .iter()
+        .map(|a| match a {
+            Action::Buttons(bits) if bits >> k & 1 == 1 => 1.0,
+            _ => -1.0,
+        })
+        .collect()
+}
+
 /// Independent binary SVMs, one per output bit.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct LinearSvmModel {
@@ -175,13 +186,89 @@ impl Policy for LinearSvmModel {
     }
 }
 
+/// How each binary SVM is trained.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub enum Solver {
+    /// Stochastic gradient descent ([`train_binary`]), on every row as it comes.
+    #[default]
+    Sgd,
+    /// Dual coordinate descent to the exact optimum ([`train_binary_dual`]). On a growing
+    /// aggregate each fit starts from the last fit's dual solution, so refits cost little more
+    /// than the new rows (the multiclass learner also merges identical rows into one weighted
+    /// row).
+    Dual { max_passes: u32, eps: f64 },
+}
+
+impl Solver {
+    /// The dual solver with LIBLINEAR's stopping tolerance (0.1) and at most 1,000 passes.
+    pub const DUAL: Solver = Solver::Dual {
+        max_passes: 1000,
+        eps: 0.1,
+    };
+}
+
 /// Learner of one linear SVM per button.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct LinearSvm {
+    /// `lambda` and the SGD settings.
     pub params: SvmParams,
+    pub solver: Solver,
+}
+
+/// What a [`LinearSvm`] keeps between fits on a growing aggregate: the last model (SGD warm
+/// starts) and each output's dual variables (the dual solver).
+#[derive(Clone, Debug, Default)]
+pub struct LinearSvmWarm {
+    pub model: Option<LinearSvmModel>,
+    alphas: Vec<Vec<f64>>,
 }
 
 impl LinearSvm {
+    /// Fits by dual coordinate descent, each output starting from its dual variables in `alphas`
+    /// (rows past those start at 0), which are replaced by the new solution.
+    pub fn fit_dual(
+        &self,
+        data: &Dataset,
+        alphas: &mut Vec<Vec<f64>>,
+        max_passes: u32,
+        eps: f64,
+        seed: u64,
+    ) -> Result<LinearSvmModel, LearnerError> {
+        self.params.check()?;
+        check_parameter(NAME, "eps", "> 0", eps, eps > 0.0)?;
+        let ActionSpace::Buttons(n) = data.action_space() else {
+            return Err(LearnerError::WrongActions {
+                learner: NAME,
+                expected: "button",
+                found: data.action_space(),
+            });
+        };
+        check_rows(NAME, data, 0)?;
+        let n = usize::from(n);
+        alphas.resize(n, Vec::new());
+        let rows: Vec<usize> = (0..data.len()).collect();
+        let unit = vec![1.0; data.len()];
+        let outputs = alphas
+            .par_iter_mut()
+            .enumerate()
+            .map(|(k, alpha)| {
+                let targets = button_targets(data, k);
+                train_binary_dual(
+                    data,
+                    &rows,
+                    &targets,
+                    &unit,
+                    self.params.lambda,
+                    max_passes,
+                    eps,
+                    seed::derive(seed, &[k as u64]),
+                    alpha,
+                )
+            })
+            .collect();
+        Ok(LinearSvmModel { outputs })
+    }
+
     pub fn fit_warm(
         &self,
         data: &Dataset,
@@ -202,14 +289,7 @@ impl LinearSvm {
         let outputs = (0..usize::from(n))
             .into_par_iter()
             .map(|k| {
-                let targets: Vec<f64> = data
-                    .labels()
-                    .iter()
-                    .map(|a| match a {
-                        Action::Buttons(bits) if bits >> k & 1 == 1 => 1.0,
-                        _ => -1.0,
-                    })
-                    .collect();
+                let targets = button_targets(data, k);
                 let start = match warm.as_ref() {
                     Some(previous)
                         if self.params.warm_start && previous.outputs[k].weights.len() == dim =>
@@ -236,7 +316,7 @@ impl LinearSvm {
 
 impl Learner for LinearSvm {
     type Model = LinearSvmModel;
-    type Warm = Option<LinearSvmModel>;
+    type Warm = LinearSvmWarm;
 
     fn fit(
         &self,
@@ -244,7 +324,12 @@ impl Learner for LinearSvm {
         warm: &mut Self::Warm,
         seed: u64,
     ) -> Result<LinearSvmModel, LearnError> {
-        Ok(self.fit_warm(data, warm, seed)?)
+        Ok(match self.solver {
+            Solver::Sgd => self.fit_warm(data, &mut warm.model, seed)?,
+            Solver::Dual { max_passes, eps } => {
+                self.fit_dual(data, &mut warm.alphas, max_passes, eps, seed)?
+            }
+        })
     }
 }
 

@@ -154,6 +154,60 @@ fn svm_separates_a_separable_toy_problem_exactly() {
     assert!(w[0] > 0.0 && w[1] < 0.0, "{w:?}");
 }
 
+/// The primal objective `(lambda/2)|w|^2 + mean hinge` of one output of a button model.
+fn button_objective(data: &Dataset, svm: &BinarySvm, k: usize, lambda: f64) -> f64 {
+    let hinge: f64 = (0..data.len())
+        .map(|i| {
+            let y = match data.label(i) {
+                Action::Buttons(bits) if bits >> k & 1 == 1 => 1.0,
+                _ => -1.0,
+            };
+            (1.0 - y * svm.decision(data.row(i))).max(0.0)
+        })
+        .sum();
+    let norm2: f64 = svm.weights.iter().map(|w| w * w).sum();
+    0.5 * lambda * norm2 + hinge / data.len() as f64
+}
+
+#[test]
+fn the_dual_button_solver_reaches_the_optimum_and_warm_starts_on_a_grown_aggregate() {
+    let data = synthetic::buttons(6_000, 600, 20, 3, 21);
+    let lambda = 1e-3;
+    let dual = LinearSvm {
+        params: SvmParams {
+            lambda,
+            ..SvmParams::default()
+        },
+        solver: Solver::DUAL,
+    };
+    let sgd = LinearSvm {
+        solver: Solver::Sgd,
+        ..dual
+    };
+    let exact = dual.fit(&data, &mut Default::default(), 1).unwrap();
+    let approximate = sgd.fit(&data, &mut Default::default(), 1).unwrap();
+    for k in 0..3 {
+        let (e, a) = (
+            button_objective(&data, &exact.outputs[k], k, lambda),
+            button_objective(&data, &approximate.outputs[k], k, lambda),
+        );
+        assert!(e <= a * 1.001, "output {k}: dual {e}, SGD {a}");
+    }
+    // A fit on the first half, then on the whole: the same optimum as a cold fit on the whole.
+    let mut warm = Default::default();
+    dual.fit(&data.select(0..3_000), &mut warm, 1).unwrap();
+    let grown = dual.fit(&data, &mut warm, 1).unwrap();
+    for k in 0..3 {
+        let (g, e) = (
+            button_objective(&data, &grown.outputs[k], k, lambda),
+            button_objective(&data, &exact.outputs[k], k, lambda),
+        );
+        assert!((g - e).abs() <= 0.01 * e, "output {k}: warm {g}, cold {e}");
+    }
+    let classes = synthetic::classes(100, 10, 3, 0.3, 1);
+    assert!(dual.fit(&classes, &mut Default::default(), 1).is_err());
+}
+
 #[test]
 fn svm_warm_start_continues_from_the_previous_weights() {
     let data = synthetic::buttons(4_000, 500, 20, 2, 3);
@@ -162,6 +216,7 @@ fn svm_warm_start_continues_from_the_previous_weights() {
             warm_start: true,
             ..SvmParams::default()
         },
+        solver: Solver::Sgd,
     };
     let mut warm = None;
     let first = learner
