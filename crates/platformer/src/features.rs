@@ -7,7 +7,8 @@
 //! | `27,128 .. 27,152` | the player's state ([`STATE_NAMES`]): small, big, fire, on ground, can jump, rising on a held jump, horizontal speed (8 bins), vertical speed (8 bins), invulnerable, fireball ready |
 //!
 //! The grid's cell (row 11, column 11) holds the player's centre; rows go down, columns right.
-//! An enemy or item marks the cell of its centre; a plant hidden in its pipe marks the pipe's rim.
+//! Terrain cells are the level's tiles; an enemy or item marks the cell of its centre's offset
+//! from the player's centre, rounded to whole cells; a plant hidden in its pipe marks the pipe's rim.
 //! Cells outside the stage read as empty, except below it (the pit), which is empty too.
 
 use crate::game::{EntityKind, GameState, Power, Stage};
@@ -98,6 +99,10 @@ pub fn grid(stage: &Stage, state: &GameState) -> Grid {
     let mut out = [0u16; GRID * GRID];
     let (pc, pr) = centre_cell(state);
     let half = (GRID / 2) as i64;
+    let (px, py) = (
+        state.player.x + state.player.width / 2.0,
+        state.player.y + state.player.height / 2.0,
+    );
     for gr in 0..GRID {
         for gc in 0..GRID {
             let (c, r) = (pc - half + gc as i64, pr - half + gr as i64);
@@ -140,8 +145,11 @@ pub fn grid(stage: &Stage, state: &GameState) -> Grid {
         } else {
             e.y + e.height / 2.0
         };
-        let c = (e.centre_x() / TILE).floor() as i64 - pc + half;
-        let r = (cy / TILE).floor() as i64 - pr + half;
+        // An entity's cell is its offset from the player's own centre, rounded to whole cells,
+        // so the same offset always reads the same (counted from the player's cell, an offset
+        // of 50 units read as 3 or 4 cells by where in its cell the player stood).
+        let c = ((e.centre_x() - px) / TILE + 0.5).floor() as i64 + half;
+        let r = ((cy - py) / TILE + 0.5).floor() as i64 + half;
         if (0..GRID as i64).contains(&c) && (0..GRID as i64).contains(&r) {
             out[r as usize * GRID + c as usize] |= 1 << feature as u8;
         }

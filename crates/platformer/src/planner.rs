@@ -15,7 +15,7 @@ use std::collections::{BinaryHeap, HashSet};
 
 use crate::game::{GameState, Outcome, Power, Stage};
 use crate::physics::tuning::RUN_SPEED;
-use crate::physics::Buttons;
+use crate::physics::{Buttons, STEPS_PER_SECOND};
 
 /// Game steps one decision holds its buttons (60 steps/s at 5 Hz).
 pub const HOLD_STEPS: u32 = 12;
@@ -46,7 +46,7 @@ pub const ACTIONS: [Buttons; 10] = [
 /// The planner's settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Planner {
-    /// Children simulated (each [`HOLD_STEPS`] game steps) per decision, at most.
+    /// Children simulated (each [`HOLD_STEPS`] game steps) per decision, at most, per search.
     pub budget: usize,
     /// Decisions looked ahead before a path counts as safe.
     pub horizon: u32,
@@ -58,6 +58,11 @@ pub struct Planner {
     /// planner takes the one with the fewest jumps, so it jumps when something is in the way
     /// and a learner sees one reason for each jump.
     pub jump_cost: f32,
+    /// Jump a decision early: when the best path jumps at the next decision, and jumping now
+    /// is as good (a second search from the jump finds a path as cheap, give or take two
+    /// jumps' cost, that ends as far, to 2 units), jump now. The search alone jumps at the last decision that works, so a
+    /// learner a decision late dies; a teacher that jumps early leaves it that decision.
+    pub early_jumps: bool,
 }
 
 impl Default for Planner {
@@ -68,6 +73,7 @@ impl Default for Planner {
             greed: 1.5,
             hit_penalty: 600.0,
             jump_cost: 2.0,
+            early_jumps: true,
         }
     }
 }
@@ -82,11 +88,24 @@ pub struct Decision {
     pub found: bool,
 }
 
+/// What one search found: the first two decisions of its path and the path's cost.
+struct Found {
+    first: u8,
+    second: Option<u8>,
+    cost: f32,
+    /// Where the path ends.
+    x: f32,
+    nodes: usize,
+    found: bool,
+}
+
 struct Node {
     state: GameState,
     depth: u32,
     cost: f32,
     first: u8,
+    /// The second decision on the path to this node (`u8::MAX` at depth 1 and the root).
+    second: u8,
 }
 
 #[derive(PartialEq)]
@@ -137,6 +156,15 @@ pub fn fingerprint(state: &GameState, depth: u32) -> u64 {
         | u64::from(p.on_ground) << 54
 }
 
+/// The same buttons with jump held.
+fn with_jump(k: u8) -> Option<u8> {
+    let wanted = Buttons {
+        jump: true,
+        ..ACTIONS[usize::from(k)]
+    };
+    ACTIONS.iter().position(|&b| b == wanted).map(|i| i as u8)
+}
+
 impl Planner {
     /// Holds `buttons` for one decision from `state`.
     pub fn advance(stage: &Stage, state: &mut GameState, buttons: Buttons) {
@@ -150,15 +178,51 @@ impl Planner {
 
     /// Which buttons to hold for the next decision from `state`.
     pub fn decide(&self, stage: &Stage, state: &GameState) -> Decision {
+        let best = self.search(stage, state, self.horizon);
+        let mut decision = Decision {
+            buttons: ACTIONS[usize::from(best.first)],
+            nodes: best.nodes,
+            found: best.found,
+        };
+        let jumps_next = best.second.is_some_and(|k| ACTIONS[usize::from(k)].jump);
+        // Not while stuck (a second without getting farther): jumping early at a wall can be
+        // a loop of short jumps, where the last moment's jump gets over.
+        let stuck = state.frame - state.progress_frame > STEPS_PER_SECOND;
+        if !(self.early_jumps && best.found && jumps_next && !decision.buttons.jump) || stuck {
+            return decision;
+        }
+        let Some(early) = with_jump(best.first) else {
+            return decision;
+        };
+        let mut jumped = *state;
+        Planner::advance(stage, &mut jumped, ACTIONS[usize::from(early)]);
+        if jumped.is_over() {
+            return decision;
+        }
+        let after = self.search(stage, &jumped, self.horizon - 1);
+        decision.nodes += after.nodes + 1;
+        let lost = (power_rank(state.power) - power_rank(jumped.power)).max(0.0);
+        let steps = (jumped.frame - state.frame) as f32;
+        let cost = steps + lost * self.hit_penalty + self.jump_cost + after.cost;
+        // As safe and as far: no power lost, and the path ends where the other does.
+        if after.found && cost <= best.cost + 2.0 * self.jump_cost && after.x >= best.x - 2.0 {
+            decision.buttons = ACTIONS[usize::from(early)];
+        }
+        decision
+    }
+
+    /// A* from `state` to `horizon` decisions ahead (see the module's doc).
+    fn search(&self, stage: &Stage, state: &GameState, horizon: u32) -> Found {
         let speed_per_step = RUN_SPEED;
-        let target = (state.player.x + speed_per_step * (self.horizon * HOLD_STEPS) as f32)
-            .min(stage.goal_x);
+        let target =
+            (state.player.x + speed_per_step * (horizon * HOLD_STEPS) as f32).min(stage.goal_x);
         let heuristic = |s: &GameState| ((target - s.player.x).max(0.0)) / speed_per_step;
         let mut nodes: Vec<Node> = vec![Node {
             state: *state,
             depth: 0,
             cost: 0.0,
             first: 0,
+            second: u8::MAX,
         }];
         let mut open = BinaryHeap::new();
         open.push(Open {
@@ -172,14 +236,18 @@ impl Planner {
         let better = |a: &Node, b: &Node| {
             (a.depth, a.state.player.x - a.cost) > (b.depth, b.state.player.x - b.cost)
         };
+        let found = |node: &Node, nodes: usize, found: bool| Found {
+            first: node.first,
+            second: (node.second != u8::MAX).then_some(node.second),
+            cost: node.cost,
+            x: node.state.player.x,
+            nodes,
+            found,
+        };
         while let Some(Open { id, .. }) = open.pop() {
-            let (depth, cost, first) = (nodes[id].depth, nodes[id].cost, nodes[id].first);
-            if id != 0 && (depth >= self.horizon || nodes[id].state.outcome == Outcome::Win) {
-                return Decision {
-                    buttons: ACTIONS[usize::from(nodes[id].first)],
-                    nodes: simulated,
-                    found: true,
-                };
+            let depth = nodes[id].depth;
+            if id != 0 && (depth >= horizon || nodes[id].state.outcome == Outcome::Win) {
+                return found(&nodes[id], simulated, true);
             }
             if simulated + ACTIONS.len() > self.budget {
                 break;
@@ -187,7 +255,12 @@ impl Planner {
             if !seen.insert(fingerprint(&nodes[id].state, depth)) {
                 continue;
             }
-            let parent = nodes[id].state;
+            let (parent, cost, first, second) = (
+                nodes[id].state,
+                nodes[id].cost,
+                nodes[id].first,
+                nodes[id].second,
+            );
             for (k, &buttons) in ACTIONS.iter().enumerate() {
                 let mut child = parent;
                 Planner::advance(stage, &mut child, buttons);
@@ -204,6 +277,7 @@ impl Planner {
                     depth: depth + 1,
                     cost: child_cost,
                     first: if id == 0 { k as u8 } else { first },
+                    second: if depth == 1 { k as u8 } else { second },
                 };
                 if best.is_none_or(|b| better(&node, &nodes[b])) {
                     best = Some(nodes.len());
@@ -215,10 +289,16 @@ impl Planner {
                 nodes.push(node);
             }
         }
-        Decision {
-            buttons: best.map_or(ACTIONS[0], |b| ACTIONS[usize::from(nodes[b].first)]),
-            nodes: simulated,
-            found: false,
+        match best {
+            Some(b) => found(&nodes[b], simulated, false),
+            None => Found {
+                first: 0,
+                second: None,
+                cost: f32::INFINITY,
+                x: f32::NEG_INFINITY,
+                nodes: simulated,
+                found: false,
+            },
         }
     }
 }

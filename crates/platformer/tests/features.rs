@@ -148,3 +148,38 @@ fn a_stage_with_too_many_blocks_is_refused_naming_the_cell() {
     assert!(err.starts_with("many.txt:8:513:"), "{err}");
     assert!(err.contains("512"), "{err}");
 }
+
+#[test]
+fn an_enemy_reads_by_its_offset_from_the_player_wherever_the_player_stands_in_its_cell() {
+    let stage = flat();
+    let mut state = stage.start();
+    for _ in 0..20 {
+        state.step(&stage, Buttons::default());
+    }
+    let walker = |x: f32| Entity {
+        kind: EntityKind::Walker,
+        x,
+        y: 12.0 * TILE - 14.0,
+        width: 14.0,
+        height: 14.0,
+        vx: 0.0,
+        vy: 0.0,
+        timer: 0,
+        on_ground: true,
+    };
+    let mut columns = Vec::new();
+    // The player at the left and the right of its cell, a walker 50 units ahead of it.
+    for shift in [-5.0, 0.0, 5.0] {
+        let mut s = state;
+        s.player.x = 2.0 * TILE + 8.0 - s.player.width / 2.0 + shift;
+        let centre = s.player.x + s.player.width / 2.0;
+        s.entities[0] = walker(centre + 50.0 - 7.0);
+        let grid = features::grid(&stage, &s);
+        let column = (0..GRID)
+            .find(|&c| grid[11 * GRID + c] & (1 << CellFeature::Walker as u8) != 0)
+            .expect("the walker is in the player's row");
+        columns.push(column);
+    }
+    // 50 units is 3.1 cells: three cells ahead of the player's, every time.
+    assert_eq!(columns, [14, 14, 14]);
+}

@@ -686,3 +686,44 @@ fn the_planner_tells_apart_states_that_differ_only_in_vertical_speed() {
         platformer::planner::fingerprint(&a, 1)
     );
 }
+
+#[test]
+fn the_planner_jumps_a_decision_early_when_that_is_as_good() {
+    // A walker coming on flat ground: the search alone jumps at the last decision that clears
+    // it; with early jumps the planner takes off a decision (about 36 units) sooner, and both
+    // get past it alive.
+    let stage = stage(|level| {
+        level.enemies.push(platformer::Spawn {
+            kind: platformer::EnemyKind::Walker,
+            column: 16,
+            row: 11,
+        })
+    });
+    let take_off = |planner: Planner| {
+        let mut state = stage.start();
+        let mut first_jump = None;
+        while !state.is_over() {
+            let buttons = planner.decide(&stage, &state).buttons;
+            if buttons.jump && first_jump.is_none() && state.player.on_ground {
+                let walker = state
+                    .entities
+                    .iter()
+                    .find(|e| e.kind == EntityKind::Walker)
+                    .expect("the walker is awake");
+                first_jump = Some(walker.x - state.player.x);
+            }
+            Planner::advance(&stage, &mut state, buttons);
+        }
+        assert_eq!(state.outcome, Outcome::Win);
+        first_jump.expect("a jump over the walker")
+    };
+    let last_moment = take_off(Planner {
+        early_jumps: false,
+        ..Planner::default()
+    });
+    let early = take_off(Planner::default());
+    assert!(
+        early > last_moment + 30.0,
+        "early {early}, last moment {last_moment}"
+    );
+}
