@@ -83,16 +83,17 @@ pub fn time_table(time: &TimeSpent, total: std::time::Duration) -> Vec<Vec<Strin
     ]
 }
 
+/// Colours in the order outcomes are stacked: win green, time-outs yellow and red, the rest.
 const OUTCOME_COLOURS: [RGBColor; 10] = [
     RGBColor(44, 160, 44),
     RGBColor(188, 189, 34),
-    RGBColor(255, 127, 14),
-    RGBColor(60, 60, 60),
     RGBColor(214, 39, 40),
+    RGBColor(60, 60, 60),
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
     RGBColor(148, 103, 189),
     RGBColor(227, 119, 194),
     RGBColor(140, 86, 75),
-    RGBColor(31, 119, 180),
     RGBColor(23, 190, 207),
 ];
 
@@ -112,6 +113,15 @@ pub fn outcome_bars(path: &Path, rows: &[OutcomeRow], title: &str) -> Result<()>
     if algos.is_empty() {
         return Err(anyhow!("{}: no outcomes to draw", path.display()));
     }
+    // Wins at the bottom, then running out of time, then the rest by how common they are.
+    let rank = |o: &str| ["win", "timeout", "stuck"].iter().position(|&f| f == o);
+    let total = |o: &str| -> usize {
+        rows.iter()
+            .filter(|r| r.outcome == o)
+            .map(|r| r.episodes)
+            .sum()
+    };
+    outcomes.sort_by_key(|o| (rank(o).unwrap_or(3), std::cmp::Reverse(total(o))));
     let iterations = rows.iter().map(|r| r.iteration).max().unwrap_or(1);
     let columns = algos.len().min(4);
     let panel_rows = algos.len().div_ceil(columns);

@@ -41,6 +41,8 @@ pub struct Experiment<'a> {
     pub y_label: &'static str,
     /// Whether to show progress bars (off in quiet sub-runs).
     pub progress: bool,
+    /// Test episodes the expert plays for a reference score (`DIR/expert.csv`); 0 for none.
+    pub expert_episodes: usize,
 }
 
 /// Settings that run as one experiment (`mario`, `kart`).
@@ -50,17 +52,21 @@ pub trait Settings: serde::Serialize {
     fn y_label(&self) -> &'static str;
     /// The line printed above the summary table.
     fn headline(&self) -> String;
+    /// Test episodes each iteration's policy is scored on.
+    fn test_episodes(&self) -> usize;
     /// Checks the settings (naming `source` in errors) and runs them in `experiment`.
     fn run_in(&self, source: &str, experiment: &Experiment) -> Result<Vec<Finished>>;
 }
 
-/// Runs `settings` into `out`; `resume` keeps the checkpoints there.
+/// Runs `settings` into `out`; `resume` keeps the checkpoints there. With `expert_episodes`,
+/// the expert also plays that many of the first test episodes, for [`expert_reference`].
 pub fn run_settings<C: Settings>(
     settings: &C,
     source: &str,
     out: &Path,
     resume: bool,
     progress: bool,
+    expert_episodes: usize,
 ) -> Result<Vec<Finished>> {
     let experiment = Experiment {
         out,
@@ -69,8 +75,20 @@ pub fn run_settings<C: Settings>(
         title: settings.title(),
         y_label: settings.y_label(),
         progress,
+        expert_episodes,
     };
     settings.run_in(source, &experiment)
+}
+
+const EXPERT_FILE: &str = "expert.csv";
+
+/// The expert's score on the first test episodes of a run in `out`, if it played them.
+pub fn expert_reference(out: &Path) -> Result<Option<ResultRow>> {
+    let path = out.join(EXPERT_FILE);
+    if !path.exists() {
+        return Ok(None);
+    }
+    Ok(read_rows(&path)?.into_iter().next())
 }
 
 /// Runs resolved settings and prints the summary table, as the experiment commands do.
@@ -82,7 +100,7 @@ pub fn run_and_report<C: Settings>(resolved: crate::config::Resolved<C>) -> Resu
         resume,
     } = resolved;
     let started = Instant::now();
-    let finished = run_settings(&config, &source, &out, resume, true)?;
+    let finished = run_settings(&config, &source, &out, resume, true, 0)?;
     println!("{}", config.headline());
     crate::results::print_table(&SUMMARY_HEADER, &summary_table(&finished));
     print_time(&finished, started.elapsed());
@@ -219,6 +237,31 @@ impl Experiment<'_> {
     {
         self.prepare()?;
         let metric = env.metric_name();
+        let expert_file = self.out.join(EXPERT_FILE);
+        if self.expert_episodes > 0 && !(self.resume && expert_file.exists()) {
+            let controller: imitation::Controller<L::Model> = imitation::Controller {
+                expert_weight: 1.0,
+                learned: None,
+                labels: imitation::Labels::Never,
+                clock: None,
+            };
+            let test = imitation::Budget::Episodes(self.expert_episodes);
+            let played = imitation::rollout::run_split(
+                env,
+                expert,
+                &controller,
+                config.seed,
+                imitation::Split::Test,
+                0,
+                test,
+            );
+            let metrics: Vec<imitation::EpisodeMetric> = played.iter().map(|e| e.metric).collect();
+            let summary = imitation::summarise(&metrics);
+            write_csv(
+                &expert_file,
+                &[ResultRow::new("expert", 0, 0, metric, &summary)],
+            )?;
+        }
         let mut finished: Vec<Finished> = Vec::new();
         // Whether results.csv and curves.png show every algorithm in `finished`.
         let mut up_to_date = false;

@@ -295,6 +295,22 @@ fn sweep_adds_the_difficulty_column_and_plots_the_final_metric() {
     assert!(lines[1].starts_with("0,sup,1,"));
     assert!(lines.last().unwrap().starts_with("3,dagger,2,"));
     assert!(is_png(&dir.join("final.png")));
+    // The planner's reference score on the same test stages, in the table and each sub-folder.
+    assert!(stdout.contains("returned policy (95% CI)"), "{stdout}");
+    for sub in ["difficulty-00-0", "difficulty-01-3"] {
+        let expert = read(&dir.join(sub).join("expert.csv"));
+        assert!(
+            expert
+                .lines()
+                .nth(1)
+                .unwrap()
+                .starts_with("expert,0,0,distance,"),
+            "{expert}"
+        );
+        assert!(expert.lines().nth(1).unwrap().ends_with(",2"), "{expert}");
+    }
+    let expert_rows = stdout.lines().filter(|l| l.contains(" expert ")).count();
+    assert_eq!(expert_rows, 2, "{stdout}");
     assert!(read(&dir.join("sweep.toml")).contains("points = [\"0\", \"3\"]"));
     let err = refused(&[
         "sweep",

@@ -193,6 +193,10 @@ impl Settings for KartConfig {
         )
     }
 
+    fn test_episodes(&self) -> usize {
+        self.eval_laps as usize
+    }
+
     fn run_in(&self, source: &str, experiment: &Experiment) -> Result<Vec<Finished>> {
         let algos = self.check(source)?;
         let task = self.task()?;

@@ -1,6 +1,7 @@
 //! `dagger-lab mario`: the paper's Mario experiment on the platformer. Every algorithm trains
-//! 4 independent linear SVMs (SGD, lambda 1e-4) on the 27,152 features from the planner's
-//! labels, and is scored by the distance its policy travels on test stages.
+//! 4 independent linear SVMs (lambda 1e-4; solved exactly by dual coordinate descent, or by SGD
+//! as in the paper) on the 27,152 features from the planner's labels, and is scored by the
+//! distance its policy travels on test stages.
 
 use std::path::PathBuf;
 
@@ -53,6 +54,8 @@ pub struct MarioConfig {
     /// Start each SVM fit on a grown aggregate from the last fit's weights (SGD only).
     pub svm_warm_start: bool,
     pub svm_solver: SvmSolver,
+    /// The dual solver's stopping tolerance: the spread of its projected gradients.
+    pub svm_dual_tolerance: f64,
     /// The planner's children simulated per decision.
     pub planner_budget: u64,
 }
@@ -67,15 +70,16 @@ impl Default for MarioConfig {
             iterations: 20,
             points: 5_000,
             difficulty: 1,
-            eval_stages: 48,
-            validation_stages: 24,
+            eval_stages: 400,
+            validation_stages: 100,
             diagnostic_stages: 8,
             time_limit: 60,
             seed: 1,
             level: None,
             svm_lambda: 1e-4,
             svm_warm_start: false,
-            svm_solver: SvmSolver::Sgd,
+            svm_solver: SvmSolver::Dual,
+            svm_dual_tolerance: 1.0,
             planner_budget: Planner::default().budget as u64,
         }
     }
@@ -139,6 +143,13 @@ impl MarioConfig {
                 self.svm_lambda.to_string(),
             );
         }
+        if !(self.svm_dual_tolerance.is_finite() && self.svm_dual_tolerance > 0.0) {
+            return bad(
+                "svm_dual_tolerance",
+                "a positive number",
+                self.svm_dual_tolerance.to_string(),
+            );
+        }
         if !(10..=10_000_000).contains(&self.planner_budget) {
             return bad(
                 "planner_budget",
@@ -185,7 +196,10 @@ impl MarioConfig {
             },
             solver: match self.svm_solver {
                 SvmSolver::Sgd => Solver::Sgd,
-                SvmSolver::Dual => Solver::DUAL,
+                SvmSolver::Dual => Solver::Dual {
+                    max_passes: 1000,
+                    eps: self.svm_dual_tolerance,
+                },
             },
         }
     }
@@ -206,10 +220,10 @@ pub struct MarioArgs {
     /// Difficulty of the generated stages, 0 to 10 [default: 1].
     #[arg(long)]
     pub difficulty: Option<u32>,
-    /// Test stages for each iteration's policy [default: 48].
+    /// Test stages for each iteration's policy [default: 400].
     #[arg(long)]
     pub eval_stages: Option<u64>,
-    /// Validation stages for DAgger's choice of iteration [default: 24].
+    /// Validation stages for DAgger's choice of iteration [default: 100].
     #[arg(long)]
     pub validation_stages: Option<u64>,
     /// Test stages replayed with planner labels to measure disagreement, 0 for none [default: 8].
@@ -229,9 +243,12 @@ pub struct MarioArgs {
     /// Start each SVM fit from the last fit's weights (true or false) [default: false].
     #[arg(long)]
     pub svm_warm_start: Option<bool>,
-    /// How the SVMs are trained: sgd (as the paper) or dual (exact) [default: sgd].
+    /// How the SVMs are trained: dual (exact) or sgd (as the paper) [default: dual].
     #[arg(long, value_enum)]
     pub svm_solver: Option<SvmSolver>,
+    /// The dual solver's stopping tolerance [default: 1.0].
+    #[arg(long)]
+    pub svm_dual_tolerance: Option<f64>,
     /// The planner's children simulated per decision [default: 6000].
     #[arg(long)]
     pub planner_budget: Option<u64>,
@@ -274,6 +291,7 @@ impl MarioArgs {
                 svm_lambda,
                 svm_warm_start,
                 svm_solver,
+                svm_dual_tolerance,
                 planner_budget
             ]
         ) || level.is_some()
@@ -302,6 +320,10 @@ impl Settings for MarioConfig {
             self.title(),
             self.eval_stages
         )
+    }
+
+    fn test_episodes(&self) -> usize {
+        self.eval_stages as usize
     }
 
     fn run_in(&self, source: &str, experiment: &Experiment) -> Result<Vec<Finished>> {

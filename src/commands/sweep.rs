@@ -13,9 +13,13 @@ use serde::{Deserialize, Serialize};
 use super::kart::{KartArgs, KartConfig};
 use super::mario::{MarioArgs, MarioConfig};
 use crate::config;
-use crate::experiment::{run_settings, Settings};
+use crate::experiment::{expert_reference, run_settings, Settings};
 use crate::plot::{learning_curves, XAxis};
 use crate::results::{create_out_dir, print_table, ResultRow};
+
+/// Test episodes the expert plays (at most) in each experiment of a sweep, for the reference
+/// line.
+const EXPERT_EPISODES: usize = 48;
 
 /// The file in a sweep's folder that holds what it sweeps over and the base settings.
 const SWEEP_FILE: &str = "sweep.toml";
@@ -159,15 +163,28 @@ where
         let dir = sub_folder(out, column, k, point);
         let resume = resolved.resume && dir.join(crate::experiment::CONFIG_FILE).exists();
         eprintln!("{column} {point}: {}", dir.display());
-        let finished = run_settings(&config, &source, &dir, resume, true)?;
+        let expert_episodes = config.test_episodes().min(EXPERT_EPISODES);
+        let finished = run_settings(&config, &source, &dir, resume, true, expert_episodes)?;
+        // The plot's x rides in `iteration`: the difficulty, or the track's place (from 1).
+        let x = point.parse().unwrap_or(k as u32 + 1);
         for f in &finished {
             all.extend(f.rows.iter().map(|r| (point.clone(), r.clone())));
-            // The plot's x rides in `iteration`: the difficulty, or the track's place (from 1).
-            let x = point.parse().unwrap_or(k as u32 + 1);
-            let last = f.rows.last().expect("rows").clone();
+            let returned = f
+                .rows
+                .iter()
+                .find(|r| r.iteration == f.selected_iteration)
+                .or(f.rows.last())
+                .expect("rows")
+                .clone();
             finals.push(ResultRow {
                 iteration: x,
-                ..last
+                ..returned
+            });
+        }
+        if let Some(expert) = expert_reference(&dir)? {
+            finals.push(ResultRow {
+                iteration: x,
+                ..expert
             });
         }
     }
@@ -203,8 +220,13 @@ where
             format!("final {y_label} by track: {}", points.join(", ")),
         )
     } else {
-        (XAxis::Other(column), format!("final {y_label} by {column}"))
+        (
+            XAxis::Other(column),
+            format!("{y_label} of the returned policies by {column}"),
+        )
     };
+    // One series per algorithm, the expert's last.
+    finals.sort_by_key(|r| r.algo == "expert");
     learning_curves(&out.join("final.png"), &finals, axis, &title, y_label)?;
     let table: Vec<Vec<String>> = finals
         .iter()
@@ -216,7 +238,7 @@ where
             ]
         })
         .collect();
-    print_table(&[column, "algo", "last iteration (95% CI)"], &table);
+    print_table(&[column, "algo", "returned policy (95% CI)"], &table);
     println!("wrote {}", path.display());
     Ok(())
 }

@@ -1,0 +1,65 @@
+//! Where the planner takes off for a walker coming on the ground: for every decision on the
+//! ground with jump released and a walker ahead in the player's row, the distance to it (in
+//! bins of 8 units) and whether the planner jumps, with and without early jumps. The planner
+//! plays the first test stages of a run at difficulty 1.
+//!
+//!     cargo run --release --example planner_jumps -- [stages]
+
+use imitation::{seed, Action, Env, EpisodeSpec, Expert, Progress, Split};
+use platformer::planner::Planner;
+use platformer::task::MarioTask;
+
+const BINS: usize = 20;
+
+fn main() -> anyhow::Result<()> {
+    let stages: u64 = std::env::args().nth(1).map_or(Ok(60), |s| s.parse())?;
+    let task = MarioTask::generated(1);
+    let mut rng = seed::rng(1, &[]);
+    for early_jumps in [false, true] {
+        let planner = Planner {
+            early_jumps,
+            ..Planner::default()
+        };
+        // Per bin: decisions without a jump, with one.
+        let mut bins = [[0usize; 2]; BINS];
+        for index in 0..stages {
+            let spec = EpisodeSpec {
+                split: Split::Test,
+                iteration: 0,
+                index,
+                seed: seed::derive(1, &[3, 0, index]),
+            };
+            let mut state = task.reset(&spec);
+            loop {
+                let action = planner.act(&task, &state, &mut rng);
+                let Action::Buttons(bits) = action else {
+                    unreachable!("the planner presses buttons")
+                };
+                let p = state.game.player;
+                if p.on_ground && !p.jump_was_held {
+                    let nearest = state
+                        .game
+                        .entities
+                        .iter()
+                        .filter(|e| e.kind == platformer::EntityKind::Walker)
+                        .filter(|e| ((e.y + e.height) - (p.y + p.height)).abs() < 2.0)
+                        .map(|e| e.x - p.x)
+                        .filter(|&dx| dx > 0.0)
+                        .fold(f32::INFINITY, f32::min);
+                    let bin = (nearest / 8.0) as usize;
+                    if bin < BINS {
+                        bins[bin][usize::from(bits >> 2 & 1 == 1)] += 1;
+                    }
+                }
+                if task.step(&mut state, action) == Progress::Done {
+                    break;
+                }
+            }
+        }
+        println!("early jumps {early_jumps}: walker ahead at (units)  no jump  jump");
+        for (k, [no, yes]) in bins.iter().enumerate() {
+            println!("    {:3}-{:3}  {no:7}  {yes:5}", k * 8, k * 8 + 8);
+        }
+    }
+    Ok(())
+}
