@@ -400,7 +400,7 @@ fn out_of_range_settings_are_errors_not_panics() {
     ));
     let wild = Algorithm::Dagger(BetaSchedule::Custom {
         name: "wild".into(),
-        beta: Arc::new(|i| f64::from(i)),
+        beta: Arc::new(f64::from),
     });
     let err = train(
         &chain(),

@@ -224,6 +224,21 @@ pub struct LinearSvmWarm {
 }
 
 impl LinearSvm {
+    /// Checks the settings and that `data` has button actions and usable rows; returns the
+    /// number of buttons.
+    fn buttons_of(&self, data: &Dataset) -> Result<u8, LearnerError> {
+        self.params.check()?;
+        let ActionSpace::Buttons(n) = data.action_space() else {
+            return Err(LearnerError::WrongActions {
+                learner: NAME,
+                expected: "button",
+                found: data.action_space(),
+            });
+        };
+        check_rows(NAME, data, 0)?;
+        Ok(n)
+    }
+
     /// Fits by dual coordinate descent, each output starting from its dual variables in `alphas`
     /// (rows past those start at 0), which are replaced by the new solution.
     pub fn fit_dual(
@@ -234,17 +249,8 @@ impl LinearSvm {
         eps: f64,
         seed: u64,
     ) -> Result<LinearSvmModel, LearnerError> {
-        self.params.check()?;
         check_parameter(NAME, "eps", "> 0", eps, eps > 0.0)?;
-        let ActionSpace::Buttons(n) = data.action_space() else {
-            return Err(LearnerError::WrongActions {
-                learner: NAME,
-                expected: "button",
-                found: data.action_space(),
-            });
-        };
-        check_rows(NAME, data, 0)?;
-        let n = usize::from(n);
+        let n = usize::from(self.buttons_of(data)?);
         alphas.resize(n, Vec::new());
         let rows: Vec<usize> = (0..data.len()).collect();
         let unit = vec![1.0; data.len()];
@@ -275,15 +281,7 @@ impl LinearSvm {
         warm: &mut Option<LinearSvmModel>,
         seed: u64,
     ) -> Result<LinearSvmModel, LearnerError> {
-        self.params.check()?;
-        let ActionSpace::Buttons(n) = data.action_space() else {
-            return Err(LearnerError::WrongActions {
-                learner: NAME,
-                expected: "button",
-                found: data.action_space(),
-            });
-        };
-        check_rows(NAME, data, 0)?;
+        let n = self.buttons_of(data)?;
         let dim = data.feature_space().dim();
         let rows: Vec<usize> = (0..data.len()).collect();
         let outputs = (0..usize::from(n))

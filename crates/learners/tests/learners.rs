@@ -57,8 +57,9 @@ fn ridge_by_the_book(data: &Dataset, lambda: f64) -> (Vec<f64>, f64) {
         for row in 0..d {
             if row != col {
                 let f = a[row][col] / a[col][col];
-                for k in col..=d {
-                    a[row][k] -= f * a[col][k];
+                let pivot_row = a[col].clone();
+                for (x, p) in a[row][col..=d].iter_mut().zip(&pivot_row[col..=d]) {
+                    *x -= f * p;
                 }
             }
         }

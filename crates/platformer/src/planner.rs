@@ -8,7 +8,9 @@
 //! states that round to one already seen are not expanded again. The search ends when a node
 //! reaches the horizon (or wins), or when the budget of simulated children is spent; it answers
 //! the first buttons on the path to the best node. The budget is a node count, never a clock,
-//! so a run is reproducible on any machine.
+//! so a run is reproducible on any machine. When the path found jumps at the next decision,
+//! a second search checks whether jumping now is as good, and if so the planner jumps now
+//! ([`Planner::early_jumps`]).
 
 use std::cmp::Ordering;
 use std::collections::{BinaryHeap, HashSet};
@@ -46,7 +48,8 @@ pub const ACTIONS: [Buttons; 10] = [
 /// The planner's settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Planner {
-    /// Children simulated (each [`HOLD_STEPS`] game steps) per decision, at most, per search.
+    /// Children simulated (each [`HOLD_STEPS`] game steps) per search, at most; a decision runs
+    /// one search, or two when it checks an early jump.
     pub budget: usize,
     /// Decisions looked ahead before a path counts as safe.
     pub horizon: u32,

@@ -483,7 +483,8 @@ fn the_planner_finishes_generated_stages_across_difficulties() {
         let mut state = stage.start();
         while !state.is_over() {
             let decision = planner.decide(&stage, &state);
-            assert!(decision.nodes <= planner.budget);
+            // One search, or two where an early jump is checked (and the jump itself).
+            assert!(decision.nodes <= 2 * planner.budget + 1);
             Planner::advance(&stage, &mut state, decision.buttons);
         }
         assert_eq!(state.outcome, Outcome::Win, "difficulty {difficulty}");

@@ -228,5 +228,5 @@ fn level_errors_name_line_and_column() {
 
 #[test]
 fn generator_constants_fit_the_grid() {
-    assert!(generator::STAGE_COLUMNS * 16 > 4_200 && generator::STAGE_COLUMNS * 16 < 4_300);
+    const { assert!(generator::STAGE_COLUMNS * 16 > 4_200 && generator::STAGE_COLUMNS * 16 < 4_300) };
 }

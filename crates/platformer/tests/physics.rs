@@ -174,7 +174,7 @@ fn falling_out_of_the_bottom_is_a_pit() {
 #[test]
 fn the_same_buttons_give_bit_identical_states_and_snapshots_replay() {
     let level = platformer::generate(5, 5);
-    let script = |k: u32| Buttons::from_bits((k / 7 * 5 + k / 13) % 16 | 2);
+    let script = |k: u32| Buttons::from_bits(((k / 7 * 5 + k / 13) % 16) | 2);
     let run = |from: Body, range: std::ops::Range<u32>| {
         let mut b = from;
         for k in range {
