@@ -4,7 +4,7 @@
 //!
 //!     cargo run --release --example mario_deaths -- results/mario/policy-dagger.json [stages] [difficulty] [seed]
 
-use imitation::{seed, Action, Env, EpisodeSpec, Progress, Split};
+use imitation::{seed, Action, Env, Progress, Split};
 use platformer::planner::Planner;
 use platformer::task::MarioTask;
 use platformer::Buttons;
@@ -30,12 +30,7 @@ fn main() -> anyhow::Result<()> {
     const BACK: usize = 5;
     let (mut deaths, mut planner_disagreed, mut savable_at) = (0, 0, [0usize; BACK]);
     for index in 0..stages {
-        let spec = EpisodeSpec {
-            split: Split::Test,
-            iteration: 0,
-            index,
-            seed: seed::derive(run_seed, &[3, 0, index]),
-        };
+        let spec = imitation::rollout::episode_spec(run_seed, Split::Test, 0, index);
         let mut state = task.reset(&spec);
         let mut features = task.feature_space().buffer();
         let mut rng = seed::rng(spec.seed, &[1]);

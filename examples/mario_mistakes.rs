@@ -8,7 +8,7 @@
 
 use std::collections::BTreeMap;
 
-use imitation::{seed, Action, Env, EpisodeSpec, Expert, Progress, Split};
+use imitation::{seed, Action, Env, Expert, Progress, Split};
 use platformer::planner::Planner;
 use platformer::task::MarioTask;
 
@@ -27,12 +27,7 @@ fn main() -> anyhow::Result<()> {
     // Errors per button [left, right, jump, speed], in the air and on the ground.
     let mut per_button = [[0usize; 4]; 2];
     for index in 0..stages {
-        let spec = EpisodeSpec {
-            split: Split::Test,
-            iteration: 0,
-            index,
-            seed: seed::derive(run_seed, &[3, 0, index]),
-        };
+        let spec = imitation::rollout::episode_spec(run_seed, Split::Test, 0, index);
         let mut state = task.reset(&spec);
         let mut features = task.feature_space().buffer();
         loop {

@@ -5,7 +5,7 @@
 //!
 //!     cargo run --release --example planner_jumps -- [stages]
 
-use imitation::{seed, Action, Env, EpisodeSpec, Expert, Progress, Split};
+use imitation::{seed, Action, Env, Expert, Progress, Split};
 use platformer::planner::Planner;
 use platformer::task::MarioTask;
 
@@ -23,12 +23,7 @@ fn main() -> anyhow::Result<()> {
         // Per bin: decisions without a jump, with one.
         let mut bins = [[0usize; 2]; BINS];
         for index in 0..stages {
-            let spec = EpisodeSpec {
-                split: Split::Test,
-                iteration: 0,
-                index,
-                seed: seed::derive(1, &[3, 0, index]),
-            };
+            let spec = imitation::rollout::episode_spec(1, Split::Test, 0, index);
             let mut state = task.reset(&spec);
             loop {
                 let action = planner.act(&task, &state, &mut rng);

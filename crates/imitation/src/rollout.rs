@@ -82,8 +82,10 @@ struct Unlabelled<S> {
     pending: Vec<(usize, S, u32)>,
 }
 
-/// Seeds of an episode: one for the environment, one for choosing who acts, one for the expert.
-fn spec(run_seed: u64, split: Split, iteration: u32, index: u64) -> EpisodeSpec {
+/// The episode a run with `run_seed` plays as episode `index` of `split` (and `iteration`, for
+/// training episodes): its seed is derived from all four, so any tool can replay the very
+/// stages, tracks or words a run trained, validated or tested on.
+pub fn episode_spec(run_seed: u64, split: Split, iteration: u32, index: u64) -> EpisodeSpec {
     let iteration = if split == Split::Train { iteration } else { 0 };
     EpisodeSpec {
         split,
@@ -302,7 +304,7 @@ where
     let batch =
         |range: std::ops::Range<usize>, cap: usize, keep: &dyn Fn(&[usize]) -> Vec<usize>| {
             let specs: Vec<EpisodeSpec> = range
-                .map(|i| spec(run_seed, split, iteration, i as u64))
+                .map(|i| episode_spec(run_seed, split, iteration, i as u64))
                 .collect();
             let played: Vec<Unlabelled<E::State>> = specs
                 .par_iter()
