@@ -135,6 +135,17 @@ pub struct Finished {
     pub selected_iteration: u32,
 }
 
+impl Finished {
+    /// The row of the iteration whose policy the algorithm returns (the last if it is missing).
+    pub fn returned(&self) -> &ResultRow {
+        self.rows
+            .iter()
+            .find(|r| r.iteration == self.selected_iteration)
+            .or(self.rows.last())
+            .expect("a finished algorithm has rows")
+    }
+}
+
 /// A file-name-safe form of an algorithm's name (`smile:0.1` -> `smile-0.1`).
 pub fn file_stem(algo: &str) -> String {
     algo.chars()
@@ -239,21 +250,13 @@ impl Experiment<'_> {
         let metric = env.metric_name();
         let expert_file = self.out.join(EXPERT_FILE);
         if self.expert_episodes > 0 && !(self.resume && expert_file.exists()) {
-            let controller: imitation::Controller<L::Model> = imitation::Controller {
-                expert_weight: 1.0,
-                learned: None,
-                labels: imitation::Labels::Never,
-                clock: None,
-            };
-            let test = imitation::Budget::Episodes(self.expert_episodes);
-            let played = imitation::rollout::run_split(
+            let played = imitation::play::<_, _, L::Model>(
                 env,
                 expert,
-                &controller,
-                config.seed,
+                None,
                 imitation::Split::Test,
-                0,
-                test,
+                imitation::Budget::Episodes(self.expert_episodes),
+                config.seed,
             );
             let metrics: Vec<imitation::EpisodeMetric> = played.iter().map(|e| e.metric).collect();
             let summary = imitation::summarise(&metrics);
@@ -445,11 +448,7 @@ pub fn summary_table(finished: &[Finished]) -> Vec<Vec<String>> {
         .map(|f| {
             let first = &f.rows[0];
             let last = f.rows.last().expect("rows");
-            let returned = f
-                .rows
-                .iter()
-                .find(|r| r.iteration == f.selected_iteration)
-                .unwrap_or(last);
+            let returned = f.returned();
             vec![
                 f.algo.clone(),
                 format!("{:.2}", first.mean),

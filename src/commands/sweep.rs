@@ -169,16 +169,9 @@ where
         let x = point.parse().unwrap_or(k as u32 + 1);
         for f in &finished {
             all.extend(f.rows.iter().map(|r| (point.clone(), r.clone())));
-            let returned = f
-                .rows
-                .iter()
-                .find(|r| r.iteration == f.selected_iteration)
-                .or(f.rows.last())
-                .expect("rows")
-                .clone();
             finals.push(ResultRow {
                 iteration: x,
-                ..returned
+                ..f.returned().clone()
             });
         }
         if let Some(expert) = expert_reference(&dir)? {

@@ -221,17 +221,32 @@ where
     X: Expert<E>,
     M: Policy,
 {
-    play(env, expert, policy, split, episodes, seed)
+    play(env, expert, Some(policy), split, episodes, seed)
         .into_iter()
         .map(|e| e.metric)
         .collect()
 }
 
-/// Runs `policy` on the episodes of `split`, in order, with nothing labelled.
+/// Who plays alone: `actor`, or the expert when it is `None`.
+fn alone<'a, M>(
+    actor: Option<&'a LearnedPolicy<M>>,
+    labels: Labels,
+    clock: Option<&'a Clock>,
+) -> Controller<'a, M> {
+    Controller {
+        expert_weight: if actor.is_some() { 0.0 } else { 1.0 },
+        learned: actor,
+        labels,
+        clock,
+    }
+}
+
+/// Runs `actor` (the expert when `None`) on the episodes of `split`, in order, with nothing
+/// labelled.
 pub fn play<E, X, M>(
     env: &E,
     expert: &X,
-    policy: &LearnedPolicy<M>,
+    actor: Option<&LearnedPolicy<M>>,
     split: Split,
     episodes: Budget,
     seed: u64,
@@ -241,12 +256,7 @@ where
     X: Expert<E>,
     M: Policy,
 {
-    let controller = Controller {
-        expert_weight: 0.0,
-        learned: Some(policy),
-        labels: Labels::Never,
-        clock: None,
-    };
+    let controller = alone(actor, Labels::Never, None);
     run_split(env, expert, &controller, seed, split, 0, episodes)
 }
 
@@ -265,12 +275,7 @@ where
     X: Expert<E>,
     M: Policy,
 {
-    let controller = Controller {
-        expert_weight: if actor.is_some() { 0.0 } else { 1.0 },
-        learned: actor,
-        labels: Labels::Every,
-        clock: Some(clock),
-    };
+    let controller = alone(actor, Labels::Every, Some(clock));
     let mut data = Dataset::new(env.feature_space(), env.action_space());
     for episode in run_split(env, expert, &controller, seed, Split::Test, 0, episodes) {
         if let Some(samples) = &episode.samples {
@@ -484,7 +489,7 @@ where
         let test_episodes = play(
             env,
             expert,
-            &candidate,
+            Some(&candidate),
             Split::Test,
             config.test,
             config.seed,
