@@ -22,6 +22,21 @@ fn flat() -> Stage {
     Stage::new(level).unwrap()
 }
 
+/// A still walker standing on the flat stage's ground, its left side at `x`.
+fn walker(x: f32) -> Entity {
+    Entity {
+        kind: EntityKind::Walker,
+        x,
+        y: 12.0 * TILE - 14.0,
+        width: 14.0,
+        height: 14.0,
+        vx: 0.0,
+        vy: 0.0,
+        timer: 0,
+        on_ground: true,
+    }
+}
+
 fn cell_index(frame: usize, row: usize, column: usize, f: CellFeature) -> u32 {
     (((frame * GRID + row) * GRID + column) * features::CELL_FEATURES + f as usize) as u32
 }
@@ -42,17 +57,7 @@ fn cells_actions_and_state_land_where_documented() {
         state.step(&stage, Buttons::default());
     }
     // The player's centre is in cell (2, 11) of the stage: grid (11, 11).
-    state.entities[0] = Entity {
-        kind: EntityKind::Walker,
-        x: 5.0 * TILE + 1.0,
-        y: 12.0 * TILE - 14.0,
-        width: 14.0,
-        height: 14.0,
-        vx: 0.0,
-        vy: 0.0,
-        timer: 0,
-        on_ground: true,
-    };
+    state.entities[0] = walker(5.0 * TILE + 1.0);
     let mut history = History::start(&stage, &state);
     history.push(&stage, &state, 0b1010);
     let mut out = Vec::new();
@@ -156,17 +161,6 @@ fn an_enemy_reads_by_its_offset_from_the_player_wherever_the_player_stands_in_it
     for _ in 0..20 {
         state.step(&stage, Buttons::default());
     }
-    let walker = |x: f32| Entity {
-        kind: EntityKind::Walker,
-        x,
-        y: 12.0 * TILE - 14.0,
-        width: 14.0,
-        height: 14.0,
-        vx: 0.0,
-        vy: 0.0,
-        timer: 0,
-        on_ground: true,
-    };
     let mut columns = Vec::new();
     // The player at the left and the right of its cell, a walker 50 units ahead of it.
     for shift in [-5.0, 0.0, 5.0] {

@@ -59,6 +59,11 @@ fn entity(kind: EntityKind, x: f32, y: f32, w: f32, h: f32, vx: f32) -> Entity {
     }
 }
 
+/// A walker on the test stage's ground, its left side at `x`, moving at `vx`.
+fn walker(x: f32, vx: f32) -> Entity {
+    entity(EntityKind::Walker, x, 12.0 * TILE - 14.0, 14.0, 14.0, vx)
+}
+
 fn count(state: &GameState, kind: EntityKind) -> usize {
     state.entities.iter().filter(|e| e.kind == kind).count()
 }
@@ -75,14 +80,7 @@ fn landing_on_a_walker_kills_it_and_bounces() {
     let mut state = settled(&stage);
     let p = state.player;
     // A walker under the player, the player a little above it and falling.
-    state.entities[0] = entity(
-        EntityKind::Walker,
-        p.x - 1.0,
-        12.0 * TILE - 14.0,
-        14.0,
-        14.0,
-        0.0,
-    );
+    state.entities[0] = walker(p.x - 1.0, 0.0);
     state.player.y -= 30.0;
     state.player.vy = 2.0;
     state.player.on_ground = false;
@@ -97,14 +95,7 @@ fn walking_into_a_walker_kills_a_small_player_and_shrinks_a_big_one() {
     let stage = stage(|_| {});
     let mut state = settled(&stage);
     let p = state.player;
-    state.entities[0] = entity(
-        EntityKind::Walker,
-        p.x + 30.0,
-        12.0 * TILE - 14.0,
-        14.0,
-        14.0,
-        -0.5,
-    );
+    state.entities[0] = walker(p.x + 30.0, -0.5);
     let mut big = state;
     run(&stage, &mut state, RIGHT, 40);
     assert_eq!(state.outcome, Outcome::Death);
@@ -184,14 +175,7 @@ fn a_flower_makes_a_big_player_fire_and_fireballs_kill() {
     state.entities[0] = entity(EntityKind::Flower, p.x + 2.0, p.y + 14.0, 14.0, 14.0, 0.0);
     state.step(&stage, IDLE);
     assert_eq!(state.power, Power::Fire);
-    state.entities[1] = entity(
-        EntityKind::Walker,
-        p.x + 80.0,
-        12.0 * TILE - 14.0,
-        14.0,
-        14.0,
-        0.0,
-    );
+    state.entities[1] = walker(p.x + 80.0, 0.0);
     state.player.vx = 0.5;
     let fire = Buttons {
         speed: true,
@@ -621,14 +605,7 @@ fn how_a_game_ended_is_recorded() {
 
     let mut state = settled(&flat);
     let p = state.player;
-    state.entities[0] = entity(
-        EntityKind::Walker,
-        p.x + 30.0,
-        12.0 * TILE - 14.0,
-        14.0,
-        14.0,
-        -0.5,
-    );
+    state.entities[0] = walker(p.x + 30.0, -0.5);
     run(&flat, &mut state, RIGHT, 40);
     assert_eq!(state.ending(), Some("walker"));
     let mut shot = settled(&flat);
