@@ -55,7 +55,7 @@ fn platformer_bench(args: &PlatformerBenchArgs) -> Result<()> {
         let mut trace = Vec::new();
         while !state.is_over() {
             let buttons = planner.decide(&stage, &state).buttons;
-            for _ in 0..platformer::planner::HOLD_STEPS {
+            for _ in 0..platformer::game::STEPS_PER_DECISION {
                 trace.push((state, buttons));
                 state.step(&stage, buttons);
             }
@@ -117,14 +117,14 @@ pub struct KartBenchArgs {
     /// Frames rendered for each figure (after 10 warm-up frames).
     #[arg(long, default_value_t = 300, value_parser = clap::value_parser!(u32).range(1..))]
     pub frames: u32,
-    /// Track file (default: tracks/star.txt).
-    #[arg(long, default_value = "tracks/star.txt")]
-    pub track: std::path::PathBuf,
+    /// A built-in track (oval, kidney, star) or a track file.
+    #[arg(long, default_value = "star")]
+    pub track: String,
 }
 
 fn kart_bench(args: &KartBenchArgs) -> Result<()> {
     use kart::{render, Dynamics, Kart, PurePursuit, Renderer, Track};
-    let track = Track::load(&args.track)?;
+    let track = Track::named_or_file(&args.track)?;
     let mut renderer = Renderer::new(&track)?;
     let (dynamics, expert) = (Dynamics::default(), PurePursuit::default());
     // The expert's states along a lap, so that every frame shows something new.

@@ -8,7 +8,7 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
 use platformer::planner::Planner;
-use platformer::task::MarioTask;
+use platformer::task::MarioState;
 use platformer::{generate, Level, Outcome, Stage};
 use rayon::prelude::*;
 
@@ -67,14 +67,14 @@ struct Played {
 
 fn play(planner: &Planner, stage: Stage, seed: u64, difficulty: u32) -> Played {
     let stage = Arc::new(stage);
-    let mut episode = MarioTask::episode_on(Arc::clone(&stage));
+    let mut episode = MarioState::start(Arc::clone(&stage));
     let (mut decision_ms, mut nodes) = (Vec::new(), 0);
     while !episode.game.is_over() {
         let started = Instant::now();
         let decision = planner.decide(&stage, &episode.game);
         decision_ms.push(started.elapsed().as_secs_f64() * 1e3);
         nodes += decision.nodes;
-        MarioTask::advance(&mut episode, decision.buttons);
+        episode.decide(decision.buttons);
     }
     Played {
         seed,

@@ -234,7 +234,7 @@ fn mario_frames(args: &MarioFramesArgs) -> Result<()> {
     let mut player = Player::new(&task, args.policy.as_deref(), &planner, args.seed)?;
     let mut episode = player.start(args.seed);
     let mut frames = FrameWriter::new(&args.out);
-    let snapshot = |e: &platformer::task::Episode| {
+    let snapshot = |e: &platformer::task::MarioState| {
         let image = draw::draw(&e.stage, &e.game);
         (image.width as u32, image.height as u32, image.pixels)
     };

@@ -4,7 +4,7 @@
 use kart::{drive, Dynamics, PurePursuit, Track};
 
 fn main() {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tracks");
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tracks");
     let mut paths: Vec<_> = std::fs::read_dir(&dir)
         .expect("tracks/")
         .map(|e| e.expect("entry").path())

@@ -5,14 +5,14 @@
 //! It renders the chase view offscreen with wgpu and turns it into the paper's features. It knows
 //! nothing of learners.
 
-pub mod lab;
+pub mod cielab;
 pub mod render;
 pub mod sim;
 pub mod task;
 pub mod track;
 
-pub use lab::{srgb8_to_lab, srgb_to_lab};
+pub use cielab::{srgb8_to_lab, srgb_to_lab};
 pub use render::{Camera, RenderError, Renderer};
 pub use sim::{drive, Dynamics, HumanLike, Kart, PurePursuit};
-pub use task::{Drive, KartTask};
+pub use task::{KartState, KartTask};
 pub use track::{ControlPoint, Track, TrackError};

@@ -29,7 +29,7 @@ pub struct KartTask {
 
 /// An episode: the kart and how many decisions it has made.
 #[derive(Clone, Debug)]
-pub struct Drive {
+pub struct KartState {
     pub kart: Kart,
     pub decisions: u64,
 }
@@ -60,7 +60,7 @@ impl KartTask {
 }
 
 impl Env for KartTask {
-    type State = Drive;
+    type State = KartState;
 
     fn feature_space(&self) -> FeatureSpace {
         FeatureSpace::Dense { dim: FEATURES }
@@ -78,7 +78,7 @@ impl Env for KartTask {
         false
     }
 
-    fn reset(&self, episode: &EpisodeSpec) -> Drive {
+    fn reset(&self, episode: &EpisodeSpec) -> KartState {
         let kart = if self.random_starts && episode.split != Split::Train {
             use rand::Rng as _;
             let mut rng = imitation::seed::rng(episode.seed, &[0x57a7]);
@@ -93,10 +93,10 @@ impl Env for KartTask {
         } else {
             Kart::at_start(&self.track)
         };
-        Drive { kart, decisions: 0 }
+        KartState { kart, decisions: 0 }
     }
 
-    fn observe(&self, state: &Drive, features: &mut Features) {
+    fn observe(&self, state: &KartState, features: &mut Features) {
         let Features::Dense(values) = features else {
             unreachable!("kart features are dense")
         };
@@ -107,7 +107,7 @@ impl Env for KartTask {
         values.copy_from_slice(&lab);
     }
 
-    fn step(&self, state: &mut Drive, action: Action) -> Progress {
+    fn step(&self, state: &mut KartState, action: Action) -> Progress {
         let steering = action.as_continuous().map_or(0.0, f64::from);
         state.kart.decide(&self.track, &self.dynamics, steering);
         state.decisions += 1;
@@ -118,7 +118,7 @@ impl Env for KartTask {
         }
     }
 
-    fn metric(&self, state: &Drive) -> EpisodeMetric {
+    fn metric(&self, state: &KartState) -> EpisodeMetric {
         let laps = (state.kart.progress / self.track.length()).max(0.25);
         EpisodeMetric {
             value: f64::from(state.kart.falls) / laps,
@@ -128,7 +128,7 @@ impl Env for KartTask {
 }
 
 impl Expert<KartTask> for PurePursuit {
-    fn act(&self, env: &KartTask, state: &Drive, _: &mut imitation::seed::Rng) -> Action {
+    fn act(&self, env: &KartTask, state: &KartState, _: &mut imitation::seed::Rng) -> Action {
         Action::Continuous(self.steer(&env.track, &env.dynamics, &state.kart) as f32)
     }
 }

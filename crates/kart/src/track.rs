@@ -67,9 +67,9 @@ pub struct Track {
 
 /// The tracks shipped in `tracks/`, by name.
 pub const BUILT_IN_TRACKS: [(&str, &str); 3] = [
-    ("oval", include_str!("../../../tracks/oval.txt")),
-    ("kidney", include_str!("../../../tracks/kidney.txt")),
-    ("star", include_str!("../../../tracks/star.txt")),
+    ("oval", include_str!("../tracks/oval.txt")),
+    ("kidney", include_str!("../tracks/kidney.txt")),
+    ("star", include_str!("../tracks/star.txt")),
 ];
 
 /// A track file that does not follow the format; `line` counts from 1.

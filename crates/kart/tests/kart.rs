@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use kart::{drive, srgb8_to_lab, ControlPoint, Dynamics, HumanLike, Kart, PurePursuit, Track};
 
 fn shipped() -> Vec<(PathBuf, Track)> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tracks");
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tracks");
     let mut tracks: Vec<(PathBuf, Track)> = std::fs::read_dir(&dir)
         .unwrap()
         .map(|e| e.unwrap().path())

@@ -6,7 +6,7 @@ use std::path::Path;
 use kart::{render, Dynamics, Kart, PurePursuit, Renderer, Track};
 
 fn oval() -> Track {
-    Track::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tracks/oval.txt")).unwrap()
+    Track::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("tracks/oval.txt")).unwrap()
 }
 
 /// The expert's kart `decisions` steering decisions into a lap.

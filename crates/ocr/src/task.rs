@@ -24,7 +24,7 @@ pub struct OcrTask {
 
 /// Everything that changes while a word is read.
 #[derive(Clone, Debug)]
-pub struct Reading {
+pub struct OcrState {
     word: usize,
     position: usize,
     previous: Option<u8>,
@@ -69,7 +69,7 @@ impl OcrTask {
 }
 
 impl Env for OcrTask {
-    type State = Reading;
+    type State = OcrState;
 
     fn feature_space(&self) -> FeatureSpace {
         let dim = if self.structured {
@@ -96,9 +96,9 @@ impl Env for OcrTask {
         Some(self.words(split).len())
     }
 
-    fn reset(&self, episode: &EpisodeSpec) -> Reading {
+    fn reset(&self, episode: &EpisodeSpec) -> OcrState {
         let word = self.words(episode.split)[episode.index as usize];
-        Reading {
+        OcrState {
             word,
             position: 0,
             previous: None,
@@ -106,7 +106,7 @@ impl Env for OcrTask {
         }
     }
 
-    fn observe(&self, state: &Reading, features: &mut Features) {
+    fn observe(&self, state: &OcrState, features: &mut Features) {
         let Features::Sparse(set) = features else {
             unreachable!("OCR features are sparse")
         };
@@ -118,7 +118,7 @@ impl Env for OcrTask {
         }
     }
 
-    fn step(&self, state: &mut Reading, action: Action) -> Progress {
+    fn step(&self, state: &mut OcrState, action: Action) -> Progress {
         let word = &self.data.words[state.word];
         let predicted = action.as_class().unwrap_or(0).min(LETTERS - 1) as u8;
         state.correct += u32::from(predicted == word.letters[state.position]);
@@ -131,7 +131,7 @@ impl Env for OcrTask {
         }
     }
 
-    fn metric(&self, state: &Reading) -> EpisodeMetric {
+    fn metric(&self, state: &OcrState) -> EpisodeMetric {
         let len = self.data.words[state.word].letters.len() as f64;
         EpisodeMetric {
             value: f64::from(state.correct) / len,
@@ -144,7 +144,7 @@ impl Env for OcrTask {
 pub struct TrueLabel;
 
 impl Expert<OcrTask> for TrueLabel {
-    fn act(&self, env: &OcrTask, state: &Reading, _: &mut imitation::seed::Rng) -> Action {
+    fn act(&self, env: &OcrTask, state: &OcrState, _: &mut imitation::seed::Rng) -> Action {
         Action::Class(u32::from(
             env.data.words[state.word].letters[state.position],
         ))

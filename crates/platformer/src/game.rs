@@ -17,6 +17,10 @@ use parry2d::shape::Voxels;
 
 use crate::level::{Level, LevelError, TILE};
 use crate::physics::{move_box, Body, Buttons, Contacts, Solidity, CONTACT_SLOP, STEPS_PER_SECOND};
+
+/// Game steps one decision holds its buttons: the game is played at 5 decisions a second
+/// (60 steps/s), as the paper's agents were.
+pub const STEPS_PER_DECISION: u32 = 12;
 use crate::tile::{EnemyKind, Item, Tile};
 
 /// Most moving things (enemies, items, fireballs, bullets) alive at once.
@@ -463,6 +467,17 @@ impl GameState {
     fn add(&mut self, entity: Entity) {
         if let Some(slot) = self.free_slot() {
             *slot = entity;
+        }
+    }
+
+    /// One decision of game time ([`STEPS_PER_DECISION`] steps, 1/5 s) with `buttons` held;
+    /// the agent, the planner and the frames all decide at this rate.
+    pub fn decide(&mut self, stage: &Stage, buttons: Buttons) {
+        for _ in 0..STEPS_PER_DECISION {
+            self.step(stage, buttons);
+            if self.is_over() {
+                return;
+            }
         }
     }
 

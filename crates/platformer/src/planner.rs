@@ -1,7 +1,7 @@
 //! The expert: an A* search over button combinations, run with the game's own step function on
 //! copies of the state, replanning at every decision.
 //!
-//! A node is a game state at a decision (5 Hz: every [`HOLD_STEPS`] game steps); its children
+//! A node is a game state at a decision (5 Hz: every [`STEPS_PER_DECISION`] game steps); its children
 //! hold one of [`ACTIONS`] for the next decision. A node's cost is the game time it took plus a
 //! penalty for each power state lost and a small one for each decision that holds jump; the heuristic is the time left to reach the search horizon
 //! ahead at full running speed, weighted to make the search greedy. Deaths are dropped, and
@@ -15,12 +15,10 @@
 use std::cmp::Ordering;
 use std::collections::{BinaryHeap, HashSet};
 
-use crate::game::{GameState, Outcome, Power, Stage};
+use crate::game::{GameState, Outcome, Power, Stage, STEPS_PER_DECISION};
 use crate::physics::tuning::RUN_SPEED;
 use crate::physics::{Buttons, STEPS_PER_SECOND};
 
-/// Game steps one decision holds its buttons (60 steps/s at 5 Hz).
-pub const HOLD_STEPS: u32 = 12;
 
 const fn buttons(left: bool, right: bool, jump: bool, speed: bool) -> Buttons {
     Buttons {
@@ -48,7 +46,7 @@ pub const ACTIONS: [Buttons; 10] = [
 /// The planner's settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Planner {
-    /// Children simulated (each [`HOLD_STEPS`] game steps) per search, at most; a decision runs
+    /// Children simulated (each [`STEPS_PER_DECISION`] game steps) per search, at most; a decision runs
     /// one search, or two when it checks an early jump.
     pub budget: usize,
     /// Decisions looked ahead before a path counts as safe.
@@ -169,16 +167,6 @@ fn with_jump(k: u8) -> Option<u8> {
 }
 
 impl Planner {
-    /// Holds `buttons` for one decision from `state`.
-    pub fn advance(stage: &Stage, state: &mut GameState, buttons: Buttons) {
-        for _ in 0..HOLD_STEPS {
-            state.step(stage, buttons);
-            if state.is_over() {
-                return;
-            }
-        }
-    }
-
     /// Which buttons to hold for the next decision from `state`.
     pub fn decide(&self, stage: &Stage, state: &GameState) -> Decision {
         let best = self.search(stage, state, self.horizon);
@@ -198,7 +186,7 @@ impl Planner {
             return decision;
         };
         let mut jumped = *state;
-        Planner::advance(stage, &mut jumped, ACTIONS[usize::from(early)]);
+        jumped.decide(stage, ACTIONS[usize::from(early)]);
         if jumped.is_over() {
             return decision;
         }
@@ -218,7 +206,7 @@ impl Planner {
     fn search(&self, stage: &Stage, state: &GameState, horizon: u32) -> Found {
         let speed_per_step = RUN_SPEED;
         let target =
-            (state.player.x + speed_per_step * (horizon * HOLD_STEPS) as f32).min(stage.goal_x);
+            (state.player.x + speed_per_step * (horizon * STEPS_PER_DECISION) as f32).min(stage.goal_x);
         let heuristic = |s: &GameState| ((target - s.player.x).max(0.0)) / speed_per_step;
         let mut nodes: Vec<Node> = vec![Node {
             state: *state,
@@ -266,7 +254,7 @@ impl Planner {
             );
             for (k, &buttons) in ACTIONS.iter().enumerate() {
                 let mut child = parent;
-                Planner::advance(stage, &mut child, buttons);
+                child.decide(stage, buttons);
                 simulated += 1;
                 if matches!(child.outcome, Outcome::Death | Outcome::Timeout) {
                     continue;

@@ -33,10 +33,34 @@ pub struct MarioTask {
 
 /// An episode: the stage, the game and what the agent has seen of it.
 #[derive(Clone, Debug)]
-pub struct Episode {
+pub struct MarioState {
     pub stage: Arc<Stage>,
     pub game: GameState,
     pub history: History,
+}
+
+impl MarioState {
+    /// An episode on `stage` from its start.
+    pub fn start(stage: Arc<Stage>) -> MarioState {
+        let game = stage.start();
+        let history = History::start(&stage, &game);
+        MarioState {
+            stage,
+            game,
+            history,
+        }
+    }
+
+    /// Holds `buttons` for one decision and remembers it.
+    pub fn decide(&mut self, buttons: Buttons) -> Progress {
+        self.game.decide(&self.stage, buttons);
+        self.history.push(&self.stage, &self.game, buttons.bits());
+        if self.game.is_over() {
+            Progress::Done
+        } else {
+            Progress::Running
+        }
+    }
 }
 
 impl MarioTask {
@@ -79,33 +103,10 @@ impl MarioTask {
         }
     }
 
-    /// An episode on `stage` from its start.
-    pub fn episode_on(stage: Arc<Stage>) -> Episode {
-        let game = stage.start();
-        let history = History::start(&stage, &game);
-        Episode {
-            stage,
-            game,
-            history,
-        }
-    }
-
-    /// Holds `buttons` for one decision.
-    pub fn advance(episode: &mut Episode, buttons: Buttons) -> Progress {
-        Planner::advance(&episode.stage, &mut episode.game, buttons);
-        episode
-            .history
-            .push(&episode.stage, &episode.game, buttons.bits());
-        if episode.game.is_over() {
-            Progress::Done
-        } else {
-            Progress::Running
-        }
-    }
 }
 
 impl Env for MarioTask {
-    type State = Episode;
+    type State = MarioState;
 
     fn feature_space(&self) -> FeatureSpace {
         FeatureSpace::SparseBinary { dim: features::DIM }
@@ -123,39 +124,39 @@ impl Env for MarioTask {
         true
     }
 
-    fn reset(&self, episode: &EpisodeSpec) -> Episode {
-        MarioTask::episode_on(self.stage(episode.seed))
+    fn reset(&self, episode: &EpisodeSpec) -> MarioState {
+        MarioState::start(self.stage(episode.seed))
     }
 
-    fn observe(&self, state: &Episode, out: &mut Features) {
+    fn observe(&self, state: &MarioState, out: &mut Features) {
         let Features::Sparse(indices) = out else {
             unreachable!("platformer features are sparse")
         };
         features::write(&state.history, &state.game, indices);
     }
 
-    fn step(&self, state: &mut Episode, action: Action) -> Progress {
+    fn step(&self, state: &mut MarioState, action: Action) -> Progress {
         let bits = match action {
             Action::Buttons(bits) => bits,
             _ => 0,
         };
-        MarioTask::advance(state, Buttons::from_bits(bits))
+        state.decide(Buttons::from_bits(bits))
     }
 
-    fn metric(&self, state: &Episode) -> EpisodeMetric {
+    fn metric(&self, state: &MarioState) -> EpisodeMetric {
         EpisodeMetric {
             value: f64::from(state.game.distance(&state.stage)),
             weight: 1.0,
         }
     }
 
-    fn outcome(&self, state: &Episode) -> Option<&'static str> {
+    fn outcome(&self, state: &MarioState) -> Option<&'static str> {
         state.game.ending()
     }
 }
 
 impl Expert<MarioTask> for Planner {
-    fn act(&self, _: &MarioTask, state: &Episode, _: &mut imitation::seed::Rng) -> Action {
+    fn act(&self, _: &MarioTask, state: &MarioState, _: &mut imitation::seed::Rng) -> Action {
         Action::Buttons(self.decide(&state.stage, &state.game).buttons.bits())
     }
 }

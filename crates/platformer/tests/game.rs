@@ -469,7 +469,7 @@ fn the_planner_finishes_generated_stages_across_difficulties() {
             let decision = planner.decide(&stage, &state);
             // One search, or two where an early jump is checked (and the jump itself).
             assert!(decision.nodes <= 2 * planner.budget + 1);
-            Planner::advance(&stage, &mut state, decision.buttons);
+            state.decide(&stage, decision.buttons);
         }
         assert_eq!(state.outcome, Outcome::Win, "difficulty {difficulty}");
     }
@@ -493,7 +493,7 @@ fn the_planner_rescues_bad_states() {
     let planner = Planner::default();
     while !state.is_over() {
         let decision = planner.decide(&stage, &state);
-        Planner::advance(&stage, &mut state, decision.buttons);
+        state.decide(&stage, decision.buttons);
     }
     assert_eq!(state.outcome, Outcome::Win);
 }
@@ -524,7 +524,7 @@ fn the_planner_saves_a_jump_over_a_gap_and_plays_on_small_after_a_hit() {
     state.invulnerable = 60;
     let mut let_go = state;
     for _ in 0..6 {
-        Planner::advance(&stage, &mut let_go, Buttons::default());
+        let_go.decide(&stage, Buttons::default());
     }
     assert_eq!(
         let_go.outcome,
@@ -534,7 +534,7 @@ fn the_planner_saves_a_jump_over_a_gap_and_plays_on_small_after_a_hit() {
     let planner = Planner::default();
     while !state.is_over() {
         let decision = planner.decide(&stage, &state);
-        Planner::advance(&stage, &mut state, decision.buttons);
+        state.decide(&stage, decision.buttons);
     }
     assert_eq!(state.outcome, Outcome::Win, "{:?}", state.player);
 }
@@ -690,7 +690,7 @@ fn the_planner_jumps_a_decision_early_when_that_is_as_good() {
                     .expect("the walker is awake");
                 first_jump = Some(walker.x - state.player.x);
             }
-            Planner::advance(&stage, &mut state, buttons);
+            state.decide(&stage, buttons);
         }
         assert_eq!(state.outcome, Outcome::Win);
         first_jump.expect("a jump over the walker")
