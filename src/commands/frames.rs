@@ -98,7 +98,7 @@ impl<'a, E: Env> Player<'a, E> {
             policy: policy.map(|p| load_policy(p, env)).transpose()?,
             expert,
             features: env.feature_space().buffer(),
-            rng: imitation::seed::rng(seed, &[0xf4a3e]),
+            rng: imitation::seed::rng(seed, &[imitation::seed::salt::FRAMES]),
         })
     }
 

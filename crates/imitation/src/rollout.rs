@@ -105,7 +105,7 @@ fn ask<E: Env, X: Expert<E>>(
     step: u32,
     clock: Option<&Clock>,
 ) -> Action {
-    let mut rng = seed::rng(episode_seed, &[2, u64::from(step)]);
+    let mut rng = seed::rng(episode_seed, &[seed::salt::EXPERT, u64::from(step)]);
     match clock {
         Some(clock) => Clock::time(&clock.expert_ns, || expert.act(env, state, &mut rng)),
         None => expert.act(env, state, &mut rng),
@@ -128,7 +128,7 @@ where
 {
     let mut state = env.reset(spec);
     let mut features = env.feature_space().buffer();
-    let mut mixing = seed::rng(spec.seed, &[1]);
+    let mut mixing = seed::rng(spec.seed, &[seed::salt::MIXING]);
     let mut samples = match controller.labels {
         Labels::Never => None,
         _ => Some(Dataset::new(env.feature_space(), env.action_space())),

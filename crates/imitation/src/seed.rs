@@ -26,6 +26,32 @@ pub fn rng(base: u64, path: &[u64]) -> Rng {
     Rng::seed_from_u64(derive(base, path))
 }
 
+/// The salts that keep the lab's random streams apart: each is the first part of a
+/// [`derive`] path (or mixed into a seed) for one purpose, named here so that no two purposes
+/// share one by accident. Changing a value changes every result that uses it.
+pub mod salt {
+    /// A roll-out's draws between expert and learner (the mixing policy), per episode.
+    pub const MIXING: u64 = 1;
+    /// The expert's own draws, per episode and step.
+    pub const EXPERT: u64 = 2;
+    /// The disagreement roll-outs' draws, per episode and step.
+    pub const DISAGREEMENT: u64 = 0xd15a;
+    /// A learner's fit, per iteration.
+    pub const FIT: u64 = 0xf17;
+    /// Kääriäinen's chain: where an episode starts.
+    pub const CHAIN_START: u64 = 0xc4a1;
+    /// The kart: where a test lap starts.
+    pub const KART_START: u64 = 0x57a7;
+    /// The kart: the scenery's positions (mixed with the track's sample count).
+    pub const KART_SCENERY: u64 = 0x5eed;
+    /// The platformer's level generator (mixed with the seed and the difficulty: "level").
+    pub const LEVEL: u64 = 0x6c65_7665_6c00_0000;
+    /// `frames`: a mixture policy's draws.
+    pub const FRAMES: u64 = 0xf4a3e;
+    /// The learners' synthetic data sets, one each.
+    pub const SYNTHETIC: [u64; 3] = [1, 2, 3];
+}
+
 /// A standard normal number (Box-Muller), drawing two uniforms from `rng`.
 pub fn normal(rng: &mut Rng) -> f64 {
     use rand::Rng as _;

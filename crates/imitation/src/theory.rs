@@ -94,7 +94,7 @@ impl Env for Chain {
     }
 
     fn reset(&self, episode: &EpisodeSpec) -> ChainState {
-        let mut rng = seed::rng(episode.seed, &[0xc4a1]);
+        let mut rng = seed::rng(episode.seed, &[seed::salt::CHAIN_START]);
         let start = u8::from(rng.random::<bool>());
         let mut state = ChainState {
             step: 0,

@@ -172,7 +172,7 @@ pub fn disagreement<M: Policy>(policy: &LearnedPolicy<M>, data: &Dataset, seed: 
     let mut sums = vec![0.0f64; components];
     for i in 0..data.len() {
         let p = data.provenance(i);
-        let mut rng = seed::rng(seed, &[0xd15a, p.episode, u64::from(p.step)]);
+        let mut rng = seed::rng(seed, &[seed::salt::DISAGREEMENT, p.episode, u64::from(p.step)]);
         let acted = policy.act(data.row(i), p.step as usize, &mut rng);
         match (acted, data.label(i)) {
             (Action::Buttons(a), Action::Buttons(b)) => {
@@ -436,7 +436,7 @@ where
         time.roll_in += started.elapsed();
         let started = Instant::now();
 
-        let fit_seed = seed::derive(config.seed, &[0xf17, u64::from(iteration)]);
+        let fit_seed = seed::derive(config.seed, &[seed::salt::FIT, u64::from(iteration)]);
         let fail = |source| TrainError::Learner {
             algorithm: name.clone(),
             iteration,

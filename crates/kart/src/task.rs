@@ -81,7 +81,7 @@ impl Env for KartTask {
     fn reset(&self, episode: &EpisodeSpec) -> KartState {
         let kart = if self.random_starts && episode.split != Split::Train {
             use rand::Rng as _;
-            let mut rng = imitation::seed::rng(episode.seed, &[0x57a7]);
+            let mut rng = imitation::seed::rng(episode.seed, &[imitation::seed::salt::KART_START]);
             let k = rng.random_range(0..self.track.samples().len());
             let half = self.track.samples()[k].width / 2.0;
             Kart::at_sample(

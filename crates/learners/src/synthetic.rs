@@ -14,7 +14,7 @@ const PROVENANCE: Provenance = Provenance {
 
 /// Dense rows `x ~ N(0, 1)^d`, `y = w.x + b + noise`; returns the data and the planted `(w, b)`.
 pub fn regression(n: usize, d: usize, noise: f64, seed: u64) -> (Dataset, Vec<f64>, f64) {
-    let mut rng = seed::rng(seed, &[1]);
+    let mut rng = seed::rng(seed, &[seed::salt::SYNTHETIC[0]]);
     let w: Vec<f64> = (0..d).map(|_| normal(&mut rng)).collect();
     let b = 0.5;
     let mut data = Dataset::new(FeatureSpace::Dense { dim: d }, ActionSpace::Continuous);
@@ -44,7 +44,7 @@ fn sparse_row(rng: &mut seed::Rng, d: usize, ones: usize, row: &mut Vec<u32>) {
 /// Sparse binary rows with `ones` set features; output bit `k` is `w_k.x > 0` for planted
 /// normal `w_k` (centred so that both answers are common).
 pub fn buttons(n: usize, d: usize, ones: usize, outputs: u8, seed: u64) -> Dataset {
-    let mut rng = seed::rng(seed, &[2]);
+    let mut rng = seed::rng(seed, &[seed::salt::SYNTHETIC[1]]);
     let planted: Vec<Vec<f64>> = (0..outputs)
         .map(|_| (0..d).map(|_| normal(&mut rng)).collect())
         .collect();
@@ -76,7 +76,7 @@ pub fn buttons(n: usize, d: usize, ones: usize, outputs: u8, seed: u64) -> Datas
 /// Binary rows (each feature set with probability `density`); the class is
 /// `argmax_k W_k.x` for planted normal `W`.
 pub fn classes(n: usize, d: usize, classes: u32, density: f64, seed: u64) -> Dataset {
-    let mut rng = seed::rng(seed, &[3]);
+    let mut rng = seed::rng(seed, &[seed::salt::SYNTHETIC[2]]);
     let planted: Vec<Vec<f64>> = (0..classes)
         .map(|_| (0..d).map(|_| normal(&mut rng)).collect())
         .collect();

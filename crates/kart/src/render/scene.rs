@@ -99,7 +99,7 @@ pub(super) fn scene(track: &Track) -> Vec<Vertex> {
     let (cx, cy) = samples.iter().fold((0.0, 0.0), |(x, y), s| {
         (x + s.x / n as f64, y + s.y / n as f64)
     });
-    let mut seed = 0x5eed_u64 ^ n as u64;
+    let mut seed = imitation::seed::salt::KART_SCENERY ^ n as u64;
     // Stars: small triangles on a large sphere around the track.
     for _ in 0..350 {
         let (u, v) = (
