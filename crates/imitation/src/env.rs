@@ -77,6 +77,9 @@ pub trait Env: Sync {
     fn reset(&self, episode: &EpisodeSpec) -> Self::State;
     /// Writes the features of `state` into `features` (a buffer from [`FeatureSpace::buffer`]).
     fn observe(&self, state: &Self::State, features: &mut Features);
+    /// Applies `action` (one that fits [`Env::action_space`]: the roll-outs check every
+    /// action before they call this, and [`crate::check_env`] checks an expert's; an action of
+    /// the wrong kind is a bug in the caller, and implementations panic rather than guess).
     fn step(&self, state: &mut Self::State, action: Action) -> Progress;
     fn metric(&self, state: &Self::State) -> EpisodeMetric;
     /// How a finished episode ended, in a word or two that results files can tally (`win`,

@@ -7,6 +7,7 @@
 //! implement [`Learner`], and [`train`] ties them together.
 
 pub mod algo;
+pub mod check;
 pub mod dataset;
 pub mod env;
 pub mod policy;
@@ -18,6 +19,7 @@ pub mod theory;
 pub mod train;
 
 pub use algo::{parse_list, Algorithm, AlgorithmError, BetaSchedule};
+pub use check::{check_env, CheckSize, EnvCheckError};
 pub use dataset::{Actor, Dataset, Provenance};
 pub use env::{
     Env, EpisodeMetric, EpisodeSpec, Expert, LearnError, Learner, Policy, Progress, Split,

@@ -106,10 +106,18 @@ fn ask<E: Env, X: Expert<E>>(
     clock: Option<&Clock>,
 ) -> Action {
     let mut rng = seed::rng(episode_seed, &[seed::salt::EXPERT, u64::from(step)]);
-    match clock {
+    let action = match clock {
         Some(clock) => Clock::time(&clock.expert_ns, || expert.act(env, state, &mut rng)),
         None => expert.act(env, state, &mut rng),
-    }
+    };
+    let space = env.action_space();
+    // A broken contract between an expert and its game, not bad input: stop loudly.
+    assert!(
+        action.fits(space),
+        "{}",
+        crate::check::action_outside("the expert", action, space)
+    );
+    action
 }
 
 /// Plays one episode to its end, or until `cap` states are labelled; the states where the
@@ -135,6 +143,7 @@ where
     };
     let mut pending = Vec::new();
     let mut step: u32 = 0;
+    let space = env.action_space();
     loop {
         match controller.clock {
             Some(clock) => Clock::time(&clock.features_ns, || env.observe(&state, &mut features)),
@@ -154,7 +163,15 @@ where
             Labels::AtStep(t) => step == t,
         };
         let action = match controller.learned {
-            Some(policy) if !expert_acts => policy.act(features.row(), step as usize, &mut mixing),
+            Some(policy) if !expert_acts => {
+                let action = policy.act(features.row(), step as usize, &mut mixing);
+                assert!(
+                    action.fits(space),
+                    "{}",
+                    crate::check::action_outside("the learned policy", action, space)
+                );
+                action
+            }
             _ => ask(env, expert, &state, spec.seed, step, controller.clock),
         };
         if let (true, Some(samples)) = (label_here, samples.as_mut()) {

@@ -116,7 +116,10 @@ impl Env for Chain {
     }
 
     fn step(&self, state: &mut ChainState, action: Action) -> Progress {
-        let output = u8::from(action.as_class() == Some(1));
+        let output = match action {
+            Action::Class(c @ (0 | 1)) => c as u8,
+            _ => panic!("the chain takes class 0 or 1, not {action:?}"),
+        };
         state.mistakes += u32::from(output != state.truth);
         state.fed_back = output;
         state.step += 1;

@@ -172,7 +172,10 @@ pub fn disagreement<M: Policy>(policy: &LearnedPolicy<M>, data: &Dataset, seed: 
     let mut sums = vec![0.0f64; components];
     for i in 0..data.len() {
         let p = data.provenance(i);
-        let mut rng = seed::rng(seed, &[seed::salt::DISAGREEMENT, p.episode, u64::from(p.step)]);
+        let mut rng = seed::rng(
+            seed,
+            &[seed::salt::DISAGREEMENT, p.episode, u64::from(p.step)],
+        );
         let acted = policy.act(data.row(i), p.step as usize, &mut rng);
         match (acted, data.label(i)) {
             (Action::Buttons(a), Action::Buttons(b)) => {

@@ -5,7 +5,8 @@ use kart::{render, Dynamics, Kart, PurePursuit, Renderer, Track};
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let track = Track::load(std::path::Path::new(
-        args.first().map_or("crates/kart/tracks/star.txt", String::as_str),
+        args.first()
+            .map_or("crates/kart/tracks/star.txt", String::as_str),
     ))
     .unwrap_or_else(|e| panic!("{e}"));
     let (dynamics, expert) = (Dynamics::default(), PurePursuit::default());

@@ -108,7 +108,10 @@ impl Env for KartTask {
     }
 
     fn step(&self, state: &mut KartState, action: Action) -> Progress {
-        let steering = action.as_continuous().map_or(0.0, f64::from);
+        let steering = action
+            .as_continuous()
+            .map(f64::from)
+            .unwrap_or_else(|| panic!("the kart takes a steering number, not {action:?}"));
         state.kart.decide(&self.track, &self.dynamics, steering);
         state.decisions += 1;
         if state.kart.laps(&self.track) >= self.laps || state.decisions >= self.max_decisions() {

@@ -136,6 +136,12 @@ fn the_kart_task_drives_laps_with_the_expert_and_scores_falls_per_lap() {
     use imitation::{Env, EpisodeSpec, Split};
     let task = kart::KartTask::new(oval(), 1).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(task.feature_space().dim(), 1_425);
+    let size = imitation::CheckSize {
+        episodes: 1,
+        max_steps: 10_000,
+    };
+    imitation::check_env(&task, &kart::PurePursuit::default(), size)
+        .unwrap_or_else(|e| panic!("{e}"));
     let spec = EpisodeSpec {
         split: Split::Train,
         iteration: 1,

@@ -6,4 +6,4 @@ pub mod data;
 pub mod task;
 
 pub use data::{load, Letters, OcrDataError, Word};
-pub use task::{OcrTask, OcrState, TrueLabel};
+pub use task::{OcrState, OcrTask, TrueLabel};

@@ -120,7 +120,11 @@ impl Env for OcrTask {
 
     fn step(&self, state: &mut OcrState, action: Action) -> Progress {
         let word = &self.data.words[state.word];
-        let predicted = action.as_class().unwrap_or(0).min(LETTERS - 1) as u8;
+        let predicted = action
+            .as_class()
+            .filter(|&c| c < LETTERS)
+            .unwrap_or_else(|| panic!("OCR takes one of {LETTERS} letters, not {action:?}"))
+            as u8;
         state.correct += u32::from(predicted == word.letters[state.position]);
         state.previous = Some(predicted);
         state.position += 1;

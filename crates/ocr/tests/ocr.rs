@@ -175,3 +175,13 @@ fn a_word_is_read_left_to_right_seeing_the_last_prediction() {
         "`none` has no previous-letter features"
     );
 }
+
+#[test]
+fn the_ocr_task_and_its_labels_pass_check_env() {
+    let letters = Arc::new(ocr::load(&data_path()).unwrap());
+    for structured in [false, true] {
+        let task = OcrTask::fold(Arc::clone(&letters), 0, structured);
+        imitation::check_env(&task, &TrueLabel, imitation::CheckSize::default())
+            .unwrap_or_else(|e| panic!("{e}"));
+    }
+}

@@ -61,8 +61,9 @@ fn mix(difficulty: u32) -> Mix {
 
 /// A stage for `(seed, difficulty)`; the same arguments give the same stage.
 pub fn generate(seed: u64, difficulty: u32) -> Level {
-    let mut rng =
-        ChaCha8Rng::seed_from_u64(seed ^ (u64::from(difficulty) << 56) ^ imitation::seed::salt::LEVEL);
+    let mut rng = ChaCha8Rng::seed_from_u64(
+        seed ^ (u64::from(difficulty) << 56) ^ imitation::seed::salt::LEVEL,
+    );
     let mix = mix(difficulty);
     let width = STAGE_COLUMNS + FLAT_END;
     let mut level = Level::new(

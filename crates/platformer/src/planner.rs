@@ -19,7 +19,6 @@ use crate::game::{GameState, Outcome, Power, Stage, STEPS_PER_DECISION};
 use crate::physics::tuning::RUN_SPEED;
 use crate::physics::{Buttons, STEPS_PER_SECOND};
 
-
 const fn buttons(left: bool, right: bool, jump: bool, speed: bool) -> Buttons {
     Buttons {
         left,
@@ -205,8 +204,8 @@ impl Planner {
     /// A* from `state` to `horizon` decisions ahead (see the module's doc).
     fn search(&self, stage: &Stage, state: &GameState, horizon: u32) -> Found {
         let speed_per_step = RUN_SPEED;
-        let target =
-            (state.player.x + speed_per_step * (horizon * STEPS_PER_DECISION) as f32).min(stage.goal_x);
+        let target = (state.player.x + speed_per_step * (horizon * STEPS_PER_DECISION) as f32)
+            .min(stage.goal_x);
         let heuristic = |s: &GameState| ((target - s.player.x).max(0.0)) / speed_per_step;
         let mut nodes: Vec<Node> = vec![Node {
             state: *state,

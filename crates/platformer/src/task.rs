@@ -102,7 +102,6 @@ impl MarioTask {
             Stages::Fixed(stage) => Arc::clone(stage),
         }
     }
-
 }
 
 impl Env for MarioTask {
@@ -136,9 +135,8 @@ impl Env for MarioTask {
     }
 
     fn step(&self, state: &mut MarioState, action: Action) -> Progress {
-        let bits = match action {
-            Action::Buttons(bits) => bits,
-            _ => 0,
+        let Action::Buttons(bits) = action else {
+            panic!("the platformer takes button actions, not {action:?}");
         };
         state.decide(Buttons::from_bits(bits))
     }

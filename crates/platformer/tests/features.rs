@@ -177,3 +177,15 @@ fn an_enemy_reads_by_its_offset_from_the_player_wherever_the_player_stands_in_it
     // 50 units is 3.1 cells: three cells ahead of the player's, every time.
     assert_eq!(columns, [14, 14, 14]);
 }
+
+#[test]
+fn the_mario_task_and_its_planner_pass_check_env() {
+    // Generated stages at the paper's difficulty, one of each split, the planner playing.
+    let task = MarioTask::generated(1);
+    let size = imitation::CheckSize {
+        episodes: 1,
+        max_steps: 10_000,
+    };
+    imitation::check_env(&task, &platformer::planner::Planner::default(), size)
+        .unwrap_or_else(|e| panic!("{e}"));
+}
