@@ -1,5 +1,5 @@
-//! Running one experiment (a task, its expert and learner, a list of algorithms) into an output
-//! folder, the way `mario`, `kart` and `sweep` do:
+//! Running one experiment (a checked [`Plan`] of a task: its env, expert, learner and
+//! algorithms) into an output folder, the way `mario`, `kart` and `sweep` do:
 //!
 //! - `DIR/config.toml`: the resolved configuration, written first;
 //! - `DIR/checkpoints/<algo>.csv`: an algorithm's rows, written when it finishes, with
@@ -25,6 +25,7 @@ use crate::diagnostics::{
 };
 use crate::plot::{learning_curves, XAxis};
 use crate::results::{create_out_dir, write_csv, write_results, ResultRow};
+use crate::tasks::{Plan, Task};
 
 /// The file name of the resolved configuration in an output folder.
 pub const CONFIG_FILE: &str = "config.toml";
@@ -45,24 +46,11 @@ pub struct Experiment<'a> {
     pub expert_episodes: usize,
 }
 
-/// Settings that run as one experiment (`mario`, `kart`).
-pub trait Settings: serde::Serialize {
-    /// The plot's title.
-    fn title(&self) -> String;
-    fn y_label(&self) -> &'static str;
-    /// The line printed above the summary table.
-    fn headline(&self) -> String;
-    /// Test episodes each iteration's policy is scored on.
-    fn test_episodes(&self) -> usize;
-    /// Checks the settings (naming `source` in errors) and runs them in `experiment`.
-    fn run_in(&self, source: &str, experiment: &Experiment) -> Result<Vec<Finished>>;
-}
-
-/// Runs `settings` into `out`; `resume` keeps the checkpoints there. With `expert_episodes`,
-/// the expert also plays that many of the first test episodes, for [`expert_reference`].
-pub fn run_settings<C: Settings>(
-    settings: &C,
-    source: &str,
+/// Runs a checked plan into `out`; `resume` keeps the checkpoints there. With
+/// `expert_episodes`, the expert also plays that many of the first test episodes, for
+/// [`expert_reference`].
+pub fn run_plan<T: Task>(
+    plan: &Plan<T>,
     out: &Path,
     resume: bool,
     progress: bool,
@@ -71,13 +59,20 @@ pub fn run_settings<C: Settings>(
     let experiment = Experiment {
         out,
         resume,
-        config_toml: crate::config::write(settings),
-        title: settings.title(),
-        y_label: settings.y_label(),
+        config_toml: crate::config::write(plan.config()),
+        title: T::title(plan.config()),
+        y_label: T::Y_LABEL,
         progress,
         expert_episodes,
     };
-    settings.run_in(source, &experiment)
+    let parts = plan.parts();
+    experiment.run(
+        &parts.env,
+        &parts.expert,
+        &parts.learner,
+        plan.algos(),
+        plan.train(),
+    )
 }
 
 const EXPERT_FILE: &str = "expert.csv";
@@ -91,8 +86,9 @@ pub fn expert_reference(out: &Path) -> Result<Option<ResultRow>> {
     Ok(read_rows(&path)?.into_iter().next())
 }
 
-/// Runs resolved settings and prints the summary table, as the experiment commands do.
-pub fn run_and_report<C: Settings>(resolved: crate::config::Resolved<C>) -> Result<()> {
+/// Checks resolved settings, runs them and prints the summary table, as the experiment
+/// commands do.
+pub fn run_and_report<T: Task>(resolved: crate::config::Resolved<T::Config>) -> Result<()> {
     let crate::config::Resolved {
         config,
         source,
@@ -100,8 +96,9 @@ pub fn run_and_report<C: Settings>(resolved: crate::config::Resolved<C>) -> Resu
         resume,
     } = resolved;
     let started = Instant::now();
-    let finished = run_settings(&config, &source, &out, resume, true, 0)?;
-    println!("{}", config.headline());
+    let plan = Plan::<T>::new(config, &source)?;
+    let finished = run_plan(&plan, &out, resume, true, 0)?;
+    println!("{}", plan.headline());
     crate::results::print_table(&SUMMARY_HEADER, &summary_table(&finished));
     print_time(&finished, started.elapsed());
     println!("wrote {}", out.join("results.csv").display());

@@ -7,9 +7,10 @@ mod diagnostics;
 mod experiment;
 mod plot;
 mod results;
+mod tasks;
 
 use anyhow::{Context, Result};
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 
 #[derive(Parser, Debug)]
 #[command(
@@ -34,11 +35,11 @@ enum Command {
     /// The paper's handwriting experiment on Taskar's OCR letters.
     Ocr(commands::ocr::OcrArgs),
     /// The paper's Mario experiment on the platformer (learning curves, policies, config).
-    Mario(commands::mario::MarioArgs),
+    Mario(commands::experiment::ExperimentArgs<tasks::mario::Mario>),
     /// The paper's kart experiment (learning curves, policies, config).
-    Kart(commands::kart::KartArgs),
+    Kart(commands::experiment::ExperimentArgs<tasks::kart::Kart>),
     /// The Mario experiment over difficulties, or the kart one over tracks.
-    Sweep(commands::sweep::SweepArgs),
+    Sweep(commands::sweep::SweepCommand),
     /// An expert playing on its own (`expert mario`: the planner on generated stages).
     Expert(commands::expert::ExpertArgs),
     /// PNG frames of an episode, rendered headless (`frames kart`).
@@ -58,8 +59,15 @@ fn main() -> std::process::ExitCode {
     }
 }
 
+/// The command line, with the defaults of every task's settings in its help.
+fn command() -> clap::Command {
+    let command = Cli::command();
+    let command = tasks::with_task_defaults::<tasks::mario::Mario>(command);
+    tasks::with_task_defaults::<tasks::kart::Kart>(command)
+}
+
 fn run() -> Result<()> {
-    let cli = Cli::parse();
+    let cli = Cli::from_arg_matches(&command().get_matches()).unwrap_or_else(|e| e.exit());
     rayon::ThreadPoolBuilder::new()
         .num_threads(cli.threads)
         .build_global()
@@ -69,9 +77,9 @@ fn run() -> Result<()> {
         Command::Theory(args) => commands::theory::run(args)?,
         Command::Chain(args) => commands::chain::run(args)?,
         Command::Ocr(args) => commands::ocr::run(args)?,
-        Command::Mario(args) => commands::mario::run(args)?,
-        Command::Kart(args) => commands::kart::run(args)?,
-        Command::Sweep(args) => commands::sweep::run(args)?,
+        Command::Mario(args) => commands::experiment::run(args)?,
+        Command::Kart(args) => commands::experiment::run(args)?,
+        Command::Sweep(args) => commands::sweep::run_command(args)?,
         Command::Expert(args) => commands::expert::run(args)?,
         Command::Frames(args) => commands::frames::run(args)?,
         Command::Bench(args) => commands::bench::run(args)?,

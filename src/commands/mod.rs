@@ -2,10 +2,9 @@
 
 pub mod bench;
 pub mod chain;
+pub mod experiment;
 pub mod expert;
 pub mod frames;
-pub mod kart;
-pub mod mario;
 pub mod ocr;
 pub mod sweep;
 pub mod theory;
@@ -43,18 +42,4 @@ pub fn parse_difficulties(text: &str) -> Result<Difficulties, String> {
         }
     }
     Ok(Difficulties(out))
-}
-
-/// Parses algorithm names from a configuration, naming the entry that is wrong.
-pub fn parse_algos(names: &[String], source: &str) -> anyhow::Result<Vec<imitation::Algorithm>> {
-    names
-        .iter()
-        .enumerate()
-        .map(|(k, name)| {
-            name.parse::<imitation::Algorithm>().map_err(|e| {
-                let algos = crate::config::where_set(source, "algos");
-                anyhow::anyhow!("{algos}, entry {}: {e}", k + 1)
-            })
-        })
-        .collect()
 }

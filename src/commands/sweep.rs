@@ -1,21 +1,21 @@
-//! `dagger-lab sweep mario|kart`: one experiment per stage difficulty (or track), each in its
-//! own sub-folder, gathered into `results.csv` with the difficulty (or track) as an extra first
-//! column and `final.png`, the last iteration's metric against difficulty. `--resume DIR` goes
-//! on with an interrupted sweep: finished experiments are kept, the others resume.
+//! `dagger-lab sweep mario|kart`: one experiment per value of the task's swept setting (the
+//! stage difficulty, the track), each in its own sub-folder, gathered into `results.csv` with
+//! the swept value as an extra first column and `final.png`, the returned policies' metric
+//! against it. `--resume DIR` goes on with an interrupted sweep: finished experiments are
+//! kept, the others resume.
 
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
-use clap::{Args, Subcommand};
-use serde::de::DeserializeOwned;
+use clap::{ArgMatches, Args, FromArgMatches};
 use serde::{Deserialize, Serialize};
 
-use super::kart::{KartArgs, KartConfig};
-use super::mario::{MarioArgs, MarioConfig};
+use super::experiment::ExperimentArgs;
 use crate::config;
-use crate::experiment::{expert_reference, run_settings, Settings};
+use crate::experiment::{expert_reference, run_plan};
 use crate::plot::{learning_curves, XAxis};
 use crate::results::{create_out_dir, print_table, ResultRow};
+use crate::tasks::{Axis, Plan, Task};
 
 /// Test episodes the expert plays (at most) in each experiment of a sweep, for the reference
 /// line.
@@ -24,36 +24,56 @@ const EXPERT_EPISODES: usize = 48;
 /// The file in a sweep's folder that holds what it sweeps over and the base settings.
 const SWEEP_FILE: &str = "sweep.toml";
 
-#[derive(Args, Debug)]
-pub struct SweepArgs {
-    #[command(subcommand)]
-    pub game: SweepGame,
+/// A sweep of task `T`: its own flag, named by the task's [`Axis`], and every flag of the
+/// task's experiment, which apply to each experiment of the sweep.
+#[derive(Debug)]
+pub struct SweepArgs<T: Task> {
+    /// The swept values, when given.
+    pub values: Option<Vec<String>>,
+    /// Whether the swept setting's own flag (`--difficulty`) was given, which a sweep refuses.
+    pub single_given: bool,
+    /// The experiment's flags.
+    pub base: ExperimentArgs<T>,
 }
 
-#[derive(Subcommand, Debug)]
-pub enum SweepGame {
-    /// The Mario experiment at each difficulty (every `mario` flag applies to each).
-    Mario(MarioSweepArgs),
-    /// The kart experiment on each track (every `kart` flag applies to each).
-    Kart(KartSweepArgs),
+fn axis_of<T: Task>() -> Axis<T::Config> {
+    T::axis().unwrap_or_else(|| panic!("{} is registered for sweeps without an axis", T::NAME))
 }
 
-#[derive(Args, Debug)]
-pub struct MarioSweepArgs {
-    /// Difficulties: a list (0,5,10) or a range (0-10) [default: 0-10].
-    #[arg(long, value_parser = super::parse_difficulties)]
-    pub difficulties: Option<super::Difficulties>,
-    #[command(flatten)]
-    pub base: MarioArgs,
+impl<T: Task> FromArgMatches for SweepArgs<T> {
+    fn from_arg_matches(matches: &ArgMatches) -> Result<Self, clap::Error> {
+        let axis = axis_of::<T>();
+        Ok(SweepArgs {
+            values: matches.get_one::<Vec<String>>(axis.flag).cloned(),
+            single_given: matches.contains_id(axis.field),
+            base: ExperimentArgs::from_arg_matches(matches)?,
+        })
+    }
+
+    fn update_from_arg_matches(&mut self, matches: &ArgMatches) -> Result<(), clap::Error> {
+        *self = SweepArgs::from_arg_matches(matches)?;
+        Ok(())
+    }
 }
 
-#[derive(Args, Debug)]
-pub struct KartSweepArgs {
-    /// Tracks, comma-separated: built-in names or files [default: oval,kidney,star].
-    #[arg(long, value_delimiter = ',')]
-    pub tracks: Option<Vec<String>>,
-    #[command(flatten)]
-    pub base: KartArgs,
+impl<T: Task> Args for SweepArgs<T> {
+    fn augment_args(command: clap::Command) -> clap::Command {
+        let axis = axis_of::<T>();
+        // The sweep's own flag first, as its help shows it.
+        ExperimentArgs::<T>::augment_args(
+            command.arg(
+                clap::Arg::new(axis.flag)
+                    .long(axis.flag)
+                    .value_name(axis.value_name)
+                    .help(axis.help)
+                    .value_parser(clap::builder::ValueParser::new(axis.parse)),
+            ),
+        )
+    }
+
+    fn augment_args_for_update(command: clap::Command) -> clap::Command {
+        SweepArgs::<T>::augment_args(command)
+    }
 }
 
 /// What a sweep's folder records.
@@ -65,55 +85,45 @@ struct SweepFile<C> {
     base: C,
 }
 
-pub fn run(args: &SweepArgs) -> Result<()> {
-    match &args.game {
-        SweepGame::Mario(a) => {
-            if a.base.difficulty.is_some() {
-                bail!("sweep mario takes --difficulties, not --difficulty");
-            }
-            let resolved = a.base.resolve_for_sweep(a.difficulties.is_some())?;
-            let points = a
-                .difficulties
-                .clone()
-                .unwrap_or(super::Difficulties((0..=10).collect()))
-                .0
-                .iter()
-                .map(u32::to_string)
-                .collect();
-            sweep(
-                resolved,
-                points,
-                "difficulty",
-                |base: &MarioConfig, point: &str| -> Result<MarioConfig> {
-                    let mut c = base.clone();
-                    c.difficulty = point.parse().context("a difficulty")?;
-                    Ok(c)
-                },
-                "distance travelled",
-            )
-        }
-        SweepGame::Kart(a) => {
-            if a.base.track.is_some() {
-                bail!("sweep kart takes --tracks, not --track");
-            }
-            let resolved = a.base.resolve_for_sweep(a.tracks.is_some())?;
-            let points = a
-                .tracks
-                .clone()
-                .unwrap_or_else(|| ["oval", "kidney", "star"].map(String::from).to_vec());
-            sweep(
-                resolved,
-                points,
-                "track",
-                |base: &KartConfig, point: &str| -> Result<KartConfig> {
-                    let mut c = base.clone();
-                    c.track = point.to_string();
-                    Ok(c)
-                },
-                "falls per lap",
-            )
-        }
+/// `dagger-lab sweep`: which task to sweep.
+#[derive(clap::Args, Debug)]
+pub struct SweepCommand {
+    /// The task.
+    #[command(subcommand)]
+    pub game: SweepGame,
+}
+
+/// The tasks that can be swept.
+#[derive(clap::Subcommand, Debug)]
+pub enum SweepGame {
+    /// The Mario experiment at each difficulty (every `mario` flag applies to each).
+    Mario(SweepArgs<crate::tasks::mario::Mario>),
+    /// The kart experiment on each track (every `kart` flag applies to each).
+    Kart(SweepArgs<crate::tasks::kart::Kart>),
+}
+
+/// Runs the sweep of the task named.
+pub fn run_command(command: &SweepCommand) -> Result<()> {
+    match &command.game {
+        SweepGame::Mario(args) => run(args),
+        SweepGame::Kart(args) => run(args),
     }
+}
+
+/// Runs the sweep the flags ask for.
+pub fn run<T: Task>(args: &SweepArgs<T>) -> Result<()> {
+    let axis = axis_of::<T>();
+    if args.single_given {
+        bail!(
+            "sweep {} takes --{}, not --{}",
+            T::NAME,
+            axis.flag,
+            axis.field.replace('_', "-")
+        );
+    }
+    let resolved = args.base.resolve_for_sweep(args.values.is_some())?;
+    let values = args.values.clone().unwrap_or_else(axis.default);
+    sweep::<T>(resolved, values, &axis)
 }
 
 /// A sweep's folder name for one swept value.
@@ -125,16 +135,12 @@ fn sub_folder(out: &Path, column: &str, k: usize, point: &str) -> PathBuf {
     out.join(format!("{column}-{:02}-{safe}", k))
 }
 
-fn sweep<C>(
-    resolved: config::Resolved<C>,
+fn sweep<T: Task>(
+    resolved: config::Resolved<T::Config>,
     points: Vec<String>,
-    column: &'static str,
-    at: impl Fn(&C, &str) -> Result<C>,
-    y_label: &'static str,
-) -> Result<()>
-where
-    C: Settings + DeserializeOwned,
-{
+    axis: &Axis<T::Config>,
+) -> Result<()> {
+    let (column, y_label) = (axis.column, T::Y_LABEL);
     let out = &resolved.out;
     create_out_dir(out)?;
     let sweep_path = out.join(SWEEP_FILE);
@@ -142,7 +148,7 @@ where
         let source = sweep_path.display().to_string();
         let text = std::fs::read_to_string(&sweep_path)
             .with_context(|| format!("cannot resume: cannot read {source}"))?;
-        let file: SweepFile<C> = config::parse(&text, &source)?;
+        let file: SweepFile<T::Config> = config::parse(&text, &source)?;
         (file.points, file.base, source)
     } else {
         let file = SweepFile {
@@ -159,14 +165,16 @@ where
     let mut finals: Vec<ResultRow> = Vec::new();
     let mut all: Vec<(String, ResultRow)> = Vec::new();
     for (k, point) in points.iter().enumerate() {
-        let config = at(&base, point)?;
+        let mut config = base.clone();
+        (axis.set)(&mut config, point)?;
+        let plan = Plan::<T>::new(config, &source)?;
         let dir = sub_folder(out, column, k, point);
         let resume = resolved.resume && dir.join(crate::experiment::CONFIG_FILE).exists();
         eprintln!("{column} {point}: {}", dir.display());
-        let expert_episodes = config.test_episodes().min(EXPERT_EPISODES);
-        let finished = run_settings(&config, &source, &dir, resume, true, expert_episodes)?;
+        let expert_episodes = (T::protocol(plan.config()).test.value as usize).min(EXPERT_EPISODES);
+        let finished = run_plan(&plan, &dir, resume, true, expert_episodes)?;
         // The plot's x rides in `iteration`: the difficulty, or the track's place (from 1).
-        let x = point.parse().unwrap_or(k as u32 + 1);
+        let x = (axis.x)(point).unwrap_or(k as u32 + 1);
         for f in &finished {
             all.extend(f.rows.iter().map(|r| (point.clone(), r.clone())));
             finals.push(ResultRow {
@@ -207,20 +215,16 @@ where
             .with_context(cannot)?;
     }
     writer.flush().with_context(cannot)?;
-    let (axis, title) = if column == "track" {
-        (
-            XAxis::Other("track (1, 2, ...: the order given)"),
-            format!("final {y_label} by track: {}", points.join(", ")),
-        )
-    } else {
-        (
-            XAxis::Other(column),
-            format!("{y_label} of the returned policies by {column}"),
-        )
-    };
+    let title = (axis.title)(y_label, &points);
     // One series per algorithm, the expert's last.
     finals.sort_by_key(|r| r.algo == "expert");
-    learning_curves(&out.join("final.png"), &finals, axis, &title, y_label)?;
+    learning_curves(
+        &out.join("final.png"),
+        &finals,
+        XAxis::Other(axis.x_label),
+        &title,
+        y_label,
+    )?;
     let table: Vec<Vec<String>> = finals
         .iter()
         .map(|r| {

@@ -109,6 +109,12 @@ pub trait Learner: Sync {
     /// weights); `()` for learners that start afresh each time.
     type Warm: Default + Send;
 
+    /// Checks the learner's own settings (a regulariser's range), so that a plan can refuse
+    /// them before any roll-out; `fit` checks them again.
+    fn check(&self) -> Result<(), LearnError> {
+        Ok(())
+    }
+
     /// Fits a model to all of `data`. Trainers pass the same `warm` only to successive fits on one
     /// dataset that has grown by appending rows, so a learner may keep what it learnt of the first
     /// rows and read only the new ones; a fresh `Warm::default()` means "first fit".

@@ -65,7 +65,7 @@ pub struct Track {
     length: f64,
 }
 
-/// The tracks shipped in `tracks/`, by name.
+/// The tracks shipped in the crate's `tracks/` folder, by name.
 pub const BUILT_IN_TRACKS: [(&str, &str); 3] = [
     ("oval", include_str!("../tracks/oval.txt")),
     ("kidney", include_str!("../tracks/kidney.txt")),

@@ -414,6 +414,10 @@ impl Learner for Multiclass {
     type Model = MulticlassModel;
     type Warm = MulticlassWarm;
 
+    fn check(&self) -> Result<(), LearnError> {
+        Ok(Multiclass::check(self)?)
+    }
+
     fn fit(
         &self,
         data: &Dataset,

@@ -207,6 +207,10 @@ impl Learner for Ridge {
     type Model = RidgeModel;
     type Warm = RidgeStats;
 
+    fn check(&self) -> Result<(), LearnError> {
+        Ok(Ridge::check(self)?)
+    }
+
     fn fit(
         &self,
         data: &Dataset,

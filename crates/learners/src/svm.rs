@@ -224,6 +224,22 @@ pub struct LinearSvmWarm {
 }
 
 impl LinearSvm {
+    /// Checks the SVM and solver settings.
+    pub fn check(&self) -> Result<(), LearnerError> {
+        self.params.check()?;
+        if let Solver::Dual { max_passes, eps } = self.solver {
+            check_parameter(
+                NAME,
+                "max_passes",
+                ">= 1",
+                f64::from(max_passes),
+                max_passes >= 1,
+            )?;
+            check_parameter(NAME, "eps", "> 0", eps, eps > 0.0)?;
+        }
+        Ok(())
+    }
+
     /// Checks the settings and that `data` has button actions and usable rows; returns the
     /// number of buttons.
     fn buttons_of(&self, data: &Dataset) -> Result<u8, LearnerError> {
@@ -315,6 +331,10 @@ impl LinearSvm {
 impl Learner for LinearSvm {
     type Model = LinearSvmModel;
     type Warm = LinearSvmWarm;
+
+    fn check(&self) -> Result<(), LearnError> {
+        Ok(LinearSvm::check(self)?)
+    }
 
     fn fit(
         &self,

@@ -1,0 +1,174 @@
+//! The `kart` task: the paper's kart experiment. Every algorithm fits ridge regression
+//! (lambda 1e-3) from the 1,425 LAB features of the rendered view to the pure-pursuit expert's
+//! steering, one lap of data an iteration, and is scored by falls per lap on test laps that
+//! start at seeded points of the track.
+
+use anyhow::Result;
+use clap::Args;
+use kart::{KartTask, PurePursuit, Track};
+use learners::Ridge;
+use serde::{Deserialize, Serialize};
+
+use super::{Axis, Count, Flags, Parts, Protocol, Task};
+use crate::config;
+
+/// The experiment's settings, as written to `config.toml`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct KartConfig {
+    pub algos: Vec<String>,
+    pub iterations: u32,
+    /// A built-in track (oval, kidney, star) or a track file.
+    pub track: String,
+    /// Laps of training data per iteration.
+    pub train_laps: u64,
+    /// Test laps for every iteration's policy, each from a seeded start.
+    pub eval_laps: u64,
+    /// Validation laps on which DAgger picks its best iteration.
+    pub validation_laps: u64,
+    pub seed: u64,
+    pub ridge_lambda: f64,
+}
+
+impl Default for KartConfig {
+    fn default() -> KartConfig {
+        KartConfig {
+            algos: ["sup", "smile:0.1", "dagger"].map(String::from).to_vec(),
+            iterations: 20,
+            track: "star".into(),
+            train_laps: 1,
+            eval_laps: 6,
+            validation_laps: 2,
+            seed: 1,
+            ridge_lambda: 1e-3,
+        }
+    }
+}
+
+#[derive(Args, Debug, Default)]
+pub struct KartFlags {
+    /// Algorithms, comma-separated.
+    #[arg(long, value_delimiter = ',')]
+    pub algos: Option<Vec<String>>,
+    /// Training iterations.
+    #[arg(long)]
+    pub iterations: Option<u32>,
+    /// A built-in track (oval, kidney, star) or a track file.
+    #[arg(long)]
+    pub track: Option<String>,
+    /// Laps of training data per iteration.
+    #[arg(long)]
+    pub train_laps: Option<u64>,
+    /// Test laps for each iteration's policy.
+    #[arg(long)]
+    pub eval_laps: Option<u64>,
+    /// Validation laps for DAgger's choice of iteration.
+    #[arg(long)]
+    pub validation_laps: Option<u64>,
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Ridge regularisation.
+    #[arg(long)]
+    pub ridge_lambda: Option<f64>,
+}
+
+impl Flags<KartConfig> for KartFlags {
+    fn apply(&self, c: &mut KartConfig) -> bool {
+        config::overlay!(
+            self,
+            c,
+            [
+                algos,
+                iterations,
+                track,
+                train_laps,
+                eval_laps,
+                validation_laps,
+                seed,
+                ridge_lambda
+            ]
+        )
+    }
+}
+
+/// The paper's kart experiment.
+#[derive(Debug)]
+pub struct Kart;
+
+impl Task for Kart {
+    const NAME: &'static str = "kart";
+    const Y_LABEL: &'static str = "falls per lap";
+    const TEST_EPISODES: &'static str = "test laps";
+    type Config = KartConfig;
+    type Flags = KartFlags;
+    type Env = KartTask;
+    type Expert = PurePursuit;
+    type Learner = Ridge;
+
+    fn protocol(c: &KartConfig) -> Protocol<'_> {
+        let count = |field, value, max| Count { field, value, max };
+        Protocol {
+            algos: &c.algos,
+            iterations: c.iterations,
+            budget: count("train_laps", c.train_laps, 1_000),
+            budget_is_points: false,
+            test: count("eval_laps", c.eval_laps, 10_000),
+            validation: count("validation_laps", c.validation_laps, 10_000),
+            diagnostics: None,
+            seed: c.seed,
+        }
+    }
+
+    fn check(c: &KartConfig, source: &str) -> Result<()> {
+        if !(c.ridge_lambda.is_finite() && c.ridge_lambda > 0.0) {
+            return Err(config::out_of_range(
+                source,
+                "ridge_lambda",
+                "a positive number",
+                c.ridge_lambda,
+            ));
+        }
+        Ok(())
+    }
+
+    fn build(c: &KartConfig) -> Result<Parts<Kart>> {
+        let track = Track::named_or_file(&c.track)?;
+        let mut env = KartTask::new(track, 1)?;
+        env.random_starts = true;
+        Ok(Parts {
+            env,
+            expert: PurePursuit::default(),
+            learner: Ridge {
+                lambda: c.ridge_lambda,
+            },
+        })
+    }
+
+    fn title(c: &KartConfig) -> String {
+        format!("Kart, {}", c.track)
+    }
+
+    fn axis() -> Option<Axis<KartConfig>> {
+        Some(Axis {
+            column: "track",
+            field: "track",
+            flag: "tracks",
+            value_name: "TRACKS",
+            help: "Tracks, comma-separated: built-in names or files [default: oval,kidney,star]",
+            parse: |text| Ok(text.split(',').map(String::from).collect()),
+            default: || {
+                kart::track::BUILT_IN_TRACKS
+                    .iter()
+                    .map(|(name, _)| name.to_string())
+                    .collect()
+            },
+            set: |c, value| {
+                c.track = value.to_string();
+                Ok(())
+            },
+            x: |_| None,
+            x_label: "track (1, 2, ...: the order given)",
+            title: |y_label, tracks| format!("final {y_label} by track: {}", tracks.join(", ")),
+        })
+    }
+}

@@ -1,0 +1,287 @@
+//! The `mario` task: the paper's Mario experiment on the platformer. Every algorithm trains
+//! 4 independent linear SVMs (lambda 1e-4; solved exactly by dual coordinate descent, or by SGD
+//! as in the paper) on the 27,152 features from the planner's labels, and is scored by the
+//! distance its policy travels on test stages.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use clap::Args;
+use learners::{LinearSvm, Solver, SvmParams};
+use platformer::generator::TOP_DIFFICULTY;
+use platformer::planner::Planner;
+use platformer::task::MarioTask;
+use platformer::Level;
+use serde::{Deserialize, Serialize};
+
+use super::{Axis, Count, Flags, Parts, Protocol, Task};
+use crate::commands::parse_difficulties;
+use crate::config;
+
+/// How the 4 button SVMs are trained.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum SvmSolver {
+    /// Stochastic gradient descent, as the paper.
+    Sgd,
+    /// Dual coordinate descent to the exact optimum of the same objective.
+    Dual,
+}
+
+/// The experiment's settings, as written to `config.toml`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MarioConfig {
+    pub algos: Vec<String>,
+    pub iterations: u32,
+    /// Labelled decisions collected per iteration.
+    pub points: u64,
+    pub difficulty: u32,
+    /// Test stages scored for every iteration's policy (the same stages for every algorithm).
+    pub eval_stages: u64,
+    /// Validation stages on which DAgger picks its best iteration.
+    pub validation_stages: u64,
+    /// Test stages replayed with the planner labelling every state, by each iteration's policy
+    /// and by the planner, to measure the policy's disagreement with it (0: not measured; at
+    /// most `eval_stages` are used).
+    pub diagnostic_stages: u64,
+    /// Game seconds a stage lasts.
+    pub time_limit: u32,
+    pub seed: u64,
+    /// A level file to play instead of generated stages.
+    pub level: Option<PathBuf>,
+    pub svm_lambda: f64,
+    /// Start each SVM fit on a grown aggregate from the last fit's weights (SGD only).
+    pub svm_warm_start: bool,
+    pub svm_solver: SvmSolver,
+    /// The dual solver's stopping tolerance: the spread of its projected gradients.
+    pub svm_dual_tolerance: f64,
+    /// The planner's children simulated per decision.
+    pub planner_budget: u64,
+}
+
+impl Default for MarioConfig {
+    fn default() -> MarioConfig {
+        MarioConfig {
+            algos: "sup,smile:0.1,searn:0.4,searn:1.0,dagger,dagger:0.5,dagger:0.9"
+                .split(',')
+                .map(String::from)
+                .collect(),
+            iterations: 20,
+            points: 5_000,
+            difficulty: 1,
+            eval_stages: 400,
+            validation_stages: 100,
+            diagnostic_stages: 8,
+            time_limit: 60,
+            seed: 1,
+            level: None,
+            svm_lambda: 1e-4,
+            svm_warm_start: false,
+            svm_solver: SvmSolver::Dual,
+            svm_dual_tolerance: 1.0,
+            planner_budget: Planner::default().budget as u64,
+        }
+    }
+}
+
+#[derive(Args, Debug, Default)]
+pub struct MarioFlags {
+    /// Algorithms, comma-separated: sup, dagger, dagger:P, smile:A, searn:A, forward
+    #[arg(long, value_delimiter = ',')]
+    pub algos: Option<Vec<String>>,
+    /// Training iterations.
+    #[arg(long)]
+    pub iterations: Option<u32>,
+    /// Labelled decisions collected per iteration.
+    #[arg(long)]
+    pub points: Option<u64>,
+    /// Difficulty of the generated stages, 0 to 10.
+    #[arg(long)]
+    pub difficulty: Option<u32>,
+    /// Test stages for each iteration's policy.
+    #[arg(long)]
+    pub eval_stages: Option<u64>,
+    /// Validation stages for DAgger's choice of iteration.
+    #[arg(long)]
+    pub validation_stages: Option<u64>,
+    /// Test stages replayed with planner labels to measure disagreement, 0 for none.
+    #[arg(long)]
+    pub diagnostic_stages: Option<u64>,
+    /// Game seconds per stage.
+    #[arg(long)]
+    pub time_limit: Option<u32>,
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Play this level file in every episode instead of generated stages.
+    #[arg(long)]
+    pub level: Option<PathBuf>,
+    /// The SVMs' regularisation.
+    #[arg(long)]
+    pub svm_lambda: Option<f64>,
+    /// Start each SVM fit from the last fit's weights (true or false).
+    #[arg(long)]
+    pub svm_warm_start: Option<bool>,
+    /// How the SVMs are trained: dual (exact) or sgd (as the paper).
+    #[arg(long, value_enum)]
+    pub svm_solver: Option<SvmSolver>,
+    /// The dual solver's stopping tolerance.
+    #[arg(long)]
+    pub svm_dual_tolerance: Option<f64>,
+    /// The planner's children simulated per decision.
+    #[arg(long)]
+    pub planner_budget: Option<u64>,
+}
+
+impl Flags<MarioConfig> for MarioFlags {
+    fn apply(&self, c: &mut MarioConfig) -> bool {
+        let level = self
+            .level
+            .as_ref()
+            .inspect(|level| c.level = Some((*level).clone()));
+        config::overlay!(
+            self,
+            c,
+            [
+                algos,
+                iterations,
+                points,
+                difficulty,
+                eval_stages,
+                validation_stages,
+                diagnostic_stages,
+                time_limit,
+                seed,
+                svm_lambda,
+                svm_warm_start,
+                svm_solver,
+                svm_dual_tolerance,
+                planner_budget
+            ]
+        ) || level.is_some()
+    }
+}
+
+/// The paper's Mario experiment.
+#[derive(Debug)]
+pub struct Mario;
+
+impl Task for Mario {
+    const NAME: &'static str = "mario";
+    const Y_LABEL: &'static str = "distance travelled";
+    const TEST_EPISODES: &'static str = "test stages";
+    type Config = MarioConfig;
+    type Flags = MarioFlags;
+    type Env = MarioTask;
+    type Expert = Planner;
+    type Learner = LinearSvm;
+
+    fn protocol(c: &MarioConfig) -> Protocol<'_> {
+        let count = |field, value, max| Count { field, value, max };
+        Protocol {
+            algos: &c.algos,
+            iterations: c.iterations,
+            budget: count("points", c.points, 10_000_000),
+            budget_is_points: true,
+            test: count("eval_stages", c.eval_stages, 100_000),
+            validation: count("validation_stages", c.validation_stages, 100_000),
+            diagnostics: Some(count("diagnostic_stages", c.diagnostic_stages, 100_000)),
+            seed: c.seed,
+        }
+    }
+
+    fn check(c: &MarioConfig, source: &str) -> Result<()> {
+        let bad = |field: &str, expected: &str, found: String| {
+            Err(config::out_of_range(source, field, expected, found))
+        };
+        if c.difficulty > TOP_DIFFICULTY {
+            return bad(
+                "difficulty",
+                &format!("0 to {TOP_DIFFICULTY}"),
+                c.difficulty.to_string(),
+            );
+        }
+        if !(1..=999).contains(&c.time_limit) {
+            return bad("time_limit", "1 to 999 seconds", c.time_limit.to_string());
+        }
+        for (field, value) in [
+            ("svm_lambda", c.svm_lambda),
+            ("svm_dual_tolerance", c.svm_dual_tolerance),
+        ] {
+            if !(value.is_finite() && value > 0.0) {
+                return bad(field, "a positive number", value.to_string());
+            }
+        }
+        if !(10..=10_000_000).contains(&c.planner_budget) {
+            return bad(
+                "planner_budget",
+                "10 to 10000000",
+                c.planner_budget.to_string(),
+            );
+        }
+        Ok(())
+    }
+
+    fn build(c: &MarioConfig) -> Result<Parts<Mario>> {
+        let mut env = match &c.level {
+            Some(path) => MarioTask::fixed(Level::load(path)?)?,
+            None => MarioTask::generated(c.difficulty),
+        };
+        env.set_time_limit(c.time_limit)?;
+        let expert = Planner {
+            budget: c.planner_budget as usize,
+            ..Planner::default()
+        };
+        let learner = LinearSvm {
+            params: SvmParams {
+                lambda: c.svm_lambda,
+                warm_start: c.svm_warm_start,
+                ..SvmParams::default()
+            },
+            solver: match c.svm_solver {
+                SvmSolver::Sgd => Solver::Sgd,
+                SvmSolver::Dual => Solver::Dual {
+                    max_passes: 1000,
+                    eps: c.svm_dual_tolerance,
+                },
+            },
+        };
+        Ok(Parts {
+            env,
+            expert,
+            learner,
+        })
+    }
+
+    fn title(c: &MarioConfig) -> String {
+        match &c.level {
+            Some(level) => format!("Mario, {}", level.display()),
+            None => format!("Mario, difficulty {}", c.difficulty),
+        }
+    }
+
+    fn axis() -> Option<Axis<MarioConfig>> {
+        Some(Axis {
+            column: "difficulty",
+            field: "difficulty",
+            flag: "difficulties",
+            value_name: "DIFFICULTIES",
+            help: "Difficulties: a list (0,5,10) or a range (0-10) [default: 0-10]",
+            parse: |text| {
+                Ok(parse_difficulties(text)?
+                    .0
+                    .iter()
+                    .map(u32::to_string)
+                    .collect())
+            },
+            default: || (0..=TOP_DIFFICULTY).map(|d| d.to_string()).collect(),
+            set: |c, value| {
+                c.difficulty = value.parse().context("a difficulty")?;
+                Ok(())
+            },
+            x: |value| value.parse().ok(),
+            x_label: "difficulty",
+            title: |y_label, _| format!("{y_label} of the returned policies by difficulty"),
+        })
+    }
+}

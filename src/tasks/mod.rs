@@ -1,0 +1,414 @@
+//! The lab's experiments as one shape: a [`Task`] is a game (its env and expert), a learner and
+//! the settings that make them. Each task is one file here (`mario.rs`, `kart.rs`) and one line
+//! in `main.rs`'s registry; the experiment runner, `sweep` and the help text are written once
+//! over the trait.
+//!
+//! Settings become work in two steps, as linfa's params do: a task's `Config` (what
+//! `config.toml` holds, every field defaulted in its `Default`, the one place defaults live) is
+//! checked once into a [`Plan`] that holds the typed algorithms, the train configuration, the
+//! env, the expert and the learner; a plan cannot exist unchecked.
+
+pub mod kart;
+pub mod mario;
+
+use std::fmt::Debug;
+
+use anyhow::Result;
+use imitation::{Algorithm, Budget, Env, Expert, Learner, TrainConfig};
+use learners::SavedModel;
+use serde::de::DeserializeOwned;
+use serde::Serialize;
+
+use crate::config::{self, out_of_range};
+
+/// An experiment of the lab.
+pub trait Task: 'static {
+    /// The subcommand (`mario`).
+    const NAME: &'static str;
+    /// What the metric is called on plots (`distance travelled`).
+    const Y_LABEL: &'static str;
+    /// What a test episode is called in the headline (`test stages`).
+    const TEST_EPISODES: &'static str;
+    /// The settings, as written to `config.toml`.
+    type Config: Clone + Debug + Default + PartialEq + Serialize + DeserializeOwned;
+    /// The settings as flags: every field an `Option`, `None` when not given.
+    type Flags: clap::Args + Debug + Default + Flags<Self::Config>;
+    /// The game.
+    type Env: Env;
+    /// Its expert.
+    type Expert: Expert<Self::Env>;
+    /// The learner every algorithm fits.
+    type Learner: Learner<Model: Into<SavedModel>>;
+
+    /// The settings every experiment shares, read from a configuration.
+    fn protocol(config: &Self::Config) -> Protocol<'_>;
+    /// Checks the settings that are this task's own, naming `source` in errors.
+    fn check(config: &Self::Config, source: &str) -> Result<()>;
+    /// The env, expert and learner of checked settings.
+    fn build(config: &Self::Config) -> Result<Parts<Self>>;
+    /// The plot's title.
+    fn title(config: &Self::Config) -> String;
+    /// What a sweep of this task varies; `None` for a task that is not swept.
+    fn axis() -> Option<Axis<Self::Config>> {
+        None
+    }
+}
+
+/// What a task builds from its settings.
+pub struct Parts<T: Task + ?Sized> {
+    /// The game.
+    pub env: T::Env,
+    /// Its expert.
+    pub expert: T::Expert,
+    /// The learner.
+    pub learner: T::Learner,
+}
+
+/// The settings every experiment has, as a task's configuration holds them, each with the
+/// name of its field (they differ: `eval_stages`, `eval_laps`) and its largest value.
+pub struct Protocol<'a> {
+    /// Algorithm names, as given.
+    pub algos: &'a [String],
+    /// Training iterations.
+    pub iterations: u32,
+    /// What an iteration collects.
+    pub budget: Count,
+    /// Whether the budget counts labelled decisions (else episodes).
+    pub budget_is_points: bool,
+    /// Test episodes for every iteration's policy.
+    pub test: Count,
+    /// Validation episodes for DAgger's choice of iteration.
+    pub validation: Count,
+    /// Test episodes replayed to measure disagreement with the expert.
+    pub diagnostics: Option<Count>,
+    /// The run's seed.
+    pub seed: u64,
+}
+
+/// A size setting: its field, its value and its largest allowed value.
+#[derive(Clone, Copy)]
+pub struct Count {
+    /// The field's name in the configuration.
+    pub field: &'static str,
+    /// Its value.
+    pub value: u64,
+    /// Its largest allowed value.
+    pub max: u64,
+}
+
+/// What a sweep varies: one setting, over values given as text.
+pub struct Axis<C> {
+    /// The results' column and the sub-folders' prefix (`difficulty`).
+    pub column: &'static str,
+    /// The setting's own flag, which a sweep refuses (`difficulty`).
+    pub field: &'static str,
+    /// The sweep's flag (`difficulties`) and its value's name in the help (`DIFFICULTIES`).
+    pub flag: &'static str,
+    /// The flag value's name in the help.
+    pub value_name: &'static str,
+    /// The flag's help, its default included.
+    pub help: &'static str,
+    /// Parses the flag's value into the swept values.
+    pub parse: fn(&str) -> Result<Vec<String>, String>,
+    /// The swept values when the flag is not given.
+    pub default: fn() -> Vec<String>,
+    /// Sets the swept setting in a configuration.
+    pub set: fn(&mut C, &str) -> Result<()>,
+    /// Where a value stands on the plot's x axis (its place in the list, from 1, if `None`).
+    pub x: fn(&str) -> Option<u32>,
+    /// The plot's x-axis label and title.
+    pub x_label: &'static str,
+    /// The final plot's title, given the y label and the swept values.
+    pub title: fn(&str, &[String]) -> String,
+}
+
+/// A task's flags: copies the settings given into a configuration.
+pub trait Flags<C> {
+    /// Copies every flag that was given into `config`; says whether there were any.
+    fn apply(&self, config: &mut C) -> bool;
+}
+
+/// Checked settings, ready to run.
+pub struct Plan<T: Task> {
+    config: T::Config,
+    algos: Vec<Algorithm>,
+    train: TrainConfig,
+    parts: Parts<T>,
+}
+
+impl<T: Task> Plan<T> {
+    /// Checks `config` (naming `source`, a file or the command line, in errors) and builds
+    /// what it asks for.
+    pub fn new(config: T::Config, source: &str) -> Result<Plan<T>> {
+        let protocol = T::protocol(&config);
+        let algos = check_protocol(&protocol, source)?;
+        T::check(&config, source)?;
+        let train = train_config(&protocol);
+        train.check()?;
+        let parts = T::build(&config)?;
+        parts
+            .learner
+            .check()
+            .map_err(|e| anyhow::anyhow!("{source}: {e}"))?;
+        Ok(Plan {
+            config,
+            algos,
+            train,
+            parts,
+        })
+    }
+
+    /// The settings it was made from.
+    pub fn config(&self) -> &T::Config {
+        &self.config
+    }
+
+    /// The algorithms to run, in order.
+    pub fn algos(&self) -> &[Algorithm] {
+        &self.algos
+    }
+
+    /// How every algorithm trains and is measured.
+    pub fn train(&self) -> &TrainConfig {
+        &self.train
+    }
+
+    /// The env, expert and learner.
+    pub fn parts(&self) -> &Parts<T> {
+        &self.parts
+    }
+
+    /// The line printed above the summary table.
+    pub fn headline(&self) -> String {
+        let test = T::protocol(&self.config).test.value;
+        format!(
+            "{}: {} on {test} {}",
+            T::title(&self.config),
+            T::Y_LABEL,
+            T::TEST_EPISODES
+        )
+    }
+}
+
+/// Checks the shared settings; returns the typed algorithms.
+fn check_protocol(p: &Protocol, source: &str) -> Result<Vec<Algorithm>> {
+    if p.algos.is_empty() {
+        return Err(out_of_range(source, "algos", "a non-empty list", "[]"));
+    }
+    let algos = parse_algos(p.algos, source)?;
+    let mut seen = std::collections::HashSet::new();
+    if let Some(twice) = algos
+        .iter()
+        .map(Algorithm::to_string)
+        .find(|a| !seen.insert(a.clone()))
+    {
+        return Err(anyhow::anyhow!(
+            "{}: `{twice}` is given twice (each algorithm runs once)",
+            config::where_set(source, "algos")
+        ));
+    }
+    if !(1..=1_000).contains(&p.iterations) {
+        return Err(out_of_range(
+            source,
+            "iterations",
+            "1 to 1000",
+            p.iterations,
+        ));
+    }
+    in_range(source, p.budget, 1, "")?;
+    in_range(source, p.test, 2, " (a confidence interval needs 2)")?;
+    in_range(source, p.validation, 0, "")?;
+    if let Some(d) = p.diagnostics {
+        in_range(source, d, 0, "")?;
+    }
+    Ok(algos)
+}
+
+fn in_range(source: &str, s: Count, min: u64, why: &str) -> Result<()> {
+    if (min..=s.max).contains(&s.value) {
+        return Ok(());
+    }
+    let expected = format!("{min} to {}{why}", s.max);
+    Err(out_of_range(source, s.field, &expected, s.value))
+}
+
+/// The trainers' configuration of checked shared settings.
+fn train_config(p: &Protocol) -> TrainConfig {
+    let episodes = |s: Count| Budget::Episodes(s.value as usize);
+    TrainConfig {
+        iterations: p.iterations,
+        budget: if p.budget_is_points {
+            Budget::Points(p.budget.value as usize)
+        } else {
+            episodes(p.budget)
+        },
+        validation: episodes(p.validation),
+        test: episodes(p.test),
+        diagnostics: match p.diagnostics {
+            Some(d) => Budget::Episodes(d.value.min(p.test.value) as usize),
+            None => Budget::Episodes(0),
+        },
+        seed: p.seed,
+    }
+}
+
+/// Parses algorithm names from a configuration, naming the entry that is wrong.
+pub fn parse_algos(names: &[String], source: &str) -> Result<Vec<Algorithm>> {
+    names
+        .iter()
+        .enumerate()
+        .map(|(k, name)| {
+            name.parse::<Algorithm>().map_err(|e| {
+                let algos = config::where_set(source, "algos");
+                anyhow::anyhow!("{algos}, entry {}: {e}", k + 1)
+            })
+        })
+        .collect()
+}
+
+/// Every field of a task's default configuration as the help text shows it (`[default: 20]`),
+/// by field name; lists are joined with commas, as the flags take them.
+pub fn help_defaults<C: Serialize + Default>() -> Vec<(String, String)> {
+    let table = toml::Table::try_from(C::default()).expect("configurations are tables");
+    table
+        .into_iter()
+        .map(|(field, value)| {
+            let shown = match value {
+                toml::Value::String(s) => s,
+                toml::Value::Array(items) => items
+                    .iter()
+                    .map(|v| match v {
+                        toml::Value::String(s) => s.clone(),
+                        other => other.to_string(),
+                    })
+                    .collect::<Vec<_>>()
+                    .join(","),
+                other => other.to_string(),
+            };
+            (field, shown)
+        })
+        .collect()
+}
+
+/// Adds `[default: ...]`, from the task's `Default`, to the help of every flag that sets a
+/// field of its configuration: defaults are written once, in the code that uses them.
+pub fn with_defaults<T: Task>(mut command: clap::Command) -> clap::Command {
+    for (field, shown) in help_defaults::<T::Config>() {
+        let id = field.clone();
+        if command.get_arguments().any(|a| a.get_id() == id.as_str()) {
+            command = command.mut_arg(id, |arg| {
+                let help = arg.get_help().map(ToString::to_string).unwrap_or_default();
+                arg.help(
+                    format!("{help} [default: {shown}]")
+                        .trim_start()
+                        .to_string(),
+                )
+            });
+        }
+    }
+    command
+}
+
+/// The command line with every registered task's defaults in its help (`mario`, and
+/// `sweep mario` where the task is swept).
+pub fn with_task_defaults<T: Task>(command: clap::Command) -> clap::Command {
+    let command = command.mut_subcommand(T::NAME, with_defaults::<T>);
+    command.mut_subcommand("sweep", |sweep| {
+        if sweep.find_subcommand(T::NAME).is_some() {
+            sweep.mut_subcommand(T::NAME, with_defaults::<T>)
+        } else {
+            sweep
+        }
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::Args;
+
+    use super::*;
+
+    /// Every field of `T`'s configuration has a flag (but `level`-like optional paths, which
+    /// have no default), and every such flag's help shows the field's default.
+    fn every_flag_shows_its_default<T: Task>() {
+        let command = with_defaults::<T>(T::Flags::augment_args(clap::Command::new(T::NAME)));
+        let defaults = help_defaults::<T::Config>();
+        for (field, shown) in &defaults {
+            let arg = command
+                .get_arguments()
+                .find(|a| a.get_id() == field.as_str())
+                .unwrap_or_else(|| panic!("{}: field `{field}` has no flag", T::NAME));
+            let help = arg.get_help().map(ToString::to_string).unwrap_or_default();
+            assert!(
+                help.ends_with(&format!("[default: {shown}]")),
+                "{}: --{field}: {help}",
+                T::NAME
+            );
+            assert_eq!(
+                help.matches("[default:").count(),
+                1,
+                "{}: --{field} states a default twice: {help}",
+                T::NAME
+            );
+        }
+        // Flags without a default are the optional settings, absent from the default file.
+        for arg in command.get_arguments() {
+            let id = arg.get_id().as_str();
+            if !defaults.iter().any(|(f, _)| f == id) {
+                let help = arg.get_help().map(ToString::to_string).unwrap_or_default();
+                assert!(!help.contains("[default:"), "{}: --{id}: {help}", T::NAME);
+            }
+        }
+        // And the flags, applied, give back the defaults they show.
+        let mut config = T::Config::default();
+        assert!(!T::Flags::default().apply(&mut config));
+        assert_eq!(config, T::Config::default());
+    }
+
+    #[test]
+    fn every_mario_and_kart_flag_shows_the_default_of_its_field() {
+        every_flag_shows_its_default::<mario::Mario>();
+        every_flag_shows_its_default::<kart::Kart>();
+    }
+
+    #[test]
+    fn a_plan_refuses_what_the_trainers_would_choke_on() {
+        let refused = |c: mario::MarioConfig| match Plan::<mario::Mario>::new(c, "test.toml") {
+            Ok(_) => String::new(),
+            Err(e) => format!("{e:#}"),
+        };
+        let base = mario::MarioConfig::default;
+        let err = refused(mario::MarioConfig {
+            algos: vec!["sup".into(), "dagger".into(), "sup".into()],
+            ..base()
+        });
+        assert!(err.contains("`sup` is given twice"), "{err}");
+        let err = refused(mario::MarioConfig {
+            eval_stages: 1,
+            ..base()
+        });
+        assert!(
+            err.contains("field `eval_stages` must be 2 to 100000"),
+            "{err}"
+        );
+        let err = refused(mario::MarioConfig {
+            points: 0,
+            ..base()
+        });
+        assert!(
+            err.contains("field `points` must be 1 to 10000000"),
+            "{err}"
+        );
+        let err = refused(mario::MarioConfig {
+            svm_lambda: -1.0,
+            ..base()
+        });
+        assert!(
+            err.contains("field `svm_lambda` must be a positive number"),
+            "{err}"
+        );
+        let plan = Plan::<mario::Mario>::new(base(), "test.toml").unwrap();
+        assert_eq!(plan.algos().len(), 7);
+        assert_eq!(plan.train().test, Budget::Episodes(400));
+    }
+}
