@@ -125,9 +125,10 @@ pub fn outcome_bars(path: &Path, rows: &[OutcomeRow], title: &str) -> Result<()>
     let iterations = rows.iter().map(|r| r.iteration).max().unwrap_or(1);
     let columns = algos.len().min(4);
     let panel_rows = algos.len().div_ceil(columns);
+    let partial = crate::plot::partial_png(path);
     let draw = || -> Result<(), Box<dyn std::error::Error>> {
         let (w, h) = (300 * columns as u32 + 40, 260 * panel_rows as u32 + 110);
-        let root = BitMapBackend::new(path, (w, h)).into_drawing_area();
+        let root = BitMapBackend::new(&partial, (w, h)).into_drawing_area();
         root.fill(&WHITE)?;
         let (top, rest) = root.split_vertically(40);
         top.titled(title, ("sans-serif", 22))?;
@@ -191,5 +192,5 @@ pub fn outcome_bars(path: &Path, rows: &[OutcomeRow], title: &str) -> Result<()>
         root.present()?;
         Ok(())
     };
-    draw().map_err(|e| anyhow!("cannot draw {}: {e}", path.display()))
+    crate::plot::finish_png(draw(), &partial, path)
 }

@@ -220,7 +220,7 @@ impl Experiment<'_> {
                 std::fs::remove_dir_all(&checkpoints)
                     .with_context(|| format!("cannot clear {}", checkpoints.display()))?;
             }
-            std::fs::write(&config, &self.config_toml)
+            imitation::files::write_atomically(&config, self.config_toml.as_bytes())
                 .with_context(|| format!("cannot write {}", config.display()))?;
         }
         let checkpoints = self.out.join("checkpoints");
@@ -417,7 +417,7 @@ fn selected_path(checkpoint: &Path) -> PathBuf {
 
 fn write_selected(checkpoint: &Path, iteration: u32) -> Result<()> {
     let path = selected_path(checkpoint);
-    std::fs::write(&path, format!("{iteration}\n"))
+    imitation::files::write_atomically(&path, format!("{iteration}\n").as_bytes())
         .with_context(|| format!("cannot write {}", path.display()))
 }
 

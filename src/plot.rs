@@ -1,7 +1,7 @@
 //! Learning-curve plots like the paper's figures: the metric against training data (or
 //! iteration), one colour per algorithm, with its 95% confidence band.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Once;
 
 use anyhow::{anyhow, Result};
@@ -80,8 +80,9 @@ pub fn learning_curves(
     let pad = ((y1 - y0) * 0.05).max(1e-9);
     let x1 = if x1 > x0 { x1 } else { x0 + 1.0 };
 
+    let partial = partial_png(path);
     let draw = || -> Result<(), Box<dyn std::error::Error>> {
-        let root = BitMapBackend::new(path, (960, 640)).into_drawing_area();
+        let root = BitMapBackend::new(&partial, (960, 640)).into_drawing_area();
         root.fill(&WHITE)?;
         let mut chart = ChartBuilder::on(&root)
             .caption(title, ("sans-serif", 24))
@@ -133,5 +134,25 @@ pub fn learning_curves(
         root.present()?;
         Ok(())
     };
-    draw().map_err(|e| anyhow!("cannot draw {}: {e}", path.display()))
+    finish_png(draw(), &partial, path)
+}
+
+/// Where a plot is drawn before it is renamed into place (plotters picks the encoder by the
+/// extension, so the partial file keeps `.png`).
+pub fn partial_png(path: &Path) -> PathBuf {
+    path.with_extension("partial.png")
+}
+
+/// Renames a drawn plot into place, or removes the partial file and says why not.
+pub fn finish_png(
+    drawn: Result<(), Box<dyn std::error::Error>>,
+    partial: &Path,
+    path: &Path,
+) -> Result<()> {
+    let done = drawn.and_then(|()| Ok(std::fs::rename(partial, path)?));
+    if let Err(e) = done {
+        let _ = std::fs::remove_file(partial);
+        return Err(anyhow!("cannot draw {}: {e}", path.display()));
+    }
+    Ok(())
 }

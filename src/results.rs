@@ -71,11 +71,7 @@ pub fn write_csv<T: Serialize>(path: &Path, rows: &[T]) -> Result<PathBuf> {
     let bytes = writer
         .into_inner()
         .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", path.display()))?;
-    let mut partial = path.as_os_str().to_owned();
-    partial.push(".partial");
-    let partial = PathBuf::from(partial);
-    std::fs::write(&partial, bytes)
-        .and_then(|()| std::fs::rename(&partial, path))
+    imitation::files::write_atomically(path, &bytes)
         .with_context(|| format!("cannot write {}", path.display()))?;
     Ok(path.to_path_buf())
 }

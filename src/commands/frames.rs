@@ -177,7 +177,7 @@ impl FrameWriter<'_> {
         let path = self.out.join(format!("frame-{:04}.png", self.written));
         render::write_png(&path, &frame.2, frame.0, frame.1)
             .with_context(|| format!("cannot write {}", path.display()))?;
-        if self.written % self.stride == 0 {
+        if self.written.is_multiple_of(self.stride) {
             self.kept.push((self.written, frame));
             if self.kept.len() > KEPT {
                 self.stride *= 2;

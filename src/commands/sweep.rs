@@ -155,7 +155,7 @@ fn sweep<T: Task>(
             points,
             base: resolved.config,
         };
-        std::fs::write(&sweep_path, config::write(&file))
+        imitation::files::write_atomically(&sweep_path, config::write(&file).as_bytes())
             .with_context(|| format!("cannot write {}", sweep_path.display()))?;
         (file.points, file.base, resolved.source)
     };

@@ -14,12 +14,15 @@ pub enum BetaSchedule {
     Decay(f64),
     /// Any schedule; values outside [0, 1] are an error when training.
     Custom {
+        /// Its name, as written in results files (`dagger:0.5`).
         name: String,
+        /// beta as a function of the iteration, counted from 1.
         beta: Arc<dyn Fn(u32) -> f64 + Send + Sync>,
     },
 }
 
 impl BetaSchedule {
+    /// beta at `iteration` (from 1): the probability that the expert acts.
     pub fn beta(&self, iteration: u32) -> f64 {
         match self {
             BetaSchedule::FirstOnly => f64::from(u8::from(iteration == 1)),
@@ -50,9 +53,15 @@ pub enum Algorithm {
     Dagger(BetaSchedule),
     /// Stochastic mixing: `pi_n = pi_{n-1} + alpha (1-alpha)^(n-1) (pihat_n - pi_0)`, each new
     /// policy trained on the last iteration's data; returns the mixture without the expert.
-    Smile { alpha: f64 },
+    Smile {
+        /// The weight of each new policy in the mixture, in (0, 1].
+        alpha: f64,
+    },
     /// SEARN with the expert as cost-to-go: `pi_n = (1-alpha) pi_{n-1} + alpha pihat_n`.
-    Searn { alpha: f64 },
+    Searn {
+        /// The weight of each new policy in the mixture, in (0, 1].
+        alpha: f64,
+    },
     /// One policy per time step, step `t`'s trained on states reached by the policies of steps
     /// before it (iteration `t` trains step `t - 1`, counted from 0).
     Forward,
@@ -64,17 +73,25 @@ pub enum AlgorithmError {
     #[error(
         "unknown algorithm `{0}` (expected sup, dagger, dagger:P, smile:A, searn:A or forward)"
     )]
+    /// A name that is none of the algorithms.
     Unknown(String),
     #[error("`{name}`: {what} must be a number in {range}, got `{value}`")]
+    /// A parameter outside its range.
     OutOfRange {
+        /// The algorithm's name.
         name: String,
+        /// Which parameter (`alpha`, `beta decay`).
         what: &'static str,
+        /// The range it must be in.
         range: &'static str,
+        /// The value given.
         value: String,
     },
     #[error("`{0}` takes a parameter, as in `{0}:0.1`")]
+    /// An algorithm that needs a parameter was given none (`smile`).
     MissingParameter(String),
     #[error("`{0}` takes no parameter")]
+    /// An algorithm that takes no parameter was given one (`sup:0.5`).
     UnexpectedParameter(String),
 }
 

@@ -6,7 +6,9 @@ use crate::space::{Action, ActionSpace, FeatureRow, FeatureSpace};
 /// Who chose the action that was taken in the state of a row.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Actor {
+    /// The expert acted.
     Expert,
+    /// The learned policy acted.
     Learner,
 }
 
@@ -21,6 +23,7 @@ pub struct Provenance {
     pub actor: Actor,
     /// Episode index within its iteration, and step within the episode.
     pub episode: u64,
+    /// The step within the episode, from 0.
     pub step: u32,
 }
 
@@ -43,6 +46,7 @@ pub struct Dataset {
 }
 
 impl Dataset {
+    /// An empty dataset of features of kind `features` and actions of kind `actions`.
     pub fn new(features: FeatureSpace, actions: ActionSpace) -> Dataset {
         let store = match features {
             FeatureSpace::SparseBinary { .. } => Store::Sparse {
@@ -60,18 +64,22 @@ impl Dataset {
         }
     }
 
+    /// The kind of its features.
     pub fn feature_space(&self) -> FeatureSpace {
         self.features
     }
 
+    /// The kind of its actions.
     pub fn action_space(&self) -> ActionSpace {
         self.actions
     }
 
+    /// The number of rows.
     pub fn len(&self) -> usize {
         self.labels.len()
     }
 
+    /// Whether it has no rows.
     pub fn is_empty(&self) -> bool {
         self.labels.is_empty()
     }
@@ -111,6 +119,7 @@ impl Dataset {
         }
     }
 
+    /// Row `i`'s features.
     pub fn row(&self, i: usize) -> FeatureRow<'_> {
         match &self.store {
             Store::Sparse { indptr, indices } => {
@@ -123,6 +132,7 @@ impl Dataset {
         }
     }
 
+    /// Row `i`'s label: the expert's action.
     pub fn label(&self, i: usize) -> Action {
         self.labels[i]
     }
@@ -132,10 +142,12 @@ impl Dataset {
         self.labels[i] = label;
     }
 
+    /// Every row's label, in order.
     pub fn labels(&self) -> &[Action] {
         &self.labels
     }
 
+    /// Where row `i` came from.
     pub fn provenance(&self, i: usize) -> &Provenance {
         &self.provenance[i]
     }

@@ -31,6 +31,7 @@ impl Split {
 /// Which episode to start: an environment maps it to a stage, a track, a word.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct EpisodeSpec {
+    /// The split the episode belongs to.
     pub split: Split,
     /// Training iteration, counted from 1 (0 for validation and test episodes).
     pub iteration: u32,
@@ -43,7 +44,9 @@ pub struct EpisodeSpec {
 /// Whether an episode goes on after a step.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Progress {
+    /// The episode goes on.
     Running,
+    /// The episode has ended.
     Done,
 }
 
@@ -51,7 +54,9 @@ pub enum Progress {
 /// that the weighted mean over words is the character accuracy).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EpisodeMetric {
+    /// The score.
     pub value: f64,
+    /// Its weight in means over episodes.
     pub weight: f64,
 }
 
@@ -63,10 +68,13 @@ pub trait Env: Sync {
     /// Everything that changes in an episode; cloned to label a state after the roll-out.
     type State: Clone + Send + Sync;
 
+    /// The kind of features [`Env::observe`] writes.
     fn feature_space(&self) -> FeatureSpace;
+    /// The kind of actions [`Env::step`] takes.
     fn action_space(&self) -> ActionSpace;
     /// Name of the episode metric, as written in results files (`distance`, `falls_per_lap`).
     fn metric_name(&self) -> &'static str;
+    /// Whether a higher metric is better (distance) or worse (falls).
     fn higher_is_better(&self) -> bool;
     /// The number of episodes a split holds, for tasks with a fixed set (OCR words); `None` when
     /// episodes are generated from seeds without end.
@@ -74,6 +82,7 @@ pub trait Env: Sync {
         None
     }
 
+    /// The start of the episode `episode` names: a function of it alone.
     fn reset(&self, episode: &EpisodeSpec) -> Self::State;
     /// Writes the features of `state` into `features` (a buffer from [`FeatureSpace::buffer`]).
     fn observe(&self, state: &Self::State, features: &mut Features);
@@ -81,6 +90,7 @@ pub trait Env: Sync {
     /// action before they call this, and [`crate::check_env`] checks an expert's; an action of
     /// the wrong kind is a bug in the caller, and implementations panic rather than guess).
     fn step(&self, state: &mut Self::State, action: Action) -> Progress;
+    /// The score of an episode so far (read when it ends).
     fn metric(&self, state: &Self::State) -> EpisodeMetric;
     /// How a finished episode ended, in a word or two that results files can tally (`win`,
     /// `pit`, `walker`); `None` for tasks that have nothing to say beyond the metric.
@@ -91,11 +101,13 @@ pub trait Env: Sync {
 
 /// The teacher: it may read the environment and the whole state (a planner may clone and search it).
 pub trait Expert<E: Env + ?Sized>: Sync {
+    /// The expert's action in `state` (it may draw from `rng`, seeded per episode and step).
     fn act(&self, env: &E, state: &E::State, rng: &mut Rng) -> Action;
 }
 
 /// A learned policy: it sees only features.
 pub trait Policy: Send + Sync {
+    /// The policy's action on these features.
     fn act(&self, features: FeatureRow<'_>) -> Action;
 }
 
@@ -104,6 +116,7 @@ pub type LearnError = Box<dyn std::error::Error + Send + Sync>;
 
 /// Fits a [`Policy`] to a dataset of (features, expert action) pairs.
 pub trait Learner: Sync {
+    /// The fitted policy.
     type Model: Policy + Clone + 'static;
     /// What a learner keeps between fits on a growing aggregate (sufficient statistics, last
     /// weights); `()` for learners that start afresh each time.

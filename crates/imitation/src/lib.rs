@@ -4,12 +4,13 @@
 //! confidence intervals; and the theory check on Kääriäinen's chain.
 //!
 //! It knows no game and no learning algorithm: games implement [`Env`] and [`Expert`], learners
-//! implement [`Learner`], and [`train`] ties them together.
+//! implement [`Learner`], and [`train()`] ties them together.
 
 pub mod algo;
 pub mod check;
 pub mod dataset;
 pub mod env;
+pub mod files;
 pub mod policy;
 pub mod rollout;
 pub mod seed;

@@ -58,8 +58,11 @@ impl Clock {
 /// Who acts in a roll-out: the expert with probability `expert_weight` at each step, otherwise
 /// the learned policy.
 pub struct Controller<'a, M> {
+    /// The probability that the expert acts at each step (beta).
     pub expert_weight: f64,
+    /// The learned policy that acts otherwise (`None`: the expert always acts).
     pub learned: Option<&'a LearnedPolicy<M>>,
+    /// Which states are labelled.
     pub labels: Labels,
     /// Where to add the time spent in the expert and the features, if anywhere.
     pub clock: Option<&'a Clock>,
@@ -67,7 +70,9 @@ pub struct Controller<'a, M> {
 
 /// One finished episode.
 pub struct Episode {
+    /// Its score.
     pub metric: EpisodeMetric,
+    /// Decisions taken.
     pub steps: u32,
     /// How the episode ended, in the environment's words ([`Env::outcome`]).
     pub outcome: Option<&'static str>,

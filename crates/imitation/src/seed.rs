@@ -27,7 +27,7 @@ pub fn rng(base: u64, path: &[u64]) -> Rng {
 }
 
 /// The salts that keep the lab's random streams apart: each is the first part of a
-/// [`derive`] path (or mixed into a seed) for one purpose, named here so that no two purposes
+/// [`derive()`] path (or mixed into a seed) for one purpose, named here so that no two purposes
 /// share one by accident. Changing a value changes every result that uses it.
 pub mod salt {
     /// A roll-out's draws between expert and learner (the mixing policy), per episode.

@@ -6,12 +6,19 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum FeatureSpace {
     /// Sparse binary features: a row is the sorted list of the indices that are set.
-    SparseBinary { dim: usize },
+    SparseBinary {
+        /// The number of features.
+        dim: usize,
+    },
     /// Dense real features: a row is `dim` numbers.
-    Dense { dim: usize },
+    Dense {
+        /// The number of features.
+        dim: usize,
+    },
 }
 
 impl FeatureSpace {
+    /// The number of features.
     pub fn dim(&self) -> usize {
         match *self {
             FeatureSpace::SparseBinary { dim } | FeatureSpace::Dense { dim } => dim,
@@ -30,11 +37,14 @@ impl FeatureSpace {
 /// An owned feature row, reused between steps to avoid allocation.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Features {
+    /// The sorted indices of the features that are set.
     Sparse(Vec<u32>),
+    /// Every feature's value.
     Dense(Vec<f32>),
 }
 
 impl Features {
+    /// The row, borrowed.
     pub fn row(&self) -> FeatureRow<'_> {
         match self {
             Features::Sparse(indices) => FeatureRow::Sparse(indices),
@@ -48,6 +58,7 @@ impl Features {
 pub enum FeatureRow<'a> {
     /// Sorted indices of the features that are 1.
     Sparse(&'a [u32]),
+    /// Every feature's value.
     Dense(&'a [f32]),
 }
 
@@ -97,6 +108,7 @@ impl FeatureRow<'_> {
         }
     }
 
+    /// The number of entries stored (set features; every entry of a dense row).
     pub fn nnz(&self) -> usize {
         match *self {
             FeatureRow::Sparse(indices) => indices.len(),
@@ -119,13 +131,16 @@ pub enum ActionSpace {
 /// One action, of the kind its [`ActionSpace`] says.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub enum Action {
+    /// A real number (kart steering in [-1, 1]).
     Continuous(f32),
     /// Bit `k` set means button `k` is held.
     Buttons(u32),
+    /// A class, from 0.
     Class(u32),
 }
 
 impl Action {
+    /// The number, for a continuous action.
     pub fn as_continuous(&self) -> Option<f32> {
         match *self {
             Action::Continuous(v) => Some(v),
@@ -133,6 +148,7 @@ impl Action {
         }
     }
 
+    /// The class, for a class action.
     pub fn as_class(&self) -> Option<u32> {
         match *self {
             Action::Class(c) => Some(c),

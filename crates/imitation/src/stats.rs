@@ -6,8 +6,11 @@ use statrs::distribution::{ContinuousCDF, StudentsT};
 /// Mean of a metric with a two-sided 95% Student-t confidence interval.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Summary {
+    /// The (weighted) mean.
     pub mean: f64,
+    /// The 95% confidence interval's lower end.
     pub ci_low: f64,
+    /// Its upper end.
     pub ci_high: f64,
     /// Number of values (episodes, folds) behind the mean.
     pub n: usize,

@@ -24,7 +24,9 @@ use crate::space::{Action, ActionSpace, FeatureRow, FeatureSpace, Features};
 /// Kääriäinen's chain of length `horizon` with flip probability `epsilon`.
 #[derive(Clone, Copy, Debug)]
 pub struct Chain {
+    /// T: steps an episode lasts.
     pub horizon: u32,
+    /// The probability that the state flips at each step.
     pub epsilon: f64,
 }
 
@@ -40,14 +42,18 @@ pub struct ChainState {
 }
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+/// Settings outside the chain's range.
 pub enum ChainError {
     #[error("horizon must be at least 1")]
+    /// The horizon is 0.
     Horizon,
     #[error("epsilon must be in (0, 0.25), got {0}")]
+    /// epsilon is outside (0, 0.25).
     Epsilon(f64),
 }
 
 impl Chain {
+    /// A chain of `horizon` steps flipping with probability `epsilon`, both checked.
     pub fn new(horizon: u32, epsilon: f64) -> Result<Chain, ChainError> {
         if horizon == 0 {
             return Err(ChainError::Horizon);
@@ -249,12 +255,17 @@ impl Learner for MajorityLearner {
 /// How the theory check trains and measures.
 #[derive(Clone, Copy, Debug)]
 pub struct TheoryConfig {
+    /// The chain's flip probability.
     pub epsilon: f64,
+    /// Training iterations.
     pub iterations: u32,
     /// Episodes of data per iteration.
     pub episodes: usize,
+    /// Episodes that pick DAgger's returned policy.
     pub validation_episodes: usize,
+    /// Episodes that measure each policy.
     pub test_episodes: usize,
+    /// The run's seed.
     pub seed: u64,
 }
 
@@ -275,8 +286,10 @@ impl Default for TheoryConfig {
 #[derive(Debug, thiserror::Error)]
 pub enum TheoryError {
     #[error(transparent)]
+    /// The chain's settings are out of range.
     Chain(#[from] ChainError),
     #[error(transparent)]
+    /// Training failed.
     Train(#[from] crate::TrainError),
 }
 

@@ -15,6 +15,7 @@ use crate::stats::Summary;
 /// How long to train and how to measure it.
 #[derive(Clone, Debug)]
 pub struct TrainConfig {
+    /// Training iterations (at least 1).
     pub iterations: u32,
     /// Data collected per iteration.
     pub budget: Budget,
@@ -27,6 +28,7 @@ pub struct TrainConfig {
     /// policy disagrees with the expert on its own states and on the expert's (`Episodes(0)`:
     /// not measured).
     pub diagnostics: Budget,
+    /// The run's seed: every episode's and fit's seed derives from it.
     pub seed: u64,
 }
 
@@ -34,14 +36,18 @@ pub struct TrainConfig {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ConfigError {
     #[error("iterations must be at least 1")]
+    /// `iterations` is 0.
     NoIterations,
     #[error("{0}: the budget must be more than zero episodes or points")]
+    /// A budget of nothing, for the field named.
     EmptyBudget(&'static str),
     #[error("{0}: evaluation counts episodes, not points")]
+    /// An evaluation budget counted in points, for the field named.
     PointsForEvaluation(&'static str),
 }
 
 impl TrainConfig {
+    /// Checks that the trainers can run this configuration.
     pub fn check(&self) -> Result<(), ConfigError> {
         if self.iterations == 0 {
             return Err(ConfigError::NoIterations);
@@ -66,35 +72,53 @@ impl TrainConfig {
 }
 
 #[derive(Debug, thiserror::Error)]
+/// Why training stopped.
 pub enum TrainError {
     #[error(transparent)]
+    /// The configuration is unusable.
     Config(#[from] ConfigError),
     #[error("{algorithm}: beta = {beta} at iteration {iteration} is outside [0, 1]")]
+    /// A beta schedule left [0, 1].
     BetaOutOfRange {
+        /// The algorithm.
         algorithm: String,
+        /// The iteration, from 1.
         iteration: u32,
+        /// The value of beta.
         beta: f64,
     },
     #[error("{algorithm}, iteration {iteration}: the learner failed: {source}")]
+    /// The learner failed to fit.
     Learner {
+        /// The algorithm.
         algorithm: String,
+        /// The iteration, from 1.
         iteration: u32,
+        /// The learner's error.
         source: LearnError,
     },
     #[error(
         "{algorithm}, iteration {iteration}: no data was collected, so there is nothing to fit"
     )]
-    NoData { algorithm: String, iteration: u32 },
+    /// Nothing was collected to fit on.
+    NoData {
+        /// The algorithm.
+        algorithm: String,
+        /// The iteration, from 1.
+        iteration: u32,
+    },
 }
 
 /// What happened in one iteration.
 #[derive(Clone, Debug, PartialEq)]
 pub struct IterationRecord {
+    /// The iteration, from 1.
     pub iteration: u32,
     /// Probability that the expert acted at each step of this iteration's roll-outs.
     pub beta: f64,
     /// Labelled states collected in this iteration, and in all iterations so far.
     pub new_points: usize,
+    /// Rows in the data the iteration's policy was fitted on.
     pub data_points: usize,
     /// The iteration's policy on the validation episodes (DAgger with validation only).
     pub validation: Option<Summary>,
@@ -123,12 +147,15 @@ pub struct Disagreement {
 pub struct TimeSpent {
     /// Training roll-outs with their labels.
     pub roll_in: Duration,
+    /// Fitting the learner.
     pub fit: Duration,
     /// Test and validation episodes.
     pub evaluation: Duration,
     /// The disagreement measurements.
     pub diagnostics: Duration,
+    /// Thread time the expert spent labelling, summed over threads.
     pub expert_threads: Duration,
+    /// Thread time spent computing features, summed over threads.
     pub features_threads: Duration,
 }
 
@@ -194,12 +221,15 @@ pub fn disagreement<M: Policy>(policy: &LearnedPolicy<M>, data: &Dataset, seed: 
 
 /// A finished run.
 pub struct Trained<M> {
+    /// One record per iteration.
     pub records: Vec<IterationRecord>,
     /// The policy the algorithm returns (DAgger's best on validation, the others' last).
     pub policy: LearnedPolicy<M>,
+    /// The iteration whose policy is returned (DAgger: the best on validation), from 1.
     pub selected_iteration: u32,
     /// Every labelled state collected, with its provenance.
     pub dataset: Dataset,
+    /// Where the time went.
     pub time: TimeSpent,
 }
 

@@ -5,7 +5,9 @@
 
 use crate::track::Track;
 
+/// Physics steps a second.
 pub const PHYSICS_HZ: f64 = 30.0;
+/// Steering decisions a second (the paper's 5 Hz).
 pub const CONTROL_HZ: f64 = 5.0;
 /// Physics steps per steering decision.
 pub const STEPS_PER_DECISION: usize = (PHYSICS_HZ / CONTROL_HZ) as usize;
@@ -35,9 +37,13 @@ impl Default for Dynamics {
 /// Everything that changes while the kart drives.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Kart {
+    /// Position, metres.
     pub x: f64,
+    /// Position, metres.
     pub y: f64,
+    /// Heading, radians from the x axis.
     pub heading: f64,
+    /// Turn rate, radians a second.
     pub turn_rate: f64,
     /// The steering held until the next decision, in [-1, 1].
     pub steering: f64,
@@ -45,7 +51,9 @@ pub struct Kart {
     pub sample: usize,
     /// Distance driven along the centre line since the start (falls do not move it back).
     pub progress: f64,
+    /// Falls off the track so far.
     pub falls: u32,
+    /// Physics steps so far.
     pub steps: u64,
 }
 
@@ -165,14 +173,18 @@ impl PurePursuit {
 /// perturbed by Gaussian noise of standard deviation `noise`, from its own seeded generator.
 #[derive(Clone, Debug)]
 pub struct HumanLike {
+    /// The driver it imitates.
     pub expert: PurePursuit,
+    /// Standard deviation of the noise added to each steering command.
     pub noise: f64,
+    /// Decisions by which its steering lags.
     pub delay: usize,
     rng: imitation::seed::Rng,
     pending: std::collections::VecDeque<f64>,
 }
 
 impl HumanLike {
+    /// A driver like `expert`, with `noise` and `delay`, drawing from its own `seed`.
     pub fn new(expert: PurePursuit, noise: f64, delay: usize, seed: u64) -> HumanLike {
         use rand::SeedableRng;
         HumanLike {

@@ -15,8 +15,11 @@ use crate::track::Track;
 
 /// Laps on one track; every episode starts at the start line.
 pub struct KartTask {
+    /// The track.
     pub track: Track,
+    /// The kart's dynamics.
     pub dynamics: Dynamics,
+    /// Laps an episode lasts.
     pub laps: u32,
     /// Whether validation and test episodes start at a point of the track drawn from the
     /// episode's seed (a little off the centre line and its heading), rather than on the start
@@ -30,11 +33,14 @@ pub struct KartTask {
 /// An episode: the kart and how many decisions it has made.
 #[derive(Clone, Debug)]
 pub struct KartState {
+    /// The kart.
     pub kart: Kart,
+    /// Decisions taken.
     pub decisions: u64,
 }
 
 impl KartTask {
+    /// A task of `laps` laps on `track`, with a renderer for its features.
     pub fn new(track: Track, laps: u32) -> Result<KartTask, RenderError> {
         let renderer = Mutex::new(Renderer::new(&track)?);
         Ok(KartTask {

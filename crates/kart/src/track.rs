@@ -12,7 +12,9 @@ pub const HEADER: &str = "dagger-lab track 1";
 /// One control point of the centre line.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ControlPoint {
+    /// Position, metres.
     pub x: f64,
+    /// Position, metres.
     pub y: f64,
     /// Road width here, metres.
     pub width: f64,
@@ -25,9 +27,11 @@ pub struct ControlPoint {
 /// Colours of the scene, 8-bit sRGB.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Colours {
+    /// The road's colour.
     pub road: [u8; 3],
     /// The edge kerbs alternate between these two.
     pub kerb: [[u8; 3]; 2],
+    /// The background's colour.
     pub space: [u8; 3],
 }
 
@@ -44,12 +48,17 @@ impl Default for Colours {
 /// A point of the sampled centre line.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sample {
+    /// Position, metres.
     pub x: f64,
+    /// Position, metres.
     pub y: f64,
+    /// Height, metres.
     pub z: f64,
     /// Direction of travel, radians.
     pub heading: f64,
+    /// Road width, metres.
     pub width: f64,
+    /// Bank angle, degrees.
     pub bank: f64,
     /// Distance along the centre line from the start, metres.
     pub s: f64,
@@ -58,8 +67,11 @@ pub struct Sample {
 /// A track, read-only while it is driven.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Track {
+    /// Its name (a built-in's, or the file's).
     pub name: String,
+    /// Its colours.
     pub colours: Colours,
+    /// The control points the centre line passes through.
     pub points: Vec<ControlPoint>,
     samples: Vec<Sample>,
     length: f64,
@@ -76,8 +88,11 @@ pub const BUILT_IN_TRACKS: [(&str, &str); 3] = [
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{source_name}{}: {problem}", at_line(*.line))]
 pub struct TrackError {
+    /// The file (or built-in track) it came from.
     pub source_name: String,
+    /// The line, from 1 (0: the file as a whole).
     pub line: usize,
+    /// What is wrong.
     pub problem: String,
 }
 
@@ -182,6 +197,7 @@ impl Track {
         self.length
     }
 
+    /// The centre line, sampled evenly.
     pub fn samples(&self) -> &[Sample] {
         &self.samples
     }
@@ -254,6 +270,7 @@ impl Track {
         }
     }
 
+    /// Reads and parses a track file.
     pub fn load(path: &Path) -> Result<Track, TrackError> {
         let name = path.display().to_string();
         let text = std::fs::read_to_string(path).map_err(|e| TrackError {

@@ -6,53 +6,91 @@ use imitation::{ActionSpace, Dataset, FeatureRow, FeatureSpace};
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum LearnerError {
     #[error("{learner}: the dataset is empty")]
-    Empty { learner: &'static str },
-    #[error("{learner}: row {row}, feature {feature} is {value} (features must be finite)")]
-    NonFiniteFeature {
+    /// There are no rows to fit.
+    Empty {
+        /// The learner.
         learner: &'static str,
+    },
+    #[error("{learner}: row {row}, feature {feature} is {value} (features must be finite)")]
+    /// A feature is NaN or infinite.
+    NonFiniteFeature {
+        /// The learner.
+        learner: &'static str,
+        /// The row.
         row: usize,
+        /// The feature.
         feature: usize,
+        /// Its value.
         value: f32,
     },
     #[error("{learner}: row {row} has label {label} (labels must be finite)")]
+    /// A label is NaN or infinite.
     NonFiniteLabel {
+        /// The learner.
         learner: &'static str,
+        /// The row.
         row: usize,
+        /// Its value.
         label: f32,
     },
     #[error("{learner}: row {row} has a label that is not {expected}")]
+    /// A label of the wrong kind or out of range.
     BadLabel {
+        /// The learner.
         learner: &'static str,
+        /// The row.
         row: usize,
+        /// What the learner takes.
         expected: &'static str,
     },
     #[error("{learner}: needs {expected} actions, the dataset has {found:?}")]
+    /// Actions of a kind the learner does not fit.
     WrongActions {
+        /// The learner.
         learner: &'static str,
+        /// The kind it fits.
         expected: &'static str,
+        /// The kind it was given.
         found: ActionSpace,
     },
     #[error("{learner}: needs {expected} features, the dataset has {found:?}")]
+    /// Features of a kind the learner does not fit.
     WrongFeatures {
+        /// The learner.
         learner: &'static str,
+        /// The kind it fits.
         expected: &'static str,
+        /// The kind it was given.
         found: FeatureSpace,
     },
     #[error("{learner}: the dataset has {found} features, the warm-start state {expected}")]
+    /// Features of another width than the model's.
     DimensionMismatch {
+        /// The learner.
         learner: &'static str,
+        /// The model's width.
         expected: usize,
+        /// The width given.
         found: usize,
     },
     #[error("{learner}: {what} must be {range}, got {value}")]
+    /// A setting out of range.
     BadParameter {
+        /// The learner.
         learner: &'static str,
+        /// The setting.
         what: &'static str,
+        /// Its range.
         range: &'static str,
+        /// The value given.
         value: f64,
     },
     #[error("{learner}: the regularised normal equations are not positive definite (features too large or lambda too small?)")]
-    NotPositiveDefinite { learner: &'static str },
+    /// The normal equations could not be solved.
+    NotPositiveDefinite {
+        /// The learner.
+        learner: &'static str,
+    },
 }
 
 /// Checks that `value` lies in `range` (as a human reads it: "> 0", "in (0, 1]").

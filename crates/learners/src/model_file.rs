@@ -17,8 +17,11 @@ pub const VERSION: u32 = 1;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum SavedModel {
+    /// A ridge regression.
     Ridge(RidgeModel),
+    /// One linear SVM per button.
     LinearSvm(LinearSvmModel),
+    /// A multiclass SVM.
     Multiclass(MulticlassModel),
 }
 
@@ -39,7 +42,9 @@ struct Document {
 #[derive(Debug, thiserror::Error)]
 #[error("{path}: {problem}")]
 pub struct ModelFileError {
+    /// The file.
     pub path: PathBuf,
+    /// What is wrong.
     pub problem: String,
 }
 
@@ -54,6 +59,7 @@ fn located(e: &serde_json::Error) -> String {
     format!("line {}, column {}: {}", e.line(), e.column(), e)
 }
 
+/// Writes `model` to `path` as JSON, atomically.
 pub fn save(path: &Path, model: &SavedModel) -> Result<(), ModelFileError> {
     let doc = Document {
         format: FORMAT.into(),
@@ -67,11 +73,11 @@ pub fn save(path: &Path, model: &SavedModel) -> Result<(), ModelFileError> {
 /// leaves half a file.
 fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<(), ModelFileError> {
     let text = serde_json::to_string(value).map_err(|e| problem(path, e.to_string()))?;
-    let partial = path.with_extension("partial");
-    std::fs::write(&partial, text).map_err(|e| problem(path, format!("cannot write: {e}")))?;
-    std::fs::rename(&partial, path).map_err(|e| problem(path, format!("cannot write: {e}")))
+    imitation::files::write_atomically(path, text.as_bytes())
+        .map_err(|e| problem(path, format!("cannot write: {e}")))
 }
 
+/// Reads a model written by [`save`], checking its shapes.
 pub fn load(path: &Path) -> Result<SavedModel, ModelFileError> {
     let text =
         std::fs::read_to_string(path).map_err(|e| problem(path, format!("cannot read: {e}")))?;
@@ -162,6 +168,7 @@ pub const POLICY_FORMAT: &str = "dagger-lab policy";
 pub struct SavedPolicy {
     /// The algorithm, as written in results files (`dagger`, `smile:0.1`).
     pub algorithm: String,
+    /// Its models and how they act.
     pub policy: PolicyParts,
 }
 
@@ -169,14 +176,21 @@ pub struct SavedPolicy {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum PolicyParts {
+    /// One model acts.
     Single {
+        /// The model.
         model: SavedModel,
     },
+    /// A model drawn per episode with these weights (SMILe, SEARN).
     Mixture {
+        /// Each model's probability.
         weights: Vec<f64>,
+        /// The models.
         models: Vec<SavedModel>,
     },
+    /// One model per step (forward training).
     PerStep {
+        /// The models, step by step.
         models: Vec<SavedModel>,
     },
 }

@@ -16,6 +16,7 @@ const NAME: &str = "multiclass SVM";
 const ABSENT_CLASS_BIAS: f64 = 1e6;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+/// How classes reduce to binary SVMs.
 pub enum Reduction {
     /// One binary SVM per pair of classes; the class with most votes wins.
     OneVsOne,
@@ -26,11 +27,15 @@ pub enum Reduction {
 /// A fitted multiclass model.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct MulticlassModel {
+    /// The reduction.
     pub reduction: Reduction,
+    /// The number of classes.
     pub classes: u32,
+    /// The number of features.
     pub dim: usize,
     /// `weights[j * models + m]`: weight of feature `j` in binary model `m`.
     pub weights: Vec<f64>,
+    /// Each binary model's bias.
     pub bias: Vec<f64>,
 }
 
@@ -101,9 +106,11 @@ impl Policy for MulticlassModel {
 /// Learner of a multiclass linear SVM.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Multiclass {
+    /// The reduction.
     pub reduction: Reduction,
     /// `lambda` and the SGD settings.
     pub params: SvmParams,
+    /// How each binary SVM is trained.
     pub solver: Solver,
 }
 
@@ -199,6 +206,7 @@ fn problems(reduction: Reduction, classes: u32, labels: &[u32]) -> Vec<(Vec<usiz
 }
 
 impl Multiclass {
+    /// Checks the SVM and solver settings.
     pub fn check(&self) -> Result<(), LearnerError> {
         self.params.check()?;
         if let Solver::Dual { max_passes, eps } = self.solver {

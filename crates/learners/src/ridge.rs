@@ -23,6 +23,7 @@ const COLUMN_BLOCK: usize = 96;
 /// Ridge regression settings.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Ridge {
+    /// The regularisation.
     pub lambda: f64,
 }
 
@@ -35,11 +36,14 @@ impl Default for Ridge {
 /// A fitted linear model `y = w.x + b`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RidgeModel {
+    /// A weight per feature.
     pub weights: Vec<f64>,
+    /// The intercept.
     pub bias: f64,
 }
 
 impl RidgeModel {
+    /// The prediction for `x`.
     pub fn predict(&self, x: FeatureRow<'_>) -> f64 {
         x.dot(&self.weights) + self.bias
     }
@@ -146,6 +150,7 @@ fn label_value(action: &Action) -> f64 {
 }
 
 impl Ridge {
+    /// Checks the regularisation.
     pub fn check(&self) -> Result<(), LearnerError> {
         check_parameter(NAME, "lambda", "> 0", self.lambda, self.lambda > 0.0)
     }

@@ -19,12 +19,14 @@ const NAME: &str = "linear SVM";
 /// SGD settings.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SvmParams {
+    /// The regularisation.
     pub lambda: f64,
     /// Passes over the data at most.
     pub max_epochs: u32,
     /// Stop once an epoch's objective (mean hinge loss seen in the epoch plus the regulariser)
     /// improves by less than this fraction of its best value, `patience` epochs running.
     pub tol: f64,
+    /// Epochs without enough improvement before stopping.
     pub patience: u32,
     /// Start each fit on a growing aggregate from the previous fit's weights.
     pub warm_start: bool,
@@ -43,6 +45,7 @@ impl Default for SvmParams {
 }
 
 impl SvmParams {
+    /// Checks every setting's range.
     pub fn check(&self) -> Result<(), LearnerError> {
         check_parameter(NAME, "lambda", "> 0", self.lambda, self.lambda > 0.0)?;
         check_parameter(
@@ -59,13 +62,16 @@ impl SvmParams {
 /// One binary linear classifier: `sign(w.x + b)`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct BinarySvm {
+    /// A weight per feature.
     pub weights: Vec<f64>,
+    /// The bias.
     pub bias: f64,
     /// SGD steps taken so far (for warm starts).
     pub steps: u64,
 }
 
 impl BinarySvm {
+    /// The all-zero SVM of `dim` features.
     pub fn zeros(dim: usize) -> BinarySvm {
         BinarySvm {
             weights: vec![0.0; dim],
@@ -74,6 +80,7 @@ impl BinarySvm {
         }
     }
 
+    /// The decision value `w . x + b` (positive: the button is held).
     pub fn decision(&self, x: FeatureRow<'_>) -> f64 {
         x.dot(&self.weights) + self.bias
     }
@@ -164,6 +171,7 @@ fn button_targets(data: &Dataset, k: usize) -> Vec<f64> {
 /// Independent binary SVMs, one per output bit.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct LinearSvmModel {
+    /// One SVM per button.
     pub outputs: Vec<BinarySvm>,
 }
 
@@ -196,7 +204,12 @@ pub enum Solver {
     /// aggregate each fit starts from the last fit's dual solution, so refits cost little more
     /// than the new rows (the multiclass learner also merges identical rows into one weighted
     /// row).
-    Dual { max_passes: u32, eps: f64 },
+    Dual {
+        /// Passes over the data at most.
+        max_passes: u32,
+        /// Stop when the projected gradients spread less than this.
+        eps: f64,
+    },
 }
 
 impl Solver {
@@ -212,6 +225,7 @@ impl Solver {
 pub struct LinearSvm {
     /// `lambda` and the SGD settings.
     pub params: SvmParams,
+    /// The solver.
     pub solver: Solver,
 }
 
@@ -219,6 +233,7 @@ pub struct LinearSvm {
 /// starts) and each output's dual variables (the dual solver).
 #[derive(Clone, Debug, Default)]
 pub struct LinearSvmWarm {
+    /// The last model (SGD's warm start).
     pub model: Option<LinearSvmModel>,
     alphas: Vec<Vec<f64>>,
 }
@@ -291,6 +306,7 @@ impl LinearSvm {
         Ok(LinearSvmModel { outputs })
     }
 
+    /// Fits by SGD, starting from `warm` (the last model) when the settings ask for it.
     pub fn fit_warm(
         &self,
         data: &Dataset,

@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 
 /// Pixels of a letter image: 16 rows x 8 columns.
 pub const PIXELS: usize = 128;
+/// Letters of the alphabet: the classes.
 pub const LETTERS: u32 = 26;
 /// The data set's number of folds.
 pub const FOLDS: u8 = 10;
@@ -12,6 +13,7 @@ pub const FOLDS: u8 = 10;
 /// One handwritten word.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Word {
+    /// The cross-validation fold, 0 to 9.
     pub fold: u8,
     /// Letters as 0..26 (`a` is 0).
     pub letters: Vec<u8>,
@@ -22,6 +24,7 @@ pub struct Word {
 /// All words of the data set, in file order.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Letters {
+    /// Every word, in file order.
     pub words: Vec<Word>,
 }
 
@@ -29,18 +32,29 @@ pub struct Letters {
 #[derive(Debug, thiserror::Error)]
 pub enum OcrDataError {
     #[error("{path}: cannot read")]
+    /// The file could not be read.
     Io {
+        /// The file.
         path: PathBuf,
+        /// The reason.
         source: std::io::Error,
     },
     #[error("{path}, line {line}: {problem}")]
+    /// A line does not follow the format.
     Format {
+        /// The file.
         path: PathBuf,
+        /// The line, from 1.
         line: usize,
+        /// What is wrong.
         problem: String,
     },
     #[error("{path}: no letters in the file")]
-    Empty { path: PathBuf },
+    /// The file holds no letters.
+    Empty {
+        /// The file.
+        path: PathBuf,
+    },
 }
 
 const FIELDS: [&str; 6] = ["id", "letter", "next_id", "word_id", "position", "fold"];
@@ -205,6 +219,7 @@ pub fn parse(reader: impl BufRead, path: &Path) -> Result<Letters, OcrDataError>
 }
 
 impl Letters {
+    /// Letters in all words.
     pub fn letter_count(&self) -> usize {
         self.words.iter().map(|w| w.letters.len()).sum()
     }

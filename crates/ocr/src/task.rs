@@ -47,6 +47,7 @@ impl OcrTask {
         }
     }
 
+    /// The words of `split`, as indices into the data.
     pub fn words(&self, split: Split) -> &[usize] {
         match split {
             Split::Train => &self.train,
@@ -55,6 +56,7 @@ impl OcrTask {
         }
     }
 
+    /// Letters in the words of `split`.
     pub fn letters_in(&self, split: Split) -> usize {
         self.words(split)
             .iter()

@@ -1,7 +1,6 @@
 //! Drawing a game state to an RGBA image: the screen around the player (tiles, player, enemies,
 //! items, fireballs, bullets) and a HUD with distance, time left and coins; PNG files. One pixel per distance unit (a tile is 16x16 pixels).
 
-use std::io::BufWriter;
 use std::path::Path;
 
 use crate::game::{EntityKind, GameState, Outcome, Power, Stage};
@@ -10,13 +9,17 @@ use crate::tile::Tile;
 
 /// The screen, in tiles (as the NES shows it, a little wider).
 pub const SCREEN_COLUMNS: usize = 20;
+/// Rows of the HUD above the play field.
 pub const HUD_HEIGHT: usize = 16;
 
 /// An RGBA image, row-major, 4 bytes a pixel.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Image {
+    /// Pixels across.
     pub width: usize,
+    /// Pixels down.
     pub height: usize,
+    /// RGB bytes, row by row.
     pub pixels: Vec<u8>,
 }
 
@@ -38,6 +41,7 @@ const BLACK: Rgb = [0, 0, 0];
 const WHITE: Rgb = [255, 255, 255];
 
 impl Image {
+    /// An image of `width` x `height` filled with `fill`.
     pub fn new(width: usize, height: usize, fill: Rgb) -> Image {
         let mut pixels = Vec::with_capacity(width * height * 4);
         for _ in 0..width * height {
@@ -85,17 +89,18 @@ impl Image {
         }
     }
 
+    /// Writes it as a PNG file, atomically.
     pub fn write_png(&self, path: &Path) -> std::io::Result<()> {
-        let file = std::fs::File::create(path)?;
-        let mut encoder =
-            png::Encoder::new(BufWriter::new(file), self.width as u32, self.height as u32);
+        let mut bytes = Vec::new();
+        let mut encoder = png::Encoder::new(&mut bytes, self.width as u32, self.height as u32);
         encoder.set_color(png::ColorType::Rgba);
         encoder.set_depth(png::BitDepth::Eight);
         let mut writer = encoder.write_header().map_err(std::io::Error::other)?;
         writer
             .write_image_data(&self.pixels)
             .map_err(std::io::Error::other)?;
-        Ok(())
+        writer.finish().map_err(std::io::Error::other)?;
+        imitation::files::write_atomically(path, &bytes)
     }
 }
 

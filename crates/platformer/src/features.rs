@@ -24,11 +24,15 @@ pub const CELL_FEATURES: usize = 14;
 pub const FRAMES: usize = 4;
 /// Past actions in the observation.
 pub const PAST_ACTIONS: usize = 6;
+/// Buttons: left, right, jump, speed.
 pub const BUTTONS: usize = 4;
 /// Player-state features.
 pub const STATE_FEATURES: usize = 24;
+/// Features of the grids of every remembered frame.
 pub const GRID_FEATURES: usize = GRID * GRID * CELL_FEATURES * FRAMES;
+/// Where the past actions' features start.
 pub const ACTIONS_OFFSET: usize = GRID_FEATURES;
+/// Where the player state's features start.
 pub const STATE_OFFSET: usize = ACTIONS_OFFSET + PAST_ACTIONS * BUTTONS;
 /// All features: 27,152.
 pub const DIM: usize = STATE_OFFSET + STATE_FEATURES;
@@ -39,18 +43,31 @@ pub const DIM: usize = STATE_OFFSET + STATE_FEATURES;
 pub enum CellFeature {
     /// Ground, hard and used blocks: solid terrain.
     Terrain = 0,
+    /// A pipe.
     Pipe,
+    /// A cannon.
     Cannon,
+    /// A brick.
     Brick,
+    /// A question block.
     Question,
+    /// A coin.
     Coin,
+    /// A walking enemy.
     Walker,
+    /// A shelled enemy.
     Shelled,
+    /// A winged enemy.
     Winged,
+    /// A kicked or resting shell.
     Shell,
+    /// A piranha plant.
     Plant,
+    /// A cannon's bullet.
     Bullet,
+    /// A mushroom.
     Mushroom,
+    /// A fire flower.
     Flower,
 }
 
@@ -160,6 +177,7 @@ pub fn grid(stage: &Stage, state: &GameState) -> Grid {
 /// The last grids and actions an agent has seen, newest first.
 #[derive(Clone, Debug, PartialEq)]
 pub struct History {
+    /// The grids of the remembered frames, newest first.
     pub grids: [Grid; FRAMES],
     /// Button bits (bit 0 left, 1 right, 2 jump, 3 speed).
     pub actions: [u8; PAST_ACTIONS],

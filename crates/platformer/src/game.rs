@@ -47,21 +47,29 @@ const PLANT_HEIGHT: f32 = 24.0;
 /// The player's power state.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Power {
+    /// Small: one hit kills.
     Small,
+    /// Big: a hit makes it small.
     Big,
+    /// Fire: throws fireballs; a hit makes it small.
     Fire,
 }
 
 /// How an episode ended, if it has.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Outcome {
+    /// The game goes on.
     Playing,
+    /// The player reached the goal.
     Win,
+    /// The player died.
     Death,
+    /// Time ran out.
     Timeout,
 }
 
 impl Outcome {
+    /// The outcome in a word (`win`).
     pub fn name(self) -> &'static str {
         match self {
             Outcome::Playing => "playing",
@@ -86,15 +94,23 @@ pub const STUCK_SECONDS: u32 = 3;
 pub enum EntityKind {
     /// An empty slot.
     None,
+    /// Walks and turns at walls (a goomba).
     Walker,
+    /// Walks; stomped, it leaves a shell (a koopa).
     Shelled,
+    /// Hops (a winged koopa).
     Winged,
     /// A shelled walker's shell: still until kicked, then it slides and kills what it hits.
     Shell,
+    /// Rises from a pipe.
     Plant,
+    /// Flies straight from a cannon.
     Bullet,
+    /// Makes the player big.
     Mushroom,
+    /// Gives fire.
     Flower,
+    /// The player's fireball.
     Fireball,
 }
 
@@ -117,14 +133,23 @@ impl EntityKind {
 /// depends on the kind (a plant's phase, a fireball's life, a kicked shell's grace time).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Entity {
+    /// What it is.
     pub kind: EntityKind,
+    /// Left edge, pixels.
     pub x: f32,
+    /// Top edge, pixels.
     pub y: f32,
+    /// Width, pixels.
     pub width: f32,
+    /// Height, pixels.
     pub height: f32,
+    /// Horizontal speed, pixels a step.
     pub vx: f32,
+    /// Vertical speed, pixels a step (down is positive).
     pub vy: f32,
+    /// A per-kind timer (a plant's cycle, a shell's rest).
     pub timer: u16,
+    /// Whether it stands on something.
     pub on_ground: bool,
 }
 
@@ -203,6 +228,7 @@ impl Entity {
         }
     }
 
+    /// The horizontal centre, pixels.
     pub fn centre_x(&self) -> f32 {
         self.x + self.width / 2.0
     }
@@ -215,6 +241,7 @@ fn overlap(a: (f32, f32, f32, f32), b: (f32, f32, f32, f32)) -> bool {
 /// The read-only part of a game: the level and what the game looks up in it.
 #[derive(Clone)]
 pub struct Stage {
+    /// The level it is made from.
     pub level: Level,
     /// Every solid cell of the level as loaded, as one parry2d shape (cell `(c, r)` is the
     /// voxel `(c, r)`, 16 units a side).
@@ -382,12 +409,17 @@ impl std::fmt::Debug for Stage {
 /// Everything in a game that changes: `Copy`, so a snapshot is an assignment.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GameState {
+    /// The player's body.
     pub player: Body,
+    /// The player's power state.
     pub power: Power,
     /// Steps left of invulnerability after a hit.
     pub invulnerable: u16,
+    /// Steps until the next fireball.
     pub fire_cooldown: u8,
+    /// Whether speed was held last step (a fireball is thrown on its press).
     pub speed_was_held: bool,
+    /// The awake enemies, items and projectiles (`EntityKind::None`: a free slot).
     pub entities: [Entity; MAX_ENTITIES],
     /// The next of the stage's enemies (by column) to wake.
     pub next_spawn: u16,
@@ -395,7 +427,9 @@ pub struct GameState {
     pub changed: [u64; MAX_BLOCKS / 64],
     /// Steps played.
     pub frame: u32,
+    /// Coins taken.
     pub coins: u16,
+    /// Enemies killed.
     pub kills: u16,
     /// The farthest the player's centre has been (the paper's distance).
     pub farthest: f32,
@@ -403,6 +437,7 @@ pub struct GameState {
     pub progress_frame: u32,
     /// What killed the player, when an enemy or projectile did (`None` otherwise).
     pub killer: EntityKind,
+    /// How the game stands.
     pub outcome: Outcome,
 }
 
@@ -415,6 +450,7 @@ impl GameState {
         self.changed[id / 64] |= 1 << (id % 64);
     }
 
+    /// Whether the game has ended.
     pub fn is_over(&self) -> bool {
         self.outcome != Outcome::Playing
     }

@@ -12,7 +12,9 @@ pub const TILE: f32 = 16.0;
 pub const HEADER: &str = "dagger-lab level 1";
 /// Rows a stage may have.
 pub const MIN_HEIGHT: usize = 8;
+/// The tallest level, in tiles.
 pub const MAX_HEIGHT: usize = 32;
+/// The widest level, in tiles.
 pub const MAX_WIDTH: usize = 4096;
 /// The line of the grid's first row in files written by [`Level::to_text`].
 pub const GRID_FIRST_LINE: usize = 5;
@@ -20,14 +22,18 @@ pub const GRID_FIRST_LINE: usize = 5;
 /// An enemy's place at the start of the stage, in tiles (row 0 is the top).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Spawn {
+    /// The enemy.
     pub kind: EnemyKind,
+    /// Where it starts: column, from the left.
     pub column: usize,
+    /// Where it starts: row, from the top.
     pub row: usize,
 }
 
 /// A stage, read-only while it is played.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Level {
+    /// Its name.
     pub name: String,
     /// Game seconds before the stage times out.
     pub time_limit: u32,
@@ -35,6 +41,7 @@ pub struct Level {
     height: usize,
     /// Row-major, row 0 at the top.
     tiles: Vec<Tile>,
+    /// The enemies, by column.
     pub enemies: Vec<Spawn>,
     /// The player's start cell (column, row).
     pub start: (usize, usize),
@@ -44,9 +51,13 @@ pub struct Level {
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error("{source_name}{}: {problem}", at(*.line, *.column))]
 pub struct LevelError {
+    /// The file it came from.
     pub source_name: String,
+    /// The line, from 1.
     pub line: usize,
+    /// The column, from 1 (0: the line as a whole).
     pub column: usize,
+    /// What is wrong.
     pub problem: String,
 }
 
@@ -73,10 +84,12 @@ impl Level {
         }
     }
 
+    /// Columns.
     pub fn width(&self) -> usize {
         self.width
     }
 
+    /// Rows.
     pub fn height(&self) -> usize {
         self.height
     }
@@ -90,6 +103,7 @@ impl Level {
         self.tiles[row as usize * self.width + column as usize]
     }
 
+    /// Sets the tile at `column`, `row`.
     pub fn set(&mut self, column: usize, row: usize, tile: Tile) {
         if column < self.width && row < self.height {
             self.tiles[row * self.width + column] = tile;

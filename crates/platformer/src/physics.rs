@@ -16,20 +16,29 @@ pub const STEPS_PER_SECOND: u32 = 60;
 
 /// Movement constants, per step (Super Mario Bros.-like, in 16-unit tiles).
 pub mod tuning {
+    /// Top walking speed, pixels a step.
     pub const WALK_SPEED: f32 = 1.5;
+    /// Top running speed (speed held), pixels a step.
     pub const RUN_SPEED: f32 = 2.5;
+    /// Speed gained a step while a direction is held.
     pub const ACCELERATION: f32 = 0.09;
+    /// Speed lost a step on the ground with no direction held.
     pub const FRICTION: f32 = 0.12;
+    /// Upward speed at take-off, pixels a step.
     pub const JUMP_SPEED: f32 = 4.2;
     /// Gravity while jump is held on the way up (for at most `JUMP_HOLD_STEPS`), and otherwise.
     pub const GRAVITY_HELD: f32 = 0.12;
+    /// Gravity, pixels a step squared.
     pub const GRAVITY: f32 = 0.45;
+    /// Steps that holding jump keeps the lighter gravity for.
     pub const JUMP_HOLD_STEPS: u16 = 16;
+    /// The fastest fall, pixels a step.
     pub const MAX_FALL_SPEED: f32 = 4.5;
 }
 
 /// Which cells stop a moving box.
 pub trait Solidity {
+    /// Whether the tile at `column`, `row` is solid (outside the level: below is not).
     fn solid(&self, column: i64, row: i64) -> bool;
 
     /// Whether the box `(x, y, w, h)` overlaps a solid cell (touching is not overlapping).
@@ -50,9 +59,13 @@ impl Solidity for Level {
 /// The buttons of one step.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub struct Buttons {
+    /// Left is held.
     pub left: bool,
+    /// Right is held.
     pub right: bool,
+    /// Jump is held.
     pub jump: bool,
+    /// Speed (run, fire) is held.
     pub speed: bool,
 }
 
@@ -67,6 +80,7 @@ impl Buttons {
         }
     }
 
+    /// The buttons as bits: left 1, right 2, jump 4, speed 8.
     pub fn bits(&self) -> u32 {
         u32::from(self.left)
             | u32::from(self.right) << 1
@@ -150,12 +164,19 @@ pub fn move_box(
 /// A moving box: position of its top-left corner, size, velocity, and the jump's state.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Body {
+    /// Left edge, pixels.
     pub x: f32,
+    /// Top edge, pixels.
     pub y: f32,
+    /// Width, pixels.
     pub width: f32,
+    /// Height, pixels.
     pub height: f32,
+    /// Horizontal speed, pixels a step.
     pub vx: f32,
+    /// Vertical speed, pixels a step (down is positive).
     pub vy: f32,
+    /// Whether it stands on something.
     pub on_ground: bool,
     /// Steps left in which holding jump keeps gravity low; 0 when not rising from a jump.
     pub jump_hold: u16,
@@ -168,7 +189,9 @@ pub struct Body {
 impl Body {
     /// Width and heights of the player's box (small, and big or fire).
     pub const WIDTH: f32 = 12.0;
+    /// The small player's height, pixels.
     pub const SMALL_HEIGHT: f32 = 14.0;
+    /// The big player's height, pixels.
     pub const BIG_HEIGHT: f32 = 28.0;
 
     /// A small player standing in cell `(column, row)` (its feet on the cell's bottom).

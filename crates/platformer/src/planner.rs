@@ -81,6 +81,7 @@ impl Default for Planner {
 /// What one decision cost.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Decision {
+    /// The buttons to hold.
     pub buttons: Buttons,
     /// Children simulated.
     pub nodes: usize,

@@ -20,12 +20,17 @@ use crate::planner::Planner;
 #[derive(Clone, Debug)]
 pub enum Stages {
     /// A new stage for every episode seed, at this difficulty.
-    Generated { difficulty: u32 },
+    Generated {
+        /// The difficulty, 0 to 10.
+        difficulty: u32,
+    },
     /// The same stage every episode.
     Fixed(Arc<Stage>),
 }
 
+/// The platformer as an imitation-learning task: stages, features, buttons, distance.
 pub struct MarioTask {
+    /// Which stages episodes are played on.
     pub stages: Stages,
     /// Game seconds every stage lasts (generated stages are made with 60).
     time_limit: Option<u32>,
@@ -34,8 +39,11 @@ pub struct MarioTask {
 /// An episode: the stage, the game and what the agent has seen of it.
 #[derive(Clone, Debug)]
 pub struct MarioState {
+    /// The stage.
     pub stage: Arc<Stage>,
+    /// The game.
     pub game: GameState,
+    /// The frames and actions the features remember.
     pub history: History,
 }
 
@@ -64,6 +72,7 @@ impl MarioState {
 }
 
 impl MarioTask {
+    /// Episodes on stages generated at `difficulty`, one per episode seed.
     pub fn generated(difficulty: u32) -> MarioTask {
         MarioTask {
             stages: Stages::Generated { difficulty },
@@ -71,6 +80,7 @@ impl MarioTask {
         }
     }
 
+    /// Every episode on `level`, checked.
     pub fn fixed(level: Level) -> Result<MarioTask, LevelError> {
         Ok(MarioTask {
             stages: Stages::Fixed(Arc::new(Stage::new(level)?)),

@@ -3,6 +3,7 @@
 /// A cell of the stage grid.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Tile {
+    /// Nothing.
     Empty,
     /// Ground (solid, the stage's floor and hills).
     Ground,
@@ -16,8 +17,11 @@ pub enum Tile {
     Hard,
     /// Pipe cells: the rim (left, right) and the body (left, right).
     PipeTopLeft,
+    /// A pipe's top, right half.
     PipeTopRight,
+    /// A pipe's body, left half.
     PipeLeft,
+    /// A pipe's body, right half.
     PipeRight,
     /// A bullet cannon (solid, fires along the ground).
     Cannon,
@@ -30,6 +34,7 @@ pub enum Tile {
 /// What a question block gives.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Item {
+    /// A coin.
     Coin,
     /// A mushroom (a small player becomes big).
     Mushroom,
@@ -43,6 +48,7 @@ impl Tile {
         !matches!(self, Tile::Empty | Tile::Coin | Tile::Pole)
     }
 
+    /// The tile's character in the level format.
     pub fn to_char(self) -> char {
         match self {
             Tile::Empty => '.',
@@ -63,6 +69,7 @@ impl Tile {
         }
     }
 
+    /// The tile of a character in the level format.
     pub fn from_char(c: char) -> Option<Tile> {
         Some(match c {
             '.' => Tile::Empty,
@@ -99,6 +106,7 @@ pub enum EnemyKind {
 }
 
 impl EnemyKind {
+    /// The enemy's character in the level format.
     pub fn to_char(self) -> char {
         match self {
             EnemyKind::Walker => 'g',
@@ -108,6 +116,7 @@ impl EnemyKind {
         }
     }
 
+    /// The enemy of a character in the level format.
     pub fn from_char(c: char) -> Option<EnemyKind> {
         Some(match c {
             'g' => EnemyKind::Walker,

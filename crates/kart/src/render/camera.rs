@@ -8,9 +8,13 @@ use crate::track::Track;
 /// view in degrees.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Camera {
+    /// Metres behind the kart.
     pub back: f32,
+    /// Metres above the road.
     pub up: f32,
+    /// Pitch down, in degrees.
     pub pitch_deg: f32,
+    /// Horizontal field of view, in degrees.
     pub fov_deg: f32,
 }
 

@@ -32,6 +32,7 @@ pub struct Renderer {
     bind_group: wgpu::BindGroup,
     targets: HashMap<(u32, u32), Target>,
     background: [u8; 3],
+    /// Where the camera sits.
     pub camera: Camera,
     /// Which adapter renders (for reports).
     pub adapter: String,

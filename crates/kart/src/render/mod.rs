@@ -21,6 +21,7 @@ pub use gpu::Renderer;
 pub const FRAME: (u32, u32) = (800, 600);
 /// The features' grid: 25 x 19 cells, 3 LAB numbers each.
 pub const GRID: (u32, u32) = (25, 19);
+/// Numbers in a feature vector: 3 LAB numbers for each grid cell.
 pub const FEATURES: usize = (GRID.0 * GRID.1 * 3) as usize;
 /// The features are averaged from a frame of 4 x 4 pixels a cell (100 x 76), with the same
 /// camera: the 800x600 frame's 32 x 31.6-pixel boxes give the same averages up to aliasing, at
@@ -28,27 +29,33 @@ pub const FEATURES: usize = (GRID.0 * GRID.1 * 3) as usize;
 pub const FEATURE_FRAME: (u32, u32) = (GRID.0 * 4, GRID.1 * 4);
 
 #[derive(Debug, thiserror::Error)]
+/// Why the renderer could not render.
 pub enum RenderError {
     #[error(
         "no graphics adapter found ({0}). Install Mesa's software rasterisers: on Debian \
          `apt-get install libegl-mesa0 libgl1-mesa-dri` (OpenGL through EGL) or \
          `apt-get install mesa-vulkan-drivers libvulkan1` (Vulkan, lavapipe)"
     )]
+    /// No adapter: what wgpu said.
     NoAdapter(String),
     #[error("the graphics device could not be opened: {0}")]
+    /// The device could not be opened: what wgpu said.
     Device(String),
     #[error("reading the frame back failed: {0}")]
+    /// The frame could not be read back: what wgpu said.
     Readback(String),
 }
 
-/// Writes RGBA pixels as a PNG file.
+/// Writes RGBA pixels as a PNG file, atomically.
 pub fn write_png(path: &std::path::Path, pixels: &[u8], w: u32, h: u32) -> std::io::Result<()> {
-    let file = std::io::BufWriter::new(std::fs::File::create(path)?);
-    let mut encoder = png::Encoder::new(file, w, h);
+    let mut bytes = Vec::new();
+    let mut encoder = png::Encoder::new(&mut bytes, w, h);
     encoder.set_color(png::ColorType::Rgba);
     encoder.set_depth(png::BitDepth::Eight);
     let mut writer = encoder.write_header().map_err(std::io::Error::other)?;
     writer
         .write_image_data(pixels)
-        .map_err(std::io::Error::other)
+        .map_err(std::io::Error::other)?;
+    writer.finish().map_err(std::io::Error::other)?;
+    imitation::files::write_atomically(path, &bytes)
 }
