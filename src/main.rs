@@ -34,16 +34,15 @@ enum Command {
     Chain(commands::chain::ChainArgs),
     /// The paper's handwriting experiment on Taskar's OCR letters.
     Ocr(commands::ocr::OcrArgs),
-    /// The paper's Mario experiment on the platformer (learning curves, policies, config).
-    Mario(commands::experiment::ExperimentArgs<tasks::mario::Mario>),
-    /// The paper's kart experiment (learning curves, policies, config).
-    Kart(commands::experiment::ExperimentArgs<tasks::kart::Kart>),
+    /// The experiments of the registered tasks (`mario`, `kart`).
+    #[command(flatten)]
+    Task(tasks::registry::TaskCommand),
     /// The Mario experiment over difficulties, or the kart one over tracks.
     Sweep(commands::sweep::SweepCommand),
     /// An expert playing on its own (`expert mario`: the planner on generated stages).
     Expert(commands::expert::ExpertArgs),
     /// PNG frames of an episode, rendered headless (`frames kart`).
-    Frames(commands::frames::FramesArgs),
+    Frames(commands::frames::FramesCommand),
     /// Speed benchmarks (`bench learners`, `bench kart`, `bench platformer`).
     Bench(commands::bench::BenchArgs),
 }
@@ -61,9 +60,7 @@ fn main() -> std::process::ExitCode {
 
 /// The command line, with the defaults of every task's settings in its help.
 fn command() -> clap::Command {
-    let command = Cli::command();
-    let command = tasks::with_task_defaults::<tasks::mario::Mario>(command);
-    tasks::with_task_defaults::<tasks::kart::Kart>(command)
+    tasks::registry::with_defaults(Cli::command())
 }
 
 fn run() -> Result<()> {
@@ -77,11 +74,10 @@ fn run() -> Result<()> {
         Command::Theory(args) => commands::theory::run(args)?,
         Command::Chain(args) => commands::chain::run(args)?,
         Command::Ocr(args) => commands::ocr::run(args)?,
-        Command::Mario(args) => commands::experiment::run(args)?,
-        Command::Kart(args) => commands::experiment::run(args)?,
-        Command::Sweep(args) => commands::sweep::run_command(args)?,
+        Command::Task(task) => task.run()?,
+        Command::Sweep(args) => args.task.run()?,
         Command::Expert(args) => commands::expert::run(args)?,
-        Command::Frames(args) => commands::frames::run(args)?,
+        Command::Frames(args) => args.task.run()?,
         Command::Bench(args) => commands::bench::run(args)?,
     }
     eprintln!("done in {:.1} s", started.elapsed().as_secs_f64());

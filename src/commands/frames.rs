@@ -1,78 +1,91 @@
-//! `dagger-lab frames`: PNG frames of an episode, drawn headless, one per decision (5 a second),
-//! played by a saved policy (`--policy`) or by the game's expert; and a contact sheet of them.
+//! `dagger-lab frames <task>`: PNG frames of an episode, drawn headless, one before each
+//! decision (5 a second) and one where it ended, played by a saved policy (`--policy`) or by
+//! the task's expert; and a contact sheet of them. Every setting of the task's experiment is a
+//! flag here too (`--difficulty`, `--level`, `--track`), or comes from a run's `config.toml`.
 
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
-use clap::{Args, Subcommand};
+use clap::Args;
 use imitation::{Action, Env, EpisodeSpec, Expert, Features, LearnedPolicy, Progress, Split};
-use kart::{render, KartTask, PurePursuit, Track};
+use kart::render;
 use learners::{model_file, SavedModel};
-use platformer::planner::Planner;
-use platformer::task::MarioTask;
-use platformer::{draw, Level};
 
+use crate::config::COMMAND_LINE;
 use crate::results::create_out_dir;
+use crate::tasks::{Flags, Frame, Plan, Task};
 
-#[derive(Args, Debug)]
-pub struct FramesArgs {
+/// `dagger-lab frames`: which task to play.
+#[derive(clap::Args, Debug)]
+pub struct FramesCommand {
+    /// The task.
     #[command(subcommand)]
-    pub game: FramesGame,
+    pub task: crate::tasks::registry::FramesTask,
 }
 
-#[derive(Subcommand, Debug)]
-pub enum FramesGame {
-    /// The platformer's screen with its HUD (320x256), one frame per decision.
-    Mario(MarioFramesArgs),
-    /// The kart's 800x600 chase view, one frame per steering decision.
-    Kart(KartFramesArgs),
-}
-
+/// The frames of one episode of task `T`.
 #[derive(Args, Debug)]
-pub struct MarioFramesArgs {
-    /// A policy file written by `dagger-lab mario` (default: the planner expert plays).
+pub struct FramesArgs<T: Task> {
+    /// A policy file written by the task's experiment (default: the expert plays).
     #[arg(long)]
     pub policy: Option<PathBuf>,
-    /// Seed of the generated stage (and of a mixture policy's draws).
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(0..=platformer::generator::TOP_DIFFICULTY as i64))]
-    pub difficulty: u32,
-    /// Play this level file instead of a generated stage.
-    #[arg(long)]
-    pub level: Option<PathBuf>,
     /// Decisions to record at most (the episode may end sooner).
-    #[arg(long, default_value_t = 400, value_parser = clap::value_parser!(u32).range(1..=100_000))]
-    pub decisions: u32,
+    // No clap default: derived defaults are shared by every instance of a generic struct, so
+    // the task's default is applied in `run` and shown by `tasks::with_task_defaults`.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    pub decisions: Option<u32>,
     /// Output folder: frame-0000.png, ... and sheet.png.
     #[arg(long)]
     pub out: PathBuf,
+    /// Read the settings from this TOML file, a run's `config.toml` (flags given as well
+    /// override it).
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// The task's settings, as its experiment takes them (the seed picks the episode and a
+    /// mixture policy's draws).
+    #[command(
+        flatten,
+        next_help_heading = "The task's settings (as its experiment takes them)"
+    )]
+    pub settings: T::Flags,
 }
 
-#[derive(Args, Debug)]
-pub struct KartFramesArgs {
-    /// A policy file written by `dagger-lab kart` (default: the pure-pursuit expert drives).
-    #[arg(long)]
-    pub policy: Option<PathBuf>,
-    /// A built-in track (oval, kidney, star) or a track file.
-    #[arg(long, default_value = "star")]
-    pub track: String,
-    /// Seed of a mixture policy's draws.
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
-    /// Steering decisions to record (5 a second).
-    #[arg(long, default_value_t = 50, value_parser = clap::value_parser!(u32).range(1..=100_000))]
-    pub decisions: u32,
-    /// Output folder: frame-0000.png, ... and sheet.png.
-    #[arg(long)]
-    pub out: PathBuf,
-}
-
-pub fn run(args: &FramesArgs) -> Result<()> {
-    match &args.game {
-        FramesGame::Mario(a) => mario_frames(a),
-        FramesGame::Kart(a) => kart_frames(a),
+/// Plays and draws the episode the flags ask for.
+pub fn run<T: Task>(args: &FramesArgs<T>) -> Result<()> {
+    let (mut config, source) = match &args.config {
+        Some(path) => (
+            crate::config::read::<T::Config>(path)?,
+            path.display().to_string(),
+        ),
+        None => (T::Config::default(), COMMAND_LINE.to_string()),
+    };
+    args.settings.apply(&mut config);
+    let plan = Plan::<T>::new(config, &source)?;
+    create_out_dir(&args.out)?;
+    let parts = plan.parts();
+    let seed = plan.train().seed;
+    let mut player = Player::new(&parts.env, args.policy.as_deref(), &parts.expert, seed)?;
+    let mut state = player.start(seed);
+    let mut frames = FrameWriter::new(&args.out);
+    for step in 0..args.decisions.unwrap_or(T::FRAMES_DECISIONS) as usize {
+        frames.push(T::picture(&parts.env, &state)?)?;
+        let action = player.act(&state, step);
+        if parts.env.step(&mut state, action) == Progress::Done {
+            break;
+        }
     }
+    frames.push(T::picture(&parts.env, &state)?)?;
+    let written = frames.finish()?;
+    let report = T::frames_report(&parts.env, &state);
+    println!(
+        "wrote {written} frames of {} {} by {} to {}{}",
+        report.subject,
+        report.verb,
+        player.name(T::EXPERT_NAME),
+        args.out.display(),
+        report.ending
+    );
+    Ok(())
 }
 
 /// Who plays a frames episode: a saved policy (on the features it sees) or the game's expert.
@@ -102,11 +115,12 @@ impl<'a, E: Env> Player<'a, E> {
         })
     }
 
-    /// The episode a frames run plays.
+    /// The episode a frames run plays: the first training episode of `seed` (a stage
+    /// generated from it; the kart at the start line).
     fn start(&self, seed: u64) -> E::State {
         self.env.reset(&EpisodeSpec {
-            split: Split::Test,
-            iteration: 0,
+            split: Split::Train,
+            iteration: 1,
             index: 0,
             seed,
         })
@@ -147,8 +161,6 @@ fn load_policy(path: &Path, env: &impl Env) -> Result<(String, LearnedPolicy<Sav
     }
     Ok((saved.algorithm.clone(), saved.to_policy()))
 }
-
-type Frame = (u32, u32, Vec<u8>);
 
 /// Writes frames as they come (`frame-0000.png`, ...) and keeps a thinning sample of them for
 /// the contact sheet, so a long episode never sits in memory.
@@ -222,70 +234,4 @@ impl FrameWriter<'_> {
             .with_context(|| format!("cannot write {}", path.display()))?;
         Ok(self.written)
     }
-}
-
-fn mario_frames(args: &MarioFramesArgs) -> Result<()> {
-    create_out_dir(&args.out)?;
-    let task = match &args.level {
-        Some(path) => MarioTask::fixed(Level::load(path)?)?,
-        None => MarioTask::generated(args.difficulty),
-    };
-    let planner = Planner::default();
-    let mut player = Player::new(&task, args.policy.as_deref(), &planner, args.seed)?;
-    let mut episode = player.start(args.seed);
-    let mut frames = FrameWriter::new(&args.out);
-    let snapshot = |e: &platformer::task::MarioState| {
-        let image = draw::draw(&e.stage, &e.game);
-        (image.width as u32, image.height as u32, image.pixels)
-    };
-    for step in 0..args.decisions as usize {
-        frames.push(snapshot(&episode))?;
-        let action = player.act(&episode, step);
-        if task.step(&mut episode, action) == Progress::Done {
-            break;
-        }
-    }
-    frames.push(snapshot(&episode))?;
-    let written = frames.finish()?;
-    let stage = &episode.stage;
-    println!(
-        "wrote {} frames of {} played by {} to {}: {} at distance {:.0} of {:.0}",
-        written,
-        stage.level.name,
-        player.name("the planner"),
-        args.out.display(),
-        episode.game.outcome.name(),
-        episode.game.distance(stage),
-        stage.length()
-    );
-    Ok(())
-}
-
-fn kart_frames(args: &KartFramesArgs) -> Result<()> {
-    create_out_dir(&args.out)?;
-    let task = KartTask::new(Track::named_or_file(&args.track)?, 1)?;
-    let expert = PurePursuit::default();
-    let mut player = Player::new(&task, args.policy.as_deref(), &expert, args.seed)?;
-    let mut drive = player.start(args.seed);
-    let (w, h) = render::FRAME;
-    let mut frames = FrameWriter::new(&args.out);
-    for step in 0..args.decisions as usize {
-        let pixels = task
-            .renderer()
-            .render(&task.track, &drive.kart, render::FRAME)?;
-        frames.push((w, h, pixels))?;
-        let action = player.act(&drive, step);
-        task.step(&mut drive, action);
-    }
-    let written = frames.finish()?;
-    println!(
-        "wrote {} frames of {} driven by {} to {} ({}; {} falls)",
-        written,
-        task.track.name,
-        player.name("the expert"),
-        args.out.display(),
-        task.renderer().adapter,
-        drive.kart.falls
-    );
-    Ok(())
 }

@@ -36,13 +36,9 @@ pub struct SweepArgs<T: Task> {
     pub base: ExperimentArgs<T>,
 }
 
-fn axis_of<T: Task>() -> Axis<T::Config> {
-    T::axis().unwrap_or_else(|| panic!("{} is registered for sweeps without an axis", T::NAME))
-}
-
 impl<T: Task> FromArgMatches for SweepArgs<T> {
     fn from_arg_matches(matches: &ArgMatches) -> Result<Self, clap::Error> {
-        let axis = axis_of::<T>();
+        let axis = T::axis();
         Ok(SweepArgs {
             values: matches.get_one::<Vec<String>>(axis.flag).cloned(),
             single_given: matches.contains_id(axis.field),
@@ -58,7 +54,7 @@ impl<T: Task> FromArgMatches for SweepArgs<T> {
 
 impl<T: Task> Args for SweepArgs<T> {
     fn augment_args(command: clap::Command) -> clap::Command {
-        let axis = axis_of::<T>();
+        let axis = T::axis();
         // The sweep's own flag first, as its help shows it.
         ExperimentArgs::<T>::augment_args(
             command.arg(
@@ -90,29 +86,12 @@ struct SweepFile<C> {
 pub struct SweepCommand {
     /// The task.
     #[command(subcommand)]
-    pub game: SweepGame,
-}
-
-/// The tasks that can be swept.
-#[derive(clap::Subcommand, Debug)]
-pub enum SweepGame {
-    /// The Mario experiment at each difficulty (every `mario` flag applies to each).
-    Mario(SweepArgs<crate::tasks::mario::Mario>),
-    /// The kart experiment on each track (every `kart` flag applies to each).
-    Kart(SweepArgs<crate::tasks::kart::Kart>),
-}
-
-/// Runs the sweep of the task named.
-pub fn run_command(command: &SweepCommand) -> Result<()> {
-    match &command.game {
-        SweepGame::Mario(args) => run(args),
-        SweepGame::Kart(args) => run(args),
-    }
+    pub task: crate::tasks::registry::SweepTask,
 }
 
 /// Runs the sweep the flags ask for.
 pub fn run<T: Task>(args: &SweepArgs<T>) -> Result<()> {
-    let axis = axis_of::<T>();
+    let axis = T::axis();
     if args.single_given {
         bail!(
             "sweep {} takes --{}, not --{}",

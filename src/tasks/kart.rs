@@ -5,11 +5,11 @@
 
 use anyhow::Result;
 use clap::Args;
-use kart::{KartTask, PurePursuit, Track};
+use kart::{render, KartState, KartTask, PurePursuit, Track};
 use learners::Ridge;
 use serde::{Deserialize, Serialize};
 
-use super::{Axis, Count, Flags, Parts, Protocol, Task};
+use super::{Axis, Count, Flags, Frame, FramesReport, Parts, Protocol, Task};
 use crate::config;
 
 /// The experiment's settings, as written to `config.toml`.
@@ -97,6 +97,11 @@ pub struct Kart;
 
 impl Task for Kart {
     const NAME: &'static str = "kart";
+    const ABOUT: &'static str = "The paper's kart experiment (learning curves, policies, config)";
+    const SWEEP_ABOUT: &'static str =
+        "The kart experiment on each track (every `kart` flag applies to each)";
+    const FRAMES_ABOUT: &'static str =
+        "The kart's 800x600 chase view, one frame per steering decision";
     const Y_LABEL: &'static str = "falls per lap";
     const TEST_EPISODES: &'static str = "test laps";
     type Config = KartConfig;
@@ -148,8 +153,27 @@ impl Task for Kart {
         format!("Kart, {}", c.track)
     }
 
-    fn axis() -> Option<Axis<KartConfig>> {
-        Some(Axis {
+    const EXPERT_NAME: &'static str = "the expert";
+    const FRAMES_DECISIONS: u32 = 50;
+
+    fn picture(env: &KartTask, state: &KartState) -> Result<Frame> {
+        let (w, h) = render::FRAME;
+        let pixels = env
+            .renderer()
+            .render(&env.track, &state.kart, render::FRAME)?;
+        Ok((w, h, pixels))
+    }
+
+    fn frames_report(env: &KartTask, state: &KartState) -> FramesReport {
+        FramesReport {
+            subject: env.track.name.clone(),
+            verb: "driven",
+            ending: format!(" ({}; {} falls)", env.renderer().adapter, state.kart.falls),
+        }
+    }
+
+    fn axis() -> Axis<KartConfig> {
+        Axis {
             column: "track",
             field: "track",
             flag: "tracks",
@@ -169,6 +193,6 @@ impl Task for Kart {
             x: |_| None,
             x_label: "track (1, 2, ...: the order given)",
             title: |y_label, tracks| format!("final {y_label} by track: {}", tracks.join(", ")),
-        })
+        }
     }
 }

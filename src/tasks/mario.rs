@@ -10,11 +10,11 @@ use clap::Args;
 use learners::{LinearSvm, Solver, SvmParams};
 use platformer::generator::TOP_DIFFICULTY;
 use platformer::planner::Planner;
-use platformer::task::MarioTask;
-use platformer::Level;
+use platformer::task::{MarioState, MarioTask};
+use platformer::{draw, Level};
 use serde::{Deserialize, Serialize};
 
-use super::{Axis, Count, Flags, Parts, Protocol, Task};
+use super::{Axis, Count, Flags, Frame, FramesReport, Parts, Protocol, Task};
 use crate::commands::parse_difficulties;
 use crate::config;
 
@@ -168,6 +168,12 @@ pub struct Mario;
 
 impl Task for Mario {
     const NAME: &'static str = "mario";
+    const ABOUT: &'static str =
+        "The paper's Mario experiment on the platformer (learning curves, policies, config)";
+    const SWEEP_ABOUT: &'static str =
+        "The Mario experiment at each difficulty (every `mario` flag applies to each)";
+    const FRAMES_ABOUT: &'static str =
+        "The platformer's screen with its HUD (320x256), one frame per decision";
     const Y_LABEL: &'static str = "distance travelled";
     const TEST_EPISODES: &'static str = "test stages";
     type Config = MarioConfig;
@@ -260,8 +266,29 @@ impl Task for Mario {
         }
     }
 
-    fn axis() -> Option<Axis<MarioConfig>> {
-        Some(Axis {
+    const EXPERT_NAME: &'static str = "the planner";
+
+    fn picture(_: &MarioTask, state: &MarioState) -> Result<Frame> {
+        let image = draw::draw(&state.stage, &state.game);
+        Ok((image.width as u32, image.height as u32, image.pixels))
+    }
+
+    fn frames_report(_: &MarioTask, state: &MarioState) -> FramesReport {
+        let stage = &state.stage;
+        FramesReport {
+            subject: stage.level.name.clone(),
+            verb: "played",
+            ending: format!(
+                ": {} at distance {:.0} of {:.0}",
+                state.game.outcome.name(),
+                state.game.distance(stage),
+                stage.length()
+            ),
+        }
+    }
+
+    fn axis() -> Axis<MarioConfig> {
+        Axis {
             column: "difficulty",
             field: "difficulty",
             flag: "difficulties",
@@ -282,6 +309,6 @@ impl Task for Mario {
             x: |value| value.parse().ok(),
             x_label: "difficulty",
             title: |y_label, _| format!("{y_label} of the returned policies by difficulty"),
-        })
+        }
     }
 }

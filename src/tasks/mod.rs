@@ -1,7 +1,7 @@
 //! The lab's experiments as one shape: a [`Task`] is a game (its env and expert), a learner and
 //! the settings that make them. Each task is one file here (`mario.rs`, `kart.rs`) and one line
-//! in `main.rs`'s registry; the experiment runner, `sweep` and the help text are written once
-//! over the trait.
+//! in [`registry`]; the experiment runner, `sweep`, `frames` and the help text are written
+//! once over the trait.
 //!
 //! Settings become work in two steps, as linfa's params do: a task's `Config` (what
 //! `config.toml` holds, every field defaulted in its `Default`, the one place defaults live) is
@@ -10,6 +10,7 @@
 
 pub mod kart;
 pub mod mario;
+pub mod registry;
 
 use std::fmt::Debug;
 
@@ -25,6 +26,12 @@ use crate::config::{self, out_of_range};
 pub trait Task: 'static {
     /// The subcommand (`mario`).
     const NAME: &'static str;
+    /// The subcommand's help line.
+    const ABOUT: &'static str;
+    /// `sweep`'s help line for the task.
+    const SWEEP_ABOUT: &'static str;
+    /// `frames`' help line for the task.
+    const FRAMES_ABOUT: &'static str;
     /// What the metric is called on plots (`distance travelled`).
     const Y_LABEL: &'static str;
     /// What a test episode is called in the headline (`test stages`).
@@ -48,10 +55,33 @@ pub trait Task: 'static {
     fn build(config: &Self::Config) -> Result<Parts<Self>>;
     /// The plot's title.
     fn title(config: &Self::Config) -> String;
-    /// What a sweep of this task varies; `None` for a task that is not swept.
-    fn axis() -> Option<Axis<Self::Config>> {
-        None
-    }
+    /// What a sweep of this task varies.
+    fn axis() -> Axis<Self::Config>;
+
+    /// Who the expert is, in reports (`the planner`).
+    const EXPERT_NAME: &'static str;
+    /// Decisions `frames` records unless told.
+    const FRAMES_DECISIONS: u32 = 400;
+    /// A picture of `state`, for `frames`.
+    fn picture(env: &Self::Env, state: &State<Self>) -> Result<Frame>;
+    /// How a `frames` episode stands at its end.
+    fn frames_report(env: &Self::Env, state: &State<Self>) -> FramesReport;
+}
+
+/// A task's live episode state.
+pub type State<T> = <<T as Task>::Env as Env>::State;
+
+/// A picture: width, height and RGBA pixels, row by row.
+pub type Frame = (u32, u32, Vec<u8>);
+
+/// What `frames` says of its episode: "wrote N frames of SUBJECT VERB by WHO to DIR ENDING".
+pub struct FramesReport {
+    /// What was played (the stage's, the track's name).
+    pub subject: String,
+    /// `played`, `driven`.
+    pub verb: &'static str,
+    /// How it ended, with its leading punctuation (`: win at distance 4256 of 4256`).
+    pub ending: String,
 }
 
 /// What a task builds from its settings.
@@ -309,16 +339,22 @@ pub fn with_defaults<T: Task>(mut command: clap::Command) -> clap::Command {
     command
 }
 
-/// The command line with every registered task's defaults in its help (`mario`, and
-/// `sweep mario` where the task is swept).
+/// The command line with task `T`'s defaults in the help of its settings' flags, wherever
+/// they stand: `mario`, `sweep mario`, `frames mario`.
 pub fn with_task_defaults<T: Task>(command: clap::Command) -> clap::Command {
     let command = command.mut_subcommand(T::NAME, with_defaults::<T>);
-    command.mut_subcommand("sweep", |sweep| {
-        if sweep.find_subcommand(T::NAME).is_some() {
-            sweep.mut_subcommand(T::NAME, with_defaults::<T>)
-        } else {
-            sweep
-        }
+    let command = ["sweep", "frames"]
+        .into_iter()
+        .fold(command, |command, parent| {
+            command.mut_subcommand(parent, |c| c.mut_subcommand(T::NAME, with_defaults::<T>))
+        });
+    command.mut_subcommand("frames", |frames| {
+        frames.mut_subcommand(T::NAME, |c| {
+            c.mut_arg("decisions", |arg| {
+                let help = arg.get_help().map(ToString::to_string).unwrap_or_default();
+                arg.help(format!("{help} [default: {}]", T::FRAMES_DECISIONS))
+            })
+        })
     })
 }
 

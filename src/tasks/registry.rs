@@ -1,0 +1,102 @@
+//! The one list of the lab's tasks. Each line makes a task a subcommand of `dagger-lab`, of
+//! `dagger-lab sweep` and of `dagger-lab frames`, with its defaults in their help: adding a
+//! task is a file in `tasks/` and a line here.
+
+use anyhow::Result;
+
+use super::{kart, mario, with_task_defaults, Task};
+use crate::commands::experiment::{self, ExperimentArgs};
+use crate::commands::frames::{self, FramesArgs};
+use crate::commands::sweep::{self, SweepArgs};
+
+/// Writes the subcommand enums and their dispatch for the tasks listed.
+macro_rules! register_tasks {
+    ($($variant:ident => $task:ty),+ $(,)?) => {
+        /// The experiments, one subcommand per task (`dagger-lab mario`).
+        #[derive(clap::Subcommand, Debug)]
+        pub enum TaskCommand {
+            $(
+                #[command(about = <$task as Task>::ABOUT)]
+                #[allow(missing_docs)]
+                $variant(ExperimentArgs<$task>),
+            )+
+        }
+
+        /// The sweeps, one subcommand per task (`dagger-lab sweep mario`).
+        #[derive(clap::Subcommand, Debug)]
+        pub enum SweepTask {
+            $(
+                #[command(about = <$task as Task>::SWEEP_ABOUT)]
+                #[allow(missing_docs)]
+                $variant(SweepArgs<$task>),
+            )+
+        }
+
+        /// The frames, one subcommand per task (`dagger-lab frames mario`).
+        #[derive(clap::Subcommand, Debug)]
+        pub enum FramesTask {
+            $(
+                #[command(about = <$task as Task>::FRAMES_ABOUT)]
+                #[allow(missing_docs)]
+                $variant(FramesArgs<$task>),
+            )+
+        }
+
+        impl TaskCommand {
+            /// Runs the experiment.
+            pub fn run(&self) -> Result<()> {
+                match self {
+                    $(TaskCommand::$variant(args) => experiment::run(args),)+
+                }
+            }
+        }
+
+        impl SweepTask {
+            /// Runs the sweep.
+            pub fn run(&self) -> Result<()> {
+                match self {
+                    $(SweepTask::$variant(args) => sweep::run(args),)+
+                }
+            }
+        }
+
+        impl FramesTask {
+            /// Plays and draws the episode.
+            pub fn run(&self) -> Result<()> {
+                match self {
+                    $(FramesTask::$variant(args) => frames::run(args),)+
+                }
+            }
+        }
+
+        /// The command line with every task's defaults in its help.
+        pub fn with_defaults(command: clap::Command) -> clap::Command {
+            $(let command = with_task_defaults::<$task>(command);)+
+            command
+        }
+
+        /// Every task's subcommand name, as clap spells it, with the task's own name.
+        #[cfg(test)]
+        pub fn names() -> Vec<(String, &'static str)> {
+            vec![$((
+                stringify!($variant).to_lowercase(),
+                <$task as Task>::NAME,
+            )),+]
+        }
+    };
+}
+
+register_tasks! {
+    Mario => mario::Mario,
+    Kart => kart::Kart,
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn every_task_is_called_by_its_name() {
+        for (subcommand, name) in super::names() {
+            assert_eq!(subcommand, name);
+        }
+    }
+}
