@@ -433,3 +433,66 @@ fn sweep_kart_adds_the_track_column() {
     ]);
     assert!(err.contains("--resume takes every setting"), "{err}");
 }
+
+/// Every file a run writes but its timings, as bytes, by name.
+fn run_files(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut files: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_file())
+        .map(|p| {
+            let name = p.file_name().unwrap().to_string_lossy().into_owned();
+            (name, std::fs::read(&p).unwrap())
+        })
+        .collect();
+    files.sort();
+    files
+}
+
+/// The determinism contract, kept by every task at 1, 2 and 3 threads: the kart once broke it
+/// (faer's Cholesky factorisation split its sums by the thread count).
+#[test]
+fn kart_and_mario_runs_are_byte_identical_at_1_2_and_3_threads() {
+    let runs: [(&str, Vec<&str>); 2] = [
+        (
+            "kart",
+            vec![
+                "kart",
+                "--algos",
+                "smile:0.1,dagger",
+                "--iterations",
+                "3",
+                "--track",
+                "oval",
+                "--eval-laps",
+                "2",
+                "--validation-laps",
+                "1",
+            ],
+        ),
+        ("mario", [&["mario"][..], &SMALL_MARIO[..]].concat()),
+    ];
+    for (task, args) in runs {
+        let files = |threads: &str| {
+            let dir = out_dir(&format!("{task}-threads-{threads}"));
+            let mut all = vec!["--threads", threads];
+            all.extend(&args);
+            all.extend(["--out", dir.to_str().unwrap()]);
+            ok(&dagger_lab(&all));
+            run_files(&dir)
+        };
+        let one = files("1");
+        assert!(one.iter().any(|(name, _)| name == "results.csv"));
+        for threads in ["2", "3"] {
+            let other = files(threads);
+            assert_eq!(
+                one.iter().map(|f| &f.0).collect::<Vec<_>>(),
+                other.iter().map(|f| &f.0).collect::<Vec<_>>(),
+                "{task}: the same files"
+            );
+            for ((name, a), (_, b)) in one.iter().zip(&other) {
+                assert!(a == b, "{task}: {name} differs at {threads} threads");
+            }
+        }
+    }
+}

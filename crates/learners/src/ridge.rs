@@ -4,8 +4,10 @@
 //! It keeps the sufficient statistics (`n`, `sum x`, `sum y`, `X^T X`, `X^T y`), so a refit on a
 //! grown aggregate reads only the new rows and solves one `d x d` system.
 
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::cholesky::llt;
 use faer::linalg::matmul::triangular::{self, BlockStructure};
-use faer::{Accum, Mat, Par, Side};
+use faer::{Accum, Mat, Par};
 use imitation::{
     Action, ActionSpace, Dataset, FeatureRow, FeatureSpace, LearnError, Learner, Policy,
 };
@@ -135,10 +137,30 @@ impl RidgeStats {
             centred + if i == j { lambda / 2.0 } else { 0.0 }
         });
         let mut rhs = Mat::<f64>::from_fn(d, 1, |j, _| self.at(d + 1, j) / n - mean[j] * mean_y);
-        let llt = system
-            .llt(Side::Lower)
-            .map_err(|_| LearnerError::NotPositiveDefinite { learner: NAME })?;
-        faer::linalg::solvers::Solve::solve_in_place(&llt, rhs.as_mut());
+        // Sequential on purpose: faer's default parallelism splits the factorisation by the
+        // thread count, and the weights then depend on it in the last bits (which the kart's
+        // laps amplify into different results).
+        let mut lower = system;
+        let mut scratch = MemBuffer::new(llt::factor::cholesky_in_place_scratch::<f64>(
+            d,
+            Par::Seq,
+            Default::default(),
+        ));
+        llt::factor::cholesky_in_place(
+            lower.as_mut(),
+            Default::default(),
+            Par::Seq,
+            MemStack::new(&mut scratch),
+            Default::default(),
+        )
+        .map_err(|_| LearnerError::NotPositiveDefinite { learner: NAME })?;
+        llt::solve::solve_in_place_with_conj(
+            lower.as_ref(),
+            faer::Conj::No,
+            rhs.as_mut(),
+            Par::Seq,
+            MemStack::new(&mut MemBuffer::new(faer::dyn_stack::StackReq::EMPTY)),
+        );
         let weights: Vec<f64> = (0..d).map(|j| rhs[(j, 0)]).collect();
         let bias = mean_y - weights.iter().zip(&mean).map(|(w, m)| w * m).sum::<f64>();
         Ok(RidgeModel { weights, bias })

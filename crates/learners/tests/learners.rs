@@ -581,3 +581,32 @@ fn bad_inputs_are_errors() {
         .unwrap_err();
     assert!(boxed.to_string().contains("ridge: the dataset is empty"));
 }
+
+/// The kart's width: faer's Cholesky factorisation splits its work by the thread count when
+/// left to the global parallelism, and its sums then come out in another order.
+#[test]
+fn ridge_weights_are_bit_identical_at_1_2_and_3_threads() {
+    let (data, _, _) = synthetic::regression(1_600, 1_425, 0.1, 5);
+    let fit = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| Ridge { lambda: 1e-3 }.fit(&data).unwrap())
+    };
+    let one = fit(1);
+    for threads in [2, 3] {
+        let other = fit(threads);
+        let bits = |m: &learners::RidgeModel| -> Vec<u64> {
+            m.weights
+                .iter()
+                .chain([&m.bias])
+                .map(|w| w.to_bits())
+                .collect()
+        };
+        assert!(
+            bits(&one) == bits(&other),
+            "{threads} threads differ from 1"
+        );
+    }
+}
