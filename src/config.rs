@@ -66,6 +66,8 @@ pub struct Resolved<C> {
     pub out: PathBuf,
     /// Whether this goes on with an interrupted run in `out`.
     pub resume: bool,
+    /// Whether a fresh run may replace what the lab wrote in `out` before.
+    pub overwrite: bool,
 }
 
 /// The flags every experiment command has besides its settings.
@@ -80,6 +82,9 @@ pub struct RunFlags {
     /// Output folder: results.csv, curves.png, policy-ALGO.json, config.toml.
     #[arg(long, required_unless_present = "resume")]
     pub out: Option<PathBuf>,
+    /// Write into a folder that is not empty, removing what the lab wrote there before.
+    #[arg(long, conflicts_with = "resume")]
+    pub overwrite: bool,
 }
 
 /// Copies each `Option` field of `$flags` that is set into the same field of `$config`;
@@ -121,6 +126,7 @@ impl RunFlags {
                     source: String::new(),
                     out: dir.clone(),
                     resume: true,
+                    overwrite: false,
                 });
             }
             let (path, text) = crate::experiment::saved_config(dir)?;
@@ -130,6 +136,7 @@ impl RunFlags {
                 source,
                 out: dir.clone(),
                 resume: true,
+                overwrite: false,
             });
         }
         let (mut config, source) = match &self.config {
@@ -146,6 +153,7 @@ impl RunFlags {
             source,
             out,
             resume: false,
+            overwrite: self.overwrite,
         })
     }
 }

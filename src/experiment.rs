@@ -24,17 +24,36 @@ use crate::diagnostics::{
     disagreement_rows, outcome_bars, outcome_rows, time_table, DisagreementRow, OutcomeRow,
 };
 use crate::plot::{learning_curves, XAxis};
-use crate::results::{create_out_dir, write_csv, write_results, ResultRow};
+use crate::results::{claim_out_dir, create_out_dir, write_csv, write_results, ResultRow};
 use crate::tasks::{Plan, Task};
 
 /// The file name of the resolved configuration in an output folder.
 pub const CONFIG_FILE: &str = "config.toml";
+
+/// What a run writes in its folder (names, or `prefix*suffix` patterns): what `--overwrite`
+/// removes.
+pub const RUN_FILES: [&str; 11] = [
+    CONFIG_FILE,
+    "checkpoints",
+    "results.csv",
+    "curves.png",
+    "outcomes.csv",
+    "outcomes.png",
+    "disagreement.csv",
+    EXPERT_FILE,
+    "policy-*.json",
+    "*.partial",
+    "*.partial.png",
+];
 
 /// Where an experiment writes and how it names things.
 pub struct Experiment<'a> {
     pub out: &'a Path,
     /// Keep the checkpoints found in `out` (a resumed run) rather than starting afresh.
     pub resume: bool,
+    /// Starting afresh in a folder that is not empty, remove what the lab wrote there
+    /// (otherwise such a folder is refused).
+    pub overwrite: bool,
     /// The resolved configuration, as TOML.
     pub config_toml: String,
     /// The plot's title and vertical axis.
@@ -53,12 +72,14 @@ pub fn run_plan<T: Task>(
     plan: &Plan<T>,
     out: &Path,
     resume: bool,
+    overwrite: bool,
     progress: bool,
     expert_episodes: usize,
 ) -> Result<Vec<Finished>> {
     let experiment = Experiment {
         out,
         resume,
+        overwrite,
         config_toml: crate::config::write(plan.config()),
         title: T::title(plan.config()),
         y_label: T::Y_LABEL,
@@ -94,10 +115,15 @@ pub fn run_and_report<T: Task>(resolved: crate::config::Resolved<T::Config>) -> 
         source,
         out,
         resume,
+        overwrite,
     } = resolved;
     let started = Instant::now();
-    let plan = Plan::<T>::new(config, &source)?;
-    let finished = run_plan(&plan, &out, resume, true, 0)?;
+    let plan = if resume {
+        Plan::<T>::new(config, &source)?
+    } else {
+        Plan::<T>::fresh(config, &source)?
+    };
+    let finished = run_plan(&plan, &out, resume, overwrite, true, 0)?;
     println!("{}", plan.headline());
     crate::results::print_table(&SUMMARY_HEADER, &summary_table(&finished));
     print_time(&finished, started.elapsed());
@@ -204,8 +230,15 @@ impl Experiment<'_> {
     /// Prepares the folder: a fresh run writes its configuration and drops old checkpoints; a
     /// resumed one checks that the configuration is the one saved there.
     fn prepare(&self) -> Result<()> {
-        create_out_dir(self.out)?;
         let config = self.out.join(CONFIG_FILE);
+        if !self.resume {
+            let again = format!(
+                "give --resume {} to go on with the run there",
+                self.out.display()
+            );
+            claim_out_dir(self.out, &RUN_FILES, self.overwrite, &again)?;
+        }
+        create_out_dir(self.out)?;
         if self.resume {
             let (_, saved) = saved_config(self.out)?;
             if saved != self.config_toml {
@@ -215,11 +248,6 @@ impl Experiment<'_> {
                 );
             }
         } else {
-            let checkpoints = self.out.join("checkpoints");
-            if checkpoints.exists() {
-                std::fs::remove_dir_all(&checkpoints)
-                    .with_context(|| format!("cannot clear {}", checkpoints.display()))?;
-            }
             imitation::files::write_atomically(&config, self.config_toml.as_bytes())
                 .with_context(|| format!("cannot write {}", config.display()))?;
         }
@@ -278,33 +306,22 @@ impl Experiment<'_> {
                 && companion(&checkpoint, "outcomes").exists()
                 && companion(&checkpoint, "disagreement").exists()
             {
-                let rows = read_checkpoint(&checkpoint)?;
-                let selected = model_file::load_policy(&policy)?;
-                if selected.algorithm != name {
-                    bail!(
-                        "{}: holds a policy of {}, not {name}",
-                        policy.display(),
-                        selected.algorithm
-                    );
+                // A checkpoint that does not read back (a write cut short by an older version,
+                // a file edited by hand) is unfinished work: the algorithm trains again.
+                match kept(&name, &checkpoint, &policy) {
+                    Ok(done) => {
+                        finished.push(done);
+                        up_to_date = false;
+                        if self.progress {
+                            eprintln!(
+                                "{name}: finished before, kept from {}",
+                                checkpoint.display()
+                            );
+                        }
+                        continue;
+                    }
+                    Err(e) => eprintln!("{name}: {e:#}; training it again"),
                 }
-                let selected_iteration = selected_iteration_of(&rows, &checkpoint)?;
-                finished.push(Finished {
-                    algo: name,
-                    rows,
-                    outcomes: read_rows(&companion(&checkpoint, "outcomes"))?,
-                    disagreement: read_rows(&companion(&checkpoint, "disagreement"))?,
-                    time: None,
-                    selected_iteration,
-                });
-                up_to_date = false;
-                if self.progress {
-                    eprintln!(
-                        "{}: finished before, kept from {}",
-                        finished.last().expect("pushed").algo,
-                        checkpoint.display()
-                    );
-                }
-                continue;
             }
             let bar = self.bar(&name, config.iterations);
             let started = Instant::now();
@@ -409,6 +426,28 @@ impl Experiment<'_> {
         }
         Ok(())
     }
+}
+
+/// An algorithm finished before, read back from its checkpoint and policy.
+fn kept(name: &str, checkpoint: &Path, policy: &Path) -> Result<Finished> {
+    let rows = read_checkpoint(checkpoint)?;
+    let selected = model_file::load_policy(policy)?;
+    if selected.algorithm != name {
+        bail!(
+            "{}: holds a policy of {}, not {name}",
+            policy.display(),
+            selected.algorithm
+        );
+    }
+    let selected_iteration = selected_iteration_of(&rows, checkpoint)?;
+    Ok(Finished {
+        algo: name.to_string(),
+        rows,
+        outcomes: read_rows(&companion(checkpoint, "outcomes"))?,
+        disagreement: read_rows(&companion(checkpoint, "disagreement"))?,
+        time: None,
+        selected_iteration,
+    })
 }
 
 fn selected_path(checkpoint: &Path) -> PathBuf {

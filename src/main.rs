@@ -19,9 +19,13 @@ use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
     about = "DAgger and its baselines on simulators written in Rust"
 )]
 struct Cli {
-    /// Worker threads for roll-outs (0: one per core). Results do not depend on it.
+    /// Worker threads for roll-outs (0: one per core; at most 4 a core unless
+    /// --allow-many-threads). Results do not depend on it.
     #[arg(long, global = true, default_value_t = 0)]
     threads: usize,
+    /// Allow --threads above 4 a core.
+    #[arg(long, global = true)]
+    allow_many_threads: bool,
     #[command(subcommand)]
     command: Command,
 }
@@ -65,6 +69,14 @@ fn command() -> clap::Command {
 
 fn run() -> Result<()> {
     let cli = Cli::from_arg_matches(&command().get_matches()).unwrap_or_else(|e| e.exit());
+    let cores = std::thread::available_parallelism().map_or(1, usize::from);
+    if cli.threads > 4 * cores && !cli.allow_many_threads {
+        anyhow::bail!(
+            "--threads {} is more than 4 a core on this machine ({cores} cores): threads past \
+             the cores only cost memory; give --allow-many-threads to insist",
+            cli.threads
+        );
+    }
     rayon::ThreadPoolBuilder::new()
         .num_threads(cli.threads)
         .build_global()

@@ -59,6 +59,60 @@ pub fn create_out_dir(dir: &Path) -> Result<()> {
         .with_context(|| format!("cannot create the output folder {}", dir.display()))
 }
 
+/// Whether a file name matches a pattern of [`claim_out_dir`]: a name, or `prefix*suffix`.
+fn matches(name: &str, pattern: &str) -> bool {
+    match pattern.split_once('*') {
+        Some((prefix, suffix)) => {
+            name.len() >= prefix.len() + suffix.len()
+                && name.starts_with(prefix)
+                && name.ends_with(suffix)
+        }
+        None => name == pattern,
+    }
+}
+
+/// Makes `dir` the output folder of a fresh run, so that no file of an earlier run stays
+/// beside the new ones: a missing or empty folder is created; a folder with anything in it is
+/// refused (`again` says how to go on with the run there) unless `overwrite`, which removes
+/// what the lab writes there (`ours`: names or `prefix*suffix` patterns) and keeps the rest.
+pub fn claim_out_dir(dir: &Path, ours: &[&str], overwrite: bool, again: &str) -> Result<()> {
+    let entries: Vec<std::fs::DirEntry> = match std::fs::read_dir(dir) {
+        Ok(entries) => entries
+            .collect::<std::io::Result<_>>()
+            .with_context(|| format!("cannot read {}", dir.display()))?,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Vec::new(),
+        Err(e) => return Err(e).with_context(|| format!("cannot read {}", dir.display())),
+    };
+    if !entries.is_empty() && !overwrite {
+        let mut names: Vec<String> = entries
+            .iter()
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        let shown = names.iter().take(3).cloned().collect::<Vec<_>>().join(", ");
+        let more = if names.len() > 3 { ", ..." } else { "" };
+        anyhow::bail!(
+            "{} is not empty ({shown}{more}): {again}, or give --overwrite to replace what the \
+             lab wrote there",
+            dir.display()
+        );
+    }
+    for entry in entries {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if !ours.iter().any(|p| matches(&name, p)) {
+            continue;
+        }
+        let path = entry.path();
+        let removed = if path.is_dir() {
+            std::fs::remove_dir_all(&path)
+        } else {
+            std::fs::remove_file(&path)
+        };
+        removed.with_context(|| format!("cannot remove {}", path.display()))?;
+    }
+    create_out_dir(dir)
+}
+
 /// Writes serialisable rows as CSV with a header line to `path`, through a file beside it that
 /// is renamed into place, so an interrupted write never leaves half a file.
 pub fn write_csv<T: Serialize>(path: &Path, rows: &[T]) -> Result<PathBuf> {

@@ -177,13 +177,16 @@ pub struct LearnerBenchArgs {
     /// Fits per shape; the median time is reported.
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..))]
     pub repeats: u32,
-    /// Divide every n by this (for a quick look; the quoted figures use 1).
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+    /// Divide every n by this, 1 to 100 (for a quick look; the quoted figures use 1).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=100))]
     pub shrink: u64,
-    /// Only these shapes (ridge, ridge-refit, svm-sparse-4, ovo-26), comma-separated.
-    #[arg(long, value_delimiter = ',')]
+    /// Only these shapes, comma-separated.
+    #[arg(long, value_delimiter = ',', value_parser = clap::builder::PossibleValuesParser::new(SHAPES))]
     pub only: Vec<String>,
 }
+
+/// The shapes `bench learners` times.
+const SHAPES: [&str; 4] = ["ridge", "ridge-refit", "svm-sparse-4", "ovo-26"];
 
 pub fn run(args: &BenchArgs) -> Result<()> {
     match &args.what {

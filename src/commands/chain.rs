@@ -20,18 +20,19 @@ pub struct ChainArgs {
         default_value = "sup,dagger,dagger:0.5,smile:0.1,searn:0.4,searn:1,forward"
     )]
     pub algos: Vec<Algorithm>,
-    /// Length of the chain.
-    #[arg(long, default_value_t = 40, value_parser = clap::value_parser!(u32).range(1..))]
+    /// Length of the chain, 1 to 10000.
+    #[arg(long, default_value_t = 40, value_parser = clap::value_parser!(u32).range(1..=10_000))]
     pub horizon: u32,
     #[arg(long, default_value_t = 0.005, value_parser = super::theory::parse_epsilon)]
     pub epsilon: f64,
-    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..))]
+    /// Training iterations, 1 to 1000.
+    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..=1_000))]
     pub iterations: u32,
-    /// Labelled states collected per iteration.
-    #[arg(long, default_value_t = 20_000, value_parser = clap::value_parser!(u64).range(1..))]
+    /// Labelled states collected per iteration, 1 to 10000000.
+    #[arg(long, default_value_t = 20_000, value_parser = clap::value_parser!(u64).range(1..=10_000_000))]
     pub points: u64,
-    /// Test episodes for each iteration's policy.
-    #[arg(long, default_value_t = 4_000, value_parser = clap::value_parser!(u64).range(2..))]
+    /// Test episodes for each iteration's policy, 2 to 1000000.
+    #[arg(long, default_value_t = 4_000, value_parser = clap::value_parser!(u64).range(2..=1_000_000))]
     pub test_episodes: u64,
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -41,8 +42,9 @@ pub struct ChainArgs {
 }
 
 pub fn run(args: &ChainArgs) -> Result<()> {
-    create_out_dir(&args.out)?;
+    crate::tasks::refuse_repeats(&args.algos, "--algos")?;
     let chain = Chain::new(args.horizon, args.epsilon)?;
+    create_out_dir(&args.out)?;
     let config = TrainConfig {
         iterations: args.iterations,
         budget: Budget::Points(args.points as usize),

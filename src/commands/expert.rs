@@ -89,7 +89,6 @@ fn play(planner: &Planner, stage: Stage, seed: u64, difficulty: u32) -> Played {
 }
 
 fn mario(args: &MarioExpertArgs) -> Result<()> {
-    create_out_dir(&args.out)?;
     let planner = Planner {
         budget: args.budget as usize,
         ..Planner::default()
@@ -107,6 +106,7 @@ fn mario(args: &MarioExpertArgs) -> Result<()> {
         }
         jobs
     };
+    create_out_dir(&args.out)?;
     let played: Vec<Played> = jobs
         .into_par_iter()
         .map(|(stage, seed, d)| play(&planner, stage, seed, d))

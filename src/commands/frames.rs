@@ -12,7 +12,7 @@ use kart::render;
 use learners::{model_file, SavedModel};
 
 use crate::config::COMMAND_LINE;
-use crate::results::create_out_dir;
+use crate::results::claim_out_dir;
 use crate::tasks::{Flags, Frame, Plan, Task};
 
 /// `dagger-lab frames`: which task to play.
@@ -37,6 +37,9 @@ pub struct FramesArgs<T: Task> {
     /// Output folder: frame-0000.png, ... and sheet.png.
     #[arg(long)]
     pub out: PathBuf,
+    /// Write into a folder that is not empty, removing the frames written there before.
+    #[arg(long)]
+    pub overwrite: bool,
     /// Read the settings from this TOML file, a run's `config.toml` (flags given as well
     /// override it).
     #[arg(long)]
@@ -61,10 +64,15 @@ pub fn run<T: Task>(args: &FramesArgs<T>) -> Result<()> {
     };
     args.settings.apply(&mut config);
     let plan = Plan::<T>::new(config, &source)?;
-    create_out_dir(&args.out)?;
     let parts = plan.parts();
     let seed = plan.train().seed;
     let mut player = Player::new(&parts.env, args.policy.as_deref(), &parts.expert, seed)?;
+    claim_out_dir(
+        &args.out,
+        &["frame-*.png", "sheet.png", "*.partial"],
+        args.overwrite,
+        "choose another folder",
+    )?;
     let mut state = player.start(seed);
     let mut frames = FrameWriter::new(&args.out);
     for step in 0..args.decisions.unwrap_or(T::FRAMES_DECISIONS) as usize {
@@ -145,17 +153,20 @@ impl<'a, E: Env> Player<'a, E> {
 /// A saved policy, checked to fit the game's features and actions.
 fn load_policy(path: &Path, env: &impl Env) -> Result<(String, LearnedPolicy<SavedModel>)> {
     let saved = model_file::load_policy(path)?;
-    let dim = env.feature_space().dim();
+    let (dim, actions) = (env.feature_space().dim(), env.action_space());
     for (_, model) in saved.to_policy().models() {
-        let found = match model {
-            SavedModel::Ridge(m) => m.weights.len(),
-            SavedModel::LinearSvm(m) => m.outputs.first().map_or(0, |o| o.weights.len()),
-            SavedModel::Multiclass(m) => m.dim,
-        };
+        let found = model.features();
         if found != dim {
             anyhow::bail!(
                 "{}: a model of {found} features, this game has {dim} (a policy of another game?)",
                 path.display()
+            );
+        }
+        if model.action_space() != actions {
+            anyhow::bail!(
+                "{}: a model that chooses {:?}, this game takes {actions:?}",
+                path.display(),
+                model.action_space()
             );
         }
     }

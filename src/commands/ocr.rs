@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use clap::Args;
-use imitation::{Algorithm, Budget, Summary, TrainConfig};
+use imitation::{Algorithm, Budget, Split, Summary, TrainConfig};
 use learners::{Multiclass, Reduction, Solver, SvmParams};
 use ocr::{OcrTask, TrueLabel};
 use rayon::prelude::*;
@@ -125,7 +125,7 @@ fn run_fold(
 }
 
 pub fn run(args: &OcrArgs) -> Result<()> {
-    create_out_dir(&args.out)?;
+    crate::tasks::refuse_repeats(&args.algos, "--algos")?;
     let started = Instant::now();
     let letters = Arc::new(ocr::load(&args.data)?);
     eprintln!(
@@ -134,6 +134,21 @@ pub fn run(args: &OcrArgs) -> Result<()> {
         letters.words.len(),
         letters.letter_count()
     );
+    // A fold with no test words (or nothing left to train on) would score NaN.
+    for fold in 0..args.folds {
+        let task = OcrTask::fold(Arc::clone(&letters), fold, true);
+        for (split, what) in [(Split::Test, "test"), (Split::Train, "training")] {
+            if task.letters_in(split) == 0 {
+                anyhow::bail!(
+                    "{}: fold {fold} has no {what} letters (--folds {} needs words in folds 0 to {})",
+                    args.data.display(),
+                    args.folds,
+                    args.folds - 1
+                );
+            }
+        }
+    }
+    create_out_dir(&args.out)?;
     let mut rows = Vec::new();
     let mut table = Vec::new();
     for algo in &args.algos {

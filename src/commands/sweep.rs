@@ -14,7 +14,7 @@ use super::experiment::ExperimentArgs;
 use crate::config;
 use crate::experiment::{expert_reference, run_plan};
 use crate::plot::{learning_curves, XAxis};
-use crate::results::{create_out_dir, print_table, ResultRow};
+use crate::results::{claim_out_dir, print_table, ResultRow};
 use crate::tasks::{Axis, Plan, Task};
 
 /// Test episodes the expert plays (at most) in each experiment of a sweep, for the reference
@@ -121,7 +121,6 @@ fn sweep<T: Task>(
 ) -> Result<()> {
     let (column, y_label) = (axis.column, T::Y_LABEL);
     let out = &resolved.out;
-    create_out_dir(out)?;
     let sweep_path = out.join(SWEEP_FILE);
     let (points, base, source) = if resolved.resume {
         let source = sweep_path.display().to_string();
@@ -134,6 +133,26 @@ fn sweep<T: Task>(
             points,
             base: resolved.config,
         };
+        // Every experiment of the sweep is checked before anything is written.
+        for point in &file.points {
+            let mut config = file.base.clone();
+            (axis.set)(&mut config, point)?;
+            Plan::<T>::new(config, &resolved.source)?;
+        }
+        let mut ours = vec![
+            SWEEP_FILE,
+            "results.csv",
+            "final.png",
+            "*.partial",
+            "*.partial.png",
+        ];
+        let sub_folders = format!("{column}-*");
+        ours.push(&sub_folders);
+        let again = format!(
+            "give --resume {} to go on with the sweep there",
+            out.display()
+        );
+        claim_out_dir(out, &ours, resolved.overwrite, &again)?;
         imitation::files::write_atomically(&sweep_path, config::write(&file).as_bytes())
             .with_context(|| format!("cannot write {}", sweep_path.display()))?;
         (file.points, file.base, resolved.source)
@@ -146,12 +165,19 @@ fn sweep<T: Task>(
     for (k, point) in points.iter().enumerate() {
         let mut config = base.clone();
         (axis.set)(&mut config, point)?;
-        let plan = Plan::<T>::new(config, &source)?;
         let dir = sub_folder(out, column, k, point);
         let resume = resolved.resume && dir.join(crate::experiment::CONFIG_FILE).exists();
+        // A resumed experiment runs on the settings it saved, its input files' hashes included.
+        let plan = if resume {
+            let (path, text) = crate::experiment::saved_config(&dir)?;
+            Plan::<T>::new(config::parse(&text, &path.display().to_string())?, &source)?
+        } else {
+            Plan::<T>::fresh(config, &source)?
+        };
         eprintln!("{column} {point}: {}", dir.display());
         let expert_episodes = (T::protocol(plan.config()).test.value as usize).min(EXPERT_EPISODES);
-        let finished = run_plan(&plan, &dir, resume, true, expert_episodes)?;
+        // The sweep owns its sub-folders: one without a configuration starts afresh.
+        let finished = run_plan(&plan, &dir, resume, true, true, expert_episodes)?;
         // The plot's x rides in `iteration`: the difficulty, or the track's place (from 1).
         let x = (axis.x)(point).unwrap_or(k as u32 + 1);
         for f in &finished {

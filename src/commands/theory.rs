@@ -12,20 +12,20 @@ use crate::results::{create_out_dir, print_table, write_csv};
 
 #[derive(Args, Debug)]
 pub struct TheoryArgs {
-    /// Horizons T to measure, comma-separated.
-    #[arg(long, value_delimiter = ',', default_value = "10,20,40,80", value_parser = clap::value_parser!(u32).range(1..))]
+    /// Horizons T to measure, comma-separated, each 1 to 10000.
+    #[arg(long, value_delimiter = ',', default_value = "10,20,40,80", value_parser = clap::value_parser!(u32).range(1..=10_000))]
     pub horizons: Vec<u32>,
     /// Probability that the hidden bit flips at a step (the supervised learner's error rate).
     #[arg(long, default_value_t = 0.002, value_parser = parse_epsilon)]
     pub epsilon: f64,
-    /// Training iterations.
-    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..))]
+    /// Training iterations, 1 to 1000.
+    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..=1_000))]
     pub iterations: u32,
-    /// Episodes of data per iteration.
-    #[arg(long, default_value_t = 2_000, value_parser = clap::value_parser!(u64).range(1..))]
+    /// Episodes of data per iteration, 1 to 1000000.
+    #[arg(long, default_value_t = 2_000, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
     pub episodes: u64,
-    /// Test episodes for each returned policy.
-    #[arg(long, default_value_t = 40_000, value_parser = clap::value_parser!(u64).range(2..))]
+    /// Test episodes for each returned policy, 2 to 10000000.
+    #[arg(long, default_value_t = 40_000, value_parser = clap::value_parser!(u64).range(2..=10_000_000))]
     pub test_episodes: u64,
     #[arg(long, default_value_t = 1)]
     pub seed: u64,

@@ -20,6 +20,9 @@ pub struct KartConfig {
     pub iterations: u32,
     /// A built-in track (oval, kidney, star) or a track file.
     pub track: String,
+    /// A track file's content hash, recorded when the run started (resuming refuses a track
+    /// that has changed since).
+    pub track_hash: Option<String>,
     /// Laps of training data per iteration.
     pub train_laps: u64,
     /// Test laps for every iteration's policy, each from a seeded start.
@@ -36,6 +39,7 @@ impl Default for KartConfig {
             algos: ["sup", "smile:0.1", "dagger"].map(String::from).to_vec(),
             iterations: 20,
             track: "star".into(),
+            track_hash: None,
             train_laps: 1,
             eval_laps: 6,
             validation_laps: 2,
@@ -74,6 +78,10 @@ pub struct KartFlags {
 
 impl Flags<KartConfig> for KartFlags {
     fn apply(&self, c: &mut KartConfig) -> bool {
+        if self.track.is_some() {
+            // Another track than a configuration's: its recorded hash no longer applies.
+            c.track_hash = None;
+        }
         config::overlay!(
             self,
             c,
@@ -125,6 +133,14 @@ impl Task for Kart {
     }
 
     fn check(c: &KartConfig, source: &str) -> Result<()> {
+        if c.track.trim().is_empty() {
+            return Err(config::out_of_range(
+                source,
+                "track",
+                "a built-in track (oval, kidney, star) or a track file",
+                "nothing",
+            ));
+        }
         if !(c.ridge_lambda.is_finite() && c.ridge_lambda > 0.0) {
             return Err(config::out_of_range(
                 source,
@@ -137,6 +153,10 @@ impl Task for Kart {
     }
 
     fn build(c: &KartConfig) -> Result<Parts<Kart>> {
+        if let Some(hash) = &c.track_hash {
+            imitation::files::read_pinned(std::path::Path::new(&c.track), Some(hash))
+                .map_err(anyhow::Error::msg)?;
+        }
         let track = Track::named_or_file(&c.track)?;
         let mut env = KartTask::new(track, 1)?;
         env.random_starts = true;
@@ -147,6 +167,16 @@ impl Task for Kart {
                 lambda: c.ridge_lambda,
             },
         })
+    }
+
+    fn pin_inputs(c: &mut KartConfig) -> Result<()> {
+        // A file that is missing is left for `build`, which says what the built-in tracks are.
+        if !is_built_in(&c.track) && std::path::Path::new(&c.track).is_file() {
+            let (path, hash) = super::pin(std::path::Path::new(&c.track))?;
+            c.track = path.display().to_string();
+            c.track_hash = Some(hash);
+        }
+        Ok(())
     }
 
     fn title(c: &KartConfig) -> String {
@@ -187,7 +217,7 @@ impl Task for Kart {
                     .collect()
             },
             set: |c, value| {
-                c.track = value.to_string();
+                (c.track, c.track_hash) = (value.to_string(), None);
                 Ok(())
             },
             x: |_| None,
@@ -195,4 +225,11 @@ impl Task for Kart {
             title: |y_label, tracks| format!("final {y_label} by track: {}", tracks.join(", ")),
         }
     }
+}
+
+/// Whether `track` names a built-in track rather than a file.
+fn is_built_in(track: &str) -> bool {
+    kart::track::BUILT_IN_TRACKS
+        .iter()
+        .any(|(name, _)| *name == track)
 }

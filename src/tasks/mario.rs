@@ -50,6 +50,9 @@ pub struct MarioConfig {
     pub seed: u64,
     /// A level file to play instead of generated stages.
     pub level: Option<PathBuf>,
+    /// The level file's content hash, recorded when the run started (resuming refuses a
+    /// level that has changed since).
+    pub level_hash: Option<String>,
     pub svm_lambda: f64,
     /// Start each SVM fit on a grown aggregate from the last fit's weights (SGD only).
     pub svm_warm_start: bool,
@@ -76,6 +79,7 @@ impl Default for MarioConfig {
             time_limit: 60,
             seed: 1,
             level: None,
+            level_hash: None,
             svm_lambda: 1e-4,
             svm_warm_start: false,
             svm_solver: SvmSolver::Dual,
@@ -135,10 +139,10 @@ pub struct MarioFlags {
 
 impl Flags<MarioConfig> for MarioFlags {
     fn apply(&self, c: &mut MarioConfig) -> bool {
-        let level = self
-            .level
-            .as_ref()
-            .inspect(|level| c.level = Some((*level).clone()));
+        let level = self.level.as_ref().inspect(|level| {
+            // Another level than a configuration's: its recorded hash no longer applies.
+            (c.level, c.level_hash) = (Some((*level).clone()), None);
+        });
         config::overlay!(
             self,
             c,
@@ -230,7 +234,12 @@ impl Task for Mario {
 
     fn build(c: &MarioConfig) -> Result<Parts<Mario>> {
         let mut env = match &c.level {
-            Some(path) => MarioTask::fixed(Level::load(path)?)?,
+            Some(path) => {
+                let bytes = imitation::files::read_pinned(path, c.level_hash.as_deref())
+                    .map_err(anyhow::Error::msg)?;
+                let text = String::from_utf8_lossy(&bytes);
+                MarioTask::fixed(Level::parse(&text, &path.display().to_string())?)?
+            }
             None => MarioTask::generated(c.difficulty),
         };
         env.set_time_limit(c.time_limit)?;
@@ -257,6 +266,14 @@ impl Task for Mario {
             expert,
             learner,
         })
+    }
+
+    fn pin_inputs(c: &mut MarioConfig) -> Result<()> {
+        if let Some(level) = c.level.as_ref().filter(|l| l.is_file()) {
+            let (path, hash) = super::pin(level)?;
+            (c.level, c.level_hash) = (Some(path), Some(hash));
+        }
+        Ok(())
     }
 
     fn title(c: &MarioConfig) -> String {

@@ -51,8 +51,14 @@ pub trait Task: 'static {
     fn protocol(config: &Self::Config) -> Protocol<'_>;
     /// Checks the settings that are this task's own, naming `source` in errors.
     fn check(config: &Self::Config, source: &str) -> Result<()>;
-    /// The env, expert and learner of checked settings.
+    /// The env, expert and learner of checked settings (refusing input files whose content
+    /// is not the one [`Task::pin_inputs`] recorded).
     fn build(config: &Self::Config) -> Result<Parts<Self>>;
+    /// Makes a fresh run's input files (a level, a track) safe to resume from: their paths
+    /// absolute and their contents' hashes recorded in the settings.
+    fn pin_inputs(_config: &mut Self::Config) -> Result<()> {
+        Ok(())
+    }
     /// The plot's title.
     fn title(config: &Self::Config) -> String;
     /// What a sweep of this task varies.
@@ -188,6 +194,13 @@ impl<T: Task> Plan<T> {
         })
     }
 
+    /// Checks the settings of a fresh run after recording its input files (see
+    /// [`Task::pin_inputs`]); a resumed run uses [`Plan::new`] on the settings it saved.
+    pub fn fresh(mut config: T::Config, source: &str) -> Result<Plan<T>> {
+        T::pin_inputs(&mut config)?;
+        Plan::new(config, source)
+    }
+
     /// The settings it was made from.
     pub fn config(&self) -> &T::Config {
         &self.config
@@ -220,23 +233,22 @@ impl<T: Task> Plan<T> {
     }
 }
 
+/// An input file's path made absolute (so that a resume from another folder finds it) and its
+/// content's hash, for [`Task::pin_inputs`].
+pub fn pin(path: &std::path::Path) -> Result<(std::path::PathBuf, String)> {
+    let absolute = std::path::absolute(path)
+        .map_err(|e| anyhow::anyhow!("{}: cannot resolve the path: {e}", path.display()))?;
+    let bytes = imitation::files::read_pinned(&absolute, None).map_err(anyhow::Error::msg)?;
+    Ok((absolute, imitation::files::content_hash(&bytes)))
+}
+
 /// Checks the shared settings; returns the typed algorithms.
 fn check_protocol(p: &Protocol, source: &str) -> Result<Vec<Algorithm>> {
     if p.algos.is_empty() {
         return Err(out_of_range(source, "algos", "a non-empty list", "[]"));
     }
     let algos = parse_algos(p.algos, source)?;
-    let mut seen = std::collections::HashSet::new();
-    if let Some(twice) = algos
-        .iter()
-        .map(Algorithm::to_string)
-        .find(|a| !seen.insert(a.clone()))
-    {
-        return Err(anyhow::anyhow!(
-            "{}: `{twice}` is given twice (each algorithm runs once)",
-            config::where_set(source, "algos")
-        ));
-    }
+    refuse_repeats(&algos, &config::where_set(source, "algos"))?;
     if !(1..=1_000).contains(&p.iterations) {
         return Err(out_of_range(
             source,
@@ -279,6 +291,22 @@ fn train_config(p: &Protocol) -> TrainConfig {
             None => Budget::Episodes(0),
         },
         seed: p.seed,
+    }
+}
+
+/// Refuses a list of algorithms that names one twice (both would write the same files);
+/// `setting` names where the list came from.
+pub fn refuse_repeats<A: std::fmt::Display>(algos: &[A], setting: &str) -> Result<()> {
+    let mut seen = std::collections::HashSet::new();
+    match algos
+        .iter()
+        .map(A::to_string)
+        .find(|a| !seen.insert(a.clone()))
+    {
+        Some(twice) => Err(anyhow::anyhow!(
+            "{setting}: `{twice}` is given twice (each algorithm runs once)"
+        )),
+        None => Ok(()),
     }
 }
 

@@ -21,3 +21,28 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     }
     written
 }
+
+/// A fingerprint of a file's content (FNV-1a, 64 bits, as 16 hex digits): what a run records
+/// of its input files so that a resume can tell that one has changed. Not a defence against
+/// anyone forging a file, only against replacing one by mistake.
+pub fn content_hash(bytes: &[u8]) -> String {
+    let hash = bytes.iter().fold(0xcbf2_9ce4_8422_2325_u64, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+    });
+    format!("{hash:016x}")
+}
+
+/// Reads an input file that a run recorded by its [`content_hash`], refusing it if `expected`
+/// is given and the content is no longer the same.
+pub fn read_pinned(path: &Path, expected: Option<&str>) -> Result<Vec<u8>, String> {
+    let bytes = std::fs::read(path).map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+    match expected {
+        Some(hash) if content_hash(&bytes) != hash => Err(format!(
+            "{} has changed since the run recorded it (content hash {hash}, now {}): resume \
+             with the same inputs, or start a new run",
+            path.display(),
+            content_hash(&bytes)
+        )),
+        _ => Ok(bytes),
+    }
+}

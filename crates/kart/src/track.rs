@@ -8,6 +8,12 @@ use std::path::Path;
 pub const SAMPLE_SPACING: f64 = 0.5;
 /// The first line of every track file.
 pub const HEADER: &str = "dagger-lab track 1";
+/// The farthest a control point may lie from the origin along x or y, metres.
+pub const MAX_EXTENT: f64 = 10_000.0;
+/// The most control points a track may have.
+pub const MAX_POINTS: usize = 1_000;
+/// The longest centre line, metres (200,000 samples).
+pub const MAX_LENGTH: f64 = 100_000.0;
 
 /// One control point of the centre line.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -116,6 +122,12 @@ fn catmull_rom(p0: f64, p1: f64, p2: f64, p3: f64, t: f64) -> f64 {
 impl Track {
     /// Builds a track from at least 4 control points.
     pub fn new(name: &str, points: Vec<ControlPoint>, colours: Colours) -> Result<Track, String> {
+        if points.len() > MAX_POINTS {
+            return Err(format!(
+                "a track has at most {MAX_POINTS} control points, found {}",
+                points.len()
+            ));
+        }
         if points.len() < 4 {
             return Err(format!(
                 "a track needs at least 4 control points, found {}",
@@ -156,6 +168,11 @@ impl Track {
         let length = *cumulative.last().expect("non-empty");
         if length < 10.0 {
             return Err(format!("the centre line is only {length:.1} m long"));
+        }
+        if length > MAX_LENGTH {
+            return Err(format!(
+                "the centre line is {length:.0} m long, more than the {MAX_LENGTH:.0} m a track may be"
+            ));
         }
         let count = (length / SAMPLE_SPACING).round() as usize;
         let mut samples = Vec::with_capacity(count);
@@ -288,6 +305,8 @@ impl Track {
             line,
             problem,
         };
+        // A byte-order mark (editors on Windows write one) is not part of the header.
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         let mut lines = text
             .lines()
             .enumerate()
@@ -364,7 +383,14 @@ impl Track {
                     ),
                 ));
             }
-            let any = |_: f64| true;
+            if points.len() == MAX_POINTS {
+                return Err(err(
+                    line,
+                    format!("a track has at most {MAX_POINTS} control points"),
+                ));
+            }
+            let extent = |v: f64| v.abs() <= MAX_EXTENT;
+            let within = "in [-10000, 10000] (metres)";
             let get =
                 |k: usize, field: &str, default: f64, ok: &dyn Fn(f64) -> bool, range: &str| {
                     match cells.get(k) {
@@ -373,8 +399,8 @@ impl Track {
                     }
                 };
             points.push(ControlPoint {
-                x: get(0, "x", 0.0, &any, "")?,
-                y: get(1, "y", 0.0, &any, "")?,
+                x: get(0, "x", 0.0, &extent, within)?,
+                y: get(1, "y", 0.0, &extent, within)?,
                 width: get(2, "width", width, &|w| w > 0.0 && w <= 100.0, "in (0, 100]")?,
                 elevation: get(
                     3,

@@ -25,6 +25,29 @@ pub enum SavedModel {
     Multiclass(MulticlassModel),
 }
 
+impl SavedModel {
+    /// How many features the model reads.
+    pub fn features(&self) -> usize {
+        match self {
+            SavedModel::Ridge(m) => m.weights.len(),
+            SavedModel::LinearSvm(m) => m.outputs.first().map_or(0, |o| o.weights.len()),
+            SavedModel::Multiclass(m) => m.dim,
+        }
+    }
+
+    /// The actions it chooses among: a number, one of its outputs' buttons, one of its classes.
+    pub fn action_space(&self) -> imitation::ActionSpace {
+        use imitation::ActionSpace;
+        match self {
+            SavedModel::Ridge(_) => ActionSpace::Continuous,
+            SavedModel::LinearSvm(m) => {
+                ActionSpace::Buttons(u8::try_from(m.outputs.len()).unwrap_or(u8::MAX))
+            }
+            SavedModel::Multiclass(m) => ActionSpace::Classes(m.classes),
+        }
+    }
+}
+
 #[derive(Serialize, Deserialize)]
 struct Header {
     format: String,

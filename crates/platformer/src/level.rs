@@ -146,6 +146,8 @@ impl Level {
             column,
             problem,
         };
+        // A byte-order mark (editors on Windows write one) is not part of the header.
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         let lines: Vec<&str> = text.lines().map(|l| l.trim_end_matches('\r')).collect();
         if lines.first().map(|l| l.trim()) != Some(HEADER) {
             return Err(err(1, 1, format!("the first line must be `{HEADER}`")));
