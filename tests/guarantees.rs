@@ -1,0 +1,369 @@
+//! The lab's promises against crashes, reused folders and hostile input (README, "Guarantees"):
+//! one regression test per defect found by trying the command line as a new user would.
+
+use std::path::Path;
+use std::process::Command;
+
+mod common;
+use common::{dagger_lab, ok, out_dir, refused};
+
+fn read(path: &Path) -> String {
+    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+const ROOT: &str = env!("CARGO_MANIFEST_DIR");
+
+/// The small Mario run of the end-to-end tests (`extra` may give other algorithms or
+/// iterations).
+fn mario(dir: &Path, extra: &[&str]) -> std::process::Output {
+    let mut args = vec!["mario"];
+    for (flag, default) in [("--algos", "sup,dagger"), ("--iterations", "2")] {
+        if !extra.contains(&flag) {
+            args.extend([flag, default]);
+        }
+    }
+    args.extend([
+        "--points",
+        "60",
+        "--eval-stages",
+        "2",
+        "--validation-stages",
+        "2",
+        "--diagnostic-stages",
+        "0",
+        "--planner-budget",
+        "300",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    args.extend(extra);
+    dagger_lab(&args)
+}
+
+/// Forgets that `algo` finished, as a run killed while training it would have.
+fn cut(dir: &Path, algo: &str) {
+    for file in [
+        format!("checkpoints/{algo}.csv"),
+        format!("checkpoints/{algo}.selected"),
+        format!("policy-{algo}.json"),
+    ] {
+        std::fs::remove_file(dir.join(file)).unwrap();
+    }
+}
+
+#[test]
+fn resuming_refuses_a_track_that_changed_and_works_from_another_folder() {
+    let work = out_dir("changing-track");
+    std::fs::create_dir_all(&work).unwrap();
+    let oval = read(&Path::new(ROOT).join("crates/kart/tracks/oval.txt"));
+    std::fs::write(work.join("mine.txt"), &oval).unwrap();
+    // Started with a relative path, from `work`.
+    let run = work.join("run");
+    let started = Command::new(env!("CARGO_BIN_EXE_dagger-lab"))
+        .current_dir(&work)
+        .args([
+            "kart",
+            "--algos",
+            "sup,dagger",
+            "--iterations",
+            "2",
+            "--track",
+            "mine.txt",
+            "--eval-laps",
+            "2",
+            "--validation-laps",
+            "1",
+            "--out",
+            "run",
+        ])
+        .output()
+        .unwrap();
+    ok(&started);
+    let config = read(&run.join("config.toml"));
+    assert!(config.contains("track_hash = \""), "{config}");
+    let whole = read(&run.join("results.csv"));
+    cut(&run, "dagger");
+    // Resumed from elsewhere: the recorded absolute path still finds the track.
+    ok(&dagger_lab(&["kart", "--resume", run.to_str().unwrap()]));
+    assert_eq!(read(&run.join("results.csv")), whole);
+    // The track edited between the crash and the resume: refused, naming it.
+    cut(&run, "dagger");
+    std::fs::write(work.join("mine.txt"), oval.replace("width = ", "width = 1")).unwrap();
+    let err = refused(&["kart", "--resume", run.to_str().unwrap()]);
+    assert!(
+        err.contains("mine.txt has changed since the run recorded it"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_checkpoint_cut_short_is_trained_again_not_an_error() {
+    let whole = out_dir("mario-uncut");
+    ok(&mario(&whole, &[]));
+    let broken = out_dir("mario-broken-checkpoint");
+    ok(&mario(&broken, &[]));
+    // What a SIGKILL in the middle of writing it left before writes were atomic.
+    std::fs::write(broken.join("checkpoints/dagger.selected"), "").unwrap();
+    std::fs::write(broken.join("checkpoints/sup.csv"), "algo,iter").unwrap();
+    let resumed = dagger_lab(&["mario", "--resume", broken.to_str().unwrap()]);
+    ok(&resumed);
+    let stderr = String::from_utf8_lossy(&resumed.stderr);
+    assert!(
+        stderr.contains("dagger: ") && stderr.contains("training it again"),
+        "{stderr}"
+    );
+    for file in [
+        "results.csv",
+        "policy-sup.json",
+        "policy-dagger.json",
+        "config.toml",
+    ] {
+        assert_eq!(read(&whole.join(file)), read(&broken.join(file)), "{file}");
+    }
+    // No partial file is left anywhere.
+    let partial = std::fs::read_dir(&broken)
+        .unwrap()
+        .chain(std::fs::read_dir(broken.join("checkpoints")).unwrap())
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .find(|name| name.contains("partial"));
+    assert_eq!(partial, None);
+}
+
+#[test]
+fn a_reused_folder_is_refused_and_overwrite_leaves_no_stale_file() {
+    let dir = out_dir("reused");
+    ok(&mario(&dir, &[]));
+    std::fs::write(dir.join("notes.txt"), "mine").unwrap();
+    let err = String::from_utf8_lossy(&mario(&dir, &["--algos", "sup"]).stderr).into_owned();
+    assert!(
+        err.contains("is not empty") && err.contains("--resume") && err.contains("--overwrite"),
+        "{err}"
+    );
+    ok(&mario(&dir, &["--algos", "sup", "--overwrite"]));
+    assert!(
+        !dir.join("policy-dagger.json").exists(),
+        "the old run's policy stayed"
+    );
+    assert!(!dir.join("checkpoints/dagger.csv").exists());
+    assert!(!read(&dir.join("results.csv")).contains("dagger"));
+    assert_eq!(
+        read(&dir.join("notes.txt")),
+        "mine",
+        "what the lab did not write stays"
+    );
+    // Frames: fewer frames into the same folder leave none of the old ones.
+    let frames = out_dir("reused-frames");
+    let args = |n: &'static str| {
+        vec![
+            "frames",
+            "mario",
+            "--decisions",
+            n,
+            "--planner-budget",
+            "300",
+        ]
+    };
+    let mut first = args("6");
+    first.extend(["--out", frames.to_str().unwrap()]);
+    ok(&dagger_lab(&first));
+    let mut again = args("2");
+    again.extend(["--out", frames.to_str().unwrap()]);
+    assert!(refused(&again).contains("is not empty"));
+    again.push("--overwrite");
+    ok(&dagger_lab(&again));
+    assert!(frames.join("frame-0002.png").exists());
+    assert!(
+        !frames.join("frame-0003.png").exists(),
+        "an old frame stayed"
+    );
+}
+
+#[test]
+fn sizes_have_upper_bounds_checked_before_any_work() {
+    let dir = out_dir("unbounded");
+    let out = dir.to_str().unwrap();
+    for (args, flag) in [
+        (vec!["theory", "--episodes", "1000000000000"], "--episodes"),
+        (
+            vec!["chain", "--test-episodes", "1000000000000"],
+            "--test-episodes",
+        ),
+        (vec!["chain", "--points", "1000000000000"], "--points"),
+        (vec!["chain", "--horizon", "100000000"], "--horizon"),
+    ] {
+        let mut all = args.clone();
+        all.extend(["--out", out]);
+        let err = refused(&all);
+        assert!(err.contains(flag), "{args:?}: {err}");
+    }
+    let err = refused(&["--threads", "10000", "chain", "--out", out]);
+    assert!(err.contains("--allow-many-threads"), "{err}");
+    assert!(!dir.exists(), "a refused run created its folder");
+    // Tracks: far coordinates, too many points, a centre line too long.
+    let tracks = out_dir("hostile-tracks");
+    std::fs::create_dir_all(&tracks).unwrap();
+    let square =
+        |side: f64| format!("dagger-lab track 1\n---\n0 0\n{side} 0\n{side} {side}\n0 {side}\n");
+    let many: String = (0..1_001)
+        .map(|k| {
+            let a = k as f64 / 1_001.0 * std::f64::consts::TAU;
+            format!("{:.3} {:.3}\n", 3_000.0 * a.cos(), 3_000.0 * a.sin())
+        })
+        .collect();
+    for (name, text, expected) in [
+        (
+            "far.txt",
+            square(1e308),
+            "line 4: field `x` must be a number in [-10000, 10000]",
+        ),
+        (
+            "huge.txt",
+            square(1e7),
+            "line 4: field `x` must be a number in [-10000, 10000]",
+        ),
+        (
+            "many.txt",
+            format!("dagger-lab track 1\n---\n{many}"),
+            "line 1003: a track has at most 1000 control points",
+        ),
+        (
+            "long.txt",
+            // A zigzag across the whole extent: about 20 x 18 km of centre line.
+            format!(
+                "dagger-lab track 1\n---\n{}",
+                (0..20)
+                    .map(|k| format!("{} {}\n", if k % 2 == 0 { -9000 } else { 9000 }, k * 500))
+                    .collect::<String>()
+            ),
+            "more than the 100000 m a track may be",
+        ),
+    ] {
+        let path = tracks.join(name);
+        std::fs::write(&path, text).unwrap();
+        let err = refused(&[
+            "kart",
+            "--track",
+            path.to_str().unwrap(),
+            "--out",
+            tracks.join("run").to_str().unwrap(),
+        ]);
+        assert!(err.contains(expected), "{name}: {err}");
+    }
+    assert!(!tracks.join("run").exists());
+}
+
+#[test]
+fn nonsense_is_refused_clearly() {
+    let dir = out_dir("nonsense");
+    let out = dir.to_str().unwrap();
+    // The same algorithm twice would train twice into one checkpoint.
+    for task in ["mario", "kart", "chain"] {
+        let err = refused(&[task, "--algos", "sup,dagger,sup", "--out", out]);
+        assert!(err.contains("`sup` is given twice"), "{task}: {err}");
+    }
+    let err = refused(&["kart", "--track", "", "--out", out]);
+    assert!(err.contains("--track must be a built-in track"), "{err}");
+    let err = refused(&["bench", "learners", "--shrink", "1000000000"]);
+    assert!(err.contains("--shrink"), "{err}");
+    let err = refused(&["bench", "learners", "--only", "bogus"]);
+    assert!(
+        err.contains("bogus") && err.contains("ridge-refit"),
+        "{err}"
+    );
+    assert!(!dir.exists(), "a refused run created its folder");
+
+    // A byte-order mark before the header is not an error.
+    let boms = out_dir("boms");
+    std::fs::create_dir_all(&boms).unwrap();
+    let level = read(&Path::new(ROOT).join("levels/flat-run.txt"));
+    std::fs::write(boms.join("level.txt"), format!("\u{feff}{level}")).unwrap();
+    let track = read(&Path::new(ROOT).join("crates/kart/tracks/oval.txt"));
+    std::fs::write(boms.join("track.txt"), format!("\u{feff}{track}")).unwrap();
+    ok(&dagger_lab(&[
+        "frames",
+        "mario",
+        "--level",
+        boms.join("level.txt").to_str().unwrap(),
+        "--decisions",
+        "1",
+        "--planner-budget",
+        "100",
+        "--out",
+        boms.join("frames").to_str().unwrap(),
+    ]));
+    ok(&dagger_lab(&[
+        "bench",
+        "kart",
+        "--frames",
+        "1",
+        "--track",
+        boms.join("track.txt").to_str().unwrap(),
+    ]));
+
+    // A Mario policy file with another number of buttons than the game's 4.
+    let run = out_dir("nonsense-policy");
+    ok(&mario(&run, &["--algos", "sup", "--iterations", "1"]));
+    let policy: serde_json::Value =
+        serde_json::from_str(&read(&run.join("policy-sup.json"))).unwrap();
+    for buttons in [1, 7] {
+        let mut edited = policy.clone();
+        let outputs = edited["policy"]["model"]["outputs"]
+            .as_array_mut()
+            .expect("a linear SVM policy");
+        let first = outputs[0].clone();
+        outputs.clear();
+        outputs.extend(std::iter::repeat_n(first, buttons));
+        let path = run.join(format!("policy-{buttons}.json"));
+        std::fs::write(&path, edited.to_string()).unwrap();
+        let err = refused(&[
+            "frames",
+            "mario",
+            "--policy",
+            path.to_str().unwrap(),
+            "--out",
+            run.join("frames").to_str().unwrap(),
+        ]);
+        assert!(
+            err.contains(&format!(
+                "chooses Buttons({buttons}), this game takes Buttons(4)"
+            )),
+            "{err}"
+        );
+    }
+}
+
+#[test]
+fn an_ocr_fold_without_letters_is_refused_before_it_scores_nan() {
+    let dir = out_dir("ocr-one-fold");
+    std::fs::create_dir_all(&dir).unwrap();
+    // Two words, in folds 0 and 2: `--folds 2` asks for a fold 1 that has no test letters.
+    let pixels = |on: usize| {
+        (0..128)
+            .map(|p| if p == on { "1" } else { "0" })
+            .collect::<Vec<_>>()
+            .join("\t")
+    };
+    let text = format!(
+        "1\ta\t2\t1\t1\t0\t{}\n2\tb\t-1\t1\t2\t0\t{}\n3\tc\t-1\t2\t1\t2\t{}\n",
+        pixels(1),
+        pixels(2),
+        pixels(3)
+    );
+    let data = dir.join("tiny.data");
+    std::fs::write(&data, text).unwrap();
+    let out = dir.join("run");
+    let err = refused(&[
+        "ocr",
+        "--data",
+        data.to_str().unwrap(),
+        "--folds",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        err.contains("tiny.data: fold 1 has no test letters"),
+        "{err}"
+    );
+    assert!(!out.exists(), "a refused run created its folder");
+}
