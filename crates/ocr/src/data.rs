@@ -156,13 +156,18 @@ pub fn parse(reader: impl BufRead, path: &Path) -> Result<Letters, OcrDataError>
     // The previous row's (id, next_id, word_id, position, fold), while its word is unfinished.
     let mut open: Option<(i64, i64, i64, i64, u8)> = None;
     let mut last_line = 0;
-    for (k, text) in reader.lines().enumerate() {
+    for (k, bytes) in reader.split(b'\n').enumerate() {
         let line = k + 1;
         last_line = line;
-        let text = text.map_err(|source| OcrDataError::Io {
+        let mut bytes = bytes.map_err(|source| OcrDataError::Io {
             path: path.to_path_buf(),
             source,
         })?;
+        if bytes.last() == Some(&b'\r') {
+            bytes.pop();
+        }
+        let text = String::from_utf8(bytes)
+            .map_err(|e| format(line, format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to() + 1)))?;
         if text.trim().is_empty() {
             continue;
         }
