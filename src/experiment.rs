@@ -240,6 +240,10 @@ impl Experiment<'_> {
         }
         create_out_dir(self.out)?;
         if self.resume {
+            // What a write cut short left beside its file: never read, rewritten as needed.
+            for dir in [self.out.to_path_buf(), self.out.join("checkpoints")] {
+                claim_stale_partials(&dir)?;
+            }
             let (_, saved) = saved_config(self.out)?;
             if saved != self.config_toml {
                 bail!(
@@ -426,6 +430,21 @@ impl Experiment<'_> {
         }
         Ok(())
     }
+}
+
+/// Removes the partial files (`*.partial`, `*.partial.png`) in `dir`, if it exists.
+fn claim_stale_partials(dir: &Path) -> Result<()> {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Ok(());
+    };
+    for entry in entries.flatten() {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if name.ends_with(".partial") || name.ends_with(".partial.png") {
+            std::fs::remove_file(entry.path())
+                .with_context(|| format!("cannot remove {}", entry.path().display()))?;
+        }
+    }
+    Ok(())
 }
 
 /// An algorithm finished before, read back from its checkpoint and policy.

@@ -131,7 +131,11 @@ fn inputs(valid: &[Vec<u8>], cases: usize, seed: u64) -> impl Iterator<Item = (u
             (0..rng.below(2_000)).map(|_| rng.next() as u8).collect()
         } else {
             let mut bytes = valid[rng.below(valid.len())].clone();
-            let changes = if rng.below(2) == 0 { 1 } else { 1 + rng.below(8) };
+            let changes = if rng.below(2) == 0 {
+                1
+            } else {
+                1 + rng.below(8)
+            };
             for _ in 0..changes {
                 mutate(&mut bytes, &mut rng);
             }
@@ -159,7 +163,8 @@ fn fuzz(
         LARGEST.store(0, Ordering::Relaxed);
         let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| parse(&bytes)));
         let shown = String::from_utf8_lossy(&bytes[..bytes.len().min(300)]).into_owned();
-        let outcome = outcome.unwrap_or_else(|_| panic!("{what}, case {case}: panicked on {shown:?}"));
+        let outcome =
+            outcome.unwrap_or_else(|_| panic!("{what}, case {case}: panicked on {shown:?}"));
         let largest = LARGEST.load(Ordering::Relaxed);
         assert!(
             largest <= MAX_ALLOCATION,
@@ -181,7 +186,10 @@ fn file(path: &str) -> Vec<u8> {
 }
 
 fn levels(cases: usize) {
-    let valid = [file("levels/flat-run.txt"), file("levels/gaps-and-pipes.txt")];
+    let valid = [
+        file("levels/flat-run.txt"),
+        file("levels/gaps-and-pipes.txt"),
+    ];
     fuzz(
         "level",
         &valid,
@@ -225,7 +233,11 @@ fn ocr_letters(cases: usize) {
     let mut id = 1;
     for (word, letters) in ["cat", "dog", "a"].iter().enumerate() {
         for (position, letter) in letters.chars().enumerate() {
-            let next = if position + 1 == letters.len() { -1 } else { id + 1 };
+            let next = if position + 1 == letters.len() {
+                -1
+            } else {
+                id + 1
+            };
             let pixels: Vec<&str> = (0..128)
                 .map(|p| if (p + id as usize) % 5 == 0 { "1" } else { "0" })
                 .collect();

@@ -367,3 +367,123 @@ fn an_ocr_fold_without_letters_is_refused_before_it_scores_nan() {
     );
     assert!(!out.exists(), "a refused run created its folder");
 }
+
+/// Every file under `dir` but partial ones, as bytes, by path relative to `dir`.
+fn tree(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut files = Vec::new();
+    let mut folders = vec![dir.to_path_buf()];
+    while let Some(folder) = folders.pop() {
+        for entry in std::fs::read_dir(&folder).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                folders.push(path);
+                continue;
+            }
+            let name = path.strip_prefix(dir).unwrap().display().to_string();
+            if !name.contains(".partial") {
+                files.push((name, std::fs::read(&path).unwrap()));
+            }
+        }
+    }
+    files.sort();
+    files
+}
+
+/// The crash test: a run killed with SIGKILL at random moments, many times over (the resumes
+/// too), and resumed each time, ends with the files of a run never interrupted.
+#[test]
+fn runs_killed_at_random_moments_resume_to_the_same_files() {
+    let args = |dir: &Path| -> Vec<String> {
+        [
+            "mario",
+            "--algos",
+            "sup,dagger,smile:0.5",
+            "--iterations",
+            "2",
+            "--points",
+            "60",
+            "--eval-stages",
+            "2",
+            "--validation-stages",
+            "2",
+            "--diagnostic-stages",
+            "1",
+            "--planner-budget",
+            "300",
+            "--out",
+            dir.to_str().unwrap(),
+        ]
+        .map(String::from)
+        .to_vec()
+    };
+    let whole = out_dir("crash-whole");
+    let started = std::time::Instant::now();
+    ok(&Command::new(env!("CARGO_BIN_EXE_dagger-lab"))
+        .args(args(&whole))
+        .output()
+        .unwrap());
+    let reference = tree(&whole);
+    let duration = started.elapsed().as_millis() as u64;
+    let mut state = 0x00c4_a54e_u64;
+    let mut random = |below: u64| {
+        state = state
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (state >> 33) % below.max(1)
+    };
+    let (trials, mut kills) = (6, 0);
+    for trial in 0..trials {
+        let dir = out_dir(&format!("crash-{trial}"));
+        // Up to three kills a trial, then a run left to finish.
+        for attempt in 0..=3 {
+            let command = if dir.join("config.toml").exists() {
+                vec![
+                    "mario".to_string(),
+                    "--resume".into(),
+                    dir.display().to_string(),
+                ]
+            } else {
+                // Killed before its configuration was written: the user starts it again.
+                let mut fresh = args(&dir);
+                fresh.push("--overwrite".into());
+                fresh
+            };
+            let mut child = Command::new(env!("CARGO_BIN_EXE_dagger-lab"))
+                .args(&command)
+                .stdout(std::process::Stdio::null())
+                .stderr(std::process::Stdio::piped())
+                .spawn()
+                .unwrap();
+            if attempt < 3 {
+                let wait = random(duration * 12 / 10 + 1);
+                std::thread::sleep(std::time::Duration::from_millis(wait));
+                if child.try_wait().unwrap().is_none() {
+                    child.kill().unwrap(); // SIGKILL on Unix
+                    kills += 1;
+                }
+            }
+            let output = child.wait_with_output().unwrap();
+            if attempt == 3 || output.status.success() {
+                let stderr = String::from_utf8_lossy(&output.stderr);
+                assert!(output.status.success(), "trial {trial}: {stderr}");
+                break;
+            }
+        }
+        let files = tree(&dir);
+        assert_eq!(
+            reference.iter().map(|f| &f.0).collect::<Vec<_>>(),
+            files.iter().map(|f| &f.0).collect::<Vec<_>>(),
+            "trial {trial}: the same files"
+        );
+        for ((name, a), (_, b)) in reference.iter().zip(&files) {
+            assert!(
+                a == b,
+                "trial {trial}: {name} differs from the uninterrupted run's"
+            );
+        }
+    }
+    assert!(
+        kills >= trials,
+        "only {kills} kills landed: the runs finished too fast"
+    );
+}

@@ -166,8 +166,12 @@ pub fn parse(reader: impl BufRead, path: &Path) -> Result<Letters, OcrDataError>
         if bytes.last() == Some(&b'\r') {
             bytes.pop();
         }
-        let text = String::from_utf8(bytes)
-            .map_err(|e| format(line, format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to() + 1)))?;
+        let text = String::from_utf8(bytes).map_err(|e| {
+            format(
+                line,
+                format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to() + 1),
+            )
+        })?;
         if text.trim().is_empty() {
             continue;
         }
