@@ -239,7 +239,13 @@ fn ocr_letters(cases: usize) {
                 id + 1
             };
             let pixels: Vec<&str> = (0..128)
-                .map(|p| if (p + id as usize) % 5 == 0 { "1" } else { "0" })
+                .map(|p| {
+                    if (p + id as usize).is_multiple_of(5) {
+                        "1"
+                    } else {
+                        "0"
+                    }
+                })
                 .collect();
             text += &format!(
                 "{id}\t{letter}\t{next}\t{}\t{}\t{}\t{}\n",
