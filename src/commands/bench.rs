@@ -36,8 +36,8 @@ pub struct PlatformerBenchArgs {
     pub stages: u64,
     #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(0..=platformer::generator::TOP_DIFFICULTY as i64))]
     pub difficulty: u32,
-    /// Timed passes over the recorded games; the median is reported.
-    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..))]
+    /// Timed passes over the recorded games, 1 to 1000; the median is reported.
+    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=1_000))]
     pub repeats: u32,
 }
 
@@ -114,8 +114,8 @@ pub struct KartBenchArgs {
     /// Print one JSON object instead of a table.
     #[arg(long)]
     pub json: bool,
-    /// Frames rendered for each figure (after 10 warm-up frames).
-    #[arg(long, default_value_t = 300, value_parser = clap::value_parser!(u32).range(1..))]
+    /// Frames rendered for each figure, 1 to 100000 (after 10 warm-up frames).
+    #[arg(long, default_value_t = 300, value_parser = clap::value_parser!(u32).range(1..=100_000))]
     pub frames: u32,
     /// A built-in track (oval, kidney, star) or a track file.
     #[arg(long, default_value = "star")]
@@ -174,8 +174,8 @@ pub struct LearnerBenchArgs {
     /// Print one JSON object a line instead of a table.
     #[arg(long)]
     pub json: bool,
-    /// Fits per shape; the median time is reported.
-    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..))]
+    /// Fits per shape, 1 to 1000; the median time is reported.
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=1_000))]
     pub repeats: u32,
     /// Divide every n by this, 1 to 100 (for a quick look; the quoted figures use 1).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=100))]

@@ -51,7 +51,8 @@ pub struct OcrArgs {
     /// Test folds to run (the first K of the 10; each trains on the other 9).
     #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u8).range(1..=10))]
     pub folds: u8,
-    #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u32).range(1..))]
+    /// Training iterations, 1 to 1000.
+    #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u32).range(1..=1_000))]
     pub iterations: u32,
     /// Algorithms, comma-separated.
     #[arg(
@@ -63,8 +64,8 @@ pub struct OcrArgs {
     /// Regularisation of the SVMs.
     #[arg(long, default_value_t = 1e-4, value_parser = parse_positive)]
     pub lambda: f64,
-    /// Most passes of the dual solver per binary SVM.
-    #[arg(long, default_value_t = 1_000, value_parser = clap::value_parser!(u32).range(1..))]
+    /// Most passes of the dual solver per binary SVM, 1 to 100000.
+    #[arg(long, default_value_t = 1_000, value_parser = clap::value_parser!(u32).range(1..=100_000))]
     pub max_passes: u32,
     /// Stopping tolerance of the dual solver (spread of projected gradients; LIBLINEAR's
     /// default is 0.1). 0.5 took 7% longer here for the same accuracy within fold noise.
