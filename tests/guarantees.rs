@@ -455,7 +455,9 @@ fn runs_killed_at_random_moments_resume_to_the_same_files() {
                 .spawn()
                 .unwrap();
             if attempt < 3 {
-                let wait = random(duration * 12 / 10 + 1);
+                // Within the first 60% of an uninterrupted run's time, so that most kills land
+                // however loaded the machine is.
+                let wait = random(duration * 6 / 10 + 1);
                 std::thread::sleep(std::time::Duration::from_millis(wait));
                 if child.try_wait().unwrap().is_none() {
                     child.kill().unwrap(); // SIGKILL on Unix
