@@ -23,7 +23,7 @@ use learners::{model_file, SavedModel, SavedPolicy};
 use crate::diagnostics::{
     disagreement_rows, outcome_bars, outcome_rows, time_table, DisagreementRow, OutcomeRow,
 };
-use crate::plot::{learning_curves, XAxis};
+use crate::plot::{learning_curves, Marks, XAxis};
 use crate::results::{claim_out_dir, create_out_dir, write_csv, write_results, ResultRow};
 use crate::tasks::{Plan, Task};
 
@@ -32,7 +32,9 @@ pub const CONFIG_FILE: &str = "config.toml";
 
 /// What a run writes in its folder (names, or `prefix*suffix` patterns): what `--overwrite`
 /// removes.
-pub const RUN_FILES: [&str; 11] = [
+pub const RUN_FILES: [&str; 13] = [
+    crate::report::REPORT_FILE,
+    crate::report::GIF_FOLDER,
     CONFIG_FILE,
     "checkpoints",
     "results.csv",
@@ -86,17 +88,25 @@ pub fn run_plan<T: Task>(
         progress,
         expert_episodes,
     };
+    let started = Instant::now();
     let parts = plan.parts();
-    experiment.run(
+    let finished = experiment.run(
         &parts.env,
         &parts.expert,
         &parts.learner,
         plan.algos(),
         plan.train(),
-    )
+    )?;
+    let time = time_rows(&finished, started.elapsed());
+    crate::report::write_report(plan, out, &experiment.config_toml, &finished, &time)?;
+    Ok(finished)
 }
 
 const EXPERT_FILE: &str = "expert.csv";
+
+/// Test episodes the expert plays in an experiment, for the curves' reference line (a sweep
+/// plays more: its figure compares the expert across difficulties).
+const REFERENCE_EPISODES: usize = 16;
 
 /// The expert's score on the first test episodes of a run in `out`, if it played them.
 pub fn expert_reference(out: &Path) -> Result<Option<ResultRow>> {
@@ -123,16 +133,25 @@ pub fn run_and_report<T: Task>(resolved: crate::config::Resolved<T::Config>) -> 
     } else {
         Plan::<T>::fresh(config, &source)?
     };
-    let finished = run_plan(&plan, &out, resume, overwrite, true, 0)?;
+    // The expert's level on a few of the test episodes, for the plot's reference line.
+    let expert_episodes = (T::protocol(plan.config()).test.value as usize).min(REFERENCE_EPISODES);
+    let finished = run_plan(&plan, &out, resume, overwrite, true, expert_episodes)?;
     println!("{}", plan.headline());
     crate::results::print_table(&SUMMARY_HEADER, &summary_table(&finished));
-    print_time(&finished, started.elapsed());
+    let time = time_rows(&finished, started.elapsed());
+    if !time.is_empty() {
+        let trained = finished.iter().filter(|f| f.time.is_some()).count();
+        println!("where the time went ({trained} algorithms trained in this run):");
+        crate::results::print_table(&["phase", "seconds"], &time);
+    }
     println!("wrote {}", out.join("results.csv").display());
+    println!("report: {}", out.join(crate::report::REPORT_FILE).display());
     Ok(())
 }
 
-/// Prints where the algorithms trained in this run spent their time.
-pub fn print_time(finished: &[Finished], total: std::time::Duration) {
+/// Where the algorithms trained in this run spent their time, as table rows (none when every
+/// algorithm came from a checkpoint).
+pub fn time_rows(finished: &[Finished], total: std::time::Duration) -> Vec<Vec<String>> {
     let mut time = imitation::TimeSpent::default();
     let mut trained = 0;
     for t in finished.iter().filter_map(|f| f.time.as_ref()) {
@@ -140,10 +159,9 @@ pub fn print_time(finished: &[Finished], total: std::time::Duration) {
         trained += 1;
     }
     if trained == 0 {
-        return;
+        return Vec::new();
     }
-    println!("where the time went ({trained} algorithms trained in this run):");
-    crate::results::print_table(&["phase", "seconds"], &time_table(&time, total));
+    time_table(&time, total)
 }
 
 /// One algorithm's finished run.
@@ -405,12 +423,24 @@ impl Experiment<'_> {
     fn write_outputs(&self, finished: &[Finished]) -> Result<()> {
         let rows: Vec<ResultRow> = finished.iter().flat_map(|f| f.rows.clone()).collect();
         write_results(self.out, &rows)?;
+        let returned: Vec<(String, u32)> = finished
+            .iter()
+            .map(|f| (f.algo.clone(), f.selected_iteration))
+            .collect();
+        let expert = expert_reference(self.out)?;
+        let label = expert
+            .as_ref()
+            .map(|e| format!("expert (first {} test episodes)", e.n));
         learning_curves(
             &self.out.join("curves.png"),
             &rows,
             XAxis::DataPoints,
             &self.title,
             self.y_label,
+            &Marks {
+                returned: &returned,
+                reference: label.as_deref().zip(expert.as_ref().map(|e| e.mean)),
+            },
         )?;
         let outcomes: Vec<OutcomeRow> = finished.iter().flat_map(|f| f.outcomes.clone()).collect();
         if !outcomes.is_empty() {

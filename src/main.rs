@@ -5,7 +5,9 @@ mod commands;
 mod config;
 mod diagnostics;
 mod experiment;
+mod pictures;
 mod plot;
+mod report;
 mod results;
 mod tasks;
 

@@ -40,13 +40,45 @@ pub fn register_font() {
     });
 }
 
-/// Draws `rows` (one series per algorithm, in order of first appearance) to a PNG at `path`.
+/// What a plot marks besides its curves.
+#[derive(Default)]
+pub struct Marks<'a> {
+    /// Each algorithm's returned iteration, drawn as a ring on its curve.
+    pub returned: &'a [(String, u32)],
+    /// A reference level drawn across the plot (the expert's score) and its label.
+    pub reference: Option<(&'a str, f64)>,
+}
+
+/// Axis labels with as many decimals as the span needs (no "2400.0", no "-0.0").
+fn tick_label(value: f64, span: f64) -> String {
+    let decimals = match span {
+        s if s >= 20.0 => 0,
+        s if s >= 2.0 => 1,
+        s if s >= 0.2 => 2,
+        _ => 3,
+    };
+    let text = format!("{value:.decimals$}");
+    // A value rounded to zero from below prints as "-0": the same tick as "0".
+    if text
+        .trim_start_matches('-')
+        .chars()
+        .all(|c| c == '0' || c == '.')
+    {
+        text.trim_start_matches('-').to_string()
+    } else {
+        text
+    }
+}
+
+/// Draws `rows` (one series per algorithm, in order of first appearance) to a PNG at `path`,
+/// with `marks`.
 pub fn learning_curves(
     path: &Path,
     rows: &[ResultRow],
     x_axis: XAxis,
     title: &str,
     y_label: &str,
+    marks: &Marks,
 ) -> Result<()> {
     register_font();
     let mut algos: Vec<&str> = Vec::new();
@@ -64,6 +96,7 @@ pub fn learning_curves(
     let ys: Vec<f64> = rows
         .iter()
         .flat_map(|r| [r.ci_low, r.ci_high, r.mean])
+        .chain(marks.reference.map(|(_, y)| y))
         .filter(|v| finite(*v))
         .collect();
     if xs.is_empty() || ys.is_empty() {
@@ -77,7 +110,13 @@ pub fn learning_curves(
         ys.iter().cloned().fold(f64::INFINITY, f64::min),
         ys.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
     );
-    let pad = ((y1 - y0) * 0.05).max(1e-9);
+    // A flat line gets a band around it rather than a span of nothing.
+    let pad = if y1 - y0 > 1e-9 {
+        (y1 - y0) * 0.05
+    } else {
+        (y0.abs() * 0.1).max(0.5)
+    };
+    let y_span = y1 - y0 + 2.0 * pad;
     let x1 = if x1 > x0 { x1 } else { x0 + 1.0 };
 
     let partial = partial_png(path);
@@ -101,6 +140,7 @@ pub fn learning_curves(
             .x_desc(x_desc)
             .y_desc(y_label)
             .x_label_formatter(&|x| format!("{x:.0}"))
+            .y_label_formatter(&|y| tick_label(*y, y_span))
             .label_style(("sans-serif", 15))
             .draw()?;
         for (k, algo) in algos.iter().enumerate() {
@@ -123,6 +163,30 @@ pub fn learning_curves(
                 .legend(move |(x, y)| {
                     PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(3))
                 });
+        }
+        if let Some((label, level)) = marks.reference {
+            chart
+                .draw_series(DashedLineSeries::new(
+                    [(x0, level), (x1, level)],
+                    8,
+                    6,
+                    BLACK.stroke_width(2),
+                ))?
+                .label(label)
+                .legend(|(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2))
+                });
+        }
+        for (k, algo) in algos.iter().enumerate() {
+            let colour = COLOURS[k % COLOURS.len()];
+            let at = marks
+                .returned
+                .iter()
+                .filter(|(a, _)| a == algo)
+                .filter_map(|(_, it)| rows.iter().find(|r| r.algo == *algo && r.iteration == *it));
+            chart.draw_series(
+                at.map(|r| Circle::new((x_of(r), r.mean), 7, colour.stroke_width(3))),
+            )?;
         }
         chart
             .configure_series_labels()

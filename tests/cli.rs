@@ -254,7 +254,12 @@ fn kart_frames_and_bench_run_headless() {
         "--out",
         dir.to_str().unwrap(),
     ]));
-    assert!(stdout.contains("wrote 3 frames of oval"), "{stdout}");
+    assert!(
+        stdout.contains("wrote 3 frames and episode.gif of oval"),
+        "{stdout}"
+    );
+    let gif = std::fs::read(dir.join("episode.gif")).unwrap();
+    assert_eq!(&gif[..6], b"GIF89a");
     for k in 0..2 {
         let png = std::fs::read(dir.join(format!("frame-{k:04}.png"))).unwrap();
         assert_eq!(&png[1..4], b"PNG");

@@ -368,7 +368,8 @@ fn an_ocr_fold_without_letters_is_refused_before_it_scores_nan() {
     assert!(!out.exists(), "a refused run created its folder");
 }
 
-/// Every file under `dir` but partial ones, as bytes, by path relative to `dir`.
+/// Every file under `dir` but partial ones and `report.html` (it says where the time went),
+/// as bytes, by path relative to `dir`.
 fn tree(dir: &Path) -> Vec<(String, Vec<u8>)> {
     let mut files = Vec::new();
     let mut folders = vec![dir.to_path_buf()];
@@ -380,7 +381,7 @@ fn tree(dir: &Path) -> Vec<(String, Vec<u8>)> {
                 continue;
             }
             let name = path.strip_prefix(dir).unwrap().display().to_string();
-            if !name.contains(".partial") {
+            if !name.contains(".partial") && name != "report.html" {
                 files.push((name, std::fs::read(&path).unwrap()));
             }
         }

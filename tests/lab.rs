@@ -434,12 +434,13 @@ fn sweep_kart_adds_the_track_column() {
     assert!(err.contains("--resume takes every setting"), "{err}");
 }
 
-/// Every file a run writes but its timings, as bytes, by name.
+/// Every file a run writes but its timings (`report.html` says where the time went), as
+/// bytes, by name.
 fn run_files(dir: &Path) -> Vec<(String, Vec<u8>)> {
     let mut files: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
         .unwrap()
         .map(|e| e.unwrap().path())
-        .filter(|p| p.is_file())
+        .filter(|p| p.is_file() && !p.ends_with("report.html"))
         .map(|p| {
             let name = p.file_name().unwrap().to_string_lossy().into_owned();
             (name, std::fs::read(&p).unwrap())

@@ -55,6 +55,7 @@ pub fn run(args: &ChainArgs) -> Result<()> {
     };
     let mut rows = Vec::new();
     let mut table = Vec::new();
+    let mut returned = Vec::new();
     for algo in &args.algos {
         let trained = imitation::train(&chain, &ChainExpert, &MajorityLearner, algo, &config)?;
         let name = algo.to_string();
@@ -66,6 +67,7 @@ pub fn run(args: &ChainArgs) -> Result<()> {
         );
         let last = trained.records.last().expect("at least one iteration");
         let selected = &trained.records[trained.selected_iteration as usize - 1];
+        returned.push((name.clone(), trained.selected_iteration));
         table.push(vec![
             name,
             format!("{:.3}", trained.records[0].test.mean),
@@ -85,6 +87,10 @@ pub fn run(args: &ChainArgs) -> Result<()> {
         XAxis::DataPoints,
         &title,
         "mistakes per episode",
+        &crate::plot::Marks {
+            returned: &returned,
+            reference: None,
+        },
     )?;
     println!(
         "Kääriäinen's chain, T = {}, epsilon = {}: mistakes per episode",

@@ -193,6 +193,7 @@ pub fn run(args: &OcrArgs) -> Result<()> {
         XAxis::Iteration,
         &title,
         "character accuracy",
+        &Default::default(),
     )?;
     println!(
         "OCR, {} folds, {} iterations: character accuracy of the last iteration's policy",

@@ -229,6 +229,7 @@ fn sweep<T: Task>(
         XAxis::Other(axis.x_label),
         &title,
         y_label,
+        &Default::default(),
     )?;
     let table: Vec<Vec<String>> = finals
         .iter()

@@ -1,0 +1,265 @@
+//! Moving pictures of an episode: who plays it (a saved policy or the task's expert), the
+//! episode played and drawn decision by decision, and where the pictures go: numbered PNG
+//! frames with a contact sheet (`frames`), and an animated GIF (`frames`, `report.html`).
+
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use image::codecs::gif::{GifEncoder, Repeat};
+use imitation::{Action, Env, EpisodeSpec, Expert, Features, LearnedPolicy, Progress, Split};
+use kart::render;
+use learners::{model_file, SavedModel};
+
+use crate::tasks::{Frame, State, Task};
+
+/// Who plays a frames episode: a saved policy (on the features it sees) or the game's expert.
+pub struct Player<'a, E: Env> {
+    env: &'a E,
+    policy: Option<(String, LearnedPolicy<SavedModel>)>,
+    expert: &'a dyn Expert<E>,
+    features: Features,
+    rng: imitation::seed::Rng,
+}
+
+impl<'a, E: Env> Player<'a, E> {
+    /// The policy at `policy` if given (checked against `env`), else `expert`; `seed` seeds a
+    /// mixture policy's draws.
+    pub fn new(
+        env: &'a E,
+        policy: Option<&Path>,
+        expert: &'a dyn Expert<E>,
+        seed: u64,
+    ) -> Result<Self> {
+        Ok(Player {
+            env,
+            policy: policy.map(|p| load_policy(p, env)).transpose()?,
+            expert,
+            features: env.feature_space().buffer(),
+            rng: imitation::seed::rng(seed, &[imitation::seed::salt::FRAMES]),
+        })
+    }
+
+    /// The episode a frames run plays: the first training episode of `seed` (a stage
+    /// generated from it; the kart at the start line).
+    pub fn start(&self, seed: u64) -> E::State {
+        self.env.reset(&EpisodeSpec {
+            split: Split::Train,
+            iteration: 1,
+            index: 0,
+            seed,
+        })
+    }
+
+    /// The action in `state` at decision `step`.
+    pub fn act(&mut self, state: &E::State, step: usize) -> Action {
+        match &self.policy {
+            Some((_, p)) => {
+                self.env.observe(state, &mut self.features);
+                p.act(self.features.row(), step, &mut self.rng)
+            }
+            None => self.expert.act(self.env, state, &mut self.rng),
+        }
+    }
+
+    /// Who played, for the report.
+    pub fn name(&self, expert: &'a str) -> &str {
+        self.policy.as_ref().map_or(expert, |(a, _)| a.as_str())
+    }
+}
+
+/// Plays `state` on with `player` for at most `decisions` decisions, giving `sink` a picture
+/// before each decision and one of where the episode ended; returns the last state.
+pub fn play<T: Task>(
+    env: &T::Env,
+    player: &mut Player<'_, T::Env>,
+    mut state: State<T>,
+    decisions: u32,
+    sink: &mut dyn FnMut(Frame) -> Result<()>,
+) -> Result<State<T>> {
+    for step in 0..decisions as usize {
+        sink(T::picture(env, &state)?)?;
+        let action = player.act(&state, step);
+        if env.step(&mut state, action) == Progress::Done {
+            break;
+        }
+    }
+    sink(T::picture(env, &state)?)?;
+    Ok(state)
+}
+
+/// A saved policy, checked to fit the game's features and actions.
+pub fn load_policy(path: &Path, env: &impl Env) -> Result<(String, LearnedPolicy<SavedModel>)> {
+    let saved = model_file::load_policy(path)?;
+    let (dim, actions) = (env.feature_space().dim(), env.action_space());
+    for (_, model) in saved.to_policy().models() {
+        let found = model.features();
+        if found != dim {
+            anyhow::bail!(
+                "{}: a model of {found} features, this game has {dim} (a policy of another game?)",
+                path.display()
+            );
+        }
+        if model.action_space() != actions {
+            anyhow::bail!(
+                "{}: a model that chooses {:?}, this game takes {actions:?}",
+                path.display(),
+                model.action_space()
+            );
+        }
+    }
+    Ok((saved.algorithm.clone(), saved.to_policy()))
+}
+
+/// Writes frames as they come (`frame-0000.png`, ...) and keeps a thinning sample of them for
+/// the contact sheet, so a long episode never sits in memory.
+pub struct FrameWriter<'a> {
+    out: &'a Path,
+    written: usize,
+    /// Every `stride`-th frame so far, with its number.
+    kept: Vec<(usize, Frame)>,
+    stride: usize,
+}
+
+/// Frames kept for the sheet at most (it shows up to 16 of them).
+const KEPT: usize = 32;
+
+impl FrameWriter<'_> {
+    pub fn new(out: &Path) -> FrameWriter<'_> {
+        FrameWriter {
+            out,
+            written: 0,
+            kept: Vec::new(),
+            stride: 1,
+        }
+    }
+
+    pub fn push(&mut self, frame: Frame) -> Result<()> {
+        let path = self.out.join(format!("frame-{:04}.png", self.written));
+        render::write_png(&path, &frame.2, frame.0, frame.1)
+            .with_context(|| format!("cannot write {}", path.display()))?;
+        if self.written.is_multiple_of(self.stride) {
+            self.kept.push((self.written, frame));
+            if self.kept.len() > KEPT {
+                self.stride *= 2;
+                let stride = self.stride;
+                self.kept.retain(|(k, _)| k % stride == 0);
+            }
+        }
+        self.written += 1;
+        Ok(())
+    }
+
+    /// Writes `sheet.png`: up to 16 of the frames, evenly spaced, 4 a row, quartered when large.
+    pub fn finish(self) -> Result<usize> {
+        let path = self.out.join("sheet.png");
+        let Some((_, (w, h, _))) = self.kept.first() else {
+            return Ok(0);
+        };
+        let (w, h) = (*w, *h);
+        let shrink = if w > 400 { 4 } else { 1 };
+        let picked: Vec<&Frame> = self
+            .kept
+            .iter()
+            .step_by(self.kept.len().div_ceil(16).max(1))
+            .map(|(_, f)| f)
+            .collect();
+        let (fw, fh) = ((w / shrink) as usize, (h / shrink) as usize);
+        let columns = 4.min(picked.len());
+        let rows = picked.len().div_ceil(columns);
+        let (sw, sh) = (columns * (fw + 2), rows * (fh + 2));
+        let mut sheet: Vec<u8> = [0, 0, 0, 255].repeat(sw * sh);
+        for (k, (_, _, pixels)) in picked.iter().enumerate() {
+            let (x0, y0) = ((k % columns) * (fw + 2) + 1, (k / columns) * (fh + 2) + 1);
+            for y in 0..fh {
+                for x in 0..fw {
+                    let src = ((y * shrink as usize) * w as usize + x * shrink as usize) * 4;
+                    let dst = ((y0 + y) * sw + x0 + x) * 4;
+                    sheet[dst..dst + 4].copy_from_slice(&pixels[src..src + 4]);
+                }
+            }
+        }
+        render::write_png(&path, &sheet, sw as u32, sh as u32)
+            .with_context(|| format!("cannot write {}", path.display()))?;
+        Ok(self.written)
+    }
+}
+
+/// Frames a second of the lab's games: one a decision, 5 a second.
+const DECISIONS_PER_SECOND: u16 = 5;
+
+/// An animated GIF of an episode at real game speed (a frame a decision), built as the frames
+/// come: the `image` crate's encoder quantises each frame to its own palette (NeuQuant), and
+/// frames wider than [`GIF_MAX_WIDTH`] are halved until they fit, so that a 60 s Mario stage
+/// (320 x 256) stays well under 5 MB and a kart lap (800 x 600) is drawn at 400 x 300.
+pub struct GifWriter {
+    encoder: GifEncoder<SharedBytes>,
+    bytes: SharedBytes,
+    frames: usize,
+}
+
+/// A byte buffer the GIF encoder writes into and [`GifWriter::finish`] reads back (the
+/// encoder keeps its writer until it is dropped, when it writes the GIF's trailer).
+#[derive(Clone, Default)]
+struct SharedBytes(std::rc::Rc<std::cell::RefCell<Vec<u8>>>);
+
+impl std::io::Write for SharedBytes {
+    fn write(&mut self, data: &[u8]) -> std::io::Result<usize> {
+        self.0.borrow_mut().extend_from_slice(data);
+        Ok(data.len())
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+/// The widest frame a GIF keeps (wider ones are halved).
+pub const GIF_MAX_WIDTH: u32 = 400;
+
+impl GifWriter {
+    /// An empty animation that loops forever.
+    pub fn new() -> Result<GifWriter> {
+        // Speed 10 of 1..=30: NeuQuant samples every 10th pixel, the `gif` crate's default.
+        let bytes = SharedBytes::default();
+        let mut encoder = GifEncoder::new_with_speed(bytes.clone(), 10);
+        encoder
+            .set_repeat(Repeat::Infinite)
+            .context("cannot start a GIF")?;
+        Ok(GifWriter {
+            encoder,
+            bytes,
+            frames: 0,
+        })
+    }
+
+    /// Adds a frame shown for one decision.
+    pub fn push(&mut self, frame: &Frame) -> Result<()> {
+        let (w, h, pixels) = (frame.0, frame.1, frame.2.clone());
+        let mut buffer = image::RgbaImage::from_raw(w, h, pixels)
+            .context("a frame's pixels do not fill its size")?;
+        while buffer.width() > GIF_MAX_WIDTH {
+            let (w, h) = (buffer.width() / 2, buffer.height() / 2);
+            buffer = image::imageops::resize(&buffer, w, h, image::imageops::FilterType::Triangle);
+        }
+        let delay = image::Delay::from_numer_denom_ms(1000, u32::from(DECISIONS_PER_SECOND));
+        self.encoder
+            .encode_frame(image::Frame::from_parts(buffer, 0, 0, delay))
+            .context("cannot encode a GIF frame")?;
+        self.frames += 1;
+        Ok(())
+    }
+
+    /// Writes the animation to `path` (atomically); returns its number of frames.
+    pub fn finish(self, path: &Path) -> Result<usize> {
+        let GifWriter {
+            encoder,
+            bytes,
+            frames,
+        } = self;
+        drop(encoder);
+        let bytes = bytes.0.take();
+        imitation::files::write_atomically(path, &bytes)
+            .with_context(|| format!("cannot write {}", path.display()))?;
+        Ok(frames)
+    }
+}

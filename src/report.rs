@@ -1,0 +1,173 @@
+//! `report.html`: one self-contained page per run that puts the settings, the learning
+//! curves, the results table with its intervals, the outcome breakdown, the time taken and the
+//! behaviour of every returned policy (an animated GIF of it on the first test episode, beside
+//! the expert's) in one place. Images sit beside it in the folder (`curves.png`,
+//! `outcomes.png`, `gifs/`); no network, and a few lines of plain script that only say whether
+//! every image loaded (`<body data-images="loaded">`), for the browser test.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+use imitation::{Env, Split};
+
+use crate::experiment::{file_stem, policy_path, summary_table, Finished, SUMMARY_HEADER};
+use crate::pictures::{play, GifWriter, Player};
+use crate::tasks::{Plan, Task};
+
+/// The report's file name in a run's folder.
+pub const REPORT_FILE: &str = "report.html";
+/// The folder of the report's animations.
+pub const GIF_FOLDER: &str = "gifs";
+/// Decisions each animation shows at most: 60 s of play.
+const REPORT_DECISIONS: u32 = 300;
+
+/// Text made safe inside HTML.
+pub fn escape(text: &str) -> String {
+    text.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+/// An HTML table.
+pub fn table(header: &[&str], rows: &[Vec<String>]) -> String {
+    let mut html = String::from("<table>\n<tr>");
+    for h in header {
+        let _ = write!(html, "<th>{}</th>", escape(h));
+    }
+    html.push_str("</tr>\n");
+    for row in rows {
+        html.push_str("<tr>");
+        for cell in row {
+            let _ = write!(html, "<td>{}</td>", escape(cell));
+        }
+        html.push_str("</tr>\n");
+    }
+    html.push_str("</table>\n");
+    html
+}
+
+/// A figure: an image beside the page and its caption.
+pub fn figure(src: &str, caption: &str) -> String {
+    format!(
+        "<figure><img src=\"{}\" alt=\"{}\"><figcaption>{}</figcaption></figure>\n",
+        escape(src),
+        escape(caption),
+        escape(caption)
+    )
+}
+
+/// A whole page around `body`.
+pub fn page(title: &str, body: &str) -> String {
+    format!(
+        r#"<!DOCTYPE html>
+<html lang="en">
+<head>
+<meta charset="utf-8">
+<title>{title}</title>
+<style>
+body {{ font-family: sans-serif; margin: 2em auto; max-width: 1100px; color: #222; }}
+table {{ border-collapse: collapse; margin: 1em 0; }}
+th, td {{ border: 1px solid #bbb; padding: 0.3em 0.7em; text-align: right; }}
+th {{ background: #eee; }}
+td:first-child, th:first-child {{ text-align: left; }}
+figure {{ display: inline-block; margin: 0.5em; vertical-align: top; }}
+figure img {{ max-width: 100%; border: 1px solid #ccc; }}
+pre {{ background: #f6f6f6; padding: 1em; overflow-x: auto; }}
+</style>
+</head>
+<body data-images="waiting">
+<h1>{title}</h1>
+{body}
+<script>
+// Says whether every image loaded, for the browser test; the page needs no script to be read.
+window.addEventListener("load", function () {{
+  var images = Array.prototype.slice.call(document.images);
+  var broken = images.filter(function (i) {{ return !i.complete || i.naturalWidth === 0; }});
+  document.body.dataset.images = broken.length === 0 ? "loaded" : "broken " + broken.length;
+}});
+</script>
+</body>
+</html>
+"#,
+        title = escape(title)
+    )
+}
+
+/// Writes `DIR/report.html` for a finished run of `plan` in `out`, with an animation of every
+/// algorithm's returned policy on the first test episode, and of the expert.
+pub fn write_report<T: Task>(
+    plan: &Plan<T>,
+    out: &Path,
+    config_toml: &str,
+    finished: &[Finished],
+    time: &[Vec<String>],
+) -> Result<PathBuf> {
+    let parts = plan.parts();
+    let seed = plan.train().seed;
+    let gifs = out.join(GIF_FOLDER);
+    std::fs::create_dir_all(&gifs).with_context(|| format!("cannot create {}", gifs.display()))?;
+    let episode = imitation::rollout::episode_spec(seed, Split::Test, 0, 0);
+    let mut animations = String::new();
+    let mut players: Vec<(String, Option<PathBuf>)> = vec![("expert".into(), None)];
+    players.extend(
+        finished
+            .iter()
+            .map(|f| (f.algo.clone(), Some(policy_path(out, &f.algo)))),
+    );
+    for (name, policy) in players {
+        let mut player = Player::new(&parts.env, policy.as_deref(), &parts.expert, seed)?;
+        let mut gif = GifWriter::new()?;
+        let start = parts.env.reset(&episode);
+        let end = play::<T>(
+            &parts.env,
+            &mut player,
+            start,
+            REPORT_DECISIONS,
+            &mut |frame| gif.push(&frame),
+        )?;
+        let file = format!("{GIF_FOLDER}/{}.gif", file_stem(&name));
+        gif.finish(&out.join(&file))?;
+        let report = T::frames_report(&parts.env, &end);
+        let who = if policy.is_none() {
+            T::EXPERT_NAME.to_string()
+        } else {
+            name.clone()
+        };
+        animations += &figure(&file, &format!("{who}{}", report.ending));
+    }
+    let mut body = String::new();
+    let _ = writeln!(body, "<p>{}</p>", escape(&plan.headline()));
+    body += "<h2>Learning curves</h2>\n";
+    body += &figure(
+        "curves.png",
+        "the metric against training data, 95% intervals",
+    );
+    body += "<h2>Results</h2>\n";
+    body += &table(&SUMMARY_HEADER, &summary_table(finished));
+    if out.join("outcomes.png").exists() {
+        body += "<h2>How the test episodes ended</h2>\n";
+        body += &figure(
+            "outcomes.png",
+            "outcomes of the test episodes, by iteration",
+        );
+    }
+    let _ = writeln!(
+        body,
+        "<h2>Behaviour</h2>\n<p>The first test episode, played by each returned policy and by \
+         the expert (at most {} s, a frame a decision).</p>",
+        REPORT_DECISIONS / 5
+    );
+    body += &animations;
+    if !time.is_empty() {
+        body += "<h2>Where the time went</h2>\n";
+        body += &table(&["phase", "seconds"], time);
+    }
+    body += "<h2>Settings</h2>\n";
+    let _ = writeln!(body, "<pre>{}</pre>", escape(config_toml));
+    let path = out.join(REPORT_FILE);
+    imitation::files::write_atomically(&path, page(&T::title(plan.config()), &body).as_bytes())
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    Ok(path)
+}

@@ -1,0 +1,106 @@
+//! `report.html` in a real browser: headless Chromium (Debian's `chromium` package, which
+//! `.ci/run` installs) opens the report of a short run, every image must load, and its
+//! screenshot must show a page, not a blank.
+
+use std::path::Path;
+use std::process::Command;
+
+mod common;
+use common::{dagger_lab, ok, out_dir};
+
+/// Runs headless Chromium on `page` with `args`; fails saying what to install when it is
+/// missing.
+fn chromium(page: &Path, args: &[&str]) -> std::process::Output {
+    let url = format!("file://{}", page.display());
+    Command::new("chromium")
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--hide-scrollbars",
+        ])
+        .args(args)
+        .arg(&url)
+        .output()
+        .unwrap_or_else(|e| {
+            panic!(
+                "cannot start `chromium` ({e}): the report test needs a browser; on Debian \
+                 `apt-get install chromium` (.ci/run does)"
+            )
+        })
+}
+
+#[test]
+fn the_report_page_loads_every_image_in_a_browser() {
+    let dir = out_dir("report-mario");
+    let stdout = ok(&dagger_lab(&[
+        "mario",
+        "--algos",
+        "sup,dagger",
+        "--iterations",
+        "2",
+        "--points",
+        "60",
+        "--eval-stages",
+        "2",
+        "--validation-stages",
+        "2",
+        "--diagnostic-stages",
+        "1",
+        "--planner-budget",
+        "300",
+        "--out",
+        dir.to_str().unwrap(),
+    ]));
+    let report = dir.join("report.html");
+    assert!(
+        stdout.contains(&format!("report: {}", report.display())),
+        "{stdout}"
+    );
+    let html = std::fs::read_to_string(&report).unwrap();
+    for part in [
+        "curves.png",
+        "outcomes.png",
+        "gifs/expert.gif",
+        "gifs/sup.gif",
+        "gifs/dagger.gif",
+        "returned (95% CI)",
+        "Where the time went",
+        "algos = [",
+    ] {
+        assert!(html.contains(part), "report.html lacks {part}");
+    }
+    for gif in ["expert", "sup", "dagger"] {
+        let bytes = std::fs::read(dir.join(format!("gifs/{gif}.gif"))).unwrap();
+        assert_eq!(&bytes[..6], b"GIF89a", "{gif}.gif");
+    }
+    // The page after its load event: every image decoded.
+    let dom = chromium(&report, &["--dump-dom"]);
+    let dom = String::from_utf8_lossy(&dom.stdout);
+    assert!(
+        dom.contains("data-images=\"loaded\""),
+        "not every image loaded: {}",
+        &dom[..dom.len().min(400)]
+    );
+    // And what it looks like: not one colour.
+    let shot = dir.join("screenshot.png");
+    let taken = chromium(
+        &report,
+        &[
+            "--window-size=1200,1600",
+            &format!("--screenshot={}", shot.display()),
+        ],
+    );
+    assert!(
+        shot.exists(),
+        "no screenshot: {}",
+        String::from_utf8_lossy(&taken.stderr)
+    );
+    let image = image::open(&shot).unwrap().to_rgb8();
+    let first = *image.get_pixel(0, 0);
+    let differing = image.pixels().filter(|p| **p != first).count();
+    assert!(
+        differing > image.len() / 3 / 20,
+        "the screenshot is almost blank ({differing} pixels differ from the corner)"
+    );
+}
