@@ -6,8 +6,8 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 use image::codecs::gif::{GifEncoder, Repeat};
+use image::ImageEncoder as _;
 use imitation::{Action, Env, EpisodeSpec, Expert, Features, LearnedPolicy, Progress, Split};
-use kart::render;
 use learners::{model_file, SavedModel};
 
 use crate::tasks::{Frame, State, Task};
@@ -135,8 +135,7 @@ impl FrameWriter<'_> {
 
     pub fn push(&mut self, frame: Frame) -> Result<()> {
         let path = self.out.join(format!("frame-{:04}.png", self.written));
-        render::write_png(&path, &frame.2, frame.0, frame.1)
-            .with_context(|| format!("cannot write {}", path.display()))?;
+        write_png(&path, &frame)?;
         if self.written.is_multiple_of(self.stride) {
             self.kept.push((self.written, frame));
             if self.kept.len() > KEPT {
@@ -163,25 +162,47 @@ impl FrameWriter<'_> {
             .step_by(self.kept.len().div_ceil(16).max(1))
             .map(|(_, f)| f)
             .collect();
-        let (fw, fh) = ((w / shrink) as usize, (h / shrink) as usize);
-        let columns = 4.min(picked.len());
-        let rows = picked.len().div_ceil(columns);
-        let (sw, sh) = (columns * (fw + 2), rows * (fh + 2));
-        let mut sheet: Vec<u8> = [0, 0, 0, 255].repeat(sw * sh);
-        for (k, (_, _, pixels)) in picked.iter().enumerate() {
-            let (x0, y0) = ((k % columns) * (fw + 2) + 1, (k / columns) * (fh + 2) + 1);
-            for y in 0..fh {
-                for x in 0..fw {
-                    let src = ((y * shrink as usize) * w as usize + x * shrink as usize) * 4;
-                    let dst = ((y0 + y) * sw + x0 + x) * 4;
-                    sheet[dst..dst + 4].copy_from_slice(&pixels[src..src + 4]);
-                }
-            }
+        let (fw, fh) = (w / shrink, h / shrink);
+        let columns = 4.min(picked.len()) as u32;
+        let rows = (picked.len() as u32).div_ceil(columns);
+        let mut sheet = image::RgbaImage::from_pixel(
+            columns * (fw + 2),
+            rows * (fh + 2),
+            image::Rgba([0, 0, 0, 255]),
+        );
+        for (k, frame) in picked.iter().enumerate() {
+            let small = image::imageops::resize(
+                &as_image(frame)?,
+                fw,
+                fh,
+                image::imageops::FilterType::Triangle,
+            );
+            let (x0, y0) = (
+                k as u32 % columns * (fw + 2) + 1,
+                k as u32 / columns * (fh + 2) + 1,
+            );
+            image::imageops::replace(&mut sheet, &small, i64::from(x0), i64::from(y0));
         }
-        render::write_png(&path, &sheet, sw as u32, sh as u32)
-            .with_context(|| format!("cannot write {}", path.display()))?;
+        write_png(&path, &(sheet.width(), sheet.height(), sheet.into_raw()))?;
         Ok(self.written)
     }
+}
+
+/// A frame as an `image` buffer.
+fn as_image(frame: &Frame) -> Result<image::RgbaImage> {
+    image::RgbaImage::from_raw(frame.0, frame.1, frame.2.clone())
+        .context("a frame's pixels do not fill its size")
+}
+
+/// Writes a frame as a PNG file, atomically.
+pub fn write_png(path: &Path, frame: &Frame) -> Result<()> {
+    let mut bytes = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut bytes)
+        .write_image(&frame.2, frame.0, frame.1, image::ColorType::Rgba8)
+        .and_then(|()| {
+            imitation::files::write_atomically(path, &bytes).map_err(image::ImageError::IoError)
+        })
+        .with_context(|| format!("cannot write {}", path.display()))
 }
 
 /// Frames a second of the lab's games: one a decision, 5 a second.
@@ -234,9 +255,7 @@ impl GifWriter {
 
     /// Adds a frame shown for one decision.
     pub fn push(&mut self, frame: &Frame) -> Result<()> {
-        let (w, h, pixels) = (frame.0, frame.1, frame.2.clone());
-        let mut buffer = image::RgbaImage::from_raw(w, h, pixels)
-            .context("a frame's pixels do not fill its size")?;
+        let mut buffer = as_image(frame)?;
         while buffer.width() > GIF_MAX_WIDTH {
             let (w, h) = (buffer.width() / 2, buffer.height() / 2);
             buffer = image::imageops::resize(&buffer, w, h, image::imageops::FilterType::Triangle);

@@ -21,11 +21,6 @@ fn main() {
     let pixels = renderer
         .render(&track, &kart, render::FRAME)
         .unwrap_or_else(|e| panic!("{e}"));
-    render::write_png(
-        std::path::Path::new(args.get(1).map_or("frame.png", String::as_str)),
-        &pixels,
-        w,
-        h,
-    )
-    .expect("write the PNG");
+    let path = args.get(1).map_or("frame.png", String::as_str);
+    image::save_buffer(path, &pixels, w, h, image::ColorType::Rgba8).expect("write the PNG");
 }

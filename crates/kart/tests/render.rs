@@ -25,12 +25,9 @@ fn renderer(track: &Track) -> Renderer {
 }
 
 fn read_png(path: &Path) -> (Vec<u8>, u32, u32) {
-    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
-    let mut reader = decoder.read_info().unwrap();
-    let mut buf = vec![0; reader.output_buffer_size()];
-    let info = reader.next_frame(&mut buf).unwrap();
-    buf.truncate(info.buffer_size());
-    (buf, info.width, info.height)
+    let image = image::open(path).unwrap().to_rgba8();
+    let (w, h) = image.dimensions();
+    (image.into_raw(), w, h)
 }
 
 #[test]
@@ -41,7 +38,8 @@ fn a_frame_matches_the_stored_reference() {
     let pixels = r.render(&track, &kart, render::FRAME).unwrap();
     let reference = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/reference/oval-3s.png");
     if std::env::var_os("KART_WRITE_REFERENCE").is_some() {
-        render::write_png(&reference, &pixels, render::FRAME.0, render::FRAME.1).unwrap();
+        let (w, h) = render::FRAME;
+        image::save_buffer(&reference, &pixels, w, h, image::ColorType::Rgba8).unwrap();
     }
     let (want, w, h) = read_png(&reference);
     assert_eq!((w, h), render::FRAME);

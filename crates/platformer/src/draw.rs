@@ -1,8 +1,6 @@
 //! Drawing a game state to an RGBA image: the screen around the player (tiles, player, enemies,
 //! items, fireballs, bullets) and a HUD with distance, time left and coins; PNG files. One pixel per distance unit (a tile is 16x16 pixels).
 
-use std::path::Path;
-
 use crate::game::{EntityKind, GameState, Outcome, Power, Stage};
 use crate::level::TILE;
 use crate::tile::Tile;
@@ -87,20 +85,6 @@ impl Image {
                 }
             }
         }
-    }
-
-    /// Writes it as a PNG file, atomically.
-    pub fn write_png(&self, path: &Path) -> std::io::Result<()> {
-        let mut bytes = Vec::new();
-        let mut encoder = png::Encoder::new(&mut bytes, self.width as u32, self.height as u32);
-        encoder.set_color(png::ColorType::Rgba);
-        encoder.set_depth(png::BitDepth::Eight);
-        let mut writer = encoder.write_header().map_err(std::io::Error::other)?;
-        writer
-            .write_image_data(&self.pixels)
-            .map_err(std::io::Error::other)?;
-        writer.finish().map_err(std::io::Error::other)?;
-        imitation::files::write_atomically(path, &bytes)
     }
 }
 

@@ -203,8 +203,11 @@ impl Renderer {
         size: (u32, u32),
     ) -> Result<Vec<u8>, RenderError> {
         let matrix = view_projection(&self.camera, track, kart, size.0 as f32 / size.1 as f32);
-        self.queue
-            .write_buffer(&self.uniforms, 0, bytemuck::cast_slice(&matrix));
+        self.queue.write_buffer(
+            &self.uniforms,
+            0,
+            bytemuck::cast_slice(&matrix.to_cols_array()),
+        );
         let background = self.background.map(|v| f64::from(v) / 255.0);
         self.target(size);
         let target = &self.targets[&size];
@@ -245,7 +248,7 @@ impl Renderer {
             for c in self
                 .chunks
                 .iter()
-                .filter(|c| visible(&matrix, c.centre, c.radius))
+                .filter(|c| visible(&matrix, glam::Vec3::from_array(c.centre), c.radius))
             {
                 pass.draw(c.first..c.first + c.count, 0..1);
             }

@@ -13,7 +13,7 @@ pub mod features;
 pub mod gpu;
 pub mod scene;
 
-pub use camera::{view_projection, Camera, Mat4};
+pub use camera::{view_projection, Camera};
 pub use features::average_to_lab;
 pub use gpu::Renderer;
 
@@ -44,18 +44,4 @@ pub enum RenderError {
     #[error("reading the frame back failed: {0}")]
     /// The frame could not be read back: what wgpu said.
     Readback(String),
-}
-
-/// Writes RGBA pixels as a PNG file, atomically.
-pub fn write_png(path: &std::path::Path, pixels: &[u8], w: u32, h: u32) -> std::io::Result<()> {
-    let mut bytes = Vec::new();
-    let mut encoder = png::Encoder::new(&mut bytes, w, h);
-    encoder.set_color(png::ColorType::Rgba);
-    encoder.set_depth(png::BitDepth::Eight);
-    let mut writer = encoder.write_header().map_err(std::io::Error::other)?;
-    writer
-        .write_image_data(pixels)
-        .map_err(std::io::Error::other)?;
-    writer.finish().map_err(std::io::Error::other)?;
-    imitation::files::write_atomically(path, &bytes)
 }
