@@ -10,6 +10,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use imitation::{Env, Split};
+use rayon::prelude::*;
 
 use crate::experiment::{file_stem, policy_path, summary_table, Finished, SUMMARY_HEADER};
 use crate::pictures::{play, GifWriter, Player};
@@ -109,34 +110,34 @@ pub fn write_report<T: Task>(
     let gifs = out.join(GIF_FOLDER);
     std::fs::create_dir_all(&gifs).with_context(|| format!("cannot create {}", gifs.display()))?;
     let episode = imitation::rollout::episode_spec(seed, Split::Test, 0, 0);
-    let mut animations = String::new();
     let mut players: Vec<(String, Option<PathBuf>)> = vec![("expert".into(), None)];
     players.extend(
         finished
             .iter()
             .map(|f| (f.algo.clone(), Some(policy_path(out, &f.algo)))),
     );
-    for (name, policy) in players {
-        let mut player = Player::new(&parts.env, policy.as_deref(), &parts.expert, seed)?;
-        let mut gif = GifWriter::new()?;
-        let start = parts.env.reset(&episode);
-        let end = play::<T>(
-            &parts.env,
-            &mut player,
-            start,
-            REPORT_DECISIONS,
-            &mut |frame| gif.push(&frame),
-        )?;
-        let file = format!("{GIF_FOLDER}/{}.gif", file_stem(&name));
-        gif.finish(&out.join(&file))?;
-        let report = T::frames_report(&parts.env, &end);
-        let who = if policy.is_none() {
-            T::EXPERT_NAME.to_string()
-        } else {
-            name.clone()
-        };
-        animations += &figure(&file, &format!("{who}{}", report.ending));
-    }
+    // One animation a player, in parallel (the quantiser is the cost); each is deterministic.
+    let figures: Vec<String> = players
+        .par_iter()
+        .map(|(name, policy)| -> Result<String> {
+            let mut player = Player::new(&parts.env, policy.as_deref(), &parts.expert, seed)?;
+            let mut gif = GifWriter::new()?;
+            let start = parts.env.reset(&episode);
+            let end = play::<T>(&parts.env, &mut player, start, REPORT_DECISIONS, &mut |frame| {
+                gif.push(&frame)
+            })?;
+            let file = format!("{GIF_FOLDER}/{}.gif", file_stem(name));
+            gif.finish(&out.join(&file))?;
+            let report = T::frames_report(&parts.env, &end);
+            let who = if policy.is_none() {
+                T::EXPERT_NAME
+            } else {
+                name.as_str()
+            };
+            Ok(figure(&file, &format!("{who}{}", report.ending)))
+        })
+        .collect::<Result<_>>()?;
+    let animations = figures.concat();
     let mut body = String::new();
     let _ = writeln!(body, "<p>{}</p>", escape(&plan.headline()));
     body += "<h2>Learning curves</h2>\n";
