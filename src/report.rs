@@ -123,9 +123,13 @@ pub fn write_report<T: Task>(
             let mut player = Player::new(&parts.env, policy.as_deref(), &parts.expert, seed)?;
             let mut gif = GifWriter::new()?;
             let start = parts.env.reset(&episode);
-            let end = play::<T>(&parts.env, &mut player, start, REPORT_DECISIONS, &mut |frame| {
-                gif.push(&frame)
-            })?;
+            let end = play::<T>(
+                &parts.env,
+                &mut player,
+                start,
+                REPORT_DECISIONS,
+                &mut |frame| gif.push(&frame),
+            )?;
             let file = format!("{GIF_FOLDER}/{}.gif", file_stem(name));
             gif.finish(&out.join(&file))?;
             let report = T::frames_report(&parts.env, &end);

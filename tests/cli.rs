@@ -181,6 +181,11 @@ fn ocr_writes_results_and_curves_on_a_short_run() {
         assert_eq!(r[3], "char_accuracy");
         assert_eq!(r[7], "1", "one fold");
     }
+    let page = std::fs::read_to_string(dir.join("report.html")).unwrap();
+    assert!(
+        page.contains("curves.png") && page.contains("accuracy"),
+        "{page}"
+    );
     // Fold 0 trains on the other nine folds' letters: 52,152 less fold 0's.
     let train_letters: usize = rows[0][2].parse().unwrap();
     assert!((45_000..48_000).contains(&train_letters), "{train_letters}");

@@ -295,6 +295,13 @@ fn sweep_adds_the_difficulty_column_and_plots_the_final_metric() {
     assert!(lines[1].starts_with("0,sup,1,"));
     assert!(lines.last().unwrap().starts_with("3,dagger,2,"));
     assert!(is_png(&dir.join("final.png")));
+    // The sweep's page links each experiment's own.
+    let page = read(&dir.join("report.html"));
+    assert!(page.contains("final.png"), "{page}");
+    for sub in ["difficulty-00-0/report.html", "difficulty-01-3/report.html"] {
+        assert!(page.contains(sub), "{page}");
+        assert!(dir.join(sub).exists(), "{sub}");
+    }
     // The planner's reference score on the same test stages, in the table and each sub-folder.
     assert!(stdout.contains("returned policy (95% CI)"), "{stdout}");
     for sub in ["difficulty-00-0", "difficulty-01-3"] {

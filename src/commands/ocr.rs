@@ -199,12 +199,27 @@ pub fn run(args: &OcrArgs) -> Result<()> {
         "OCR, {} folds, {} iterations: character accuracy of the last iteration's policy",
         args.folds, args.iterations
     );
-    print_table(&["algo", "accuracy", "95% CI", "seconds"], &table);
+    let header = ["algo", "accuracy", "95% CI", "seconds"];
+    print_table(&header, &table);
+    let mut body = crate::report::figure("curves.png", &title);
+    body += "<h2>The last iteration's policy</h2>\n";
+    body += &crate::report::table(&header, &table);
+    body += &format!(
+        "<h2>Settings</h2>\n<pre>{}</pre>\n<p>{} words, {} letters; {:.0} s.</p>\n",
+        crate::report::escape(&format!("{args:#?}")),
+        letters.words.len(),
+        letters.letter_count(),
+        started.elapsed().as_secs_f64()
+    );
+    let report = args.out.join(crate::report::REPORT_FILE);
+    imitation::files::write_atomically(&report, crate::report::page(&title, &body).as_bytes())
+        .with_context(|| format!("cannot write {}", report.display()))?;
     println!(
         "wrote {} and {} in {:.0} s",
         path.display(),
         curves.display(),
         started.elapsed().as_secs_f64()
     );
+    println!("report: {}", report.display());
     Ok(())
 }

@@ -143,6 +143,7 @@ fn sweep<T: Task>(
             SWEEP_FILE,
             "results.csv",
             "final.png",
+            crate::report::REPORT_FILE,
             "*.partial",
             "*.partial.png",
         ];
@@ -241,7 +242,30 @@ fn sweep<T: Task>(
             ]
         })
         .collect();
-    print_table(&[column, "algo", "returned policy (95% CI)"], &table);
+    let header = [column, "algo", "returned policy (95% CI)"];
+    print_table(&header, &table);
+    // The sweep's page: its figure and table, and each experiment's own page.
+    let mut body = crate::report::figure("final.png", &title);
+    body += &crate::report::table(&header, &table);
+    body += "<h2>The experiments</h2>\n<ul>\n";
+    for (k, point) in points.iter().enumerate() {
+        let dir = sub_folder(out, column, k, point);
+        let name = dir
+            .file_name()
+            .map_or(String::new(), |n| n.to_string_lossy().into_owned());
+        body += &format!(
+            "<li><a href=\"{}/{}\">{column} {}</a></li>\n",
+            crate::report::escape(&name),
+            crate::report::REPORT_FILE,
+            crate::report::escape(point)
+        );
+    }
+    body += "</ul>\n";
+    let report = out.join(crate::report::REPORT_FILE);
+    let page = crate::report::page(&format!("{} sweep: {}", T::NAME, title), &body);
+    imitation::files::write_atomically(&report, page.as_bytes())
+        .with_context(|| format!("cannot write {}", report.display()))?;
     println!("wrote {}", path.display());
+    println!("report: {}", report.display());
     Ok(())
 }
