@@ -5,7 +5,7 @@ use std::path::Path;
 use std::process::Command;
 
 mod common;
-use common::{dagger_lab, ok, out_dir, refused};
+use common::{dagger_lab, ok, out_dir, refused, small_mario, small_mario_args};
 
 fn read(path: &Path) -> String {
     std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
@@ -13,31 +13,10 @@ fn read(path: &Path) -> String {
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 
-/// The small Mario run of the end-to-end tests (`extra` may give other algorithms or
-/// iterations).
+/// The small Mario run of the end-to-end tests, without the disagreement roll-outs (`extra`
+/// may give other algorithms or iterations).
 fn mario(dir: &Path, extra: &[&str]) -> std::process::Output {
-    let mut args = vec!["mario"];
-    for (flag, default) in [("--algos", "sup,dagger"), ("--iterations", "2")] {
-        if !extra.contains(&flag) {
-            args.extend([flag, default]);
-        }
-    }
-    args.extend([
-        "--points",
-        "60",
-        "--eval-stages",
-        "2",
-        "--validation-stages",
-        "2",
-        "--diagnostic-stages",
-        "0",
-        "--planner-budget",
-        "300",
-        "--out",
-        dir.to_str().unwrap(),
-    ]);
-    args.extend(extra);
-    dagger_lab(&args)
+    small_mario(dir, &[&["--diagnostic-stages", "0"], extra].concat())
 }
 
 /// Forgets that `algo` finished, as a run killed while training it would have.
@@ -394,29 +373,13 @@ fn tree(dir: &Path) -> Vec<(String, Vec<u8>)> {
 /// too), and resumed each time, ends with the files of a run never interrupted.
 #[test]
 fn runs_killed_at_random_moments_resume_to_the_same_files() {
-    let args = |dir: &Path| -> Vec<String> {
-        [
-            "mario",
-            "--algos",
-            "sup,dagger,smile:0.5",
-            "--iterations",
-            "2",
-            "--points",
-            "60",
-            "--eval-stages",
-            "2",
-            "--validation-stages",
-            "2",
-            "--diagnostic-stages",
-            "1",
-            "--planner-budget",
-            "300",
-            "--out",
-            dir.to_str().unwrap(),
-        ]
-        .map(String::from)
-        .to_vec()
-    };
+    let extra = [
+        "--algos",
+        "sup,dagger,smile:0.5",
+        "--diagnostic-stages",
+        "1",
+    ];
+    let args = |dir: &Path| small_mario_args(dir, &extra);
     let whole = out_dir("crash-whole");
     let started = std::time::Instant::now();
     ok(&Command::new(env!("CARGO_BIN_EXE_dagger-lab"))

@@ -2,7 +2,7 @@
 //! `frames`, `expert`, `bench platformer`; their files, configurations, resuming, bad input.
 
 mod common;
-use common::{dagger_lab, ok, out_dir, refused};
+use common::{dagger_lab, ok, out_dir, refused, small_mario, SMALL_MARIO};
 
 use std::path::Path;
 
@@ -14,28 +14,8 @@ fn is_png(path: &Path) -> bool {
     std::fs::read(path).is_ok_and(|b| b.len() > 100 && &b[1..4] == b"PNG")
 }
 
-/// A quick Mario run: 2 algorithms, 2 iterations of 60 decisions, a cheap planner.
-const SMALL_MARIO: [&str; 12] = [
-    "--algos",
-    "sup,dagger",
-    "--iterations",
-    "2",
-    "--points",
-    "60",
-    "--eval-stages",
-    "2",
-    "--validation-stages",
-    "2",
-    "--planner-budget",
-    "300",
-];
-
 fn mario(dir: &Path, extra: &[&str]) -> String {
-    let mut args = vec!["mario"];
-    args.extend(SMALL_MARIO);
-    args.extend(extra);
-    args.extend(["--out", dir.to_str().unwrap()]);
-    ok(&dagger_lab(&args))
+    ok(&small_mario(dir, extra))
 }
 
 #[test]

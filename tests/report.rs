@@ -6,7 +6,7 @@ use std::path::Path;
 use std::process::Command;
 
 mod common;
-use common::{dagger_lab, ok, out_dir};
+use common::{ok, out_dir, small_mario};
 
 /// Runs headless Chromium on `page` with `args`; fails saying what to install when it is
 /// missing.
@@ -33,25 +33,7 @@ fn chromium(page: &Path, args: &[&str]) -> std::process::Output {
 #[test]
 fn the_report_page_loads_every_image_in_a_browser() {
     let dir = out_dir("report-mario");
-    let stdout = ok(&dagger_lab(&[
-        "mario",
-        "--algos",
-        "sup,dagger",
-        "--iterations",
-        "2",
-        "--points",
-        "60",
-        "--eval-stages",
-        "2",
-        "--validation-stages",
-        "2",
-        "--diagnostic-stages",
-        "1",
-        "--planner-budget",
-        "300",
-        "--out",
-        dir.to_str().unwrap(),
-    ]));
+    let stdout = ok(&small_mario(&dir, &["--diagnostic-stages", "1"]));
     let report = dir.join("report.html");
     assert!(
         stdout.contains(&format!("report: {}", report.display())),

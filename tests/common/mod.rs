@@ -33,3 +33,42 @@ pub fn refused(args: &[&str]) -> String {
     assert!(!stderr.contains("panicked"), "{stderr}");
     stderr
 }
+
+/// A quick Mario run's settings: 2 algorithms, 2 iterations of 60 decisions, 2 test and 2
+/// validation stages, a cheap planner.
+pub const SMALL_MARIO: [&str; 12] = [
+    "--algos",
+    "sup,dagger",
+    "--iterations",
+    "2",
+    "--points",
+    "60",
+    "--eval-stages",
+    "2",
+    "--validation-stages",
+    "2",
+    "--planner-budget",
+    "300",
+];
+
+/// The arguments of `dagger-lab mario` with [`SMALL_MARIO`], then `extra` (whose flags replace
+/// the small settings of the same name), into `dir`.
+pub fn small_mario_args(dir: &Path, extra: &[&str]) -> Vec<String> {
+    let mut args = vec!["mario".to_string()];
+    for pair in SMALL_MARIO.chunks(2) {
+        if !extra.contains(&pair[0]) {
+            args.extend(pair.iter().map(|s| s.to_string()));
+        }
+    }
+    args.extend(extra.iter().map(|s| s.to_string()));
+    args.extend(["--out".to_string(), dir.display().to_string()]);
+    args
+}
+
+/// Runs [`small_mario_args`].
+pub fn small_mario(dir: &Path, extra: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_dagger-lab"))
+        .args(small_mario_args(dir, extra))
+        .output()
+        .expect("the binary runs")
+}

@@ -6,7 +6,7 @@ use imitation::{seed, Action, ActionSpace, Dataset, FeatureRow, LearnError, Lear
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::error::{check_parameter, check_rows, LearnerError};
+use crate::error::{check_rows, LearnerError};
 pub use crate::svm::Solver;
 use crate::svm::{train_binary, train_binary_dual, BinarySvm, SvmParams};
 use std::collections::HashMap;
@@ -209,17 +209,7 @@ impl Multiclass {
     /// Checks the SVM and solver settings.
     pub fn check(&self) -> Result<(), LearnerError> {
         self.params.check()?;
-        if let Solver::Dual { max_passes, eps } = self.solver {
-            check_parameter(
-                NAME,
-                "max_passes",
-                ">= 1",
-                f64::from(max_passes),
-                max_passes >= 1,
-            )?;
-            check_parameter(NAME, "eps", "> 0", eps, eps > 0.0)?;
-        }
-        Ok(())
+        self.solver.check(NAME)
     }
 
     /// Fits afresh on all of `data`.

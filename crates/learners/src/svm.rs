@@ -213,6 +213,21 @@ pub enum Solver {
 }
 
 impl Solver {
+    /// Checks the dual solver's settings (`learner` names the learner in errors).
+    pub fn check(&self, learner: &'static str) -> Result<(), LearnerError> {
+        if let Solver::Dual { max_passes, eps } = *self {
+            check_parameter(
+                learner,
+                "max_passes",
+                ">= 1",
+                f64::from(max_passes),
+                max_passes >= 1,
+            )?;
+            check_parameter(learner, "eps", "> 0", eps, eps > 0.0)?;
+        }
+        Ok(())
+    }
+
     /// The dual solver with LIBLINEAR's stopping tolerance (0.1) and at most 1,000 passes.
     pub const DUAL: Solver = Solver::Dual {
         max_passes: 1000,
@@ -242,17 +257,7 @@ impl LinearSvm {
     /// Checks the SVM and solver settings.
     pub fn check(&self) -> Result<(), LearnerError> {
         self.params.check()?;
-        if let Solver::Dual { max_passes, eps } = self.solver {
-            check_parameter(
-                NAME,
-                "max_passes",
-                ">= 1",
-                f64::from(max_passes),
-                max_passes >= 1,
-            )?;
-            check_parameter(NAME, "eps", "> 0", eps, eps > 0.0)?;
-        }
-        Ok(())
+        self.solver.check(NAME)
     }
 
     /// Checks the settings and that `data` has button actions and usable rows; returns the
