@@ -68,17 +68,24 @@ impl<'a, E: Env> Player<'a, E> {
 }
 
 /// Plays `state` on with `player` for at most `decisions` decisions, giving `sink` a picture
-/// before each decision and one of where the episode ended; returns the last state.
+/// before each decision (and, `every_step`, of the game steps inside it) and one of where the
+/// episode ended; returns the last state.
 pub fn play<T: Task>(
     env: &T::Env,
     player: &mut Player<'_, T::Env>,
     mut state: State<T>,
     decisions: u32,
+    every_step: bool,
     sink: &mut dyn FnMut(Frame) -> Result<()>,
 ) -> Result<State<T>> {
     for step in 0..decisions as usize {
         sink(T::picture(env, &state)?)?;
         let action = player.act(&state, step);
+        if every_step {
+            for picture in T::pictures_between(env, &state, &action)? {
+                sink(picture)?;
+            }
+        }
         if env.step(&mut state, action) == Progress::Done {
             break;
         }
@@ -205,8 +212,8 @@ pub fn write_png(path: &Path, frame: &Frame) -> Result<()> {
         .with_context(|| format!("cannot write {}", path.display()))
 }
 
-/// Frames a second of the lab's games: one a decision, 5 a second.
-const DECISIONS_PER_SECOND: u16 = 5;
+/// Decisions a second in the lab's games.
+pub const DECISIONS_PER_SECOND: u32 = 5;
 
 /// An animated GIF of an episode at real game speed (a frame a decision), built as the frames
 /// come: the `image` crate's encoder quantises each frame to its own palette (NeuQuant), and
@@ -216,6 +223,8 @@ pub struct GifWriter {
     encoder: GifEncoder<SharedBytes>,
     bytes: SharedBytes,
     frames: usize,
+    /// Frames a second it shows.
+    rate: u32,
 }
 
 /// A byte buffer the GIF encoder writes into and [`GifWriter::finish`] reads back (the
@@ -238,8 +247,13 @@ impl std::io::Write for SharedBytes {
 pub const GIF_MAX_WIDTH: u32 = 400;
 
 impl GifWriter {
-    /// An empty animation that loops forever.
+    /// An empty animation at one frame a decision that loops forever.
     pub fn new() -> Result<GifWriter> {
+        GifWriter::at_rate(DECISIONS_PER_SECOND)
+    }
+
+    /// An empty animation of `rate` frames a second that loops forever.
+    pub fn at_rate(rate: u32) -> Result<GifWriter> {
         // Speed 10 of 1..=30: NeuQuant samples every 10th pixel, the `gif` crate's default.
         let bytes = SharedBytes::default();
         let mut encoder = GifEncoder::new_with_speed(bytes.clone(), 10);
@@ -250,6 +264,7 @@ impl GifWriter {
             encoder,
             bytes,
             frames: 0,
+            rate: rate.max(1),
         })
     }
 
@@ -260,7 +275,11 @@ impl GifWriter {
             let (w, h) = (buffer.width() / 2, buffer.height() / 2);
             buffer = image::imageops::resize(&buffer, w, h, image::imageops::FilterType::Triangle);
         }
-        let delay = image::Delay::from_numer_denom_ms(1000, u32::from(DECISIONS_PER_SECOND));
+        // GIF delays count hundredths of a second: frame k ends at round(100 (k+1) / rate),
+        // so that 30 frames a second alternate 3, 3 and 4 and keep time.
+        let end = |k: usize| (100 * k as u64 + u64::from(self.rate) / 2) / u64::from(self.rate);
+        let hundredths = end(self.frames + 1) - end(self.frames);
+        let delay = image::Delay::from_numer_denom_ms(10 * hundredths as u32, 1);
         self.encoder
             .encode_frame(image::Frame::from_parts(buffer, 0, 0, delay))
             .context("cannot encode a GIF frame")?;
@@ -274,6 +293,7 @@ impl GifWriter {
             encoder,
             bytes,
             frames,
+            ..
         } = self;
         drop(encoder);
         let bytes = bytes.0.take();

@@ -128,6 +128,7 @@ pub fn write_report<T: Task>(
                 &mut player,
                 start,
                 REPORT_DECISIONS,
+                false,
                 &mut |frame| gif.push(&frame),
             )?;
             let file = format!("{GIF_FOLDER}/{}.gif", file_stem(name));

@@ -86,3 +86,45 @@ fn the_report_page_loads_every_image_in_a_browser() {
         "the screenshot is almost blank ({differing} pixels differ from the corner)"
     );
 }
+
+#[test]
+fn every_step_draws_the_platformer_at_30_frames_a_second() {
+    let dir = out_dir("frames-every-step");
+    let stdout = ok(&common::dagger_lab(&[
+        "frames",
+        "mario",
+        "--every-step",
+        "--decisions",
+        "3",
+        "--planner-budget",
+        "300",
+        "--out",
+        dir.to_str().unwrap(),
+    ]));
+    // A picture at each of the 3 decisions, 5 of the steps inside each, and the last state.
+    assert!(
+        stdout.contains("wrote 19 frames and episode.gif"),
+        "{stdout}"
+    );
+    let gif = std::fs::read(dir.join("episode.gif")).unwrap();
+    // Each frame's delay (hundredths of a second) follows its graphic control extension.
+    let delays: Vec<u16> = gif
+        .windows(6)
+        .filter(|w| w[..3] == [0x21, 0xf9, 0x04])
+        .map(|w| u16::from_le_bytes([w[4], w[5]]))
+        .collect();
+    assert_eq!(delays.len(), 19);
+    assert_eq!(
+        delays[..6],
+        [3, 4, 3, 3, 4, 3],
+        "30 frames a second, kept in time"
+    );
+    let err = common::refused(&[
+        "frames",
+        "kart",
+        "--every-step",
+        "--out",
+        out_dir("kart-every-step").to_str().unwrap(),
+    ]);
+    assert!(err.contains("draws only at its decisions"), "{err}");
+}

@@ -10,7 +10,7 @@ use anyhow::Result;
 use clap::Args;
 
 use crate::config::COMMAND_LINE;
-use crate::pictures::{play, FrameWriter, GifWriter, Player};
+use crate::pictures::{play, FrameWriter, GifWriter, Player, DECISIONS_PER_SECOND};
 use crate::results::claim_out_dir;
 use crate::tasks::{Flags, Plan, Task};
 
@@ -42,6 +42,10 @@ pub struct FramesArgs<T: Task> {
     /// Write into a folder that is not empty, removing the frames written there before.
     #[arg(long)]
     pub overwrite: bool,
+    /// Draw the game steps inside each decision too (the platformer: every other of its 60
+    /// steps a second, for a GIF at 30 frames a second).
+    #[arg(long)]
+    pub every_step: bool,
     /// Read the settings from this TOML file, a run's `config.toml` (flags given as well
     /// override it).
     #[arg(long)]
@@ -76,12 +80,31 @@ pub fn run<T: Task>(args: &FramesArgs<T>) -> Result<()> {
         "choose another folder",
     )?;
     let start = player.start(seed);
-    let (mut frames, mut gif) = (FrameWriter::new(&args.out), GifWriter::new()?);
+    if args.every_step && T::STEPS_PER_DECISION == 1 {
+        anyhow::bail!(
+            "--every-step: the {} task draws only at its decisions",
+            T::NAME
+        );
+    }
+    let rate = if args.every_step {
+        DECISIONS_PER_SECOND * T::STEPS_PER_DECISION / T::STEP_STRIDE
+    } else {
+        DECISIONS_PER_SECOND
+    };
+    let (mut frames, mut gif) = (FrameWriter::new(&args.out), GifWriter::at_rate(rate)?);
     let decisions = args.decisions.unwrap_or(T::FRAMES_DECISIONS);
-    let state = play::<T>(&parts.env, &mut player, start, decisions, &mut |frame| {
-        gif.push(&frame)?;
-        frames.push(frame)
-    })?;
+    let every = args.every_step;
+    let state = play::<T>(
+        &parts.env,
+        &mut player,
+        start,
+        decisions,
+        every,
+        &mut |frame| {
+            gif.push(&frame)?;
+            frames.push(frame)
+        },
+    )?;
     let written = frames.finish()?;
     gif.finish(&args.out.join(GIF_FILE))?;
     let report = T::frames_report(&parts.env, &state);

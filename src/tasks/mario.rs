@@ -290,6 +290,33 @@ impl Task for Mario {
         Ok((image.width as u32, image.height as u32, image.pixels))
     }
 
+    const STEPS_PER_DECISION: u32 = platformer::game::STEPS_PER_DECISION;
+    // Every other step: 30 frames a second, the fastest rate browsers show a GIF at evenly.
+    const STEP_STRIDE: u32 = 2;
+
+    fn pictures_between(
+        _: &MarioTask,
+        state: &MarioState,
+        action: &imitation::Action,
+    ) -> Result<Vec<Frame>> {
+        let imitation::Action::Buttons(bits) = *action else {
+            anyhow::bail!("the platformer takes button actions, not {action:?}");
+        };
+        let mut game = state.game;
+        let mut pictures = Vec::new();
+        for step in 1..Self::STEPS_PER_DECISION {
+            game.step(&state.stage, platformer::Buttons::from_bits(bits));
+            if game.is_over() {
+                break;
+            }
+            if step % Self::STEP_STRIDE == 0 {
+                let image = draw::draw(&state.stage, &game);
+                pictures.push((image.width as u32, image.height as u32, image.pixels));
+            }
+        }
+        Ok(pictures)
+    }
+
     fn frames_report(_: &MarioTask, state: &MarioState) -> FramesReport {
         let stage = &state.stage;
         FramesReport {

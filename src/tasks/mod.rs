@@ -72,6 +72,21 @@ pub trait Task: 'static {
     fn picture(env: &Self::Env, state: &State<Self>) -> Result<Frame>;
     /// How a `frames` episode stands at its end.
     fn frames_report(env: &Self::Env, state: &State<Self>) -> FramesReport;
+    /// Game steps a decision lasts, for `frames --every-step`: it draws every
+    /// [`Task::STEP_STRIDE`]-th of them. 1: the task draws only at decisions.
+    const STEPS_PER_DECISION: u32 = 1;
+    /// Of the steps inside a decision, `--every-step` draws every this many.
+    const STEP_STRIDE: u32 = 1;
+    /// The pictures of the game steps inside the decision `action` takes from `state`,
+    /// every [`Task::STEP_STRIDE`]-th, the decision's own start excluded; none unless the task
+    /// has steps inside a decision.
+    fn pictures_between(
+        _env: &Self::Env,
+        _state: &State<Self>,
+        _action: &imitation::Action,
+    ) -> Result<Vec<Frame>> {
+        Ok(Vec::new())
+    }
 }
 
 /// A task's live episode state.
