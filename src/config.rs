@@ -79,7 +79,7 @@ pub struct RunFlags {
     /// Go on with an interrupted run in this folder, with the settings saved there.
     #[arg(long, conflicts_with_all = ["config", "out"])]
     pub resume: Option<PathBuf>,
-    /// Output folder: results.csv, curves.png, policy-ALGO.json, config.toml.
+    /// Output folder: report.html, results.csv, curves.png, policy-ALGO.json, config.toml.
     #[arg(long, required_unless_present = "resume")]
     pub out: Option<PathBuf>,
     /// Write into a folder that is not empty, removing what the lab wrote there before.
