@@ -70,6 +70,33 @@ fn tick_label(value: f64, span: f64) -> String {
     }
 }
 
+/// The corner where the legend hides the fewest of `points` (the curves, their bands and the
+/// reference line), as fractions of the plot; ties keep the lower right.
+fn legend_corner(points: &[(f64, f64)], entries: usize) -> SeriesLabelPosition {
+    let (w, h) = (0.32, (0.045 * entries as f64 + 0.04).min(0.7));
+    let corners = [
+        (SeriesLabelPosition::LowerRight, (1.0 - w, 1.0), (0.0, h)),
+        (
+            SeriesLabelPosition::UpperRight,
+            (1.0 - w, 1.0),
+            (1.0 - h, 1.0),
+        ),
+        (SeriesLabelPosition::LowerLeft, (0.0, w), (0.0, h)),
+        (SeriesLabelPosition::UpperLeft, (0.0, w), (1.0 - h, 1.0)),
+    ];
+    let hidden = |(xs, ys): ((f64, f64), (f64, f64))| {
+        points
+            .iter()
+            .filter(|(x, y)| (xs.0..=xs.1).contains(x) && (ys.0..=ys.1).contains(y))
+            .count()
+    };
+    corners
+        .into_iter()
+        .min_by_key(|(_, xs, ys)| hidden((*xs, *ys)))
+        .map(|(corner, _, _)| corner)
+        .expect("four corners")
+}
+
 /// Draws `rows` (one series per algorithm, in order of first appearance) to a PNG at `path`,
 /// with `marks`.
 pub fn learning_curves(
@@ -119,6 +146,18 @@ pub fn learning_curves(
     let y_span = y1 - y0 + 2.0 * pad;
     let x1 = if x1 > x0 { x1 } else { x0 + 1.0 };
 
+    // What the legend should not hide, as fractions of the plot: means, band edges and the
+    // reference line, sampled along x.
+    let (ys0, ys1) = (y0 - pad, y1 + pad);
+    let fraction = |x: f64, y: f64| ((x - x0) / (x1 - x0), (y - ys0) / (ys1 - ys0));
+    let mut covered: Vec<(f64, f64)> = rows
+        .iter()
+        .flat_map(|r| [r.mean, r.ci_low, r.ci_high].map(|y| fraction(x_of(r), y)))
+        .filter(|(x, y)| x.is_finite() && y.is_finite())
+        .collect();
+    if let Some((_, level)) = marks.reference {
+        covered.extend((0..=50).map(|k| fraction(x0 + (x1 - x0) * f64::from(k) / 50.0, level)));
+    }
     let partial = partial_png(path);
     let draw = || -> Result<(), Box<dyn std::error::Error>> {
         let root = BitMapBackend::new(&partial, (960, 640)).into_drawing_area();
@@ -193,7 +232,10 @@ pub fn learning_curves(
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
             .label_font(("sans-serif", 15))
-            .position(SeriesLabelPosition::LowerRight)
+            .position(legend_corner(
+                &covered,
+                algos.len() + usize::from(marks.reference.is_some()),
+            ))
             .draw()?;
         root.present()?;
         Ok(())
