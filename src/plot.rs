@@ -52,9 +52,10 @@ pub struct Marks<'a> {
 /// Axis labels with as many decimals as the span needs (no "2400.0", no "-0.0").
 fn tick_label(value: f64, span: f64) -> String {
     let decimals = match span {
-        s if s >= 20.0 => 0,
-        s if s >= 2.0 => 1,
-        s if s >= 0.2 => 2,
+        // About ten ticks a span: whole numbers from a span of 5, tenths from 0.5, ...
+        s if s >= 5.0 => 0,
+        s if s >= 0.5 => 1,
+        s if s >= 0.05 => 2,
         _ => 3,
     };
     let text = format!("{value:.decimals$}");
