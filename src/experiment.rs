@@ -24,7 +24,9 @@ use crate::diagnostics::{
     disagreement_rows, outcome_bars, outcome_rows, time_table, DisagreementRow, OutcomeRow,
 };
 use crate::plot::{learning_curves, Marks, XAxis};
-use crate::results::{claim_out_dir, create_out_dir, write_csv, write_results, ResultRow};
+use crate::results::{
+    claim_out_dir, create_out_dir, remove_partials, write_csv, write_results, ResultRow,
+};
 use crate::tasks::{Plan, Task};
 
 /// The file name of the resolved configuration in an output folder.
@@ -260,7 +262,7 @@ impl Experiment<'_> {
         if self.resume {
             // What a write cut short left beside its file: never read, rewritten as needed.
             for dir in [self.out.to_path_buf(), self.out.join("checkpoints")] {
-                claim_stale_partials(&dir)?;
+                remove_partials(&dir)?;
             }
             let (_, saved) = saved_config(self.out)?;
             if saved != self.config_toml {
@@ -460,21 +462,6 @@ impl Experiment<'_> {
         }
         Ok(())
     }
-}
-
-/// Removes the partial files (`*.partial`, `*.partial.png`) in `dir`, if it exists.
-fn claim_stale_partials(dir: &Path) -> Result<()> {
-    let Ok(entries) = std::fs::read_dir(dir) else {
-        return Ok(());
-    };
-    for entry in entries.flatten() {
-        let name = entry.file_name().to_string_lossy().into_owned();
-        if name.ends_with(".partial") || name.ends_with(".partial.png") {
-            std::fs::remove_file(entry.path())
-                .with_context(|| format!("cannot remove {}", entry.path().display()))?;
-        }
-    }
-    Ok(())
 }
 
 /// An algorithm finished before, read back from its checkpoint and policy.

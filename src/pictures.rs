@@ -97,8 +97,9 @@ pub fn play<T: Task>(
 /// A saved policy, checked to fit the game's features and actions.
 pub fn load_policy(path: &Path, env: &impl Env) -> Result<(String, LearnedPolicy<SavedModel>)> {
     let saved = model_file::load_policy(path)?;
+    let policy = saved.to_policy();
     let (dim, actions) = (env.feature_space().dim(), env.action_space());
-    for (_, model) in saved.to_policy().models() {
+    for (_, model) in policy.models() {
         let found = model.features();
         if found != dim {
             anyhow::bail!(
@@ -114,7 +115,7 @@ pub fn load_policy(path: &Path, env: &impl Env) -> Result<(String, LearnedPolicy
             );
         }
     }
-    Ok((saved.algorithm.clone(), saved.to_policy()))
+    Ok((saved.algorithm, policy))
 }
 
 /// Writes frames as they come (`frame-0000.png`, ...) and keeps a thinning sample of them for

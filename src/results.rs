@@ -97,6 +97,12 @@ pub fn claim_out_dir(dir: &Path, ours: &[&str], overwrite: bool, again: &str) ->
             dir.display()
         );
     }
+    remove_ours(entries, ours)?;
+    create_out_dir(dir)
+}
+
+/// Removes the entries whose names match `ours` (names or `prefix*suffix` patterns).
+fn remove_ours(entries: Vec<std::fs::DirEntry>, ours: &[&str]) -> Result<()> {
     for entry in entries {
         let name = entry.file_name().to_string_lossy().into_owned();
         if !ours.iter().any(|p| matches(&name, p)) {
@@ -110,7 +116,18 @@ pub fn claim_out_dir(dir: &Path, ours: &[&str], overwrite: bool, again: &str) ->
         };
         removed.with_context(|| format!("cannot remove {}", path.display()))?;
     }
-    create_out_dir(dir)
+    Ok(())
+}
+
+/// Removes what writes cut short left in `dir` (`*.partial`, `*.partial.png`), if it exists.
+pub fn remove_partials(dir: &Path) -> Result<()> {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Ok(());
+    };
+    let entries = entries
+        .collect::<std::io::Result<_>>()
+        .with_context(|| format!("cannot read {}", dir.display()))?;
+    remove_ours(entries, &["*.partial", "*.partial.png"])
 }
 
 /// Writes serialisable rows as CSV with a header line to `path`, through a file beside it that

@@ -122,23 +122,28 @@ fn sweep<T: Task>(
     let (column, y_label) = (axis.column, T::Y_LABEL);
     let out = &resolved.out;
     let sweep_path = out.join(SWEEP_FILE);
-    let (points, base, source) = if resolved.resume {
+    // A fresh sweep checks (and pins the inputs of) every experiment before anything is
+    // written, and runs those plans; a resumed one makes each plan as it comes to it.
+    let (points, base, source, checked) = if resolved.resume {
         let source = sweep_path.display().to_string();
         let text = std::fs::read_to_string(&sweep_path)
             .with_context(|| format!("cannot resume: cannot read {source}"))?;
         let file: SweepFile<T::Config> = config::parse(&text, &source)?;
-        (file.points, file.base, source)
+        (file.points, file.base, source, Vec::new())
     } else {
         let file = SweepFile {
             points,
             base: resolved.config,
         };
-        // Every experiment of the sweep is checked before anything is written.
-        for point in &file.points {
-            let mut config = file.base.clone();
-            (axis.set)(&mut config, point)?;
-            Plan::<T>::new(config, &resolved.source)?;
-        }
+        let checked = file
+            .points
+            .iter()
+            .map(|point| {
+                let mut config = file.base.clone();
+                (axis.set)(&mut config, point)?;
+                Plan::<T>::fresh(config, &resolved.source)
+            })
+            .collect::<Result<Vec<_>>>()?;
         let mut ours = vec![
             SWEEP_FILE,
             "results.csv",
@@ -156,24 +161,29 @@ fn sweep<T: Task>(
         claim_out_dir(out, &ours, resolved.overwrite, &again)?;
         imitation::files::write_atomically(&sweep_path, config::write(&file).as_bytes())
             .with_context(|| format!("cannot write {}", sweep_path.display()))?;
-        (file.points, file.base, resolved.source)
+        (file.points, file.base, resolved.source, checked)
     };
+    let mut checked = checked.into_iter();
     if points.is_empty() {
         bail!("{source}: nothing to sweep over");
     }
     let mut finals: Vec<ResultRow> = Vec::new();
     let mut all: Vec<(String, ResultRow)> = Vec::new();
     for (k, point) in points.iter().enumerate() {
-        let mut config = base.clone();
-        (axis.set)(&mut config, point)?;
         let dir = sub_folder(out, column, k, point);
         let resume = resolved.resume && dir.join(crate::experiment::CONFIG_FILE).exists();
-        // A resumed experiment runs on the settings it saved, its input files' hashes included.
-        let plan = if resume {
-            let (path, text) = crate::experiment::saved_config(&dir)?;
-            Plan::<T>::new(config::parse(&text, &path.display().to_string())?, &source)?
-        } else {
-            Plan::<T>::fresh(config, &source)?
+        let plan = match checked.next() {
+            Some(plan) => plan,
+            // A resumed experiment runs on the settings it saved, its inputs' hashes included.
+            None if resume => {
+                let (path, text) = crate::experiment::saved_config(&dir)?;
+                Plan::<T>::new(config::parse(&text, &path.display().to_string())?, &source)?
+            }
+            None => {
+                let mut config = base.clone();
+                (axis.set)(&mut config, point)?;
+                Plan::<T>::fresh(config, &source)?
+            }
         };
         eprintln!("{column} {point}: {}", dir.display());
         let expert_episodes = (T::protocol(plan.config()).test.value as usize).min(EXPERT_EPISODES);

@@ -385,20 +385,19 @@ pub fn with_defaults<T: Task>(mut command: clap::Command) -> clap::Command {
 /// The command line with task `T`'s defaults in the help of its settings' flags, wherever
 /// they stand: `mario`, `sweep mario`, `frames mario`.
 pub fn with_task_defaults<T: Task>(command: clap::Command) -> clap::Command {
-    let command = command.mut_subcommand(T::NAME, with_defaults::<T>);
-    let command = ["sweep", "frames"]
-        .into_iter()
-        .fold(command, |command, parent| {
-            command.mut_subcommand(parent, |c| c.mut_subcommand(T::NAME, with_defaults::<T>))
-        });
-    command.mut_subcommand("frames", |frames| {
-        frames.mut_subcommand(T::NAME, |c| {
-            c.mut_arg("decisions", |arg| {
-                let help = arg.get_help().map(ToString::to_string).unwrap_or_default();
-                arg.help(format!("{help} [default: {}]", T::FRAMES_DECISIONS))
+    command
+        .mut_subcommand(T::NAME, with_defaults::<T>)
+        .mut_subcommand("sweep", |sweep| {
+            sweep.mut_subcommand(T::NAME, with_defaults::<T>)
+        })
+        .mut_subcommand("frames", |frames| {
+            frames.mut_subcommand(T::NAME, |c| {
+                with_defaults::<T>(c).mut_arg("decisions", |arg| {
+                    let help = arg.get_help().map(ToString::to_string).unwrap_or_default();
+                    arg.help(format!("{help} [default: {}]", T::FRAMES_DECISIONS))
+                })
             })
         })
-    })
 }
 
 #[cfg(test)]
