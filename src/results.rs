@@ -133,18 +133,26 @@ pub fn remove_partials(dir: &Path) -> Result<()> {
 /// Writes serialisable rows as CSV with a header line to `path`, through a file beside it that
 /// is renamed into place, so an interrupted write never leaves half a file.
 pub fn write_csv<T: Serialize>(path: &Path, rows: &[T]) -> Result<PathBuf> {
-    let mut writer = csv::Writer::from_writer(Vec::new());
-    for row in rows {
-        writer
-            .serialize(row)
-            .with_context(|| format!("cannot write {}", path.display()))?;
-    }
+    write_csv_with(path, csv::WriterBuilder::new(), |writer| {
+        rows.iter().try_for_each(|row| writer.serialize(row))
+    })?;
+    Ok(path.to_path_buf())
+}
+
+/// Writes a CSV file atomically, its records written by `fill` to a writer made by `builder`
+/// (for files whose rows are not one serialisable type).
+pub fn write_csv_with(
+    path: &Path,
+    builder: csv::WriterBuilder,
+    fill: impl FnOnce(&mut csv::Writer<Vec<u8>>) -> csv::Result<()>,
+) -> Result<()> {
+    let cannot = || format!("cannot write {}", path.display());
+    let mut writer = builder.from_writer(Vec::new());
+    fill(&mut writer).with_context(cannot)?;
     let bytes = writer
         .into_inner()
         .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", path.display()))?;
-    imitation::files::write_atomically(path, &bytes)
-        .with_context(|| format!("cannot write {}", path.display()))?;
-    Ok(path.to_path_buf())
+    imitation::files::write_atomically(path, &bytes).with_context(cannot)
 }
 
 /// Writes `DIR/results.csv`.

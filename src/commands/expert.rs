@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Instant;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::{Args, Subcommand};
 use platformer::planner::Planner;
 use platformer::task::MarioState;
@@ -112,32 +112,32 @@ fn mario(args: &MarioExpertArgs) -> Result<()> {
         .map(|(stage, seed, d)| play(&planner, stage, seed, d))
         .collect();
     let path = args.out.join("expert.csv");
-    let mut csv = csv::Writer::from_path(&path)
-        .with_context(|| format!("cannot write {}", path.display()))?;
-    csv.write_record([
-        "seed",
-        "difficulty",
-        "outcome",
-        "distance",
-        "stage_length",
-        "frames",
-        "ms_per_decision",
-        "nodes",
-    ])?;
-    for p in &played {
-        let decisions = p.decision_ms.len().max(1);
+    crate::results::write_csv_with(&path, csv::WriterBuilder::new(), |csv| {
         csv.write_record([
-            p.seed.to_string(),
-            p.difficulty.to_string(),
-            p.outcome.name().to_string(),
-            format!("{:.1}", p.distance),
-            format!("{:.0}", p.length),
-            p.frames.to_string(),
-            format!("{:.3}", median(&mut p.decision_ms.clone())),
-            (p.nodes / decisions).to_string(),
+            "seed",
+            "difficulty",
+            "outcome",
+            "distance",
+            "stage_length",
+            "frames",
+            "ms_per_decision",
+            "nodes",
         ])?;
-    }
-    csv.flush()?;
+        for p in &played {
+            let decisions = p.decision_ms.len().max(1);
+            csv.write_record([
+                p.seed.to_string(),
+                p.difficulty.to_string(),
+                p.outcome.name().to_string(),
+                format!("{:.1}", p.distance),
+                format!("{:.0}", p.length),
+                p.frames.to_string(),
+                format!("{:.3}", median(&mut p.decision_ms.clone())),
+                (p.nodes / decisions).to_string(),
+            ])?;
+        }
+        Ok(())
+    })?;
     let mut table = Vec::new();
     let mut difficulties: Vec<u32> = played.iter().map(|p| p.difficulty).collect();
     difficulties.dedup();

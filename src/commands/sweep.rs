@@ -206,13 +206,10 @@ fn sweep<T: Task>(
         }
     }
     let path = out.join("results.csv");
-    let cannot = || format!("cannot write {}", path.display());
-    let mut writer = csv::WriterBuilder::new()
-        .has_headers(false)
-        .from_path(&path)
-        .with_context(cannot)?;
-    writer
-        .write_record([
+    let mut builder = csv::WriterBuilder::new();
+    builder.has_headers(false);
+    crate::results::write_csv_with(&path, builder, |writer| {
+        writer.write_record([
             column,
             "algo",
             "iteration",
@@ -222,15 +219,11 @@ fn sweep<T: Task>(
             "ci_low",
             "ci_high",
             "n",
-        ])
-        .with_context(cannot)?;
-    for (point, r) in &all {
-        writer
-            // The swept value, then the row as in every results.csv.
-            .serialize((point, r))
-            .with_context(cannot)?;
-    }
-    writer.flush().with_context(cannot)?;
+        ])?;
+        // The swept value, then the row as in every results.csv.
+        all.iter()
+            .try_for_each(|(point, r)| writer.serialize((point, r)))
+    })?;
     let title = (axis.title)(y_label, &points);
     // One series per algorithm, the expert's last.
     finals.sort_by_key(|r| r.algo == "expert");
