@@ -279,6 +279,7 @@ fn learners_bench(args: &LearnerBenchArgs) -> Result<()> {
                 ..SvmParams::default()
             },
             solver: learners::Solver::Sgd,
+            ..LinearSvm::default()
         };
         let (seconds, model) = time(args.repeats, || {
             learner.fit_warm(&fit, &mut None, 1).expect("svm fits")

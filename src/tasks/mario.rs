@@ -59,6 +59,9 @@ pub struct MarioConfig {
     pub svm_solver: SvmSolver,
     /// The dual solver's stopping tolerance: the spread of its projected gradients.
     pub svm_dual_tolerance: f64,
+    /// How much a pressed jump counts against a released one in the jump button's SVM (1: the
+    /// paper's plain SVM; dual solver only).
+    pub svm_jump_weight: f64,
     /// The planner's children simulated per decision.
     pub planner_budget: u64,
 }
@@ -84,6 +87,7 @@ impl Default for MarioConfig {
             svm_warm_start: false,
             svm_solver: SvmSolver::Dual,
             svm_dual_tolerance: 1.0,
+            svm_jump_weight: 1.0,
             planner_budget: Planner::default().budget as u64,
         }
     }
@@ -132,6 +136,9 @@ pub struct MarioFlags {
     /// The dual solver's stopping tolerance.
     #[arg(long)]
     pub svm_dual_tolerance: Option<f64>,
+    /// Weight of a pressed jump in the jump SVM (1: unweighted; dual solver only).
+    #[arg(long)]
+    pub svm_jump_weight: Option<f64>,
     /// The planner's children simulated per decision.
     #[arg(long)]
     pub planner_budget: Option<u64>,
@@ -160,6 +167,7 @@ impl Flags<MarioConfig> for MarioFlags {
                 svm_warm_start,
                 svm_solver,
                 svm_dual_tolerance,
+                svm_jump_weight,
                 planner_budget
             ]
         ) || level.is_some()
@@ -200,6 +208,10 @@ impl Task for Mario {
         }
     }
 
+    fn set_seed(c: &mut MarioConfig, seed: u64) {
+        c.seed = seed;
+    }
+
     fn check(c: &MarioConfig, source: &str) -> Result<()> {
         let bad = |field: &str, expected: &str, found: String| {
             Err(config::out_of_range(source, field, expected, found))
@@ -217,10 +229,18 @@ impl Task for Mario {
         for (field, value) in [
             ("svm_lambda", c.svm_lambda),
             ("svm_dual_tolerance", c.svm_dual_tolerance),
+            ("svm_jump_weight", c.svm_jump_weight),
         ] {
             if !(value.is_finite() && value > 0.0) {
                 return bad(field, "a positive number", value.to_string());
             }
+        }
+        if c.svm_jump_weight != 1.0 && c.svm_solver == SvmSolver::Sgd {
+            return bad(
+                "svm_jump_weight",
+                "1 with svm_solver = \"sgd\" (only the dual solver weighs rows)",
+                c.svm_jump_weight.to_string(),
+            );
         }
         if !(10..=10_000_000).contains(&c.planner_budget) {
             return bad(
@@ -259,6 +279,11 @@ impl Task for Mario {
                     max_passes: 1000,
                     eps: c.svm_dual_tolerance,
                 },
+            },
+            positive_weights: {
+                let mut weights = [1.0; learners::svm::WEIGHTED_BUTTONS];
+                weights[platformer::physics::Buttons::JUMP_BIT] = c.svm_jump_weight;
+                weights
             },
         };
         Ok(Parts {

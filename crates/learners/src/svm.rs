@@ -235,13 +235,35 @@ impl Solver {
     };
 }
 
+/// Buttons whose positive rows can be given their own weight ([`LinearSvm::positive_weights`]).
+pub const WEIGHTED_BUTTONS: usize = 8;
+
 /// Learner of one linear SVM per button.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct LinearSvm {
     /// `lambda` and the SGD settings.
     pub params: SvmParams,
     /// The solver.
     pub solver: Solver,
+    /// How much each button's pressed rows count against its released ones (1: equally; a
+    /// cost-sensitive SVM, LIBLINEAR's `-wi`, for a button whose presses are rare and costly to
+    /// miss). Only the dual solver weighs rows.
+    #[serde(default = "unit_weights")]
+    pub positive_weights: [f64; WEIGHTED_BUTTONS],
+}
+
+fn unit_weights() -> [f64; WEIGHTED_BUTTONS] {
+    [1.0; WEIGHTED_BUTTONS]
+}
+
+impl Default for LinearSvm {
+    fn default() -> LinearSvm {
+        LinearSvm {
+            params: SvmParams::default(),
+            solver: Solver::default(),
+            positive_weights: unit_weights(),
+        }
+    }
 }
 
 /// What a [`LinearSvm`] keeps between fits on a growing aggregate: the last model (SGD warm
@@ -257,7 +279,18 @@ impl LinearSvm {
     /// Checks the SVM and solver settings.
     pub fn check(&self) -> Result<(), LearnerError> {
         self.params.check()?;
-        self.solver.check(NAME)
+        self.solver.check(NAME)?;
+        for &w in &self.positive_weights {
+            check_parameter(NAME, "positive_weights", "> 0", w, w.is_finite() && w > 0.0)?;
+        }
+        let weighted = self.positive_weights.iter().any(|&w| w != 1.0);
+        check_parameter(
+            NAME,
+            "positive_weights",
+            "1 for every button with the SGD solver",
+            self.positive_weights.iter().copied().fold(1.0, f64::max),
+            !weighted || matches!(self.solver, Solver::Dual { .. }),
+        )
     }
 
     /// Checks the settings and that `data` has button actions and usable rows; returns the
@@ -289,17 +322,21 @@ impl LinearSvm {
         let n = usize::from(self.buttons_of(data)?);
         alphas.resize(n, Vec::new());
         let rows: Vec<usize> = (0..data.len()).collect();
-        let unit = vec![1.0; data.len()];
         let outputs = alphas
             .par_iter_mut()
             .enumerate()
             .map(|(k, alpha)| {
                 let targets = button_targets(data, k);
+                let pressed = self.positive_weights.get(k).copied().unwrap_or(1.0);
+                let weights: Vec<f64> = targets
+                    .iter()
+                    .map(|&t| if t > 0.0 { pressed } else { 1.0 })
+                    .collect();
                 train_binary_dual(
                     data,
                     &rows,
                     &targets,
-                    &unit,
+                    &weights,
                     self.params.lambda,
                     max_passes,
                     eps,

@@ -180,6 +180,7 @@ fn the_dual_button_solver_reaches_the_optimum_and_warm_starts_on_a_grown_aggrega
             ..SvmParams::default()
         },
         solver: Solver::DUAL,
+        ..LinearSvm::default()
     };
     let sgd = LinearSvm {
         solver: Solver::Sgd,
@@ -210,6 +211,53 @@ fn the_dual_button_solver_reaches_the_optimum_and_warm_starts_on_a_grown_aggrega
 }
 
 #[test]
+fn a_weighted_button_is_pressed_more_often_and_the_others_do_not_change() {
+    let data = synthetic::buttons(4_000, 400, 20, 3, 5);
+    let plain = LinearSvm {
+        solver: Solver::DUAL,
+        ..LinearSvm::default()
+    };
+    let mut weights = plain.positive_weights;
+    weights[1] = 4.0;
+    let weighted = LinearSvm {
+        positive_weights: weights,
+        ..plain
+    };
+    let (a, b) = (
+        plain.fit(&data, &mut Default::default(), 1).unwrap(),
+        weighted.fit(&data, &mut Default::default(), 1).unwrap(),
+    );
+    let presses = |model: &learners::LinearSvmModel, k: u32| {
+        (0..data.len())
+            .filter(|&r| model.predict_bits(data.row(r)) >> k & 1 == 1)
+            .count()
+    };
+    assert!(
+        presses(&b, 1) > presses(&a, 1),
+        "weighted {} against plain {}",
+        presses(&b, 1),
+        presses(&a, 1)
+    );
+    assert_eq!(
+        a.outputs[0], b.outputs[0],
+        "an unweighted button is untouched"
+    );
+    // Weights must be positive, and only the dual solver weighs rows.
+    weights[1] = 0.0;
+    let zero = LinearSvm {
+        positive_weights: weights,
+        ..plain
+    };
+    assert!(zero.check().is_err());
+    let sgd = LinearSvm {
+        solver: Solver::Sgd,
+        ..weighted
+    };
+    let message = sgd.check().unwrap_err().to_string();
+    assert!(message.contains("positive_weights"), "{message}");
+}
+
+#[test]
 fn svm_warm_start_continues_from_the_previous_weights() {
     let data = synthetic::buttons(4_000, 500, 20, 2, 3);
     let learner = LinearSvm {
@@ -218,6 +266,7 @@ fn svm_warm_start_continues_from_the_previous_weights() {
             ..SvmParams::default()
         },
         solver: Solver::Sgd,
+        ..LinearSvm::default()
     };
     let mut warm = None;
     let first = learner

@@ -70,6 +70,9 @@ pub struct Buttons {
 }
 
 impl Buttons {
+    /// The jump button's bit in [`Buttons::bits`].
+    pub const JUMP_BIT: usize = 2;
+
     /// From the 4-bit action of the learners: bit 0 left, 1 right, 2 jump, 3 speed.
     pub fn from_bits(bits: u32) -> Buttons {
         Buttons {
