@@ -71,7 +71,7 @@ pub struct Resolved<C> {
 }
 
 /// The flags every experiment command has besides its settings.
-#[derive(clap::Args, Debug, Default)]
+#[derive(clap::Args, Clone, Debug, Default)]
 pub struct RunFlags {
     /// Read the settings from this TOML file (flags given as well override it).
     #[arg(long)]

@@ -238,6 +238,19 @@ fn read_rows<T: serde::de::DeserializeOwned>(path: &Path) -> Result<Vec<T>> {
     Ok(rows)
 }
 
+/// A finished algorithm's rows in the run folder `out`, and the row of the iteration it returns.
+pub fn read_returned(out: &Path, algo: &str) -> Result<(Vec<ResultRow>, ResultRow)> {
+    let checkpoint = checkpoint_path(out, algo);
+    let rows = read_checkpoint(&checkpoint)?;
+    let iteration = selected_iteration_of(&rows, &checkpoint)?;
+    let returned = rows
+        .iter()
+        .find(|r| r.iteration == iteration)
+        .expect("selected_iteration_of checks it is there")
+        .clone();
+    Ok((rows, returned))
+}
+
 fn read_checkpoint(path: &Path) -> Result<Vec<ResultRow>> {
     let rows = read_rows(path)?;
     if rows.is_empty() {

@@ -89,7 +89,7 @@ fn run() -> Result<()> {
         Command::Chain(args) => commands::chain::run(args)?,
         Command::Ocr(args) => commands::ocr::run(args)?,
         Command::Task(task) => task.run()?,
-        Command::Sweep(args) => args.task.run()?,
+        Command::Sweep(args) => args.run()?,
         Command::Expert(args) => commands::expert::run(args)?,
         Command::Frames(args) => args.task.run()?,
         Command::Bench(args) => commands::bench::run(args)?,

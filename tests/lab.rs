@@ -298,7 +298,9 @@ fn sweep_adds_the_difficulty_column_and_plots_the_final_metric() {
     }
     let expert_rows = stdout.lines().filter(|l| l.contains(" expert ")).count();
     assert_eq!(expert_rows, 2, "{stdout}");
-    assert!(read(&dir.join("sweep.toml")).contains("points = [\"0\", \"3\"]"));
+    let plan: serde_json::Value = serde_json::from_str(&read(&dir.join("plan.json"))).unwrap();
+    assert_eq!(plan["points"], serde_json::json!(["0", "3"]));
+    assert_eq!(plan["cells"][1]["config"]["difficulty"], 3);
     let err = refused(&[
         "sweep",
         "mario",
@@ -406,9 +408,15 @@ fn sweep_kart_adds_the_track_column() {
     assert!(read(&dir.join("track-01-kidney").join("config.toml")).contains("track = \"kidney\""));
     // Interrupted in the second track's run: the sweep resumes to the same results.
     std::fs::remove_file(dir.join("track-01-kidney/checkpoints/dagger.selected")).unwrap();
+    std::fs::remove_file(dir.join("cells/1.finished")).unwrap();
     let resumed = dagger_lab(&["sweep", "kart", "--resume", dir.to_str().unwrap()]);
     ok(&resumed);
-    assert!(String::from_utf8_lossy(&resumed.stderr).contains("dagger: finished before"));
+    let stderr = String::from_utf8_lossy(&resumed.stderr);
+    assert!(
+        stderr.contains("cell 0 (track oval): finished before"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("cell 1 (track kidney): "), "{stderr}");
     assert_eq!(results, read(&dir.join("results.csv")));
     let err = refused(&[
         "sweep",
@@ -483,4 +491,80 @@ fn kart_and_mario_runs_are_byte_identical_at_1_2_and_3_threads() {
             }
         }
     }
+}
+
+#[test]
+fn a_planned_sweep_names_its_unfinished_cells_and_refuses_bad_plans() {
+    let dir = out_dir("sweep-planned");
+    let d = dir.to_str().unwrap();
+    let mut args = vec!["sweep", "mario", "--difficulties", "0,2", "--plan", d];
+    args.extend(SMALL_MARIO);
+    let stdout = ok(&dagger_lab(&args));
+    assert!(stdout.contains("sbatch"), "{stdout}");
+    let script = read(&dir.join("sweep.sbatch"));
+    assert!(script.contains("#SBATCH --array=0-1\n"), "{script}");
+    assert!(script.contains("sweep run-cell"), "{script}");
+    let err = refused(&["sweep", "merge", d]);
+    assert!(
+        err.contains("2 of 2 cells have not finished")
+            && err.contains("cell 0 (difficulty-00-0): not started"),
+        "{err}"
+    );
+    let err = refused(&["sweep", "run-cell", d, "2"]);
+    assert!(
+        err.contains("no cell 2 (it has 2, numbered 0 to 1)"),
+        "{err}"
+    );
+    // A cell whose settings were broken by hand fails, and the merge says so.
+    let plan_path = dir.join("plan.json");
+    let good = read(&plan_path);
+    let mut plan: serde_json::Value = serde_json::from_str(&good).unwrap();
+    plan["cells"][1]["config"]["eval_stages"] = serde_json::json!(0);
+    std::fs::write(&plan_path, serde_json::to_string(&plan).unwrap()).unwrap();
+    ok(&dagger_lab(&["sweep", "run-cell", d, "0"]));
+    let err = refused(&["sweep", "run-cell", d, "1"]);
+    assert!(err.contains("cell 1 (difficulty 2) failed"), "{err}");
+    let err = refused(&["sweep", "merge", d]);
+    assert!(
+        err.contains("1 of 2 cells have not finished")
+            && err.contains("cell 1 (difficulty-01-2): failed:")
+            && err.contains("eval_stages"),
+        "{err}"
+    );
+    // Malformed plans name the file and the place.
+    std::fs::write(
+        &plan_path,
+        good.replace("\"seeds\": 1", "\"seeds\": \"one\""),
+    )
+    .unwrap();
+    let err = refused(&["sweep", "merge", d]);
+    assert!(
+        err.contains("plan.json: not a mario plan") && err.contains("line"),
+        "{err}"
+    );
+    std::fs::write(
+        &plan_path,
+        good.replace("\"lab_version\": \"", "\"lab_version\": \"9"),
+    )
+    .unwrap();
+    let err = refused(&["sweep", "run-cell", d, "0"]);
+    assert!(
+        err.contains("plan the sweep again with this version"),
+        "{err}"
+    );
+    let err = refused(&["sweep", "merge", dir.join("nowhere").to_str().unwrap()]);
+    assert!(err.contains("is this a sweep's folder?"), "{err}");
+    // The SLURM options only go into a plan's script, and cannot break it.
+    let err = refused(&["sweep", "mario", "--slurm-mem", "4G", "--out", d]);
+    assert!(err.contains("go with --plan"), "{err}");
+    let other = out_dir("sweep-planned-bad");
+    let err = refused(&[
+        "sweep",
+        "mario",
+        "--plan",
+        other.to_str().unwrap(),
+        "--slurm-time",
+        "1:00 --x",
+    ]);
+    assert!(err.contains("--slurm-time"), "{err}");
 }

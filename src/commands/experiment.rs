@@ -24,15 +24,6 @@ impl<T: Task> ExperimentArgs<T> {
         self.run
             .resolve(false, true, |c: &mut T::Config| self.settings.apply(c))
     }
-
-    /// The same for a sweep, where `more_given` says whether the sweep's own flags were given
-    /// (they cannot go with `--resume` either); resuming, the sweep reads its own file, so
-    /// the configuration returned is the default.
-    pub fn resolve_for_sweep(&self, more_given: bool) -> Result<config::Resolved<T::Config>> {
-        self.run.resolve(more_given, false, |c: &mut T::Config| {
-            self.settings.apply(c)
-        })
-    }
 }
 
 /// Runs the experiment the flags ask for and prints its summary.

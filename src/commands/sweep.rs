@@ -1,37 +1,61 @@
-//! `dagger-lab sweep mario|kart`: one experiment per value of the task's swept setting (the
-//! stage difficulty, the track), each in its own sub-folder, gathered into `results.csv` with
-//! the swept value as an extra first column and `final.png`, the returned policies' metric
-//! against it. `--resume DIR` goes on with an interrupted sweep: finished experiments are
-//! kept, the others resume.
+//! `dagger-lab sweep mario|kart`: a grid of independent experiments, one *cell* per value of
+//! the task's swept setting (the stage difficulty, the track) and replicate seed, each in its
+//! own sub-folder, gathered into `results.csv` (the swept value, and the seed when there are
+//! replicates, as extra first columns) and `final.png`, the returned policies' metric against
+//! the swept value.
+//!
+//! A sweep is planned, its cells run, and their results merged, always through the same code:
+//! `plan.json` holds every cell's full settings; `sweep run-cell DIR K` runs one cell (skipping
+//! a finished one, resuming an interrupted one, one task at a time per cell); `sweep merge DIR`
+//! gathers the finished cells. A plain sweep does all three on this machine; `--plan` writes the
+//! plan and a SLURM job array (`sweep.sbatch`, see [`slurm`]) instead, one array task per cell.
 
+mod slurm;
+
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use clap::{ArgMatches, Args, FromArgMatches};
+use imitation::Summary;
 use serde::{Deserialize, Serialize};
 
 use super::experiment::ExperimentArgs;
 use crate::config;
-use crate::experiment::{expert_reference, run_plan};
+use crate::experiment::{expert_reference, read_returned, run_plan};
 use crate::plot::{learning_curves, XAxis};
 use crate::results::{claim_out_dir, print_table, ResultRow};
-use crate::tasks::{Axis, Plan, Task};
+use crate::tasks::{Axis, Flags, Plan, Task};
+pub use slurm::SlurmFlags;
 
 /// Test episodes the expert plays (at most) in each experiment of a sweep, for the reference
 /// line.
 const EXPERT_EPISODES: usize = 48;
 
-/// The file in a sweep's folder that holds what it sweeps over and the base settings.
-const SWEEP_FILE: &str = "sweep.toml";
+/// The file in a sweep's folder that holds every cell's settings.
+pub const PLAN_FILE: &str = "plan.json";
 
-/// A sweep of task `T`: its own flag, named by the task's [`Axis`], and every flag of the
-/// task's experiment, which apply to each experiment of the sweep.
+/// The folder in a sweep's folder where cells record that they finished or failed.
+const CELLS_FOLDER: &str = "cells";
+
+/// Most replicate seeds a sweep takes.
+const MAX_SEEDS: u32 = 1000;
+
+/// A sweep of task `T`: its own flag, named by the task's [`Axis`], `--seeds`, `--plan` and the
+/// SLURM options, and every flag of the task's experiment, which apply to each experiment of
+/// the sweep.
 #[derive(Debug)]
 pub struct SweepArgs<T: Task> {
     /// The swept values, when given.
     pub values: Option<Vec<String>>,
     /// Whether the swept setting's own flag (`--difficulty`) was given, which a sweep refuses.
     pub single_given: bool,
+    /// Replicates of every value, with seeds `seed`, `seed + 1`, ...
+    pub seeds: Option<u32>,
+    /// Write the plan and the SLURM job array into this folder instead of running.
+    pub plan: Option<PathBuf>,
+    /// The job array's SLURM options.
+    pub slurm: SlurmFlags,
     /// The experiment's flags.
     pub base: ExperimentArgs<T>,
 }
@@ -42,6 +66,9 @@ impl<T: Task> FromArgMatches for SweepArgs<T> {
         Ok(SweepArgs {
             values: matches.get_one::<Vec<String>>(axis.flag).cloned(),
             single_given: matches.contains_id(axis.field),
+            seeds: matches.get_one::<u32>("seeds").copied(),
+            plan: matches.get_one::<PathBuf>("plan").cloned(),
+            slurm: SlurmFlags::from_arg_matches(matches)?,
             base: ExperimentArgs::from_arg_matches(matches)?,
         })
     }
@@ -55,16 +82,42 @@ impl<T: Task> FromArgMatches for SweepArgs<T> {
 impl<T: Task> Args for SweepArgs<T> {
     fn augment_args(command: clap::Command) -> clap::Command {
         let axis = T::axis();
-        // The sweep's own flag first, as its help shows it.
-        ExperimentArgs::<T>::augment_args(
-            command.arg(
+        // The sweep's own flags first, as its help shows them.
+        let command = command
+            .arg(
                 clap::Arg::new(axis.flag)
                     .long(axis.flag)
                     .value_name(axis.value_name)
                     .help(axis.help)
                     .value_parser(clap::builder::ValueParser::new(axis.parse)),
-            ),
-        )
+            )
+            .arg(
+                clap::Arg::new("seeds")
+                    .long("seeds")
+                    .value_name("N")
+                    .help(
+                        "Replicates of every value, seeded seed, seed+1, ... (results.csv \
+                         gains a seed column; the final figure's intervals span the seeds) \
+                         [default: 1]",
+                    )
+                    .value_parser(clap::value_parser!(u32).range(1..=i64::from(MAX_SEEDS))),
+            )
+            .arg(
+                clap::Arg::new("plan")
+                    .long("plan")
+                    .value_name("DIR")
+                    .help(
+                        "Write the plan (plan.json) and a SLURM job array (sweep.sbatch) into \
+                         DIR instead of running; then `sbatch DIR/sweep.sbatch` and `sweep \
+                         merge DIR`",
+                    )
+                    .value_parser(clap::value_parser!(PathBuf))
+                    .conflicts_with_all(["out", "resume"]),
+            );
+        let command = SlurmFlags::augment_args(command);
+        ExperimentArgs::<T>::augment_args(command).mut_arg("out", |out| {
+            out.required_unless_present_any(["resume", "plan"])
+        })
     }
 
     fn augment_args_for_update(command: clap::Command) -> clap::Command {
@@ -72,21 +125,143 @@ impl<T: Task> Args for SweepArgs<T> {
     }
 }
 
-/// What a sweep's folder records.
+/// A sweep's plan, as `plan.json` holds it: every cell's full settings.
 #[derive(Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct SweepFile<C> {
+pub struct SweepPlan<C> {
+    /// The version of the lab that wrote it (a cell is run only by the same version).
+    pub lab_version: String,
+    /// The task's name (`mario`).
+    pub task: String,
+    /// The swept setting's column (`difficulty`).
+    pub column: String,
     /// The swept values, as given (difficulties or tracks).
-    points: Vec<String>,
-    base: C,
+    pub points: Vec<String>,
+    /// Replicates of each value.
+    pub seeds: u32,
+    /// The settings every cell shares but the swept value and the seed.
+    pub base: C,
+    /// The cells, value by value, each value's replicates in order.
+    pub cells: Vec<Cell<C>>,
 }
 
-/// `dagger-lab sweep`: which task to sweep.
+/// One experiment of a sweep.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Cell<C> {
+    /// The swept value.
+    pub point: String,
+    /// Where the value is in the sweep's list, from 0.
+    pub point_index: usize,
+    /// The run's seed.
+    pub seed: u64,
+    /// The cell's sub-folder, relative to the sweep's folder.
+    pub folder: String,
+    /// Its full, checked settings (input files pinned).
+    pub config: C,
+}
+
+/// What `run-cell` and `merge` read first, to find the task.
+#[derive(Deserialize)]
+struct PlanHeader {
+    lab_version: String,
+    task: String,
+}
+
+/// `dagger-lab sweep`: which task to sweep, or a planned sweep's cell or merge.
 #[derive(clap::Args, Debug)]
 pub struct SweepCommand {
-    /// The task.
+    /// What to do.
     #[command(subcommand)]
-    pub task: crate::tasks::registry::SweepTask,
+    pub action: SweepAction,
+}
+
+/// A sweep of a task, or one step of a planned sweep.
+#[derive(clap::Subcommand, Debug)]
+pub enum SweepAction {
+    /// Sweeps a task.
+    #[command(flatten)]
+    Task(Box<crate::tasks::registry::SweepTask>),
+    /// Runs one cell of a planned sweep (what each task of `sweep.sbatch` does): skips it if
+    /// it finished, resumes it if it was interrupted.
+    RunCell(RunCellArgs),
+    /// Gathers a planned sweep's finished cells into results.csv, final.png and report.html;
+    /// fails, naming them, while any cell has not finished.
+    Merge(MergeArgs),
+}
+
+/// `sweep run-cell DIR K`.
+#[derive(clap::Args, Debug)]
+pub struct RunCellArgs {
+    /// The sweep's folder (where plan.json is).
+    pub dir: PathBuf,
+    /// The cell, from 0 (the SLURM array task id).
+    pub cell: usize,
+}
+
+/// `sweep merge DIR`.
+#[derive(clap::Args, Debug)]
+pub struct MergeArgs {
+    /// The sweep's folder (where plan.json is).
+    pub dir: PathBuf,
+}
+
+impl SweepCommand {
+    /// Runs what was asked.
+    pub fn run(&self) -> Result<()> {
+        match &self.action {
+            SweepAction::Task(task) => task.run(),
+            SweepAction::RunCell(args) => {
+                let task = read_header(&args.dir)?;
+                crate::tasks::registry::run_cell(&task, &args.dir, args.cell)
+            }
+            SweepAction::Merge(args) => {
+                let task = read_header(&args.dir)?;
+                crate::tasks::registry::merge(&task, &args.dir)
+            }
+        }
+    }
+}
+
+/// The task of the plan in `dir`, checked to be from this version of the lab.
+fn read_header(dir: &Path) -> Result<String> {
+    let path = dir.join(PLAN_FILE);
+    let text = read_plan_text(&path)?;
+    let header: PlanHeader = serde_json::from_str(&text)
+        .with_context(|| format!("{}: not a sweep plan", path.display()))?;
+    let ours = env!("CARGO_PKG_VERSION");
+    if header.lab_version != ours {
+        bail!(
+            "{}: written by dagger-lab {}, and this is {ours}: plan the sweep again with this \
+             version (results are only comparable from one version)",
+            path.display(),
+            header.lab_version
+        );
+    }
+    Ok(header.task)
+}
+
+fn read_plan_text(path: &Path) -> Result<String> {
+    std::fs::read_to_string(path).with_context(|| {
+        format!(
+            "cannot read {} (is this a sweep's folder? `sweep <task> --plan DIR` or a plain \
+             sweep writes it)",
+            path.display()
+        )
+    })
+}
+
+/// Reads the plan of task `T` in `dir`.
+fn read_plan<T: Task>(dir: &Path) -> Result<(SweepPlan<T::Config>, String)> {
+    let path = dir.join(PLAN_FILE);
+    let source = path.display().to_string();
+    let text = read_plan_text(&path)?;
+    let plan: SweepPlan<T::Config> =
+        serde_json::from_str(&text).with_context(|| format!("{source}: not a {} plan", T::NAME))?;
+    if plan.task != T::NAME || plan.cells.is_empty() {
+        bail!("{source}: not a {} sweep with cells", T::NAME);
+    }
+    Ok((plan, source))
 }
 
 /// Runs the sweep the flags ask for.
@@ -100,117 +275,266 @@ pub fn run<T: Task>(args: &SweepArgs<T>) -> Result<()> {
             axis.field.replace('_', "-")
         );
     }
-    let resolved = args.base.resolve_for_sweep(args.values.is_some())?;
+    if args.plan.is_none() && args.slurm.any_given() {
+        bail!("the --slurm-* options go with --plan DIR (they are written into its sweep.sbatch)");
+    }
+    let mut run = args.base.run.clone();
+    if let Some(dir) = &args.plan {
+        run.out = Some(dir.clone());
+    }
+    let more_given = args.values.is_some() || args.seeds.is_some();
+    let resolved = run.resolve(more_given, false, |c: &mut T::Config| {
+        args.base.settings.apply(c)
+    })?;
+    let out = resolved.out.clone();
+    if resolved.resume {
+        // The plan is the one saved there; every cell not finished runs.
+        let (plan, _) = read_plan::<T>(&out)?;
+        for k in 0..plan.cells.len() {
+            run_cell::<T>(&out, k, true)?;
+        }
+        return merge::<T>(&out);
+    }
     let values = args.values.clone().unwrap_or_else(axis.default);
-    sweep::<T>(resolved, values, &axis)
+    let plan = make_plan::<T>(&resolved, values, args.seeds.unwrap_or(1), &axis)?;
+    let mut ours = vec![
+        PLAN_FILE,
+        slurm::SCRIPT_FILE,
+        slurm::LOGS_FOLDER,
+        CELLS_FOLDER,
+        "results.csv",
+        "final.png",
+        crate::report::REPORT_FILE,
+        "*.partial",
+        "*.partial.png",
+    ];
+    let sub_folders = format!("{}-*", axis.column);
+    ours.push(&sub_folders);
+    let again = format!(
+        "give --resume {} to go on with the sweep there",
+        out.display()
+    );
+    claim_out_dir(&out, &ours, resolved.overwrite, &again)?;
+    let path = out.join(PLAN_FILE);
+    let json = serde_json::to_string_pretty(&plan).context("cannot write the plan")? + "\n";
+    imitation::files::write_atomically(&path, json.as_bytes())
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    if args.plan.is_some() {
+        let script = slurm::write_script(&out, T::NAME, plan.cells.len(), &args.slurm)?;
+        println!("wrote {} ({} cells)", path.display(), plan.cells.len());
+        println!("wrote {}", script.display());
+        println!("submit: sbatch {}", script.display());
+        println!(
+            "then, when its tasks are done: dagger-lab sweep merge {}",
+            out.display()
+        );
+        return Ok(());
+    }
+    for k in 0..plan.cells.len() {
+        run_cell::<T>(&out, k, true)?;
+    }
+    merge::<T>(&out)
 }
 
-/// A sweep's folder name for one swept value.
-fn sub_folder(out: &Path, column: &str, k: usize, point: &str) -> PathBuf {
+/// A cell's folder name.
+fn sub_folder(column: &str, k: usize, point: &str, seed: Option<u64>) -> String {
     let safe: String = point
         .chars()
         .map(|c| if c.is_ascii_alphanumeric() { c } else { '-' })
         .collect();
-    out.join(format!("{column}-{:02}-{safe}", k))
+    match seed {
+        None => format!("{column}-{k:02}-{safe}"),
+        Some(seed) => format!("{column}-{k:02}-{safe}-seed-{seed}"),
+    }
 }
 
-fn sweep<T: Task>(
-    resolved: config::Resolved<T::Config>,
+/// Checks (and pins the inputs of) every cell's settings: a plan cannot hold a cell that
+/// would be refused when it runs.
+fn make_plan<T: Task>(
+    resolved: &config::Resolved<T::Config>,
     points: Vec<String>,
+    seeds: u32,
     axis: &Axis<T::Config>,
-) -> Result<()> {
-    let (column, y_label) = (axis.column, T::Y_LABEL);
-    let out = &resolved.out;
-    let sweep_path = out.join(SWEEP_FILE);
-    // A fresh sweep checks (and pins the inputs of) every experiment before anything is
-    // written, and runs those plans; a resumed one makes each plan as it comes to it.
-    let (points, base, source, checked) = if resolved.resume {
-        let source = sweep_path.display().to_string();
-        let text = std::fs::read_to_string(&sweep_path)
-            .with_context(|| format!("cannot resume: cannot read {source}"))?;
-        let file: SweepFile<T::Config> = config::parse(&text, &source)?;
-        (file.points, file.base, source, Vec::new())
-    } else {
-        let file = SweepFile {
-            points,
-            base: resolved.config,
-        };
-        let checked = file
-            .points
-            .iter()
-            .map(|point| {
-                let mut config = file.base.clone();
-                (axis.set)(&mut config, point)?;
-                Plan::<T>::fresh(config, &resolved.source)
-            })
-            .collect::<Result<Vec<_>>>()?;
-        let mut ours = vec![
-            SWEEP_FILE,
-            "results.csv",
-            "final.png",
-            crate::report::REPORT_FILE,
-            "*.partial",
-            "*.partial.png",
-        ];
-        let sub_folders = format!("{column}-*");
-        ours.push(&sub_folders);
-        let again = format!(
-            "give --resume {} to go on with the sweep there",
-            out.display()
-        );
-        claim_out_dir(out, &ours, resolved.overwrite, &again)?;
-        imitation::files::write_atomically(&sweep_path, config::write(&file).as_bytes())
-            .with_context(|| format!("cannot write {}", sweep_path.display()))?;
-        (file.points, file.base, resolved.source, checked)
-    };
-    let mut checked = checked.into_iter();
+) -> Result<SweepPlan<T::Config>> {
     if points.is_empty() {
-        bail!("{source}: nothing to sweep over");
+        bail!("{}: nothing to sweep over", resolved.source);
     }
-    let mut finals: Vec<ResultRow> = Vec::new();
-    let mut all: Vec<(String, ResultRow)> = Vec::new();
+    let base = resolved.config.clone();
+    let first_seed = T::protocol(&base).seed;
+    let mut cells = Vec::new();
     for (k, point) in points.iter().enumerate() {
-        let dir = sub_folder(out, column, k, point);
-        let resume = resolved.resume && dir.join(crate::experiment::CONFIG_FILE).exists();
-        let plan = match checked.next() {
-            Some(plan) => plan,
-            // A resumed experiment runs on the settings it saved, its inputs' hashes included.
-            None if resume => {
-                let (path, text) = crate::experiment::saved_config(&dir)?;
-                Plan::<T>::new(config::parse(&text, &path.display().to_string())?, &source)?
-            }
-            None => {
-                let mut config = base.clone();
-                (axis.set)(&mut config, point)?;
-                Plan::<T>::fresh(config, &source)?
-            }
-        };
-        eprintln!("{column} {point}: {}", dir.display());
-        let expert_episodes = (T::protocol(plan.config()).test.value as usize).min(EXPERT_EPISODES);
-        // The sweep owns its sub-folders: one without a configuration starts afresh.
-        let finished = run_plan(&plan, &dir, resume, true, true, expert_episodes)?;
-        // The plot's x rides in `iteration`: the difficulty, or the track's place (from 1).
-        let x = (axis.x)(point).unwrap_or(k as u32 + 1);
-        for f in &finished {
-            all.extend(f.rows.iter().map(|r| (point.clone(), r.clone())));
-            finals.push(ResultRow {
-                iteration: x,
-                ..f.returned().clone()
-            });
-        }
-        if let Some(expert) = expert_reference(&dir)? {
-            finals.push(ResultRow {
-                iteration: x,
-                ..expert
+        for replicate in 0..u64::from(seeds) {
+            let mut config = base.clone();
+            (axis.set)(&mut config, point)?;
+            let seed = first_seed.wrapping_add(replicate);
+            T::set_seed(&mut config, seed);
+            let plan = Plan::<T>::fresh(config, &resolved.source)?;
+            cells.push(Cell {
+                point: point.clone(),
+                point_index: k,
+                seed,
+                folder: sub_folder(axis.column, k, point, (seeds > 1).then_some(seed)),
+                config: plan.config().clone(),
             });
         }
     }
-    let path = out.join("results.csv");
+    Ok(SweepPlan {
+        lab_version: env!("CARGO_PKG_VERSION").to_string(),
+        task: T::NAME.to_string(),
+        column: axis.column.to_string(),
+        points,
+        seeds,
+        base,
+        cells,
+    })
+}
+
+/// Where cell `k` records how it ended: `K.finished` once it has, `K.failed` (the error)
+/// when its last run failed, and `K.lock`, held while a task runs it.
+fn cell_mark(dir: &Path, k: usize, what: &str) -> PathBuf {
+    dir.join(CELLS_FOLDER).join(format!("{k}.{what}"))
+}
+
+/// Runs cell `k` of the sweep in `dir` (see [`run_cell`]), after finding its task.
+pub fn run_cell_of<T: Task>(dir: &Path, k: usize) -> Result<()> {
+    run_cell::<T>(dir, k, false)
+}
+
+/// Runs cell `k` of the sweep in `dir`, unless it has finished: resumes it if a run of it was
+/// interrupted, and waits for any other process running the same cell, so that a requeued or
+/// duplicated task does no harm.
+fn run_cell<T: Task>(dir: &Path, k: usize, local: bool) -> Result<()> {
+    let (plan, source) = read_plan::<T>(dir)?;
+    let Some(cell) = plan.cells.get(k) else {
+        bail!(
+            "{source}: no cell {k} (it has {}, numbered 0 to {})",
+            plan.cells.len(),
+            plan.cells.len() - 1
+        );
+    };
+    let marks = dir.join(CELLS_FOLDER);
+    std::fs::create_dir_all(&marks)
+        .with_context(|| format!("cannot create {}", marks.display()))?;
+    let lock_path = cell_mark(dir, k, "lock");
+    let lock = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&lock_path)
+        .with_context(|| format!("cannot open {}", lock_path.display()))?;
+    // Rust's own file lock (flock on Unix): held until `lock` is dropped at the end.
+    lock.lock()
+        .with_context(|| format!("cannot lock {}", lock_path.display()))?;
+    let what = match plan.seeds {
+        1 => format!("{} {}", plan.column, cell.point),
+        _ => format!("{} {}, seed {}", plan.column, cell.point, cell.seed),
+    };
+    let folder = dir.join(&cell.folder);
+    let finished = cell_mark(dir, k, "finished");
+    if finished.exists() {
+        eprintln!(
+            "cell {k} ({what}): finished before, in {}",
+            folder.display()
+        );
+        return Ok(());
+    }
+    eprintln!("cell {k} ({what}): {}", folder.display());
+    let failed = cell_mark(dir, k, "failed");
+    let _ = std::fs::remove_file(&failed);
+    let ran = (|| {
+        let checked = Plan::<T>::new(cell.config.clone(), &source)?;
+        let resume = folder.join(crate::experiment::CONFIG_FILE).exists();
+        let expert_episodes =
+            (T::protocol(checked.config()).test.value as usize).min(EXPERT_EPISODES);
+        // The sweep owns its sub-folders: one without a configuration starts afresh.
+        run_plan(&checked, &folder, resume, true, local, expert_episodes).map(|_| ())
+    })();
+    match ran {
+        Ok(()) => imitation::files::write_atomically(&finished, cell.folder.as_bytes())
+            .with_context(|| format!("cannot write {}", finished.display())),
+        Err(e) => {
+            let _ = imitation::files::write_atomically(&failed, format!("{e:#}\n").as_bytes());
+            Err(e.context(format!("cell {k} ({what}) failed")))
+        }
+    }
+}
+
+/// Gathers the sweep in `dir` (see [`merge`]), after finding its task.
+pub fn merge_of<T: Task>(dir: &Path) -> Result<()> {
+    merge::<T>(dir)
+}
+
+/// Writes the sweep's `results.csv`, `final.png` and `report.html` from its finished cells,
+/// or fails naming the cells that have not finished.
+fn merge<T: Task>(dir: &Path) -> Result<()> {
+    let (plan, source) = read_plan::<T>(dir)?;
+    let axis = T::axis();
+    let column = plan.column.as_str();
+    let mut missing = Vec::new();
+    for (k, cell) in plan.cells.iter().enumerate() {
+        if cell_mark(dir, k, "finished").exists() {
+            continue;
+        }
+        let failed = cell_mark(dir, k, "failed");
+        let state = if let Ok(error) = std::fs::read_to_string(&failed) {
+            format!("failed: {}", error.lines().next().unwrap_or(""))
+        } else if dir
+            .join(&cell.folder)
+            .join(crate::experiment::CONFIG_FILE)
+            .exists()
+        {
+            "started, not finished (still running, or interrupted: run it again)".to_string()
+        } else {
+            "not started".to_string()
+        };
+        missing.push(format!("  cell {k} ({}): {state}", cell.folder));
+    }
+    if !missing.is_empty() {
+        bail!(
+            "{source}: {} of {} cells have not finished, so nothing was merged:\n{}",
+            missing.len(),
+            plan.cells.len(),
+            missing.join("\n")
+        );
+    }
+    // Each cell's rows, and its returned policies' and the expert's rows at the value's x.
+    let mut all: Vec<(&Cell<T::Config>, ResultRow)> = Vec::new();
+    let mut finals: Vec<(&Cell<T::Config>, ResultRow)> = Vec::new();
+    for cell in &plan.cells {
+        let folder = dir.join(&cell.folder);
+        // The plot's x rides in `iteration`: the difficulty, or the value's place (from 1).
+        let x = (axis.x)(&cell.point).unwrap_or(cell.point_index as u32 + 1);
+        for algo in T::protocol(&cell.config).algos {
+            let (rows, returned) = read_returned(&folder, algo)?;
+            all.extend(rows.into_iter().map(|r| (cell, r)));
+            finals.push((
+                cell,
+                ResultRow {
+                    iteration: x,
+                    ..returned
+                },
+            ));
+        }
+        if let Some(expert) = expert_reference(&folder)? {
+            finals.push((
+                cell,
+                ResultRow {
+                    iteration: x,
+                    ..expert
+                },
+            ));
+        }
+    }
+    let replicated = plan.seeds > 1;
+    let path = dir.join("results.csv");
     let mut builder = csv::WriterBuilder::new();
     builder.has_headers(false);
     crate::results::write_csv_with(&path, builder, |writer| {
-        writer.write_record([
-            column,
+        let mut header = vec![column];
+        if replicated {
+            header.push("seed");
+        }
+        header.extend([
             "algo",
             "iteration",
             "data_points",
@@ -219,20 +543,27 @@ fn sweep<T: Task>(
             "ci_low",
             "ci_high",
             "n",
-        ])?;
-        // The swept value, then the row as in every results.csv.
-        all.iter()
-            .try_for_each(|(point, r)| writer.serialize((point, r)))
+        ]);
+        writer.write_record(&header)?;
+        // The swept value (and seed), then the row as in every results.csv.
+        all.iter().try_for_each(|(cell, r)| {
+            if replicated {
+                writer.serialize((&cell.point, cell.seed, r))
+            } else {
+                writer.serialize((&cell.point, r))
+            }
+        })
     })?;
-    let title = (axis.title)(y_label, &points);
+    let mut finals = pool_replicates(finals, plan.seeds);
+    let title = (axis.title)(T::Y_LABEL, &plan.points);
     // One series per algorithm, the expert's last.
     finals.sort_by_key(|r| r.algo == "expert");
     learning_curves(
-        &out.join("final.png"),
+        &dir.join("final.png"),
         &finals,
         XAxis::Other(axis.x_label),
         &title,
-        y_label,
+        T::Y_LABEL,
         &Default::default(),
     )?;
     let table: Vec<Vec<String>> = finals
@@ -245,30 +576,76 @@ fn sweep<T: Task>(
             ]
         })
         .collect();
-    let header = [column, "algo", "returned policy (95% CI)"];
+    let returned_header = if replicated {
+        format!(
+            "returned policy (mean of {} seeds, 95% CI over seeds)",
+            plan.seeds
+        )
+    } else {
+        "returned policy (95% CI)".to_string()
+    };
+    let header = [column, "algo", returned_header.as_str()];
     print_table(&header, &table);
     // The sweep's page: its figure and table, and each experiment's own page.
     let mut body = crate::report::figure("final.png", &title);
     body += &crate::report::table(&header, &table);
     body += "<h2>The experiments</h2>\n<ul>\n";
-    for (k, point) in points.iter().enumerate() {
-        let dir = sub_folder(out, column, k, point);
-        let name = dir
-            .file_name()
-            .map_or(String::new(), |n| n.to_string_lossy().into_owned());
+    for cell in &plan.cells {
+        let seed = if replicated {
+            format!(", seed {}", cell.seed)
+        } else {
+            String::new()
+        };
         body += &format!(
-            "<li><a href=\"{}/{}\">{column} {}</a></li>\n",
-            crate::report::escape(&name),
+            "<li><a href=\"{}/{}\">{column} {}{}</a></li>\n",
+            crate::report::escape(&cell.folder),
             crate::report::REPORT_FILE,
-            crate::report::escape(point)
+            crate::report::escape(&cell.point),
+            seed,
         );
     }
     body += "</ul>\n";
-    let report = out.join(crate::report::REPORT_FILE);
+    let report = dir.join(crate::report::REPORT_FILE);
     let page = crate::report::page(&format!("{} sweep: {}", T::NAME, title), &body);
     imitation::files::write_atomically(&report, page.as_bytes())
         .with_context(|| format!("cannot write {}", report.display()))?;
-    println!("wrote {}", path.display());
-    println!("report: {}", report.display());
+    let mut stdout = std::io::stdout().lock();
+    writeln!(stdout, "wrote {}", path.display())?;
+    writeln!(stdout, "report: {}", report.display())?;
     Ok(())
+}
+
+/// The final figure's rows: with one seed, each cell's rows as they are; with replicates, one
+/// row per value and algorithm, the mean of its replicates' means with a 95% interval over
+/// them (`n` is then the number of seeds).
+fn pool_replicates<C>(finals: Vec<(&Cell<C>, ResultRow)>, seeds: u32) -> Vec<ResultRow> {
+    if seeds <= 1 {
+        return finals.into_iter().map(|(_, r)| r).collect();
+    }
+    let mut pooled: Vec<(usize, ResultRow, Vec<f64>)> = Vec::new();
+    for (cell, row) in finals {
+        match pooled
+            .iter_mut()
+            .find(|(k, r, _)| *k == cell.point_index && r.algo == row.algo)
+        {
+            Some((_, _, means)) => means.push(row.mean),
+            None => {
+                let mean = row.mean;
+                pooled.push((cell.point_index, row, vec![mean]));
+            }
+        }
+    }
+    pooled
+        .into_iter()
+        .map(|(_, row, means)| {
+            let summary = Summary::of(&means);
+            ResultRow {
+                mean: summary.mean,
+                ci_low: summary.ci_low,
+                ci_high: summary.ci_high,
+                n: summary.n,
+                ..row
+            }
+        })
+        .collect()
 }

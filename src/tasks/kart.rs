@@ -132,6 +132,10 @@ impl Task for Kart {
         }
     }
 
+    fn set_seed(c: &mut KartConfig, seed: u64) {
+        c.seed = seed;
+    }
+
     fn check(c: &KartConfig, source: &str) -> Result<()> {
         if c.track.trim().is_empty() {
             return Err(config::out_of_range(

@@ -49,6 +49,8 @@ pub trait Task: 'static {
 
     /// The settings every experiment shares, read from a configuration.
     fn protocol(config: &Self::Config) -> Protocol<'_>;
+    /// Sets the seed every episode and fit of a run derives from (a sweep's replicates).
+    fn set_seed(config: &mut Self::Config, seed: u64);
     /// Checks the settings that are this task's own, naming `source` in errors.
     fn check(config: &Self::Config, source: &str) -> Result<()>;
     /// The env, expert and learner of checked settings (refusing input files whose content

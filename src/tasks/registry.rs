@@ -2,6 +2,8 @@
 //! `dagger-lab sweep` and of `dagger-lab frames`, with its defaults in their help: adding a
 //! task is a file in `tasks/` and a line here.
 
+use std::path::Path;
+
 use anyhow::Result;
 
 use super::{kart, mario, with_task_defaults, Task};
@@ -58,6 +60,31 @@ macro_rules! register_tasks {
                     $(SweepTask::$variant(args) => sweep::run(args),)+
                 }
             }
+        }
+
+        /// Runs cell `k` of the planned sweep in `dir` of the task named `task`.
+        pub fn run_cell(task: &str, dir: &Path, k: usize) -> Result<()> {
+            $(if task == <$task as Task>::NAME {
+                return sweep::run_cell_of::<$task>(dir, k);
+            })+
+            unknown_task(task, dir)
+        }
+
+        /// Merges the planned sweep in `dir` of the task named `task`.
+        pub fn merge(task: &str, dir: &Path) -> Result<()> {
+            $(if task == <$task as Task>::NAME {
+                return sweep::merge_of::<$task>(dir);
+            })+
+            unknown_task(task, dir)
+        }
+
+        fn unknown_task(task: &str, dir: &Path) -> Result<()> {
+            let known = [$(<$task as Task>::NAME),+];
+            anyhow::bail!(
+                "{}: a sweep of `{task}`, which this lab does not have (it has {})",
+                dir.join(sweep::PLAN_FILE).display(),
+                known.join(", ")
+            )
         }
 
         impl FramesTask {
