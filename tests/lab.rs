@@ -255,6 +255,31 @@ fn kart_writes_results_curves_and_policies() {
         err.contains("moon: cannot read") && err.contains("oval, kidney, star"),
         "{err}"
     );
+    // The human-like demonstrator's settings: in the configuration, and checked.
+    let config = read(&dir.join("config.toml"));
+    for line in [
+        "expert = \"pursuit\"",
+        "human_noise = 0.3",
+        "human_delay = 0",
+    ] {
+        assert!(config.contains(line), "{config}");
+    }
+    for (flag, value, message) in [
+        (
+            "--human-noise",
+            "1.5",
+            "human_noise must be 0 to 1, found 1.5",
+        ),
+        (
+            "--human-delay",
+            "9",
+            "human_delay must be 0 to 4 decisions, found 9",
+        ),
+        ("--expert", "robot", "invalid value 'robot' for '--expert"),
+    ] {
+        let err = refused(&["kart", flag, value, "--out", dir.to_str().unwrap()]);
+        assert!(err.contains(message), "{err}");
+    }
 }
 
 #[test]
@@ -448,8 +473,8 @@ fn run_files(dir: &Path) -> Vec<(String, Vec<u8>)> {
 /// The determinism contract, kept by every task at 1, 2 and 3 threads: the kart once broke it
 /// (faer's Cholesky factorisation split its sums by the thread count).
 #[test]
-fn kart_and_mario_runs_are_byte_identical_at_1_2_and_3_threads() {
-    let runs: [(&str, Vec<&str>); 2] = [
+fn kart_mario_and_the_human_demonstrator_are_byte_identical_at_1_2_and_3_threads() {
+    let runs: [(&str, Vec<&str>); 3] = [
         (
             "kart",
             vec![
@@ -467,6 +492,28 @@ fn kart_and_mario_runs_are_byte_identical_at_1_2_and_3_threads() {
             ],
         ),
         ("mario", [&["mario"][..], &SMALL_MARIO[..]].concat()),
+        // The human-like demonstrator: its noise is drawn per episode and decision, and its
+        // reaction time reads the karts the state keeps.
+        (
+            "kart-human",
+            vec![
+                "kart",
+                "--algos",
+                "sup,dagger",
+                "--iterations",
+                "2",
+                "--track",
+                "oval",
+                "--eval-laps",
+                "2",
+                "--validation-laps",
+                "1",
+                "--expert",
+                "human",
+                "--human-delay",
+                "1",
+            ],
+        ),
     ];
     for (task, args) in runs {
         let files = |threads: &str| {

@@ -5,12 +5,23 @@
 
 use anyhow::Result;
 use clap::Args;
-use kart::{render, KartState, KartTask, PurePursuit, Track};
+use kart::sim::MAX_HUMAN_DELAY;
+use kart::{render, Demonstrator, HumanLike, KartState, KartTask, PurePursuit, Track};
 use learners::Ridge;
 use serde::{Deserialize, Serialize};
 
 use super::{Axis, Count, Flags, Frame, FramesReport, Parts, Protocol, Task};
 use crate::config;
+
+/// Who labels the kart's states.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum KartExpert {
+    /// Pure pursuit of the centre line: noise-free, the same lap every time.
+    Pursuit,
+    /// Pure pursuit with a noisy hand and a reaction time, like the paper's person.
+    Human,
+}
 
 /// The experiment's settings, as written to `config.toml`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -31,6 +42,12 @@ pub struct KartConfig {
     pub validation_laps: u64,
     pub seed: u64,
     pub ridge_lambda: f64,
+    /// Who labels the states: `pursuit` or `human`.
+    pub expert: KartExpert,
+    /// The human-like driver's steering noise (standard deviation, steering in [-1, 1]).
+    pub human_noise: f64,
+    /// The human-like driver's reaction time, in decisions of 0.2 s.
+    pub human_delay: u32,
 }
 
 impl Default for KartConfig {
@@ -45,6 +62,9 @@ impl Default for KartConfig {
             validation_laps: 2,
             seed: 1,
             ridge_lambda: 1e-3,
+            expert: KartExpert::Pursuit,
+            human_noise: 0.3,
+            human_delay: 0,
         }
     }
 }
@@ -74,6 +94,15 @@ pub struct KartFlags {
     /// Ridge regularisation.
     #[arg(long)]
     pub ridge_lambda: Option<f64>,
+    /// Who labels the states: pursuit (noise-free) or human (noisy, like a person).
+    #[arg(long, value_enum)]
+    pub expert: Option<KartExpert>,
+    /// The human-like driver's steering noise (standard deviation).
+    #[arg(long)]
+    pub human_noise: Option<f64>,
+    /// The human-like driver's reaction time, in decisions (0.2 s each).
+    #[arg(long)]
+    pub human_delay: Option<u32>,
 }
 
 impl Flags<KartConfig> for KartFlags {
@@ -93,7 +122,10 @@ impl Flags<KartConfig> for KartFlags {
                 eval_laps,
                 validation_laps,
                 seed,
-                ridge_lambda
+                ridge_lambda,
+                expert,
+                human_noise,
+                human_delay
             ]
         )
     }
@@ -115,7 +147,7 @@ impl Task for Kart {
     type Config = KartConfig;
     type Flags = KartFlags;
     type Env = KartTask;
-    type Expert = PurePursuit;
+    type Expert = Demonstrator;
     type Learner = Ridge;
 
     fn protocol(c: &KartConfig) -> Protocol<'_> {
@@ -153,6 +185,22 @@ impl Task for Kart {
                 c.ridge_lambda,
             ));
         }
+        if !(c.human_noise.is_finite() && (0.0..=1.0).contains(&c.human_noise)) {
+            return Err(config::out_of_range(
+                source,
+                "human_noise",
+                "0 to 1",
+                c.human_noise,
+            ));
+        }
+        if c.human_delay as usize > MAX_HUMAN_DELAY {
+            return Err(config::out_of_range(
+                source,
+                "human_delay",
+                &format!("0 to {MAX_HUMAN_DELAY} decisions"),
+                c.human_delay,
+            ));
+        }
         Ok(())
     }
 
@@ -166,7 +214,14 @@ impl Task for Kart {
         env.random_starts = true;
         Ok(Parts {
             env,
-            expert: PurePursuit::default(),
+            expert: match c.expert {
+                KartExpert::Pursuit => Demonstrator::Pursuit(PurePursuit::default()),
+                KartExpert::Human => Demonstrator::Human(HumanLike {
+                    expert: PurePursuit::default(),
+                    noise: c.human_noise,
+                    delay: c.human_delay as usize,
+                }),
+            },
             learner: Ridge {
                 lambda: c.ridge_lambda,
             },

@@ -14,5 +14,5 @@ pub mod track;
 pub use cielab::{srgb8_to_lab, srgb_to_lab};
 pub use render::{Camera, RenderError, Renderer};
 pub use sim::{drive, Dynamics, HumanLike, Kart, PurePursuit};
-pub use task::{KartState, KartTask};
+pub use task::{Demonstrator, KartState, KartTask};
 pub use track::{ControlPoint, Track, TrackError};

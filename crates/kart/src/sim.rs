@@ -169,44 +169,42 @@ impl PurePursuit {
     }
 }
 
-/// A human-like driver: the expert's steering, seen `delay` decisions late (reaction time) and
-/// perturbed by Gaussian noise of standard deviation `noise`, from its own seeded generator.
-#[derive(Clone, Debug)]
+/// The longest reaction time a [`HumanLike`] driver may have, in decisions (0.8 s at 5 Hz).
+pub const MAX_HUMAN_DELAY: usize = 4;
+
+/// A human-like driver: the expert's steering on the kart as it was `delay` decisions ago
+/// (reaction time), plus Gaussian noise of standard deviation `noise` (a hand that never holds
+/// the wheel the same way twice). It keeps no state of its own: the caller gives it the kart it
+/// sees and the noise's standard normal draw, so that the same episode and decision always get
+/// the same steering, whoever asks and in whichever order.
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct HumanLike {
     /// The driver it imitates.
     pub expert: PurePursuit,
     /// Standard deviation of the noise added to each steering command.
     pub noise: f64,
-    /// Decisions by which its steering lags.
+    /// Decisions by which its view lags, at most [`MAX_HUMAN_DELAY`].
     pub delay: usize,
-    rng: imitation::seed::Rng,
-    pending: std::collections::VecDeque<f64>,
 }
 
 impl HumanLike {
-    /// A driver like `expert`, with `noise` and `delay`, drawing from its own `seed`.
-    pub fn new(expert: PurePursuit, noise: f64, delay: usize, seed: u64) -> HumanLike {
-        use rand::SeedableRng;
-        HumanLike {
-            expert,
-            noise,
-            delay,
-            rng: imitation::seed::Rng::seed_from_u64(seed),
-            pending: Default::default(),
-        }
+    /// The steering for this decision, seeing the kart `seen` (the one `delay` decisions ago)
+    /// with the standard normal draw `gauss`.
+    pub fn steer(&self, track: &Track, dynamics: &Dynamics, seen: &Kart, gauss: f64) -> f64 {
+        (self.expert.steer(track, dynamics, seen) + self.noise * gauss).clamp(-1.0, 1.0)
     }
 
-    /// The steering for this decision.
-    pub fn steer(&mut self, track: &Track, dynamics: &Dynamics, kart: &Kart) -> f64 {
-        self.pending
-            .push_back(self.expert.steer(track, dynamics, kart));
-        let seen = if self.pending.len() > self.delay {
-            self.pending.pop_front().unwrap_or(0.0)
-        } else {
-            0.0
-        };
-        let gauss = imitation::seed::normal(&mut self.rng);
-        (seen + self.noise * gauss).clamp(-1.0, 1.0)
+    /// Drives `laps` laps from the start line, the noise drawn from `seed`: [`drive`] with
+    /// this driver, who sees each kart `delay` decisions late.
+    pub fn drive(&self, track: &Track, dynamics: &Dynamics, laps: u32, seed: u64) -> Kart {
+        let mut rng = imitation::seed::rng(seed, &[]);
+        let mut history: std::collections::VecDeque<Kart> = Default::default();
+        drive(track, dynamics, laps, |kart| {
+            history.push_front(*kart);
+            history.truncate(self.delay + 1);
+            let seen = history.back().copied().unwrap_or(*kart);
+            self.steer(track, dynamics, &seen, imitation::seed::normal(&mut rng))
+        })
     }
 }
 

@@ -10,7 +10,7 @@ use imitation::{
 };
 
 use crate::render::{RenderError, Renderer, FEATURES};
-use crate::sim::{decision_limit, Dynamics, Kart, PurePursuit};
+use crate::sim::{decision_limit, Dynamics, HumanLike, Kart, PurePursuit, MAX_HUMAN_DELAY};
 use crate::track::Track;
 
 /// Laps on one track; every episode starts at the start line.
@@ -30,13 +30,27 @@ pub struct KartTask {
     renderer: Mutex<Renderer>,
 }
 
-/// An episode: the kart and how many decisions it has made.
+/// An episode: the kart, how many decisions it has made, and the karts before it (what a
+/// human-like driver with a reaction time sees).
 #[derive(Clone, Debug)]
 pub struct KartState {
     /// The kart.
     pub kart: Kart,
     /// Decisions taken.
     pub decisions: u64,
+    /// The kart 1, 2, ... decisions ago (the first kart of the episode before there were as
+    /// many decisions).
+    pub before: [Kart; MAX_HUMAN_DELAY],
+}
+
+impl KartState {
+    /// The kart as it was `delay` decisions ago (0: now; at most [`MAX_HUMAN_DELAY`]).
+    pub fn seen(&self, delay: usize) -> &Kart {
+        match delay {
+            0 => &self.kart,
+            d => &self.before[d.min(MAX_HUMAN_DELAY) - 1],
+        }
+    }
 }
 
 impl KartTask {
@@ -99,7 +113,11 @@ impl Env for KartTask {
         } else {
             Kart::at_start(&self.track)
         };
-        KartState { kart, decisions: 0 }
+        KartState {
+            kart,
+            decisions: 0,
+            before: [kart; MAX_HUMAN_DELAY],
+        }
     }
 
     fn observe(&self, state: &KartState, features: &mut Features) {
@@ -118,6 +136,8 @@ impl Env for KartTask {
             .as_continuous()
             .map(f64::from)
             .unwrap_or_else(|| panic!("the kart takes a steering number, not {action:?}"));
+        state.before.rotate_right(1);
+        state.before[0] = state.kart;
         state.kart.decide(&self.track, &self.dynamics, steering);
         state.decisions += 1;
         if state.kart.laps(&self.track) >= self.laps || state.decisions >= self.max_decisions() {
@@ -139,5 +159,32 @@ impl Env for KartTask {
 impl Expert<KartTask> for PurePursuit {
     fn act(&self, env: &KartTask, state: &KartState, _: &mut imitation::seed::Rng) -> Action {
         Action::Continuous(self.steer(&env.track, &env.dynamics, &state.kart) as f32)
+    }
+}
+
+impl Expert<KartTask> for HumanLike {
+    fn act(&self, env: &KartTask, state: &KartState, rng: &mut imitation::seed::Rng) -> Action {
+        let gauss = imitation::seed::normal(rng);
+        let seen = state.seen(self.delay);
+        Action::Continuous(self.steer(&env.track, &env.dynamics, seen, gauss) as f32)
+    }
+}
+
+/// Who labels the kart's states: the pure-pursuit controller (noise-free, the same lap every
+/// time) or a human-like driver built on it (like the paper's demonstrator, a person).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Demonstrator {
+    /// Pure pursuit of the centre line.
+    Pursuit(PurePursuit),
+    /// Pure pursuit seen late and steered with a noisy hand.
+    Human(HumanLike),
+}
+
+impl Expert<KartTask> for Demonstrator {
+    fn act(&self, env: &KartTask, state: &KartState, rng: &mut imitation::seed::Rng) -> Action {
+        match self {
+            Demonstrator::Pursuit(pursuit) => pursuit.act(env, state, rng),
+            Demonstrator::Human(human) => human.act(env, state, rng),
+        }
     }
 }

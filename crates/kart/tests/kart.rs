@@ -253,8 +253,12 @@ fn a_human_like_driver_is_noisy_late_and_reproducible() {
         .unwrap()
         .1;
     let run = |noise: f64, delay: usize, seed: u64| {
-        let mut human = HumanLike::new(PurePursuit::default(), noise, delay, seed);
-        drive(&oval, &dynamics, 1, |k| human.steer(&oval, &dynamics, k))
+        let human = HumanLike {
+            expert: PurePursuit::default(),
+            noise,
+            delay,
+        };
+        human.drive(&oval, &dynamics, 1, seed)
     };
     // Without noise or delay it is the expert.
     let expert = PurePursuit::default();
