@@ -17,7 +17,7 @@ pub struct Image {
     pub width: usize,
     /// Pixels down.
     pub height: usize,
-    /// RGB bytes, row by row.
+    /// RGBA bytes (alpha always 255), row by row.
     pub pixels: Vec<u8>,
 }
 

@@ -1,0 +1,172 @@
+"""The Gymnasium environments: thin wrappers of the Rust games in ``dagger_lab._core``."""
+
+from __future__ import annotations
+
+import os
+from typing import Any, Optional
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from dagger_lab import _core
+
+_RENDER_MODES = ["rgb_array"]
+
+
+def _check_render_mode(render_mode: Optional[str]) -> Optional[str]:
+    if render_mode is not None and render_mode not in _RENDER_MODES:
+        raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+    return render_mode
+
+
+def _check_int(name: str, value: Any) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise ValueError(f"{name} must be a whole number, got {value!r}")
+    return int(value)
+
+
+class PlatformerEnv(gym.Env):
+    """The lab's Mario-like platformer (``dagger_lab/Platformer-v0``).
+
+    Keyword arguments: ``difficulty`` (0 to 10, stages generated from the reset seed),
+    ``level`` (a level file to play instead), ``time_limit`` (game seconds, 1 to 999; running
+    out truncates the episode), ``observation`` (``"multibinary"``: the 27,152 binary features
+    as a dense 0/1 vector; ``"sparse"``: the indices of the features that are set),
+    ``planner_budget`` (the expert's children per decision) and ``render_mode``.
+
+    Action: ``MultiBinary(4)``, held for one decision (5 a second): left, right, jump, speed.
+    Reward: the distance gained. Terminated when the player wins or dies; truncated when time
+    runs out. ``info`` holds ``distance`` and, at the end, ``outcome``.
+    """
+
+    metadata = {"render_modes": _RENDER_MODES, "render_fps": 5}
+
+    def __init__(
+        self,
+        difficulty: int = 1,
+        level: Optional[str | os.PathLike] = None,
+        time_limit: int = 60,
+        observation: str = "multibinary",
+        planner_budget: int = 6000,
+        render_mode: Optional[str] = None,
+    ):
+        if observation not in ("multibinary", "sparse"):
+            raise ValueError(f"observation must be 'multibinary' or 'sparse', got {observation!r}")
+        if level is not None and not isinstance(level, (str, os.PathLike)):
+            raise ValueError(f"level must be a path to a level file, got {level!r}")
+        self.render_mode = _check_render_mode(render_mode)
+        self._game = _core.Platformer(
+            difficulty=_check_int("difficulty", difficulty),
+            level=None if level is None else os.fspath(level),
+            time_limit=_check_int("time_limit", time_limit),
+            planner_budget=_check_int("planner_budget", planner_budget),
+        )
+        self._sparse = observation == "sparse"
+        n = _core.Platformer.FEATURES
+        if self._sparse:
+            self.observation_space = spaces.Sequence(spaces.Discrete(n), stack=True)
+        else:
+            self.observation_space = spaces.MultiBinary(n)
+        self.action_space = spaces.MultiBinary(4)
+
+    def _observation(self) -> np.ndarray:
+        indices = self._game.observe().astype(np.int64)
+        if self._sparse:
+            return indices
+        dense = np.zeros(_core.Platformer.FEATURES, dtype=np.int8)
+        dense[indices] = 1
+        return dense
+
+    def _info(self) -> dict:
+        info = {"distance": self._game.distance}
+        if self._game.outcome is not None:
+            info["outcome"] = self._game.outcome
+        return info
+
+    def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
+        super().reset(seed=seed)
+        if seed is None:
+            seed = int(self.np_random.integers(0, 2**63))
+        self._game.reset(int(seed))
+        return self._observation(), self._info()
+
+    def step(self, action):
+        buttons = np.asarray(action).reshape(-1)
+        if buttons.shape != (4,):
+            raise ValueError(f"action must be 4 buttons (left, right, jump, speed), got {action!r}")
+        bits = sum(1 << k for k in range(4) if buttons[k])
+        reward, terminated, truncated = self._game.step(bits)
+        return self._observation(), float(reward), terminated, truncated, self._info()
+
+    def expert_action(self) -> np.ndarray:
+        """The planner's buttons in the current state (it reads the whole game state)."""
+        bits = self._game.expert_action()
+        return np.array([(bits >> k) & 1 for k in range(4)], dtype=np.int8)
+
+    def render(self):
+        if self.render_mode == "rgb_array":
+            return self._game.render()
+        return None
+
+
+class KartEnv(gym.Env):
+    """The lab's kart racer (``dagger_lab/Kart-v0``).
+
+    Keyword arguments: ``track`` (``"oval"``, ``"kidney"``, ``"star"`` or a track file),
+    ``laps`` (an episode's laps), ``random_start`` (start at a point of the track drawn from
+    the reset seed instead of the start line) and ``render_mode``.
+
+    Observation: the rendered view's 1,425 LAB features (``Box``). Action: the steering,
+    ``Box(-1, 1)``, held for one decision (5 a second). Reward: minus the falls off the track
+    (the kart is put back on the centre line). Terminated when the laps are done; truncated
+    after three times a clean drive's decisions. ``info`` holds ``falls`` and ``progress``.
+    """
+
+    metadata = {"render_modes": _RENDER_MODES, "render_fps": 5}
+
+    def __init__(
+        self,
+        track: str | os.PathLike = "star",
+        laps: int = 1,
+        random_start: bool = False,
+        render_mode: Optional[str] = None,
+    ):
+        if not isinstance(track, (str, os.PathLike)):
+            raise ValueError(f"track must be a track name or file, got {track!r}")
+        if not isinstance(random_start, (bool, np.bool_)):
+            raise ValueError(f"random_start must be True or False, got {random_start!r}")
+        self.render_mode = _check_render_mode(render_mode)
+        self._game = _core.Kart(
+            track=os.fspath(track), laps=_check_int("laps", laps), random_start=bool(random_start)
+        )
+        n = _core.Kart.FEATURES
+        # CIELAB of sRGB colours: L in [0, 100], a and b within [-128, 128].
+        self.observation_space = spaces.Box(-128.0, 128.0, shape=(n,), dtype=np.float32)
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
+
+    def _info(self) -> dict:
+        return {"falls": self._game.falls, "progress": self._game.progress}
+
+    def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
+        super().reset(seed=seed)
+        if seed is None:
+            seed = int(self.np_random.integers(0, 2**63))
+        self._game.reset(int(seed))
+        return self._game.observe(), self._info()
+
+    def step(self, action):
+        steering = np.asarray(action, dtype=np.float64).reshape(-1)
+        if steering.shape != (1,) or not np.isfinite(steering[0]):
+            raise ValueError(f"action must be one finite steering value, got {action!r}")
+        reward, terminated, truncated = self._game.step(float(np.clip(steering[0], -1.0, 1.0)))
+        return self._game.observe(), float(reward), terminated, truncated, self._info()
+
+    def expert_action(self) -> np.ndarray:
+        """Pure pursuit's steering in the current state (it reads the kart's position)."""
+        return np.array([self._game.expert_action()], dtype=np.float32)
+
+    def render(self):
+        if self.render_mode == "rgb_array":
+            return self._game.render()
+        return None

@@ -1,0 +1,73 @@
+"""Many platformer games stepped together on Rust threads.
+
+``PlatformerVec(n)`` steps ``n`` games at once (the GIL released, one Rust thread a game at a
+time), writing their features, rewards and flags into arrays allocated once: the arrays a call
+returns are the same objects every call (copy them to keep them). A game whose episode ends is
+restarted at once (``info["final_distance"]`` holds the distance it reached, NaN for the
+others), so ``step`` never needs a ``reset`` in between: after ``reset(seed)``, game ``k``
+plays the stages of seeds ``seed + k``, ``seed + k + n``, ``seed + k + 2n``, ... in turn,
+whatever the number of threads.
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Optional
+
+import numpy as np
+from gymnasium import spaces
+
+from dagger_lab import _core
+
+
+class PlatformerVec:
+    """``n`` platformer games (see :class:`dagger_lab.PlatformerEnv`), dense observations."""
+
+    def __init__(
+        self,
+        n: int,
+        difficulty: int = 1,
+        level: Optional[str | os.PathLike] = None,
+        time_limit: int = 60,
+    ):
+        for name, value in (("n", n), ("difficulty", difficulty), ("time_limit", time_limit)):
+            if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+                raise ValueError(f"{name} must be a whole number, got {value!r}")
+        self._games = _core.PlatformerVec(
+            int(n),
+            difficulty=int(difficulty),
+            level=None if level is None else os.fspath(level),
+            time_limit=int(time_limit),
+        )
+        self.num_envs = int(n)
+        features = _core.Platformer.FEATURES
+        self.single_observation_space = spaces.MultiBinary(features)
+        self.single_action_space = spaces.MultiBinary(4)
+        self._observations = np.zeros((self.num_envs, features), dtype=np.uint8)
+        self._rewards = np.zeros(self.num_envs, dtype=np.float64)
+        self._terminated = np.zeros(self.num_envs, dtype=bool)
+        self._truncated = np.zeros(self.num_envs, dtype=bool)
+        self._final_distance = np.full(self.num_envs, np.nan, dtype=np.float64)
+
+    def reset(self, seed: int = 0):
+        """Starts game ``k`` on the stage of seed ``seed + k``; returns (observations, info)."""
+        self._games.reset(int(seed), self._observations)
+        return self._observations, {}
+
+    def step(self, actions):
+        """Steps every game with its 4 buttons (``actions``: shape (n, 4), nonzero pressed)."""
+        actions = np.ascontiguousarray(actions, dtype=np.uint8)
+        if actions.shape != (self.num_envs, 4):
+            raise ValueError(
+                f"actions must have shape ({self.num_envs}, 4), got {actions.shape}"
+            )
+        self._games.step(
+            actions,
+            self._observations,
+            self._rewards,
+            self._terminated,
+            self._truncated,
+            self._final_distance,
+        )
+        info = {"final_distance": self._final_distance}
+        return self._observations, self._rewards, self._terminated, self._truncated, info

@@ -1,0 +1,204 @@
+"""The Gymnasium environments: Gymnasium's own checker, determinism, the experts, bad input."""
+
+import numpy as np
+import pytest
+import gymnasium as gym
+from gymnasium.utils.env_checker import check_env
+
+import dagger_lab
+from dagger_lab.vector import PlatformerVec
+
+
+def play(env, seed, steps, policy):
+    """Observations, rewards and flags of up to `steps` decisions from reset(seed)."""
+    obs, _ = env.reset(seed=seed)
+    trace = [obs.copy()]
+    for _ in range(steps):
+        obs, reward, terminated, truncated, _ = env.step(policy(env))
+        trace.append((obs.copy(), reward, terminated, truncated))
+        if terminated or truncated:
+            break
+    return trace
+
+
+def same(a, b):
+    assert len(a) == len(b)
+    for x, y in zip(a, b):
+        if isinstance(x, tuple):
+            assert np.array_equal(x[0], y[0]) and x[1:] == y[1:]
+        else:
+            assert np.array_equal(x, y)
+
+
+@pytest.mark.parametrize("observation", ["multibinary", "sparse"])
+def test_the_platformer_passes_gymnasiums_checker(observation):
+    env = gym.make("dagger_lab/Platformer-v0", observation=observation, render_mode="rgb_array")
+    check_env(env.unwrapped, skip_render_check=False)
+    obs, _ = env.reset(seed=1)
+    if observation == "sparse":
+        assert obs.ndim == 1 and np.all(np.diff(obs) > 0) and obs.max() < 27_152
+    else:
+        assert obs.shape == (27_152,) and set(np.unique(obs)) <= {0, 1}
+    frame = env.render()
+    assert frame.dtype == np.uint8 and frame.ndim == 3 and frame.shape[2] == 3
+
+
+def test_the_kart_passes_gymnasiums_checker():
+    env = gym.make("dagger_lab/Kart-v0", track="oval", render_mode="rgb_array")
+    check_env(env.unwrapped, skip_render_check=False)
+    obs, info = env.reset(seed=1)
+    assert obs.shape == (1_425,) and obs.dtype == np.float32
+    assert info["falls"] == 0
+    assert env.render().shape == (600, 800, 3)
+
+
+def test_the_same_seed_gives_the_same_episode():
+    def random_buttons(env):
+        return env.action_space.sample()
+
+    platformer = gym.make("dagger_lab/Platformer-v0")
+    platformer.action_space.seed(5)
+    first = play(platformer, 7, 60, random_buttons)
+    platformer.action_space.seed(5)
+    same(first, play(platformer, 7, 60, random_buttons))
+    other = play(platformer, 8, 1, random_buttons)
+    assert not np.array_equal(first[0], other[0]), "another seed, another stage"
+
+    kart = gym.make("dagger_lab/Kart-v0", track="oval", random_start=True)
+    expert = lambda env: env.unwrapped.expert_action()
+    same(play(kart, 3, 15, expert), play(kart, 3, 15, expert))
+
+
+def test_the_planner_wins_a_generated_stage_at_difficulty_1():
+    env = gym.make("dagger_lab/Platformer-v0", difficulty=1)
+    env.reset(seed=11)
+    for _ in range(400):
+        _, _, terminated, truncated, info = env.step(env.unwrapped.expert_action())
+        if terminated or truncated:
+            break
+    assert info["outcome"] == "win", info
+    assert terminated and not truncated
+
+
+def test_pure_pursuit_drives_a_clean_lap():
+    env = gym.make("dagger_lab/Kart-v0", track="oval")
+    env.reset(seed=1)
+    for _ in range(1_000):
+        _, _, terminated, truncated, info = env.step(env.unwrapped.expert_action())
+        if terminated or truncated:
+            break
+    assert terminated and info["falls"] == 0, info
+
+
+@pytest.mark.parametrize(
+    "kwargs, argument",
+    [
+        ({"difficulty": 11}, "difficulty"),
+        ({"difficulty": -1}, "difficulty"),
+        ({"difficulty": "hard"}, "difficulty"),
+        ({"time_limit": 0}, "time_limit"),
+        ({"observation": "pixels"}, "observation"),
+        ({"planner_budget": 1}, "planner_budget"),
+        ({"level": "/no/such/level.txt"}, "level"),
+        ({"render_mode": "rgb"}, "render_mode"),
+    ],
+)
+def test_bad_platformer_kwargs_raise_value_error_naming_the_argument(kwargs, argument):
+    with pytest.raises(ValueError, match=argument):
+        gym.make("dagger_lab/Platformer-v0", **kwargs)
+    with pytest.raises(ValueError, match=argument):
+        dagger_lab.PlatformerEnv(**kwargs)
+
+
+@pytest.mark.parametrize(
+    "kwargs, argument",
+    [
+        ({"track": "moon"}, "track"),
+        ({"track": 3}, "track"),
+        ({"laps": 0}, "laps"),
+        ({"random_start": "yes"}, "random_start"),
+    ],
+)
+def test_bad_kart_kwargs_raise_value_error_naming_the_argument(kwargs, argument):
+    with pytest.raises(ValueError, match=argument):
+        gym.make("dagger_lab/Kart-v0", **kwargs)
+
+
+def test_a_malformed_level_file_names_its_line(tmp_path):
+    level = tmp_path / "broken.txt"
+    level.write_text("this is not a level\n")
+    with pytest.raises(ValueError, match="broken.txt"):
+        gym.make("dagger_lab/Platformer-v0", level=str(level))
+
+
+def test_bad_actions_raise_value_error():
+    env = gym.make("dagger_lab/Platformer-v0").unwrapped
+    env.reset(seed=1)
+    with pytest.raises(ValueError, match="action"):
+        env.step([1, 0])
+    kart = gym.make("dagger_lab/Kart-v0", track="oval").unwrapped
+    kart.reset(seed=1)
+    with pytest.raises(ValueError, match="action"):
+        kart.step([float("nan")])
+
+
+def test_the_vector_steps_the_games_the_single_env_steps():
+    n = 3
+    games = PlatformerVec(n, difficulty=1)
+    obs, _ = games.reset(seed=20)
+    singles = [gym.make("dagger_lab/Platformer-v0").unwrapped for _ in range(n)]
+    for k, env in enumerate(singles):
+        single_obs, _ = env.reset(seed=20 + k)
+        assert np.array_equal(obs[k], single_obs)
+    # Random buttons until the first episode ends: every step the same as the single games'.
+    rng = np.random.default_rng(0)
+    for _ in range(300):
+        actions = rng.integers(0, 2, size=(n, 4)).astype(np.uint8)
+        obs, rewards, terminated, truncated, info = games.step(actions)
+        ended = False
+        for k, env in enumerate(singles):
+            single_obs, reward, term, trunc, single_info = env.step(actions[k])
+            assert (reward, term, trunc) == (rewards[k], terminated[k], truncated[k])
+            if term or trunc:
+                assert info["final_distance"][k] == single_info["distance"]
+                ended = True
+            else:
+                assert np.isnan(info["final_distance"][k])
+                assert np.array_equal(obs[k], single_obs)
+        if ended:
+            break
+    assert ended, "random buttons end an episode within 300 decisions"
+    with pytest.raises(ValueError, match="actions"):
+        games.step(np.zeros((n + 1, 4)))
+    with pytest.raises(ValueError, match="n"):
+        PlatformerVec(0)
+
+
+def test_the_dagger_example_runs_three_iterations():
+    import pathlib
+    import subprocess
+    import sys
+
+    example = pathlib.Path(__file__).parent.parent / "examples" / "dagger_sklearn.py"
+    done = subprocess.run(
+        [sys.executable, str(example), "3", "2"], capture_output=True, text=True, timeout=600
+    )
+    assert done.returncode == 0, done.stderr
+    lines = done.stdout.splitlines()
+    assert lines[0] == "planner on the test stages: 4256", done.stdout
+    for i in (1, 2, 3):
+        assert any(line.startswith(f"DAgger iteration {i}: ") for line in lines), done.stdout
+
+
+def test_the_readme_example_runs_as_written():
+    import contextlib
+    import io
+    import pathlib
+
+    readme = (pathlib.Path(__file__).parent.parent.parent / "README.md").read_text()
+    section = readme.split("## From Python", 1)[1]
+    code = section.split("```python\n", 1)[1].split("```", 1)[0]
+    printed = io.StringIO()
+    with contextlib.redirect_stdout(printed):
+        exec(compile(code, "README.md", "exec"), {})
+    assert printed.getvalue() == "4256.0 win\n"
