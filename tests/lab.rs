@@ -369,7 +369,7 @@ fn the_expert_writes_its_csv_and_the_platformer_bench_prints_json() {
     let lines: Vec<&str> = csv.lines().collect();
     assert_eq!(
         lines[0],
-        "seed,difficulty,outcome,distance,stage_length,frames,ms_per_decision,nodes"
+        "seed,difficulty,outcome,distance,stage_length,frames,ms_per_decision,nodes,level,ending"
     );
     assert_eq!(lines.len(), 3);
     assert!(lines[1].starts_with("1,0,win,4256.0,4256,"), "{}", lines[1]);
@@ -385,6 +385,83 @@ fn the_expert_writes_its_csv_and_the_platformer_bench_prints_json() {
         dir.to_str().unwrap(),
     ]));
     assert!(stdout.contains("(1/1)"), "{stdout}");
+
+    // The Mario AI Framework's sample levels, a folder of them, and a pattern.
+    let samples = format!("{}/../shared/data/marioai", env!("CARGO_MANIFEST_DIR"));
+    let stdout = ok(&dagger_lab(&[
+        "expert",
+        "mario",
+        "--levels",
+        &samples,
+        "--budget",
+        "300",
+        "--time-limit",
+        "5",
+        "--out",
+        dir.to_str().unwrap(),
+    ]));
+    assert!(
+        stdout.contains("(0/5)") || stdout.contains("/5)"),
+        "{stdout}"
+    );
+    let csv = read(&dir.join("expert.csv"));
+    for file in [
+        "ge-lvl-1.txt",
+        "notch-lvl-1.txt",
+        "notch-lvl-2.txt",
+        "notchParamRand-lvl-1.txt",
+        "patternCount-lvl-1.txt",
+    ] {
+        assert!(csv.contains(&format!(",{file},")), "{file} in {csv}");
+    }
+    let pattern = format!("{samples}/notch-*.txt");
+    let stdout = ok(&dagger_lab(&[
+        "expert",
+        "mario",
+        "--levels-glob",
+        &pattern,
+        "--budget",
+        "300",
+        "--time-limit",
+        "5",
+        "--out",
+        dir.to_str().unwrap(),
+    ]));
+    assert!(stdout.contains("/2)"), "{stdout}");
+    // A malformed file in a folder is named with its line and column.
+    let bad = out_dir("expert-bad-levels");
+    std::fs::create_dir_all(bad.join("mine")).unwrap();
+    let sample = std::fs::read_to_string(format!("{samples}/notch-lvl-1.txt")).unwrap();
+    let broken = sample.replacen("----", "--z-", 1);
+    std::fs::write(bad.join("mine/broken.txt"), broken).unwrap();
+    std::fs::write(bad.join("good.txt"), &sample).unwrap();
+    let args = |extra: &[&str]| {
+        let mut a = vec![
+            "expert".to_string(),
+            "mario".into(),
+            "--levels".into(),
+            bad.display().to_string(),
+            "--budget".into(),
+            "300".into(),
+            "--time-limit".into(),
+            "3".into(),
+            "--out".into(),
+            bad.join("out").display().to_string(),
+        ];
+        a.extend(extra.iter().map(|s| s.to_string()));
+        a
+    };
+    let a = args(&[]);
+    let err = refused(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(
+        err.contains("mine/broken.txt:1:3: unknown cell `z`") && err.contains("--skip-unreadable"),
+        "{err}"
+    );
+    let a = args(&["--skip-unreadable"]);
+    let stdout = ok(&dagger_lab(
+        &a.iter().map(String::as_str).collect::<Vec<_>>(),
+    ));
+    assert!(stdout.contains("/1)"), "{stdout}");
 
     let json = ok(&dagger_lab(&[
         "bench",
@@ -614,4 +691,70 @@ fn a_planned_sweep_names_its_unfinished_cells_and_refuses_bad_plans() {
         "1:00 --x",
     ]);
     assert!(err.contains("--slurm-time"), "{err}");
+}
+
+#[test]
+fn mario_trains_and_tests_on_a_folder_of_level_files_split_by_the_seed() {
+    let levels = out_dir("mario-levels-folder");
+    std::fs::create_dir_all(levels.join("more")).unwrap();
+    let samples = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/marioai");
+    for (k, entry) in std::fs::read_dir(&samples).unwrap().enumerate() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|x| x == "txt") {
+            let to = if k % 2 == 0 {
+                levels.join("more")
+            } else {
+                levels.clone()
+            };
+            std::fs::copy(&path, to.join(path.file_name().unwrap())).unwrap();
+        }
+    }
+    let dir = out_dir("mario-levels");
+    let run = || {
+        small_mario(
+            &dir,
+            &[
+                "--levels",
+                levels.to_str().unwrap(),
+                "--time-limit",
+                "5",
+                "--diagnostic-stages",
+                "0",
+            ],
+        )
+    };
+    let stdout = ok(&run());
+    assert!(
+        stdout.contains("distance travelled on 1 test stages"),
+        "{stdout}"
+    );
+    let config = read(&dir.join("config.toml"));
+    assert!(config.contains("[level_split]"), "{config}");
+    let split: toml::Value = toml::from_str(&config).unwrap();
+    let count = |k: &str| split["level_split"][k].as_array().unwrap().len();
+    assert_eq!(
+        (count("train"), count("validation"), count("test")),
+        (3, 1, 1)
+    );
+    // A changed file is refused on resume.
+    let test_file = split["level_split"]["test"][0]
+        .as_str()
+        .unwrap()
+        .to_string();
+    let text = read(std::path::Path::new(&test_file));
+    std::fs::write(&test_file, text.replacen('-', "X", 1)).unwrap();
+    let err = refused(&["mario", "--resume", dir.to_str().unwrap()]);
+    assert!(err.contains("has changed since the run started"), "{err}");
+    // Too few files for a split.
+    let two = out_dir("mario-levels-two");
+    std::fs::create_dir_all(&two).unwrap();
+    std::fs::write(two.join("a.txt"), &text).unwrap();
+    let err = refused(&[
+        "mario",
+        "--levels",
+        two.to_str().unwrap(),
+        "--out",
+        dir.join("other").to_str().unwrap(),
+    ]);
+    assert!(err.contains("needs 3 at least"), "{err}");
 }

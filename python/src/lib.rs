@@ -15,7 +15,6 @@ use numpy::{
 use platformer::generator::TOP_DIFFICULTY;
 use platformer::planner::Planner;
 use platformer::task::{MarioState, MarioTask};
-use platformer::Level;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use rayon::prelude::*;
@@ -56,7 +55,7 @@ fn platformer_task(
             let text = std::fs::read_to_string(&path).map_err(|e| {
                 PyValueError::new_err(format!("level: cannot read {}: {e}", path.display()))
             })?;
-            let level = Level::parse(&text, &path.display().to_string())
+            let level = platformer::marioai::parse_level(&text, &path.display().to_string(), None)
                 .map_err(|e| PyValueError::new_err(format!("level: {e}")))?;
             MarioTask::fixed(level).map_err(|e| PyValueError::new_err(format!("level: {e}")))?
         }

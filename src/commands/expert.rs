@@ -1,5 +1,6 @@
-//! `dagger-lab expert mario`: the planner plays generated stages (or one level file) and every
-//! stage's outcome, distance and decision times go to `expert.csv`.
+//! `dagger-lab expert mario`: the planner plays generated stages, one level file or folders of
+//! them (ours or the Mario AI Framework's), and every stage's outcome, distance and decision
+//! times go to `expert.csv`, with a table by difficulty or folder.
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -7,9 +8,10 @@ use std::time::Instant;
 
 use anyhow::Result;
 use clap::{Args, Subcommand};
+use platformer::marioai::load_level;
 use platformer::planner::Planner;
 use platformer::task::MarioState;
-use platformer::{generate, Level, Outcome, Stage};
+use platformer::{generate, Outcome, Stage};
 use rayon::prelude::*;
 
 use crate::results::{create_out_dir, median, print_table};
@@ -37,8 +39,23 @@ pub struct MarioExpertArgs {
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Play this level file instead of generated stages.
-    #[arg(long)]
+    #[arg(long, conflicts_with_all = ["levels", "levels_glob"])]
     pub level: Option<PathBuf>,
+    /// Play every `.txt` level file in this folder and its sub-folders (the table is by folder).
+    #[arg(long, conflicts_with = "levels_glob")]
+    pub levels: Option<PathBuf>,
+    /// Play every level file matching this pattern (`levels/notch*/lvl-*.txt`).
+    #[arg(long)]
+    pub levels_glob: Option<String>,
+    /// The level files' format: auto (from each file's content), ours or marioai.
+    #[arg(long, value_enum, default_value = "auto")]
+    pub level_format: crate::tasks::mario::LevelFormatChoice,
+    /// Game seconds a level file's stage lasts (its own `time`, or 60 for the framework's).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=999))]
+    pub time_limit: Option<u32>,
+    /// Leave out level files that cannot be read (each named on stderr) instead of stopping.
+    #[arg(long)]
+    pub skip_unreadable: bool,
     /// Children the planner simulates per decision, at most.
     #[arg(long, default_value_t = Planner::default().budget as u64, value_parser = clap::value_parser!(u64).range(10..=10_000_000))]
     pub budget: u64,
@@ -55,6 +72,10 @@ pub fn run(args: &ExpertArgs) -> Result<()> {
 
 /// One stage played by the planner.
 struct Played {
+    /// What the table groups it under: `difficulty 1`, or the file's folder.
+    group: String,
+    /// The level file, relative to the folder given (empty for generated stages).
+    level: String,
     seed: u64,
     difficulty: u32,
     outcome: Outcome,
@@ -63,9 +84,14 @@ struct Played {
     frames: u32,
     decision_ms: Vec<f64>,
     nodes: usize,
+    /// How it ended, as the outcome tables name it (`win`, `pit`, `walker`, ...).
+    ending: &'static str,
 }
 
-fn play(planner: &Planner, stage: Stage, seed: u64, difficulty: u32) -> Played {
+/// A stage to play: the stage, its seed and difficulty, its group and file.
+type Job = (Stage, u64, u32, String, String);
+
+fn play(planner: &Planner, (stage, seed, difficulty, group, level): Job) -> Played {
     let stage = Arc::new(stage);
     let mut episode = MarioState::start(Arc::clone(&stage));
     let (mut decision_ms, mut nodes) = (Vec::new(), 0);
@@ -77,6 +103,9 @@ fn play(planner: &Planner, stage: Stage, seed: u64, difficulty: u32) -> Played {
         episode.decide(decision.buttons);
     }
     Played {
+        group,
+        level,
+        ending: episode.game.ending().unwrap_or("playing"),
         seed,
         difficulty,
         outcome: episode.game.outcome,
@@ -93,23 +122,63 @@ fn mario(args: &MarioExpertArgs) -> Result<()> {
         budget: args.budget as usize,
         ..Planner::default()
     };
-    let jobs: Vec<(Stage, u64, u32)> = if let Some(path) = &args.level {
-        let level = Level::load(path)?;
-        vec![(Stage::new(level)?, args.seed, 0)]
-    } else {
-        let mut jobs = Vec::new();
-        for &d in &args.difficulty.0 {
-            for k in 0..args.stages {
-                let seed = args.seed + k;
-                jobs.push((Stage::new(generate(seed, d))?, seed, d));
+    let jobs: Vec<Job> = match level_files(args)? {
+        Some((root, files)) => {
+            let mut jobs = Vec::new();
+            let mut unreadable = Vec::new();
+            for path in files {
+                let relative = path.strip_prefix(&root).unwrap_or(&path).to_path_buf();
+                let group = relative
+                    .parent()
+                    .map(|p| p.display().to_string())
+                    .filter(|p| !p.is_empty())
+                    .unwrap_or_else(|| ".".into());
+                match load_level(&path, args.level_format.format()).and_then(|mut level| {
+                    if let Some(t) = args.time_limit {
+                        level.time_limit = t;
+                    }
+                    Stage::new(level)
+                }) {
+                    Ok(stage) => {
+                        jobs.push((stage, args.seed, 0, group, relative.display().to_string()))
+                    }
+                    Err(e) => unreadable.push(e.to_string()),
+                }
             }
+            if !unreadable.is_empty() {
+                for e in unreadable.iter().take(20) {
+                    eprintln!("{e}");
+                }
+                if !args.skip_unreadable {
+                    anyhow::bail!(
+                        "{} level files cannot be read (the first above); give \
+                         --skip-unreadable to play the others",
+                        unreadable.len()
+                    );
+                }
+                eprintln!("left out {} unreadable level files", unreadable.len());
+            }
+            if jobs.is_empty() {
+                anyhow::bail!("no level files to play");
+            }
+            jobs
         }
-        jobs
+        None => {
+            let mut jobs = Vec::new();
+            for &d in &args.difficulty.0 {
+                for k in 0..args.stages {
+                    let seed = args.seed + k;
+                    let stage = Stage::new(generate(seed, d))?;
+                    jobs.push((stage, seed, d, format!("difficulty {d}"), String::new()));
+                }
+            }
+            jobs
+        }
     };
     create_out_dir(&args.out)?;
     let played: Vec<Played> = jobs
         .into_par_iter()
-        .map(|(stage, seed, d)| play(&planner, stage, seed, d))
+        .map(|job| play(&planner, job))
         .collect();
     let path = args.out.join("expert.csv");
     crate::results::write_csv_with(&path, csv::WriterBuilder::new(), |csv| {
@@ -122,6 +191,8 @@ fn mario(args: &MarioExpertArgs) -> Result<()> {
             "frames",
             "ms_per_decision",
             "nodes",
+            "level",
+            "ending",
         ])?;
         for p in &played {
             let decisions = p.decision_ms.len().max(1);
@@ -134,15 +205,17 @@ fn mario(args: &MarioExpertArgs) -> Result<()> {
                 p.frames.to_string(),
                 format!("{:.3}", median(&mut p.decision_ms.clone())),
                 (p.nodes / decisions).to_string(),
+                p.level.clone(),
+                p.ending.to_string(),
             ])?;
         }
         Ok(())
     })?;
     let mut table = Vec::new();
-    let mut difficulties: Vec<u32> = played.iter().map(|p| p.difficulty).collect();
-    difficulties.dedup();
-    for d in difficulties {
-        let group: Vec<&Played> = played.iter().filter(|p| p.difficulty == d).collect();
+    let mut groups: Vec<&str> = played.iter().map(|p| p.group.as_str()).collect();
+    groups.dedup();
+    for name in groups {
+        let group: Vec<&Played> = played.iter().filter(|p| p.group == name).collect();
         let wins = group.iter().filter(|p| p.outcome == Outcome::Win).count();
         let mut ms: Vec<f64> = group.iter().flat_map(|p| p.decision_ms.clone()).collect();
         let decisions = ms.len();
@@ -150,7 +223,7 @@ fn mario(args: &MarioExpertArgs) -> Result<()> {
         let mean_distance =
             group.iter().map(|p| f64::from(p.distance)).sum::<f64>() / group.len() as f64;
         table.push(vec![
-            d.to_string(),
+            name.to_string(),
             format!("{wins}/{}", group.len()),
             format!("{:.0}", mean_distance),
             format!("{:.2}", median(&mut ms)),
@@ -160,7 +233,7 @@ fn mario(args: &MarioExpertArgs) -> Result<()> {
     }
     print_table(
         &[
-            "difficulty",
+            "stages",
             "wins",
             "mean distance",
             "median ms/decision",
@@ -179,4 +252,24 @@ fn mario(args: &MarioExpertArgs) -> Result<()> {
         path.display()
     );
     Ok(())
+}
+
+/// The level files the flags name, sorted, with the folder their names are relative to;
+/// `None` for generated stages.
+fn level_files(args: &MarioExpertArgs) -> Result<Option<(PathBuf, Vec<PathBuf>)>> {
+    if let Some(path) = &args.level {
+        let root = path.parent().map(PathBuf::from).unwrap_or_default();
+        return Ok(Some((root, vec![path.clone()])));
+    }
+    if let Some(dir) = &args.levels {
+        return Ok(Some((dir.clone(), super::level_files_under(dir)?)));
+    }
+    let Some(pattern) = &args.levels_glob else {
+        return Ok(None);
+    };
+    let files = super::matching(pattern, &format!("--levels-glob {pattern:?}"))?;
+    if files.is_empty() {
+        anyhow::bail!("--levels-glob {pattern:?}: no files match");
+    }
+    Ok(Some((PathBuf::new(), files)))
 }

@@ -9,7 +9,38 @@ pub mod ocr;
 pub mod sweep;
 pub mod theory;
 
+use std::path::{Path, PathBuf};
+
 use platformer::generator::TOP_DIFFICULTY;
+
+/// The `.txt` files under `dir` and its sub-folders, sorted.
+pub fn level_files_under(dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
+    if !dir.is_dir() {
+        anyhow::bail!("{}: not a folder of level files", dir.display());
+    }
+    let pattern = format!(
+        "{}/**/*.txt",
+        glob::Pattern::escape(&dir.display().to_string())
+    );
+    let files = matching(&pattern, &dir.display().to_string())?;
+    if files.is_empty() {
+        anyhow::bail!("{}: no level files (.txt) in it", dir.display());
+    }
+    Ok(files)
+}
+
+/// The files matching a glob pattern, sorted (`what` names it in errors).
+pub fn matching(pattern: &str, what: &str) -> anyhow::Result<Vec<PathBuf>> {
+    let mut files = Vec::new();
+    for path in glob::glob(pattern).map_err(|e| anyhow::anyhow!("{what}: {e}"))? {
+        let path = path.map_err(|e| anyhow::anyhow!("{what}: {e}"))?;
+        if path.is_file() {
+            files.push(path);
+        }
+    }
+    files.sort();
+    Ok(files)
+}
 
 /// Stage difficulties, in the order given.
 #[derive(Clone, Debug, PartialEq, Eq)]

@@ -8,10 +8,10 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::Args;
 use learners::{LinearSvm, Solver, SvmParams};
+use platformer::draw;
 use platformer::generator::TOP_DIFFICULTY;
 use platformer::planner::Planner;
 use platformer::task::{MarioState, MarioTask};
-use platformer::{draw, Level};
 use serde::{Deserialize, Serialize};
 
 use super::{Axis, Count, Flags, Frame, FramesReport, Parts, Protocol, Task};
@@ -26,6 +26,45 @@ pub enum SvmSolver {
     Sgd,
     /// Dual coordinate descent to the exact optimum of the same objective.
     Dual,
+}
+
+/// The format of a level file.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum LevelFormatChoice {
+    /// Detected from the content: ours starts with `dagger-lab level 1`.
+    #[default]
+    Auto,
+    /// The lab's own (levels/README.md).
+    Ours,
+    /// The Mario AI Framework's.
+    Marioai,
+}
+
+impl LevelFormatChoice {
+    /// The format to read, `None` to detect it.
+    pub fn format(self) -> Option<platformer::marioai::LevelFormat> {
+        use platformer::marioai::LevelFormat;
+        match self {
+            LevelFormatChoice::Auto => None,
+            LevelFormatChoice::Ours => Some(LevelFormat::Ours),
+            LevelFormatChoice::Marioai => Some(LevelFormat::MarioAi),
+        }
+    }
+}
+
+/// How `mario --levels DIR` split the folder's level files, recorded when the run started.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LevelSplit {
+    /// The files training episodes draw from.
+    pub train: Vec<PathBuf>,
+    /// The files validation episodes play, each once.
+    pub validation: Vec<PathBuf>,
+    /// The files test episodes play, each once.
+    pub test: Vec<PathBuf>,
+    /// A fingerprint of every file's content (resuming refuses a changed one).
+    pub hash: String,
 }
 
 /// The experiment's settings, as written to `config.toml`.
@@ -53,6 +92,12 @@ pub struct MarioConfig {
     /// The level file's content hash, recorded when the run started (resuming refuses a
     /// level that has changed since).
     pub level_hash: Option<String>,
+    /// A folder of level files to train, validate and test on instead of generated stages
+    /// (split by a shuffle seeded by `seed`: a fifth each for validation and test, at least
+    /// one file each).
+    pub levels: Option<PathBuf>,
+    /// The level file's format: auto, ours or marioai.
+    pub level_format: LevelFormatChoice,
     pub svm_lambda: f64,
     /// Start each SVM fit on a grown aggregate from the last fit's weights (SGD only).
     pub svm_warm_start: bool,
@@ -64,6 +109,8 @@ pub struct MarioConfig {
     pub svm_jump_weight: f64,
     /// The planner's children simulated per decision.
     pub planner_budget: u64,
+    /// How `levels` was split (recorded when the run starts).
+    pub level_split: Option<LevelSplit>,
 }
 
 impl Default for MarioConfig {
@@ -83,12 +130,15 @@ impl Default for MarioConfig {
             seed: 1,
             level: None,
             level_hash: None,
+            levels: None,
+            level_format: LevelFormatChoice::Auto,
             svm_lambda: 1e-4,
             svm_warm_start: false,
             svm_solver: SvmSolver::Dual,
             svm_dual_tolerance: 1.0,
             svm_jump_weight: 1.0,
             planner_budget: Planner::default().budget as u64,
+            level_split: None,
         }
     }
 }
@@ -124,6 +174,13 @@ pub struct MarioFlags {
     /// Play this level file in every episode instead of generated stages.
     #[arg(long)]
     pub level: Option<PathBuf>,
+    /// Train, validate and test on the level files (.txt) in this folder and its sub-folders.
+    #[arg(long, conflicts_with = "level")]
+    pub levels: Option<PathBuf>,
+    /// The level file's format: auto (from its content), ours or marioai (the Mario AI
+    /// Framework's).
+    #[arg(long, value_enum)]
+    pub level_format: Option<LevelFormatChoice>,
     /// The SVMs' regularisation.
     #[arg(long)]
     pub svm_lambda: Option<f64>,
@@ -150,6 +207,9 @@ impl Flags<MarioConfig> for MarioFlags {
             // Another level than a configuration's: its recorded hash no longer applies.
             (c.level, c.level_hash) = (Some((*level).clone()), None);
         });
+        let levels = self.levels.as_ref().inspect(|levels| {
+            (c.levels, c.level_split) = (Some((*levels).clone()), None);
+        });
         config::overlay!(
             self,
             c,
@@ -163,6 +223,7 @@ impl Flags<MarioConfig> for MarioFlags {
                 diagnostic_stages,
                 time_limit,
                 seed,
+                level_format,
                 svm_lambda,
                 svm_warm_start,
                 svm_solver,
@@ -171,6 +232,7 @@ impl Flags<MarioConfig> for MarioFlags {
                 planner_budget
             ]
         ) || level.is_some()
+            || levels.is_some()
     }
 }
 
@@ -235,6 +297,13 @@ impl Task for Mario {
                 return bad(field, "a positive number", value.to_string());
             }
         }
+        if c.level.is_some() && c.levels.is_some() {
+            return bad(
+                "levels",
+                "unset when `level` is set (one level file, or a folder of them)",
+                format!("{:?}", c.levels.as_ref().map(|p| p.display().to_string())),
+            );
+        }
         if c.svm_jump_weight != 1.0 && c.svm_solver == SvmSolver::Sgd {
             return bad(
                 "svm_jump_weight",
@@ -254,11 +323,44 @@ impl Task for Mario {
 
     fn build(c: &MarioConfig) -> Result<Parts<Mario>> {
         let mut env = match &c.level {
+            None if c.levels.is_some() => {
+                let split = match &c.level_split {
+                    Some(split) => split.clone(),
+                    None => split_levels(c)?,
+                };
+                let read = |files: &[PathBuf]| -> Result<Vec<platformer::Level>> {
+                    files
+                        .iter()
+                        .map(|path| {
+                            Ok(platformer::marioai::load_level(
+                                path,
+                                c.level_format.format(),
+                            )?)
+                        })
+                        .collect()
+                };
+                if files_hash(&split)? != split.hash {
+                    anyhow::bail!(
+                        "a level file of the split recorded in the configuration has changed \
+                         since the run started (level_split.hash); start a new run"
+                    );
+                }
+                MarioTask::files(
+                    read(&split.train)?,
+                    read(&split.validation)?,
+                    read(&split.test)?,
+                )?
+            }
             Some(path) => {
                 let bytes = imitation::files::read_pinned(path, c.level_hash.as_deref())
                     .map_err(anyhow::Error::msg)?;
                 let text = String::from_utf8_lossy(&bytes);
-                MarioTask::fixed(Level::parse(&text, &path.display().to_string())?)?
+                let name = path.display().to_string();
+                MarioTask::fixed(platformer::marioai::parse_level(
+                    &text,
+                    &name,
+                    c.level_format.format(),
+                )?)?
             }
             None => MarioTask::generated(c.difficulty),
         };
@@ -298,13 +400,17 @@ impl Task for Mario {
             let (path, hash) = super::pin(level)?;
             (c.level, c.level_hash) = (Some(path), Some(hash));
         }
+        if c.levels.is_some() && c.level_split.is_none() {
+            c.level_split = Some(split_levels(c)?);
+        }
         Ok(())
     }
 
     fn title(c: &MarioConfig) -> String {
-        match &c.level {
-            Some(level) => format!("Mario, {}", level.display()),
-            None => format!("Mario, difficulty {}", c.difficulty),
+        match (&c.level, &c.levels) {
+            (Some(level), _) => format!("Mario, {}", level.display()),
+            (None, Some(levels)) => format!("Mario, the levels of {}", levels.display()),
+            (None, None) => format!("Mario, difficulty {}", c.difficulty),
         }
     }
 
@@ -380,4 +486,53 @@ impl Task for Mario {
             title: |y_label, _| format!("{y_label} of the returned policies by difficulty"),
         }
     }
+}
+
+/// Splits the level files of `c.levels` by a shuffle seeded by `c.seed`: a fifth (at least one
+/// file) for validation, a fifth for test, the rest for training; paths made absolute.
+fn split_levels(c: &MarioConfig) -> Result<LevelSplit> {
+    use rand::seq::SliceRandom;
+    let dir = c.levels.as_ref().expect("called for a folder of levels");
+    let mut files: Vec<PathBuf> = crate::commands::level_files_under(dir)?
+        .into_iter()
+        .map(|p| std::path::absolute(&p).unwrap_or(p))
+        .collect();
+    if files.len() < 3 {
+        anyhow::bail!(
+            "{}: {} level files, and a train, validation and test split needs 3 at least",
+            dir.display(),
+            files.len()
+        );
+    }
+    files.shuffle(&mut imitation::seed::rng(
+        c.seed,
+        &[imitation::seed::salt::LEVEL_SPLIT],
+    ));
+    let held_out = (files.len() / 5).max(1);
+    let test = files.split_off(files.len() - held_out);
+    let validation = files.split_off(files.len() - held_out);
+    let mut split = LevelSplit {
+        train: files,
+        validation,
+        test,
+        hash: String::new(),
+    };
+    split.hash = files_hash(&split)?;
+    Ok(split)
+}
+
+/// A fingerprint of the contents of a split's files, in order.
+fn files_hash(split: &LevelSplit) -> Result<String> {
+    let mut all = Vec::new();
+    for path in split
+        .train
+        .iter()
+        .chain(&split.validation)
+        .chain(&split.test)
+    {
+        let bytes =
+            std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
+        all.extend_from_slice(imitation::files::content_hash(&bytes).as_bytes());
+    }
+    Ok(imitation::files::content_hash(&all))
 }

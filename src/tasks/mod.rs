@@ -240,7 +240,10 @@ impl<T: Task> Plan<T> {
 
     /// The line printed above the summary table.
     pub fn headline(&self) -> String {
-        let test = T::protocol(&self.config).test.value;
+        // A task with a fixed set of test episodes (level files) plays each once at most.
+        let asked = T::protocol(&self.config).test.value;
+        let test = imitation::Env::split_size(&self.parts.env, imitation::Split::Test)
+            .map_or(asked, |n| asked.min(n as u64));
         format!(
             "{}: {} on {test} {}",
             T::title(&self.config),

@@ -46,6 +46,8 @@ pub mod salt {
     pub const KART_SCENERY: u64 = 0x5eed;
     /// The platformer's level generator (mixed with the seed and the difficulty: "level").
     pub const LEVEL: u64 = 0x6c65_7665_6c00_0000;
+    /// `mario --levels`: the shuffle that splits the level files into train, validation, test.
+    pub const LEVEL_SPLIT: u64 = 0x5b117;
     /// `frames`: a mixture policy's draws.
     pub const FRAMES: u64 = 0xf4a3e;
     /// The learners' synthetic data sets, one each.

@@ -142,13 +142,19 @@ pub fn draw(stage: &Stage, state: &GameState) -> Image {
             let c = first + k;
             let (x, y) = (k * t - offset, top + r * t);
             match stage.tile(state, c, r) {
-                Tile::Empty => {}
+                // A hidden block is not drawn until it has been hit (then it is used).
+                Tile::Empty | Tile::Hidden(_) => {}
+                Tile::Platform => {
+                    img.rect(x, y, t, 5, [230, 150, 60]);
+                    img.rect(x, y + 5, t, 1, GROUND_DARK);
+                }
                 Tile::Ground => {
                     img.rect(x, y, t, t, GROUND);
                     img.rect(x, y + t - 2, t, 2, GROUND_DARK);
                     img.rect(x + t - 2, y, 2, t, GROUND_DARK);
                 }
-                Tile::Brick => {
+                // A brick with an item looks like any brick, as in the game.
+                Tile::Brick | Tile::BrickWith(_) => {
                     img.rect(x, y, t, t, BRICK);
                     img.rect(x, y + 7, t, 1, BLACK);
                     img.rect(x + 7, y, 1, 7, BLACK);
@@ -203,12 +209,36 @@ pub fn draw(stage: &Stage, state: &GameState) -> Image {
                 img.rect(x + w - 5, y + 3, 3, 3, WHITE);
                 img.rect(x, y + h - 3, w, 3, BLACK);
             }
-            EntityKind::Shelled | EntityKind::Winged => {
-                img.rect(x, y + 8, w, h - 8, [0, 160, 60]);
+            EntityKind::WingedWalker => {
+                img.rect(x, y, w, h, [160, 80, 20]);
+                img.rect(x + 2, y + 3, 3, 3, WHITE);
+                img.rect(x + w - 5, y + 3, 3, 3, WHITE);
+                img.rect(x + w - 2, y, 6, 6, WHITE);
+            }
+            EntityKind::Shelled
+            | EntityKind::Winged
+            | EntityKind::RedShelled
+            | EntityKind::WingedRed => {
+                let red = matches!(e.kind, EntityKind::RedShelled | EntityKind::WingedRed);
+                let shell = if red { [200, 30, 30] } else { [0, 160, 60] };
+                img.rect(x, y + 8, w, h - 8, shell);
                 img.rect(x + 2, y, 6, 10, [250, 200, 140]);
-                if e.kind == EntityKind::Winged {
+                if matches!(e.kind, EntityKind::Winged | EntityKind::WingedRed) {
                     img.rect(x + w - 2, y + 4, 6, 8, WHITE);
                 }
+            }
+            EntityKind::Spiky | EntityKind::WingedSpiky => {
+                img.rect(x, y + 4, w, h - 4, [200, 30, 30]);
+                for k in 0..3 {
+                    img.rect(x + 1 + 5 * k, y, 3, 4, WHITE);
+                }
+                if e.kind == EntityKind::WingedSpiky {
+                    img.rect(x + w - 2, y + 2, 6, 6, WHITE);
+                }
+            }
+            EntityKind::OneUp => {
+                img.rect(x, y, w, h / 2, [0, 170, 60]);
+                img.rect(x + 3, y + h / 2, w - 6, h / 2, [250, 220, 180]);
             }
             EntityKind::Shell => {
                 img.rect(x, y, w, h, [0, 160, 60]);

@@ -124,13 +124,18 @@ pub fn grid(stage: &Stage, state: &GameState) -> Grid {
         for gc in 0..GRID {
             let (c, r) = (pc - half + gc as i64, pr - half + gr as i64);
             let feature = match stage.tile(state, c, r) {
-                Tile::Empty | Tile::Pole => None,
-                Tile::Ground | Tile::Hard | Tile::Used => Some(CellFeature::Terrain),
+                // A hidden block looks like nothing until it has been hit.
+                Tile::Empty | Tile::Pole | Tile::Hidden(_) => None,
+                // A platform is ground to stand on (that it can be jumped through from below
+                // is not in the paper's 14 kinds).
+                Tile::Ground | Tile::Hard | Tile::Used | Tile::Platform => {
+                    Some(CellFeature::Terrain)
+                }
                 Tile::PipeTopLeft | Tile::PipeTopRight | Tile::PipeLeft | Tile::PipeRight => {
                     Some(CellFeature::Pipe)
                 }
                 Tile::Cannon => Some(CellFeature::Cannon),
-                Tile::Brick => Some(CellFeature::Brick),
+                Tile::Brick | Tile::BrickWith(_) => Some(CellFeature::Brick),
                 Tile::Question(_) => Some(CellFeature::Question),
                 Tile::Coin => Some(CellFeature::Coin),
             };
@@ -140,16 +145,23 @@ pub fn grid(stage: &Stage, state: &GameState) -> Grid {
         }
     }
     for e in &state.entities {
-        let feature = match e.kind {
+        use CellFeature as F;
+        let bit = |f: CellFeature| 1u16 << f as u8;
+        // The Mario AI levels' kinds as combinations of the 14: a spiky walks and, like a
+        // plant, cannot be stomped; a winged goomba is a winged walker; a red koopa is shelled.
+        let features = match e.kind {
             EntityKind::None | EntityKind::Fireball => continue,
-            EntityKind::Walker => CellFeature::Walker,
-            EntityKind::Shelled => CellFeature::Shelled,
-            EntityKind::Winged => CellFeature::Winged,
-            EntityKind::Shell => CellFeature::Shell,
-            EntityKind::Plant => CellFeature::Plant,
-            EntityKind::Bullet => CellFeature::Bullet,
-            EntityKind::Mushroom => CellFeature::Mushroom,
-            EntityKind::Flower => CellFeature::Flower,
+            EntityKind::Walker => bit(F::Walker),
+            EntityKind::Shelled | EntityKind::RedShelled => bit(F::Shelled),
+            EntityKind::Winged | EntityKind::WingedRed => bit(F::Winged),
+            EntityKind::WingedWalker => bit(F::Walker) | bit(F::Winged),
+            EntityKind::Spiky => bit(F::Walker) | bit(F::Plant),
+            EntityKind::WingedSpiky => bit(F::Winged) | bit(F::Plant),
+            EntityKind::Shell => bit(F::Shell),
+            EntityKind::Plant => bit(F::Plant),
+            EntityKind::Bullet => bit(F::Bullet),
+            EntityKind::Mushroom | EntityKind::OneUp => bit(F::Mushroom),
+            EntityKind::Flower => bit(F::Flower),
         };
         // A plant shows in its pipe's rim while hidden (as the sprite sits there in Super
         // Mario Bros.), and above it once out: rising is visible over the frames.
@@ -168,7 +180,7 @@ pub fn grid(stage: &Stage, state: &GameState) -> Grid {
         let c = ((e.centre_x() - px) / TILE + 0.5).floor() as i64 + half;
         let r = ((cy - py) / TILE + 0.5).floor() as i64 + half;
         if (0..GRID as i64).contains(&c) && (0..GRID as i64).contains(&r) {
-            out[r as usize * GRID + c as usize] |= 1 << feature as u8;
+            out[r as usize * GRID + c as usize] |= features;
         }
     }
     out

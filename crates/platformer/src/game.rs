@@ -83,8 +83,9 @@ impl Outcome {
 /// How a game can end, as the outcome tables name it: won; timed out while still getting
 /// farther, or stuck (no progress for [`STUCK_SECONDS`] before time ran out); fell in a pit;
 /// killed by a kind of enemy or projectile.
-pub const ENDINGS: [&str; 10] = [
+pub const ENDINGS: [&str; 11] = [
     "win", "timeout", "stuck", "pit", "walker", "shelled", "winged", "shell", "plant", "bullet",
+    "spiky",
 ];
 /// Game seconds without progress after which a time-out counts as stuck.
 pub const STUCK_SECONDS: u32 = 3;
@@ -112,6 +113,18 @@ pub enum EntityKind {
     Flower,
     /// The player's fireball.
     Fireball,
+    /// Walks; cannot be stomped (a spiny).
+    Spiky,
+    /// A shelled walker that turns at ledges (a red koopa).
+    RedShelled,
+    /// A hopping walker (a winged goomba).
+    WingedWalker,
+    /// A hopping red shelled walker (a winged red koopa).
+    WingedRed,
+    /// A hopping spiky.
+    WingedSpiky,
+    /// A 1-up mushroom: moves as a mushroom; taking it counts a 1-up.
+    OneUp,
 }
 
 impl EntityKind {
@@ -125,7 +138,36 @@ impl EntityKind {
                 | EntityKind::Shell
                 | EntityKind::Plant
                 | EntityKind::Bullet
+                | EntityKind::Spiky
+                | EntityKind::RedShelled
+                | EntityKind::WingedWalker
+                | EntityKind::WingedRed
+                | EntityKind::WingedSpiky
         )
+    }
+
+    /// Whether it hops on landing (the winged kinds).
+    fn hops(self) -> bool {
+        matches!(
+            self,
+            EntityKind::Winged
+                | EntityKind::WingedWalker
+                | EntityKind::WingedRed
+                | EntityKind::WingedSpiky
+        )
+    }
+
+    /// What a stomp leaves of it, if it can be stomped: a winged enemy loses its wings, a
+    /// shelled one leaves its shell (`Shell`), a walker dies (`None`).
+    fn stomped(self) -> Option<EntityKind> {
+        Some(match self {
+            EntityKind::Winged => EntityKind::Shelled,
+            EntityKind::WingedWalker => EntityKind::Walker,
+            EntityKind::WingedRed => EntityKind::RedShelled,
+            EntityKind::Shelled | EntityKind::RedShelled => EntityKind::Shell,
+            EntityKind::Walker | EntityKind::Bullet => EntityKind::None,
+            _ => return None,
+        })
     }
 }
 
@@ -208,6 +250,42 @@ impl Entity {
                 22.0,
                 -WALKER_SPEED,
             ),
+            EnemyKind::Spiky => Entity::new(
+                EntityKind::Spiky,
+                x + 1.0,
+                bottom - 14.0,
+                14.0,
+                14.0,
+                -WALKER_SPEED,
+            ),
+            EnemyKind::WingedWalker => Entity::new(
+                EntityKind::WingedWalker,
+                x + 1.0,
+                bottom - 14.0,
+                14.0,
+                14.0,
+                -WALKER_SPEED,
+            ),
+            EnemyKind::WingedSpiky => Entity::new(
+                EntityKind::WingedSpiky,
+                x + 1.0,
+                bottom - 14.0,
+                14.0,
+                14.0,
+                -WALKER_SPEED,
+            ),
+            EnemyKind::RedShelled | EnemyKind::WingedRed => Entity::new(
+                if kind == EnemyKind::RedShelled {
+                    EntityKind::RedShelled
+                } else {
+                    EntityKind::WingedRed
+                },
+                x + 1.0,
+                bottom - 22.0,
+                14.0,
+                22.0,
+                -WALKER_SPEED,
+            ),
             // A plant sits between the pipe's two columns, hidden in the pipe at first; `y` is
             // the pipe's top and the visible part is above it.
             EnemyKind::Plant => Entity::new(EntityKind::Plant, x + 8.0, bottom, 16.0, 0.0, 0.0),
@@ -269,17 +347,19 @@ impl Stage {
         for r in 0..height {
             for c in 0..width {
                 let tile = level.tile(c as i64, r as i64);
-                if tile.is_solid() {
+                // A hidden block is solid once it has been hit: the query filters by state.
+                if tile.is_solid() || matches!(tile, Tile::Hidden(_)) {
                     solid_cells.push(IVector::new(c as i32, r as i32));
                 }
-                if matches!(tile, Tile::Brick | Tile::Question(_) | Tile::Coin) {
+                if tile.has_state() {
                     if count == MAX_BLOCKS {
                         return Err(LevelError {
                             source_name: level.name.clone(),
                             line: crate::level::GRID_FIRST_LINE + r,
                             column: c + 1,
                             problem: format!(
-                                "more than {MAX_BLOCKS} bricks, question blocks and coins"
+                                "more than {MAX_BLOCKS} bricks, question blocks, hidden blocks \
+                                 and coins"
                             ),
                         });
                     }
@@ -321,13 +401,13 @@ impl Stage {
         (id != u16::MAX).then_some(usize::from(id))
     }
 
-    /// The tile as the game shows it in `state`: broken bricks and taken coins are empty, hit
-    /// question blocks are used.
+    /// The tile as the game shows it in `state`: broken bricks and taken coins are empty; hit
+    /// question blocks, bricks with an item and hidden blocks are used.
     pub fn tile(&self, state: &GameState, column: i64, row: i64) -> Tile {
         let tile = self.level.tile(column, row);
         match self.block_id(column, row) {
             Some(id) if state.is_changed(id) => match tile {
-                Tile::Question(_) => Tile::Used,
+                Tile::Question(_) | Tile::BrickWith(_) | Tile::Hidden(_) => Tile::Used,
                 _ => Tile::Empty,
             },
             _ => tile,
@@ -348,6 +428,7 @@ impl Stage {
             changed: [0; MAX_BLOCKS / 64],
             frame: 0,
             coins: 0,
+            ones_up: 0,
             kills: 0,
             farthest: 0.0,
             progress_frame: 0,
@@ -364,13 +445,23 @@ impl Stage {
     }
 }
 
-/// Solid cells as the game sees them in one state (broken bricks are gone).
+/// Solid cells as the game sees them in one state (broken bricks are gone), for the player
+/// or for the other things that move (which pass through hidden blocks).
 struct Cells<'a> {
     stage: &'a Stage,
     state: &'a GameState,
+    player: bool,
 }
 
 impl Solidity for Cells<'_> {
+    fn platform(&self, column: i64, row: i64) -> bool {
+        self.stage.level.tile(column, row) == Tile::Platform
+    }
+
+    fn hidden(&self, column: i64, row: i64) -> bool {
+        self.player && matches!(self.stage.tile(self.state, column, row), Tile::Hidden(_))
+    }
+
     fn solid(&self, column: i64, row: i64) -> bool {
         column < 0 || self.stage.tile(self.state, column, row).is_solid()
     }
@@ -429,6 +520,8 @@ pub struct GameState {
     pub frame: u32,
     /// Coins taken.
     pub coins: u16,
+    /// 1-up mushrooms taken (a score: the game has one life).
+    pub ones_up: u16,
     /// Enemies killed.
     pub kills: u16,
     /// The farthest the player's centre has been (the paper's distance).
@@ -474,6 +567,9 @@ impl GameState {
                 EntityKind::Shell => "shell",
                 EntityKind::Plant => "plant",
                 EntityKind::Bullet => "bullet",
+                EntityKind::Spiky | EntityKind::WingedSpiky => "spiky",
+                EntityKind::RedShelled => "shelled",
+                EntityKind::WingedWalker | EntityKind::WingedRed => "winged",
                 // Only enemies hurt; a death is a pit or one of them.
                 _ => unreachable!("a death without a pit or a killer"),
             },
@@ -527,7 +623,12 @@ impl GameState {
         self.fire_cooldown = self.fire_cooldown.saturating_sub(1);
         let bottom_before = self.player.y + self.player.height;
         let mut body = self.player;
-        let contacts = body.step_in(&Cells { stage, state: self }, stage.level.height(), buttons);
+        let cells = Cells {
+            stage,
+            state: self,
+            player: true,
+        };
+        let contacts = body.step_in(&cells, stage.level.height(), buttons);
         self.player = body;
         if let Some((column, row)) = contacts.head {
             self.bump(stage, column, row);
@@ -568,7 +669,7 @@ impl GameState {
         }
         match stage.level.tile(column, row) {
             Tile::Brick if self.power != Power::Small => self.mark_changed(id),
-            Tile::Question(item) => {
+            Tile::Question(item) | Tile::BrickWith(item) | Tile::Hidden(item) => {
                 self.mark_changed(id);
                 let (x, y) = (column as f32 * TILE, (row - 1) as f32 * TILE);
                 match (item, self.power) {
@@ -588,6 +689,14 @@ impl GameState {
                         14.0,
                         14.0,
                         0.0,
+                    )),
+                    (Item::OneUp, _) => self.add(Entity::new(
+                        EntityKind::OneUp,
+                        x + 1.0,
+                        y + 2.0,
+                        14.0,
+                        14.0,
+                        ITEM_SPEED,
                     )),
                 }
             }
@@ -684,15 +793,26 @@ impl GameState {
                 | EntityKind::Shelled
                 | EntityKind::Winged
                 | EntityKind::Shell
-                | EntityKind::Mushroom => {
+                | EntityKind::Mushroom
+                | EntityKind::Spiky
+                | EntityKind::RedShelled
+                | EntityKind::WingedWalker
+                | EntityKind::WingedRed
+                | EntityKind::WingedSpiky
+                | EntityKind::OneUp => {
                     let speed = e.vx;
                     e.vy = (e.vy + crate::physics::tuning::GRAVITY)
                         .min(crate::physics::tuning::MAX_FALL_SPEED);
                     let contacts = self.walk(stage, &mut e);
                     if contacts.wall {
                         e.vx = -speed;
+                    } else if e.kind == EntityKind::RedShelled
+                        && contacts.ground
+                        && self.ledge_ahead(stage, &e)
+                    {
+                        e.vx = -e.vx;
                     }
-                    if e.kind == EntityKind::Winged && contacts.ground {
+                    if e.kind.hops() && contacts.ground {
                         e.vy = -3.0;
                     }
                     e.timer = e.timer.saturating_sub(1);
@@ -708,9 +828,33 @@ impl GameState {
         self.shells_and_fireballs_hit_enemies();
     }
 
+    /// Whether the ground ends just ahead of a walking entity's feet (where a red koopa
+    /// turns).
+    fn ledge_ahead(&self, stage: &Stage, e: &Entity) -> bool {
+        let front = if e.vx > 0.0 {
+            e.x + e.width + 1.0
+        } else {
+            e.x - 1.0
+        };
+        let (c, r) = (
+            (front / TILE).floor() as i64,
+            ((e.y + e.height + 1.0) / TILE).floor() as i64,
+        );
+        let cells = Cells {
+            stage,
+            state: self,
+            player: false,
+        };
+        !(cells.solid(c, r) || cells.platform(c, r))
+    }
+
     fn walk(&self, stage: &Stage, e: &mut Entity) -> Contacts {
         let contacts = move_box(
-            &Cells { stage, state: self },
+            &Cells {
+                stage,
+                state: self,
+                player: false,
+            },
             (&mut e.x, &mut e.y),
             (e.width, e.height),
             (&mut e.vx, &mut e.vy),
@@ -790,6 +934,10 @@ impl GameState {
                     self.entities[k].kind = EntityKind::None;
                     self.grow();
                 }
+                EntityKind::OneUp => {
+                    self.entities[k].kind = EntityKind::None;
+                    self.ones_up += 1;
+                }
                 EntityKind::Flower => {
                     self.entities[k].kind = EntityKind::None;
                     if self.power == Power::Small {
@@ -818,16 +966,10 @@ impl GameState {
                     }
                 }
                 EntityKind::Shell if e.timer > 0 => {}
-                EntityKind::Walker
-                | EntityKind::Shelled
-                | EntityKind::Winged
-                | EntityKind::Bullet
-                    if falling_onto =>
-                {
+                _ if falling_onto && e.kind.stomped().is_some() => {
                     let slot = &mut self.entities[k];
-                    match e.kind {
-                        EntityKind::Winged => slot.kind = EntityKind::Shelled,
-                        EntityKind::Shelled => {
+                    match e.kind.stomped() {
+                        Some(EntityKind::Shell) => {
                             *slot = Entity::new(
                                 EntityKind::Shell,
                                 e.x,
@@ -838,10 +980,11 @@ impl GameState {
                             );
                             slot.timer = 12;
                         }
-                        _ => {
+                        Some(EntityKind::None) | None => {
                             slot.kind = EntityKind::None;
                             self.kills += 1;
                         }
+                        Some(wingless) => slot.kind = wingless,
                     }
                     self.player.vy = -STOMP_BOUNCE;
                     self.player.on_ground = false;

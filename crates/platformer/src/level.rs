@@ -121,9 +121,13 @@ impl Level {
         self.goal_column().unwrap_or(self.width) as f32 * TILE
     }
 
-    /// The top row of the highest solid cell in `column` at or below `from_row`, if any.
+    /// The top row of the highest cell one can stand on (a solid one or a platform) in
+    /// `column` at or below `from_row`, if any.
     pub fn surface(&self, column: usize, from_row: usize) -> Option<usize> {
-        (from_row..self.height).find(|&r| self.tile(column as i64, r as i64).is_solid())
+        (from_row..self.height).find(|&r| {
+            let tile = self.tile(column as i64, r as i64);
+            tile.is_solid() || tile == Tile::Platform
+        })
     }
 
     /// Reads a level file.
@@ -247,14 +251,14 @@ impl Level {
             }
             for (c, ch) in row.chars().enumerate() {
                 if let Some(tile) = Tile::from_char(ch) {
-                    if matches!(tile, Tile::Brick | Tile::Question(_) | Tile::Coin) {
+                    if tile.has_state() {
                         blocks += 1;
                         if blocks > crate::game::MAX_BLOCKS {
                             return Err(err(
                                 line,
                                 c + 1,
                                 format!(
-                                    "more than {} bricks, question blocks and coins",
+                                    "more than {} bricks, question blocks, hidden blocks and coins",
                                     crate::game::MAX_BLOCKS
                                 ),
                             ));

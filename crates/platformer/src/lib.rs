@@ -1,5 +1,6 @@
 //! The platformer of the Mario experiment: stages (tiles, enemies, start, time limit), their
-//! plain-text format with line-and-column errors, the procedural generator, the game itself
+//! plain-text format with line-and-column errors (and the Mario AI Framework's, `marioai`), the
+//! procedural generator, the game itself
 //! (movement, power states, enemies, blocks, items, time limit; level geometry as a parry2d
 //! `Voxels` shape), the learners' observation,
 //! frame drawing, and the planner expert. It knows the `imitation` roles (it is an `Env` with an
@@ -10,6 +11,7 @@ pub mod features;
 pub mod game;
 pub mod generator;
 pub mod level;
+pub mod marioai;
 pub mod physics;
 pub mod planner;
 pub mod task;

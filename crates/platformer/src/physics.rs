@@ -47,10 +47,28 @@ pub trait Solidity {
         let (r0, r1) = cell_span(y, h);
         (r0..=r1).any(|r| (c0..=c1).any(|c| self.solid(c, r)))
     }
+
+    /// Whether the cell is a jump-through platform: solid only to what falls onto its top.
+    fn platform(&self, _column: i64, _row: i64) -> bool {
+        false
+    }
+
+    /// Whether the cell is a hidden block not yet hit: solid only to a head rising into it.
+    fn hidden(&self, _column: i64, _row: i64) -> bool {
+        false
+    }
 }
 
 /// The level as loaded: every solid tile is solid, and so is the wall left of column 0.
 impl Solidity for Level {
+    fn platform(&self, column: i64, row: i64) -> bool {
+        self.tile(column, row) == crate::tile::Tile::Platform
+    }
+
+    fn hidden(&self, column: i64, row: i64) -> bool {
+        matches!(self.tile(column, row), crate::tile::Tile::Hidden(_))
+    }
+
     fn solid(&self, column: i64, row: i64) -> bool {
         column < 0 || self.tile(column, row).is_solid()
     }
@@ -139,6 +157,33 @@ pub fn move_box(
         *vx = 0.0;
     }
     let ny = *y + *vy;
+    let (c0, c1) = cell_span(*x, w);
+    if *vy > 0.0 {
+        // Falling onto a platform's top: the first row whose top is at or below the feet
+        // (half a unit of slack, so a box resting on it lands again every step).
+        let row = ((*y + h - 0.5) / TILE).ceil() as i64;
+        let top = row as f32 * TILE;
+        if ny + h > top
+            && (c0..=c1).any(|c| solid.platform(c, row))
+            && !solid.overlaps(*x, top - h, w, h)
+        {
+            *y = top - h;
+            *vy = 0.0;
+            contacts.ground = true;
+            return contacts;
+        }
+    } else if *vy < 0.0 {
+        // Rising into a hidden block: it stops the head as a solid block would.
+        let row = (ny / TILE).floor() as i64;
+        if row < (*y / TILE).floor() as i64 {
+            if let Some(c) = (c0..=c1).find(|&c| solid.hidden(c, row)) {
+                *y = (row + 1) as f32 * TILE;
+                *vy = 0.0;
+                contacts.head = Some((c, row));
+                return contacts;
+            }
+        }
+    }
     if !solid.overlaps(*x, ny, w, h) {
         *y = ny;
         return contacts;
@@ -149,7 +194,6 @@ pub fn move_box(
     } else {
         let row = (ny / TILE).floor() as i64;
         let centre = ((*x + w / 2.0) / TILE).floor() as i64;
-        let (c0, c1) = cell_span(*x, w);
         contacts.head = if solid.solid(centre, row) {
             Some((centre, row))
         } else {

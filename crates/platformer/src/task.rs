@@ -1,5 +1,6 @@
 //! The platformer as an imitation-learning environment: an episode plays one stage (generated
-//! from the episode's seed at the task's difficulty, or one fixed level); the features are the
+//! from the episode's seed at the task's difficulty, one fixed level, or one of a split of level
+//! files); the features are the
 //! 27,152 of [`crate::features`]; the action is 4 buttons held for a decision (5 Hz); the metric
 //! is the distance travelled. The planner is its expert.
 
@@ -7,6 +8,7 @@ use std::sync::Arc;
 
 use imitation::{
     Action, ActionSpace, Env, EpisodeMetric, EpisodeSpec, Expert, FeatureSpace, Features, Progress,
+    Split,
 };
 
 use crate::features::{self, History};
@@ -26,6 +28,17 @@ pub enum Stages {
     },
     /// The same stage every episode.
     Fixed(Arc<Stage>),
+    /// Level files, split: training episodes play a file drawn by their seed from `train`;
+    /// validation and test episodes play their split's files in turn (episode k the k-th,
+    /// cycling).
+    Files {
+        /// The training files' stages.
+        train: Vec<Arc<Stage>>,
+        /// The validation files' stages.
+        validation: Vec<Arc<Stage>>,
+        /// The test files' stages.
+        test: Vec<Arc<Stage>>,
+    },
 }
 
 /// The platformer as an imitation-learning task: stages, features, buttons, distance.
@@ -88,13 +101,52 @@ impl MarioTask {
         })
     }
 
+    /// Episodes on level files: each split's levels (none may be empty), checked.
+    pub fn files(
+        train: Vec<Level>,
+        validation: Vec<Level>,
+        test: Vec<Level>,
+    ) -> Result<MarioTask, LevelError> {
+        let stages = |levels: Vec<Level>| -> Result<Vec<Arc<Stage>>, LevelError> {
+            levels
+                .into_iter()
+                .map(|l| Stage::new(l).map(Arc::new))
+                .collect()
+        };
+        Ok(MarioTask {
+            stages: Stages::Files {
+                train: stages(train)?,
+                validation: stages(validation)?,
+                test: stages(test)?,
+            },
+            time_limit: None,
+        })
+    }
+
     /// Makes every stage last `seconds` of game time.
     pub fn set_time_limit(&mut self, seconds: u32) -> Result<(), LevelError> {
         self.time_limit = Some(seconds);
-        if let Stages::Fixed(stage) = &self.stages {
+        let again = |stage: &Arc<Stage>| -> Result<Arc<Stage>, LevelError> {
             let mut level = stage.level.clone();
             level.time_limit = seconds;
-            self.stages = Stages::Fixed(Arc::new(Stage::new(level)?));
+            Ok(Arc::new(Stage::new(level)?))
+        };
+        match &self.stages {
+            Stages::Generated { .. } => {}
+            Stages::Fixed(stage) => self.stages = Stages::Fixed(again(stage)?),
+            Stages::Files {
+                train,
+                validation,
+                test,
+            } => {
+                let all =
+                    |stages: &[Arc<Stage>]| stages.iter().map(again).collect::<Result<Vec<_>, _>>();
+                self.stages = Stages::Files {
+                    train: all(train)?,
+                    validation: all(validation)?,
+                    test: all(test)?,
+                };
+            }
         }
         Ok(())
     }
@@ -110,6 +162,27 @@ impl MarioTask {
                 Arc::new(Stage::new(level).expect("generated stages stay within the block limit"))
             }
             Stages::Fixed(stage) => Arc::clone(stage),
+            // A split's first file for anything else than an episode (as `stage` is asked).
+            Stages::Files { train, .. } => Arc::clone(&train[seed as usize % train.len()]),
+        }
+    }
+
+    /// The stage `episode` plays.
+    pub fn episode_stage(&self, episode: &EpisodeSpec) -> Arc<Stage> {
+        match &self.stages {
+            Stages::Files {
+                train,
+                validation,
+                test,
+            } => {
+                let (stages, pick) = match episode.split {
+                    Split::Train => (train, episode.seed),
+                    Split::Validation => (validation, episode.index),
+                    Split::Test => (test, episode.index),
+                };
+                Arc::clone(&stages[(pick % stages.len() as u64) as usize])
+            }
+            _ => self.stage(episode.seed),
         }
     }
 }
@@ -133,8 +206,17 @@ impl Env for MarioTask {
         true
     }
 
+    fn split_size(&self, split: Split) -> Option<usize> {
+        // Level files: validation and test play each of their files once; training draws.
+        match (&self.stages, split) {
+            (Stages::Files { validation, .. }, Split::Validation) => Some(validation.len()),
+            (Stages::Files { test, .. }, Split::Test) => Some(test.len()),
+            _ => None,
+        }
+    }
+
     fn reset(&self, episode: &EpisodeSpec) -> MarioState {
-        MarioState::start(self.stage(episode.seed))
+        MarioState::start(self.episode_stage(episode))
     }
 
     fn observe(&self, state: &MarioState, out: &mut Features) {

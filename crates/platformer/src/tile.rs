@@ -9,6 +9,15 @@ pub enum Tile {
     Ground,
     /// A brick: solid; a big player breaks it from below.
     Brick,
+    /// A brick with something in it (the Mario AI levels' coin, mushroom and 1-up bricks):
+    /// looks like a brick, and gives its item when hit from below like a question block.
+    BrickWith(Item),
+    /// An invisible block: passable and unseen until the player's head hits it from below,
+    /// when it appears (used, solid) and gives its item.
+    Hidden(Item),
+    /// A jump-through platform: solid from above only (the player and enemies stand on it,
+    /// and pass through it from below and from the sides).
+    Platform,
     /// A question block with what comes out when hit from below.
     Question(Item),
     /// A question block that has been emptied.
@@ -40,12 +49,27 @@ pub enum Item {
     Mushroom,
     /// A fire flower (big becomes fire; a small player gets a mushroom instead).
     Flower,
+    /// A 1-up mushroom: the game has one life, so it is counted (`GameState::ones_up`), as a
+    /// score, not a life.
+    OneUp,
 }
 
 impl Tile {
-    /// Whether the player and enemies collide with it.
+    /// Whether the player and enemies collide with it from every side (a platform only
+    /// stops what falls onto it; a hidden block, nothing until it has been hit).
     pub fn is_solid(self) -> bool {
-        !matches!(self, Tile::Empty | Tile::Coin | Tile::Pole)
+        !matches!(
+            self,
+            Tile::Empty | Tile::Coin | Tile::Pole | Tile::Platform | Tile::Hidden(_)
+        )
+    }
+
+    /// Whether a game changes it (broken, hit, taken: a bit of the game state each).
+    pub fn has_state(self) -> bool {
+        matches!(
+            self,
+            Tile::Brick | Tile::BrickWith(_) | Tile::Question(_) | Tile::Hidden(_) | Tile::Coin
+        )
     }
 
     /// The tile's character in the level format.
@@ -54,9 +78,19 @@ impl Tile {
             Tile::Empty => '.',
             Tile::Ground => '#',
             Tile::Brick => 'B',
+            Tile::BrickWith(Item::Coin) => 'c',
+            Tile::BrickWith(Item::Mushroom) => 'm',
+            Tile::BrickWith(Item::Flower) => 'f',
+            Tile::BrickWith(Item::OneUp) => 'l',
+            Tile::Hidden(Item::Coin) => 'h',
+            Tile::Hidden(Item::Mushroom) => 'j',
+            Tile::Hidden(Item::Flower) => 'q',
+            Tile::Hidden(Item::OneUp) => 'H',
+            Tile::Platform => '=',
             Tile::Question(Item::Coin) => '?',
             Tile::Question(Item::Mushroom) => 'M',
             Tile::Question(Item::Flower) => 'F',
+            Tile::Question(Item::OneUp) => 'L',
             Tile::Used => 'U',
             Tile::Hard => 'X',
             Tile::PipeTopLeft => '[',
@@ -75,9 +109,19 @@ impl Tile {
             '.' => Tile::Empty,
             '#' => Tile::Ground,
             'B' => Tile::Brick,
+            'c' => Tile::BrickWith(Item::Coin),
+            'm' => Tile::BrickWith(Item::Mushroom),
+            'f' => Tile::BrickWith(Item::Flower),
+            'l' => Tile::BrickWith(Item::OneUp),
+            'h' => Tile::Hidden(Item::Coin),
+            'j' => Tile::Hidden(Item::Mushroom),
+            'q' => Tile::Hidden(Item::Flower),
+            'H' => Tile::Hidden(Item::OneUp),
+            '=' => Tile::Platform,
             '?' => Tile::Question(Item::Coin),
             'M' => Tile::Question(Item::Mushroom),
             'F' => Tile::Question(Item::Flower),
+            'L' => Tile::Question(Item::OneUp),
             'U' => Tile::Used,
             'X' => Tile::Hard,
             '[' => Tile::PipeTopLeft,
@@ -103,6 +147,16 @@ pub enum EnemyKind {
     Winged,
     /// Rises out of the pipe below it and sinks back; cannot be stomped.
     Plant,
+    /// Walks; cannot be stomped (spikes); fire and shells kill it (a spiny).
+    Spiky,
+    /// A shelled walker that turns at ledges rather than walk off them (a red koopa).
+    RedShelled,
+    /// A walker that hops (a winged goomba); stomped, it loses its wings.
+    WingedWalker,
+    /// A red shelled walker that hops (a winged red koopa); stomped, it loses its wings.
+    WingedRed,
+    /// A spiky that hops; cannot be stomped.
+    WingedSpiky,
 }
 
 impl EnemyKind {
@@ -113,6 +167,11 @@ impl EnemyKind {
             EnemyKind::Shelled => 'k',
             EnemyKind::Winged => 'w',
             EnemyKind::Plant => 'p',
+            EnemyKind::Spiky => 'y',
+            EnemyKind::RedShelled => 'r',
+            EnemyKind::WingedWalker => 'G',
+            EnemyKind::WingedRed => 'R',
+            EnemyKind::WingedSpiky => 'Y',
         }
     }
 
@@ -123,6 +182,11 @@ impl EnemyKind {
             'k' => EnemyKind::Shelled,
             'w' => EnemyKind::Winged,
             'p' => EnemyKind::Plant,
+            'y' => EnemyKind::Spiky,
+            'r' => EnemyKind::RedShelled,
+            'G' => EnemyKind::WingedWalker,
+            'R' => EnemyKind::WingedRed,
+            'Y' => EnemyKind::WingedSpiky,
             _ => return None,
         })
     }
