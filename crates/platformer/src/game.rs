@@ -439,6 +439,17 @@ impl Stage {
         state
     }
 
+    /// One step of a body moved alone (no enemies, nothing changes) over the stage's cells in
+    /// `state`, as the player moves: what `bench platformer` times against other physics.
+    pub fn step_body(&self, state: &GameState, body: &mut Body, buttons: Buttons) -> Contacts {
+        let cells = Cells {
+            stage: self,
+            state,
+            player: true,
+        };
+        body.step_in(&cells, self.level.height(), buttons)
+    }
+
     /// Steps of game time before the stage times out.
     pub fn step_limit(&self) -> u32 {
         self.level.time_limit * STEPS_PER_SECOND

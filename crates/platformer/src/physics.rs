@@ -266,10 +266,24 @@ impl Body {
     /// One step with `buttons` held, over cells that `solid` says are solid, in a stage of
     /// `rows` rows (below them is the pit).
     pub fn step_in(&mut self, solid: &impl Solidity, rows: usize, buttons: Buttons) -> Contacts {
-        use tuning::*;
         if self.in_pit {
             return Contacts::default();
         }
+        self.steer(buttons);
+        let contacts = move_box(
+            solid,
+            (&mut self.x, &mut self.y),
+            (self.width, self.height),
+            (&mut self.vx, &mut self.vy),
+        );
+        self.moved(contacts, rows);
+        contacts
+    }
+
+    /// The velocity part of a step: running, jumping and gravity with `buttons` held (the
+    /// move itself is [`move_box`]'s, or another collision engine's, then [`Body::moved`]).
+    pub fn steer(&mut self, buttons: Buttons) {
+        use tuning::*;
         // Horizontal: accelerate towards the held direction up to walk or run speed.
         let top = if buttons.speed { RUN_SPEED } else { WALK_SPEED };
         let wish = f32::from(u8::from(buttons.right)) - f32::from(u8::from(buttons.left));
@@ -308,12 +322,11 @@ impl Body {
         self.jump_hold = self.jump_hold.saturating_sub(1);
         self.jump_was_held = buttons.jump;
         self.vy = (self.vy + gravity).min(MAX_FALL_SPEED);
-        let contacts = move_box(
-            solid,
-            (&mut self.x, &mut self.y),
-            (self.width, self.height),
-            (&mut self.vx, &mut self.vy),
-        );
+    }
+
+    /// The end of a step, after the move: what the contacts mean for the body, in a stage of
+    /// `rows` rows.
+    pub fn moved(&mut self, contacts: Contacts, rows: usize) {
         self.on_ground = contacts.ground;
         if contacts.head.is_some() {
             self.jump_hold = 0;
@@ -321,7 +334,6 @@ impl Body {
         if self.y > rows as f32 * TILE {
             self.in_pit = true;
         }
-        contacts
     }
 
     /// Distance travelled, as the paper scores it: the x of the player's centre.
