@@ -104,8 +104,8 @@ pub struct MarioConfig {
     pub svm_solver: SvmSolver,
     /// The dual solver's stopping tolerance: the spread of its projected gradients.
     pub svm_dual_tolerance: f64,
-    /// How much a pressed jump counts against a released one in the jump button's SVM (1: the
-    /// paper's plain SVM; dual solver only).
+    /// How much a pressed jump counts against a released one in the jump button's SVM (4: a
+    /// missed take-off costs more than a needless hop; 1: the paper's plain SVM).
     pub svm_jump_weight: f64,
     /// The planner's children simulated per decision.
     pub planner_budget: u64,
@@ -136,7 +136,7 @@ impl Default for MarioConfig {
             svm_warm_start: false,
             svm_solver: SvmSolver::Dual,
             svm_dual_tolerance: 1.0,
-            svm_jump_weight: 1.0,
+            svm_jump_weight: 4.0,
             planner_budget: Planner::default().budget as u64,
             level_split: None,
         }
@@ -193,7 +193,7 @@ pub struct MarioFlags {
     /// The dual solver's stopping tolerance.
     #[arg(long)]
     pub svm_dual_tolerance: Option<f64>,
-    /// Weight of a pressed jump in the jump SVM (1: unweighted; dual solver only).
+    /// Weight of a pressed jump in the jump SVM (1: the paper's unweighted SVM).
     #[arg(long)]
     pub svm_jump_weight: Option<f64>,
     /// The planner's children simulated per decision.
@@ -302,13 +302,6 @@ impl Task for Mario {
                 "levels",
                 "unset when `level` is set (one level file, or a folder of them)",
                 format!("{:?}", c.levels.as_ref().map(|p| p.display().to_string())),
-            );
-        }
-        if c.svm_jump_weight != 1.0 && c.svm_solver == SvmSolver::Sgd {
-            return bad(
-                "svm_jump_weight",
-                "1 with svm_solver = \"sgd\" (only the dual solver weighs rows)",
-                c.svm_jump_weight.to_string(),
             );
         }
         if !(10..=10_000_000).contains(&c.planner_budget) {

@@ -95,6 +95,20 @@ pub fn train_binary(
     start: BinarySvm,
     seed: u64,
 ) -> BinarySvm {
+    train_binary_weighted(data, rows, targets, 1.0, params, start, seed)
+}
+
+/// [`train_binary`] with each row of target `+1` counted `positive_weight` times in the hinge
+/// loss (its steps scaled by it; 1 is [`train_binary`] exactly).
+pub fn train_binary_weighted(
+    data: &Dataset,
+    rows: &[usize],
+    targets: &[f64],
+    positive_weight: f64,
+    params: &SvmParams,
+    start: BinarySvm,
+    seed: u64,
+) -> BinarySvm {
     let lambda = params.lambda;
     let BinarySvm {
         weights: mut v,
@@ -124,10 +138,11 @@ pub fn train_binary(
             let margin = y * (scale * x.dot(&v) + bias);
             scale *= 1.0 - eta * lambda;
             if margin < 1.0 {
-                loss += 1.0 - margin;
-                let step = eta * y / scale;
+                let w = if y > 0.0 { positive_weight } else { 1.0 };
+                loss += w * (1.0 - margin);
+                let step = w * eta * y / scale;
                 x.for_each(|j, value| v[j] += step * value);
-                bias += bias_rate * eta * y;
+                bias += w * bias_rate * eta * y;
             }
             steps += 1;
             if scale < 1e-9 {
@@ -247,7 +262,7 @@ pub struct LinearSvm {
     pub solver: Solver,
     /// How much each button's pressed rows count against its released ones (1: equally; a
     /// cost-sensitive SVM, LIBLINEAR's `-wi`, for a button whose presses are rare and costly to
-    /// miss). Only the dual solver weighs rows.
+    /// miss).
     #[serde(default = "unit_weights")]
     pub positive_weights: [f64; WEIGHTED_BUTTONS],
 }
@@ -283,14 +298,7 @@ impl LinearSvm {
         for &w in &self.positive_weights {
             check_parameter(NAME, "positive_weights", "> 0", w, w.is_finite() && w > 0.0)?;
         }
-        let weighted = self.positive_weights.iter().any(|&w| w != 1.0);
-        check_parameter(
-            NAME,
-            "positive_weights",
-            "1 for every button with the SGD solver",
-            self.positive_weights.iter().copied().fold(1.0, f64::max),
-            !weighted || matches!(self.solver, Solver::Dual { .. }),
-        )
+        Ok(())
     }
 
     /// Checks the settings and that `data` has button actions and usable rows; returns the
@@ -370,10 +378,11 @@ impl LinearSvm {
                     }
                     _ => BinarySvm::zeros(dim),
                 };
-                train_binary(
+                train_binary_weighted(
                     data,
                     &rows,
                     &targets,
+                    self.positive_weights.get(k).copied().unwrap_or(1.0),
                     &self.params,
                     start,
                     seed::derive(seed, &[k as u64]),

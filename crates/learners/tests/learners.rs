@@ -242,18 +242,30 @@ fn a_weighted_button_is_pressed_more_often_and_the_others_do_not_change() {
         a.outputs[0], b.outputs[0],
         "an unweighted button is untouched"
     );
-    // Weights must be positive, and only the dual solver weighs rows.
+    // SGD weighs them too.
+    let (sgd_plain, sgd_weighted) = (
+        LinearSvm {
+            solver: Solver::Sgd,
+            ..plain
+        },
+        LinearSvm {
+            solver: Solver::Sgd,
+            ..weighted
+        },
+    );
+    let (c, d) = (
+        sgd_plain.fit(&data, &mut Default::default(), 1).unwrap(),
+        sgd_weighted.fit(&data, &mut Default::default(), 1).unwrap(),
+    );
+    assert!(presses(&d, 1) > presses(&c, 1));
+    assert_eq!(c.outputs[0], d.outputs[0]);
+    // Weights must be positive.
     weights[1] = 0.0;
     let zero = LinearSvm {
         positive_weights: weights,
         ..plain
     };
-    assert!(zero.check().is_err());
-    let sgd = LinearSvm {
-        solver: Solver::Sgd,
-        ..weighted
-    };
-    let message = sgd.check().unwrap_err().to_string();
+    let message = zero.check().unwrap_err().to_string();
     assert!(message.contains("positive_weights"), "{message}");
 }
 
