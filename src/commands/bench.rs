@@ -197,11 +197,13 @@ fn rapier_player(games: &[Recorded], repeats: u32) -> Option<(f64, f32, usize)> 
             world
         })
         .collect();
-    // y grows downwards in the game, so up is -y; no snapping or autostep, as in ours.
+    // y grows downwards in the game, so up is -y; no autostep, as in ours. The controller
+    // stalls on the ground unless gravity is off while grounded and it snaps to the ground
+    // (../shared/DESIGN.md, section 2), so it does both.
     let controller = KinematicCharacterController {
         up: -Vector::Y,
         offset: CharacterLength::Absolute(0.01),
-        snap_to_ground: None,
+        snap_to_ground: Some(CharacterLength::Absolute(1.0)),
         autostep: None,
         ..Default::default()
     };
@@ -222,6 +224,9 @@ fn rapier_player(games: &[Recorded], repeats: u32) -> Option<(f64, f32, usize)> 
                     break;
                 }
                 body.steer(*buttons);
+                if body.on_ground && body.vy > 0.0 {
+                    body.vy = 0.0;
+                }
                 let wanted = Vector::new(body.vx, body.vy);
                 let centre =
                     Pose::translation(body.x + body.width / 2.0, body.y + body.height / 2.0);

@@ -199,3 +199,38 @@ fn the_same_buttons_give_bit_identical_states_and_snapshots_replay() {
     );
     assert_eq!(Buttons::from_bits(13).bits(), 13);
 }
+
+/// The figures README compares with the Mario AI Framework's movement (4.2 tiles up, about 9.7
+/// along at a run): ours rises 55.5 units (3.5 tiles) and, at full running speed, carries
+/// about 95 units (5.9 tiles) before landing at the height it left.
+#[test]
+fn a_full_jump_rises_three_and_a_half_tiles_and_a_running_one_carries_six() {
+    assert!(
+        (jump_height(40) - 55.53).abs() < 0.05,
+        "{}",
+        jump_height(40)
+    );
+    let level = stage(60, &[], &[]);
+    let mut body = Body::small_at(2, 11);
+    settle(&level, &mut body);
+    for _ in 0..60 {
+        body.step(&level, RIGHT_RUN);
+    }
+    let (take_off, ground) = (body.x, body.y);
+    let mut airborne = false;
+    for _ in 0..120 {
+        body.step(
+            &level,
+            Buttons {
+                jump: true,
+                ..RIGHT_RUN
+            },
+        );
+        airborne |= body.y < ground;
+        if airborne && body.on_ground {
+            break;
+        }
+    }
+    let reach = body.x - take_off;
+    assert!((90.0..=100.0).contains(&reach), "{reach}");
+}
