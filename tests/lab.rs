@@ -268,12 +268,12 @@ fn kart_writes_results_curves_and_policies() {
         (
             "--human-noise",
             "1.5",
-            "human_noise must be 0 to 1, found 1.5",
+            "--human-noise must be 0 to 1, found 1.5",
         ),
         (
             "--human-delay",
             "9",
-            "human_delay must be 0 to 4 decisions, found 9",
+            "--human-delay must be 0 to 4 decisions, found 9",
         ),
         ("--expert", "robot", "invalid value 'robot' for '--expert"),
     ] {
