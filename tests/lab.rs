@@ -2,7 +2,7 @@
 //! `frames`, `expert`, `bench platformer`; their files, configurations, resuming, bad input.
 
 mod common;
-use common::{dagger_lab, ok, out_dir, refused, small_mario, SMALL_MARIO};
+use common::{dagger_lab, ok, out_dir, refused, small_mario, SMALL_KART, SMALL_MARIO};
 
 use std::path::Path;
 
@@ -210,21 +210,13 @@ fn bad_mario_configurations_name_the_file_line_and_field() {
 #[test]
 fn kart_writes_results_curves_and_policies() {
     let dir = out_dir("kart-small");
-    let stdout = ok(&dagger_lab(&[
-        "kart",
-        "--algos",
-        "sup,dagger",
-        "--iterations",
-        "2",
-        "--track",
-        "oval",
-        "--eval-laps",
-        "2",
-        "--validation-laps",
-        "1",
-        "--out",
-        dir.to_str().unwrap(),
-    ]));
+    let args = [
+        &["kart"][..],
+        &SMALL_KART[..],
+        &["--out", dir.to_str().unwrap()],
+    ]
+    .concat();
+    let stdout = ok(&dagger_lab(&args));
     assert!(
         stdout.contains("Kart, oval: falls per lap on 2 test laps"),
         "{stdout}"
@@ -573,23 +565,12 @@ fn kart_mario_and_the_human_demonstrator_are_byte_identical_at_1_2_and_3_threads
         // reaction time reads the karts the state keeps.
         (
             "kart-human",
-            vec![
-                "kart",
-                "--algos",
-                "sup,dagger",
-                "--iterations",
-                "2",
-                "--track",
-                "oval",
-                "--eval-laps",
-                "2",
-                "--validation-laps",
-                "1",
-                "--expert",
-                "human",
-                "--human-delay",
-                "1",
-            ],
+            [
+                &["kart"][..],
+                &SMALL_KART[..],
+                &["--expert", "human", "--human-delay", "1"],
+            ]
+            .concat(),
         ),
     ];
     for (task, args) in runs {

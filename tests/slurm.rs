@@ -4,7 +4,7 @@
 //! tasks is cancelled mid-run and submitted again, and a task run twice does no harm.
 
 mod common;
-use common::{dagger_lab, ok, out_dir};
+use common::{dagger_lab, ok, out_dir, SMALL_MARIO};
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
@@ -233,31 +233,21 @@ fn start_munge() {
     }
 }
 
-/// Two difficulties, two seeds each: four cells of a few seconds.
-const SWEEP: [&str; 18] = [
-    "mario",
-    "--difficulties",
-    "0,3",
-    "--seeds",
-    "2",
-    "--algos",
-    "sup,dagger",
-    "--iterations",
-    "3",
-    "--points",
-    "60",
-    "--eval-stages",
-    "2",
-    "--validation-stages",
-    "2",
-    "--planner-budget",
-    "300",
-    "--diagnostic-stages=0",
-];
-
+/// Two difficulties, two seeds each, the small Mario settings with 3 iterations: four cells
+/// of a few seconds.
 fn sweep(extra: &[&str]) -> Vec<String> {
-    let mut args = vec!["sweep".to_string()];
-    args.extend(SWEEP.iter().map(|s| s.to_string()));
+    let mut args: Vec<String> = ["sweep", "mario", "--difficulties", "0,3", "--seeds", "2"]
+        .map(String::from)
+        .to_vec();
+    for pair in SMALL_MARIO.chunks(2) {
+        let value = if pair[0] == "--iterations" {
+            "3"
+        } else {
+            pair[1]
+        };
+        args.extend([pair[0].to_string(), value.to_string()]);
+    }
+    args.push("--diagnostic-stages=0".into());
     args.extend(extra.iter().map(|s| s.to_string()));
     args
 }

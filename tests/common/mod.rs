@@ -51,6 +51,21 @@ pub const SMALL_MARIO: [&str; 12] = [
     "300",
 ];
 
+/// A quick kart run's settings: 2 algorithms, 2 iterations, the oval, 2 test laps and 1
+/// validation lap.
+pub const SMALL_KART: [&str; 10] = [
+    "--algos",
+    "sup,dagger",
+    "--iterations",
+    "2",
+    "--track",
+    "oval",
+    "--eval-laps",
+    "2",
+    "--validation-laps",
+    "1",
+];
+
 /// The arguments of `dagger-lab mario` with [`SMALL_MARIO`], then `extra` (whose flags replace
 /// the small settings of the same name), into `dir`.
 pub fn small_mario_args(dir: &Path, extra: &[&str]) -> Vec<String> {

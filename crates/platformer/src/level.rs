@@ -61,6 +61,18 @@ pub struct LevelError {
     pub problem: String,
 }
 
+impl LevelError {
+    /// The error at `line`, `column` of the text `source_name` names.
+    pub fn at(source_name: &str, line: usize, column: usize, problem: String) -> LevelError {
+        LevelError {
+            source_name: source_name.to_string(),
+            line,
+            column,
+            problem,
+        }
+    }
+}
+
 /// `:line:column` for errors in the text, nothing for a file that could not be read (line 0).
 fn at(line: usize, column: usize) -> String {
     if line > 0 {
@@ -130,26 +142,14 @@ impl Level {
         })
     }
 
-    /// Reads a level file.
+    /// Reads a level file in our format.
     pub fn load(path: &Path) -> Result<Level, LevelError> {
-        let name = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| LevelError {
-            source_name: name.clone(),
-            line: 0,
-            column: 0,
-            problem: format!("cannot read: {e}"),
-        })?;
-        Level::parse(&text, &name)
+        crate::marioai::load_level(path, Some(crate::marioai::LevelFormat::Ours))
     }
 
     /// Parses the level format; `source_name` names the text in errors.
     pub fn parse(text: &str, source_name: &str) -> Result<Level, LevelError> {
-        let err = |line: usize, column: usize, problem: String| LevelError {
-            source_name: source_name.to_string(),
-            line,
-            column,
-            problem,
-        };
+        let err = |line, column, problem| LevelError::at(source_name, line, column, problem);
         // A byte-order mark (editors on Windows write one) is not part of the header.
         let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         let lines: Vec<&str> = text.lines().map(|l| l.trim_end_matches('\r')).collect();

@@ -48,12 +48,8 @@ pub fn load_level(
     format: Option<LevelFormat>,
 ) -> Result<Level, LevelError> {
     let name = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| LevelError {
-        source_name: name.clone(),
-        line: 0,
-        column: 0,
-        problem: format!("cannot read: {e}"),
-    })?;
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| LevelError::at(&name, 0, 0, format!("cannot read: {e}")))?;
     parse_level(&text, &name, format)
 }
 
@@ -78,12 +74,7 @@ fn first_floor(rows: &[Vec<char>], column: usize) -> Option<usize> {
 
 /// Parses a level in the Mario AI Framework's format.
 pub fn parse(text: &str, source_name: &str) -> Result<Level, LevelError> {
-    let err = |line: usize, column: usize, problem: String| LevelError {
-        source_name: source_name.to_string(),
-        line,
-        column,
-        problem,
-    };
+    let err = |line, column, problem| LevelError::at(source_name, line, column, problem);
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let rows: Vec<Vec<char>> = text
         .lines()

@@ -1,78 +1,12 @@
 //! The game's mechanics: stomps, pits, power-ups, shells, fireballs, blocks, plants, cannons,
 //! the time limit, the stage end; determinism and snapshot replay; the planner finishing stages.
 
-use platformer::game::{Entity, EntityKind, Outcome, Power, Stage};
+use platformer::game::{EntityKind, Outcome, Power, Stage};
 use platformer::planner::Planner;
-use platformer::{generate, Buttons, GameState, Item, Level, Tile, TILE};
+use platformer::{generate, Buttons, GameState, Item, Tile, TILE};
 
-const IDLE: Buttons = Buttons {
-    left: false,
-    right: false,
-    jump: false,
-    speed: false,
-};
-const RIGHT: Buttons = Buttons {
-    left: false,
-    right: true,
-    jump: false,
-    speed: false,
-};
-
-/// A flat stage 40 columns wide (ground from row 12), the start at column 2 and the pole at 38;
-/// `edit` changes it before it is indexed.
-fn stage(edit: impl FnOnce(&mut Level)) -> Stage {
-    let mut level = Level::new("test", 40, 15, 60);
-    for c in 0..40 {
-        for r in 12..15 {
-            level.set(c, r, Tile::Ground);
-        }
-    }
-    for r in 3..12 {
-        level.set(38, r, Tile::Pole);
-    }
-    level.start = (2, 11);
-    edit(&mut level);
-    Stage::new(level).expect("test stage")
-}
-
-/// Steps until the player stands on the ground.
-fn settled(stage: &Stage) -> GameState {
-    let mut state = stage.start();
-    for _ in 0..20 {
-        state.step(stage, IDLE);
-    }
-    assert!(state.player.on_ground);
-    state
-}
-
-fn entity(kind: EntityKind, x: f32, y: f32, w: f32, h: f32, vx: f32) -> Entity {
-    Entity {
-        kind,
-        x,
-        y,
-        width: w,
-        height: h,
-        vx,
-        vy: 0.0,
-        timer: 0,
-        on_ground: false,
-    }
-}
-
-/// A walker on the test stage's ground, its left side at `x`, moving at `vx`.
-fn walker(x: f32, vx: f32) -> Entity {
-    entity(EntityKind::Walker, x, 12.0 * TILE - 14.0, 14.0, 14.0, vx)
-}
-
-fn count(state: &GameState, kind: EntityKind) -> usize {
-    state.entities.iter().filter(|e| e.kind == kind).count()
-}
-
-fn run(stage: &Stage, state: &mut GameState, buttons: Buttons, steps: u32) {
-    for _ in 0..steps {
-        state.step(stage, buttons);
-    }
-}
+mod common;
+use common::{count, entity, run, settled, stage, walker, IDLE, RIGHT};
 
 #[test]
 fn landing_on_a_walker_kills_it_and_bounces() {

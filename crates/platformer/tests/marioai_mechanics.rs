@@ -5,48 +5,12 @@
 use platformer::game::{Entity, EntityKind, Outcome, Power, Stage};
 use platformer::marioai::{parse_level, LevelFormat};
 use platformer::planner::Planner;
-use platformer::{Buttons, GameState, Item, Level, Tile, TILE};
+use platformer::{Buttons, GameState, Item, Tile, TILE};
 
-const IDLE: Buttons = Buttons {
-    left: false,
-    right: false,
-    jump: false,
-    speed: false,
-};
+mod common;
+use common::{count, run, settled, stage, IDLE, RIGHT};
+
 const JUMP: Buttons = Buttons { jump: true, ..IDLE };
-const RIGHT: Buttons = Buttons {
-    right: true,
-    ..IDLE
-};
-
-/// A flat stage 40 columns wide (ground from row 12), the start at column 2, the pole at 38.
-fn stage(edit: impl FnOnce(&mut Level)) -> Stage {
-    let mut level = Level::new("test", 40, 15, 60);
-    for c in 0..40 {
-        for r in 12..15 {
-            level.set(c, r, Tile::Ground);
-        }
-    }
-    for r in 3..12 {
-        level.set(38, r, Tile::Pole);
-    }
-    level.start = (2, 11);
-    edit(&mut level);
-    Stage::new(level).expect("test stage")
-}
-
-fn settled(stage: &Stage) -> GameState {
-    let mut state = stage.start();
-    run(stage, &mut state, IDLE, 20);
-    assert!(state.player.on_ground);
-    state
-}
-
-fn run(stage: &Stage, state: &mut GameState, buttons: Buttons, steps: u32) {
-    for _ in 0..steps {
-        state.step(stage, buttons);
-    }
-}
 
 fn enemy(kind: EntityKind, x: f32, height: f32, vx: f32) -> Entity {
     Entity {
@@ -60,10 +24,6 @@ fn enemy(kind: EntityKind, x: f32, height: f32, vx: f32) -> Entity {
         timer: 0,
         on_ground: true,
     }
-}
-
-fn count(state: &GameState, kind: EntityKind) -> usize {
-    state.entities.iter().filter(|e| e.kind == kind).count()
 }
 
 /// Drops the player from above onto the entity in slot 0 (placed under it).
