@@ -170,6 +170,7 @@ pub fn learning_curves(
             .x_label_area_size(48)
             .y_label_area_size(72)
             .build_cartesian_2d(x0..x1, (y0 - pad)..(y1 + pad))?;
+        let whole_x = !matches!(x_axis, XAxis::DataPoints);
         let x_desc = match x_axis {
             XAxis::Iteration => "iteration",
             XAxis::DataPoints => "training data (samples)",
@@ -179,7 +180,21 @@ pub fn learning_curves(
             .configure_mesh()
             .x_desc(x_desc)
             .y_desc(y_label)
-            .x_label_formatter(&|x| format!("{x:.0}"))
+            .x_labels(if whole_x {
+                (x1 - x0).round() as usize + 1
+            } else {
+                10
+            })
+            // Iterations, difficulties and tracks are whole numbers: no "1, 1, 1, 2" ticks.
+            .x_label_formatter(&|x| {
+                if !whole_x {
+                    tick_label(*x, x1 - x0)
+                } else if (x - x.round()).abs() < 1e-6 {
+                    format!("{x:.0}")
+                } else {
+                    String::new()
+                }
+            })
             .y_label_formatter(&|y| tick_label(*y, y_span))
             .label_style(("sans-serif", 15))
             .draw()?;
