@@ -129,6 +129,45 @@ fn averaging_to_the_grid_is_exact_on_flat_colour() {
 }
 
 #[test]
+fn each_cell_is_the_rounded_mean_of_its_whole_block_and_the_rows_past_the_last_block_are_left_out()
+{
+    // The paper's 800 x 600 view, where 19 blocks of 31 rows leave 11 rows out (the lab's own
+    // feature frame, 100 x 76, divides evenly).
+    let (w, h) = (800, 600);
+    let (bw, bh) = (w / 25, h / 19);
+    // A frame of varied colours, with the rows past the last whole block white, so averaging
+    // them in would show.
+    let pixel = |x: u32, y: u32| -> [u8; 4] {
+        if y >= 19 * bh {
+            return [255; 4];
+        }
+        let v = x
+            .wrapping_mul(2_654_435_761)
+            .wrapping_add(y.wrapping_mul(40_503));
+        [(v >> 3) as u8, (v >> 11) as u8, (v >> 19) as u8, 255]
+    };
+    let pixels: Vec<u8> = (0..h)
+        .flat_map(|y| (0..w).flat_map(move |x| pixel(x, y)))
+        .collect();
+    let lab = render::average_to_lab(&pixels, w, h);
+    for (cell, got) in lab.chunks(3).enumerate() {
+        let (gx, gy) = (cell as u32 % 25, cell as u32 / 25);
+        let mut sum = [0u32; 3];
+        for y in gy * bh..(gy + 1) * bh {
+            for x in gx * bw..(gx + 1) * bw {
+                let p = pixel(x, y);
+                for c in 0..3 {
+                    sum[c] += u32::from(p[c]);
+                }
+            }
+        }
+        let n = bw * bh;
+        let mean = sum.map(|s| ((s + n / 2) / n) as u8);
+        assert_eq!(got, kart::cielab::srgb8_to_lab(mean), "cell {cell}");
+    }
+}
+
+#[test]
 fn the_kart_task_drives_laps_with_the_expert_and_scores_falls_per_lap() {
     use imitation::rollout::{run_episode, Controller, Labels};
     use imitation::{Env, EpisodeSpec, Split};

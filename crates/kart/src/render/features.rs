@@ -1,29 +1,30 @@
 //! The paper's features from a rendered frame: cell averages on the 25 x 19 grid, in CIELAB.
 
+use image::{imageops, ImageBuffer, Rgba};
+
 use super::{FEATURES, GRID};
 use crate::cielab::srgb8_to_lab;
 
-/// Averages an RGBA frame (`w` x `h`, a multiple of the grid) into the 25 x 19 grid and
-/// converts each cell to CIELAB.
+/// Averages an RGBA frame (`w` x `h`) into the 25 x 19 grid and converts each cell to CIELAB.
+///
+/// Cells are whole blocks of pixels (`w / 25` by `h / 19`); the rows and columns past the last
+/// whole block (the bottom 11 rows of an 800 x 600 frame; none of the 100 x 76 feature frame's,
+/// [`super::FEATURE_FRAME`]) are left out, so every cell averages
+/// the same number of pixels. The average is `image`'s thumbnail, which on whole blocks is the
+/// rounded integer mean of each channel.
+///
+/// # Panics
+/// If `pixels` holds fewer than `w * h` RGBA pixels or the frame is smaller than the grid.
 pub fn average_to_lab(pixels: &[u8], w: u32, h: u32) -> Vec<f32> {
     let (gw, gh) = GRID;
-    let (bw, bh) = (w / gw, h / gh);
+    let frame = ImageBuffer::<Rgba<u8>, &[u8]>::from_raw(w, h, pixels)
+        .expect("an RGBA frame of w x h pixels");
+    let whole_blocks = imageops::crop_imm(&frame, 0, 0, w / gw * gw, h / gh * gh);
+    let cells = imageops::thumbnail(&*whole_blocks, gw, gh);
     let mut out = Vec::with_capacity(FEATURES);
-    for gy in 0..gh {
-        for gx in 0..gw {
-            let mut sum = [0u32; 3];
-            for y in gy * bh..(gy + 1) * bh {
-                for x in gx * bw..(gx + 1) * bw {
-                    let p = ((y * w + x) * 4) as usize;
-                    for c in 0..3 {
-                        sum[c] += u32::from(pixels[p + c]);
-                    }
-                }
-            }
-            let count = bw * bh;
-            let mean = sum.map(|s| ((s + count / 2) / count) as u8);
-            out.extend_from_slice(&srgb8_to_lab(mean));
-        }
+    for cell in cells.pixels() {
+        let [r, g, b, _] = cell.0;
+        out.extend_from_slice(&srgb8_to_lab([r, g, b]));
     }
     out
 }
