@@ -18,7 +18,10 @@ use crate::cielab::srgb8_to_lab;
 /// If `pixels` holds fewer than `w * h` RGBA pixels, or the frame is smaller than the grid.
 pub fn average_to_lab(pixels: &[u8], w: u32, h: u32) -> Vec<f32> {
     let (gw, gh) = GRID;
-    assert!(w >= gw && h >= gh, "a {w} x {h} frame is smaller than the grid");
+    assert!(
+        w >= gw && h >= gh,
+        "a {w} x {h} frame is smaller than the grid"
+    );
     let frame = ImageBuffer::<Rgba<u8>, &[u8]>::from_raw(w, h, pixels)
         .expect("an RGBA frame of w x h pixels");
     let whole_blocks = imageops::crop_imm(&frame, 0, 0, w / gw * gw, h / gh * gh);
