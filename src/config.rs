@@ -14,16 +14,29 @@ pub fn read<T: DeserializeOwned>(path: &Path) -> Result<T> {
     parse(&text, &path.display().to_string())
 }
 
+/// Parses a configuration; an error names the line and, where the line sets a field the
+/// message does not name, the field (`bad.toml:2: field `points`: invalid type ...`).
 pub fn parse<T: DeserializeOwned>(text: &str, source: &str) -> Result<T> {
     toml::from_str(text).map_err(|e| {
-        let at = e
-            .span()
-            .map(|span| {
-                let line = text[..span.start.min(text.len())].matches('\n').count() + 1;
-                format!(":{line}")
-            })
-            .unwrap_or_default();
-        anyhow::anyhow!("{source}{at}: {}", e.message())
+        let message = e.message();
+        let (mut at, mut field) = (String::new(), String::new());
+        if let Some(span) = e.span() {
+            let start = span.start.min(text.len());
+            let line = text[..start].matches('\n').count() + 1;
+            at = format!(":{line}");
+            let line_text = text.lines().nth(line - 1).unwrap_or_default();
+            if let Some((key, _)) = line_text.split_once('=') {
+                let key = key.trim();
+                let bare = !key.is_empty()
+                    && key
+                        .chars()
+                        .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
+                if bare && !message.contains(&format!("`{key}`")) {
+                    field = format!("field `{key}`: ");
+                }
+            }
+        }
+        anyhow::anyhow!("{source}{at}: {field}{message}")
     })
 }
 

@@ -76,6 +76,7 @@ fn mario_writes_results_curves_policies_and_its_configuration() {
     let config = read(&dir.join("config.toml"));
     assert!(config.contains("points = 60"), "{config}");
     assert!(config.contains("svm_lambda = 0.0001"), "{config}");
+    assert!(config.contains("start_power = \"fire\""), "{config}");
 
     // The saved configuration, read back with --config, reproduces the run byte for byte,
     // on one thread as on all of them.
@@ -185,6 +186,11 @@ fn bad_mario_configurations_name_the_file_line_and_field() {
     let err = run("difficulty = 11\n");
     assert!(
         err.contains("bad.toml: field `difficulty` must be 0 to 10, found 11"),
+        "{err}"
+    );
+    let err = run("start_power = \"huge\"\n");
+    assert!(
+        err.contains("bad.toml:1") && err.contains("start_power"),
         "{err}"
     );
     let err = run("algos = [\"sup\", \"dager\"]\n");

@@ -26,12 +26,19 @@ def _check_int(name: str, value: Any) -> int:
     return int(value)
 
 
+def _check_start_power(value: Any) -> str:
+    if value not in ("small", "big", "fire"):
+        raise ValueError(f"start_power must be 'small', 'big' or 'fire', got {value!r}")
+    return value
+
+
 class PlatformerEnv(gym.Env):
     """The lab's Mario-like platformer (``dagger_lab/Platformer-v0``).
 
     Keyword arguments: ``difficulty`` (0 to 10, stages generated from the reset seed),
     ``level`` (a level file to play instead), ``time_limit`` (game seconds, 1 to 999; running
-    out truncates the episode), ``observation`` (``"multibinary"``: the 27,152 binary features
+    out truncates the episode), ``start_power`` (the player's power state when a stage starts:
+    ``"small"``, ``"big"`` or ``"fire"``, as the lab's ``mario --start-power``), ``observation`` (``"multibinary"``: the 27,152 binary features
     as a dense 0/1 vector; ``"sparse"``: the indices of the features that are set),
     ``planner_budget`` (the expert's children per decision) and ``render_mode``.
 
@@ -50,6 +57,7 @@ class PlatformerEnv(gym.Env):
         observation: str = "multibinary",
         planner_budget: int = 6000,
         render_mode: Optional[str] = None,
+        start_power: str = "fire",
     ):
         if observation not in ("multibinary", "sparse"):
             raise ValueError(f"observation must be 'multibinary' or 'sparse', got {observation!r}")
@@ -61,6 +69,7 @@ class PlatformerEnv(gym.Env):
             level=None if level is None else os.fspath(level),
             time_limit=_check_int("time_limit", time_limit),
             planner_budget=_check_int("planner_budget", planner_budget),
+            start_power=_check_start_power(start_power),
         )
         self._sparse = observation == "sparse"
         n = _core.Platformer.FEATURES

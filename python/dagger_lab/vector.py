@@ -18,6 +18,7 @@ import numpy as np
 from gymnasium import spaces
 
 from dagger_lab import _core
+from dagger_lab.envs import _check_start_power
 
 
 class PlatformerVec:
@@ -29,6 +30,7 @@ class PlatformerVec:
         difficulty: int = 1,
         level: Optional[str | os.PathLike] = None,
         time_limit: int = 60,
+        start_power: str = "fire",
     ):
         for name, value in (("n", n), ("difficulty", difficulty), ("time_limit", time_limit)):
             if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
@@ -38,6 +40,7 @@ class PlatformerVec:
             difficulty=int(difficulty),
             level=None if level is None else os.fspath(level),
             time_limit=int(time_limit),
+            start_power=_check_start_power(start_power),
         )
         self.num_envs = int(n)
         features = _core.Platformer.FEATURES

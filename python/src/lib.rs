@@ -42,14 +42,27 @@ fn episode(seed: u64, split: Split) -> EpisodeSpec {
     }
 }
 
+/// The player's power state when a stage starts, unless `start_power` says otherwise: the
+/// lab's `mario` experiment's default.
+const START_POWER: &str = "fire";
+
 /// A platformer task from the keyword arguments of `Platformer-v0`.
 fn platformer_task(
     difficulty: i64,
     level: Option<PathBuf>,
     time_limit: i64,
+    start_power: &str,
 ) -> PyResult<MarioTask> {
     let difficulty = in_range("difficulty", difficulty, 0, i64::from(TOP_DIFFICULTY))?;
     let time_limit = in_range("time_limit", time_limit, 1, 999)?;
+    let Some(start_power) = platformer::Power::ALL
+        .into_iter()
+        .find(|p| p.name() == start_power)
+    else {
+        return Err(PyValueError::new_err(format!(
+            "start_power must be 'small', 'big' or 'fire', got {start_power:?}"
+        )));
+    };
     let mut task = match level {
         Some(path) => {
             let text = std::fs::read_to_string(&path).map_err(|e| {
@@ -63,6 +76,7 @@ fn platformer_task(
     };
     task.set_time_limit(time_limit as u32)
         .map_err(|e| PyValueError::new_err(format!("time_limit: {e}")))?;
+    task.set_start_power(start_power);
     Ok(task)
 }
 
@@ -123,15 +137,16 @@ impl Platformer {
     const FEATURES: usize = platformer::features::DIM;
 
     #[new]
-    #[pyo3(signature = (difficulty = 1, level = None, time_limit = 60, planner_budget = 6000))]
+    #[pyo3(signature = (difficulty = 1, level = None, time_limit = 60, planner_budget = 6000, start_power = START_POWER))]
     fn new(
         difficulty: i64,
         level: Option<PathBuf>,
         time_limit: i64,
         planner_budget: i64,
+        start_power: &str,
     ) -> PyResult<Self> {
         Ok(Platformer {
-            task: platformer_task(difficulty, level, time_limit)?,
+            task: platformer_task(difficulty, level, time_limit, start_power)?,
             planner: planner(planner_budget)?,
             state: None,
         })
@@ -224,10 +239,16 @@ impl PlatformerVec {
 #[pymethods]
 impl PlatformerVec {
     #[new]
-    #[pyo3(signature = (n, difficulty = 1, level = None, time_limit = 60))]
-    fn new(n: i64, difficulty: i64, level: Option<PathBuf>, time_limit: i64) -> PyResult<Self> {
+    #[pyo3(signature = (n, difficulty = 1, level = None, time_limit = 60, start_power = START_POWER))]
+    fn new(
+        n: i64,
+        difficulty: i64,
+        level: Option<PathBuf>,
+        time_limit: i64,
+        start_power: &str,
+    ) -> PyResult<Self> {
         let n = in_range("n", n, 1, 4096)? as usize;
-        let task = platformer_task(difficulty, level, time_limit)?;
+        let task = platformer_task(difficulty, level, time_limit, start_power)?;
         let games = (0..n)
             .map(|k| (PlatformerVec::start(&task, 0, n, k, 0), 1))
             .collect();

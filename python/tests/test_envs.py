@@ -97,6 +97,8 @@ def test_pure_pursuit_drives_a_clean_lap():
         ({"difficulty": -1}, "difficulty"),
         ({"difficulty": "hard"}, "difficulty"),
         ({"time_limit": 0}, "time_limit"),
+        ({"start_power": "huge"}, "start_power"),
+        ({"start_power": 2}, "start_power"),
         ({"observation": "pixels"}, "observation"),
         ({"planner_budget": 1}, "planner_budget"),
         ({"level": "/no/such/level.txt"}, "level"),
@@ -202,3 +204,16 @@ def test_the_readme_example_runs_as_written():
     with contextlib.redirect_stdout(printed):
         exec(compile(code, "README.md", "exec"), {})
     assert printed.getvalue() == "4256.0 win\n"
+
+
+def test_start_power_sets_the_players_power_state_that_the_features_show():
+    small = dagger_lab.PlatformerEnv(observation="sparse", start_power="small")
+    fire = dagger_lab.PlatformerEnv(observation="sparse")  # fire, the default
+    a, _ = small.reset(seed=3)
+    b, _ = fire.reset(seed=3)
+    assert set(a.tolist()) != set(b.tolist())
+    games = PlatformerVec(2)
+    obs, _ = games.reset(seed=3)
+    assert set(np.flatnonzero(obs[0]).tolist()) == set(b.tolist())
+    with pytest.raises(ValueError, match="start_power"):
+        PlatformerVec(2, start_power="huge")

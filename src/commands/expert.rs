@@ -53,6 +53,9 @@ pub struct MarioExpertArgs {
     /// Game seconds a level file's stage lasts (its own `time`, or 60 for the framework's).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=999))]
     pub time_limit: Option<u32>,
+    /// The player's power state when a stage starts: small, big or fire.
+    #[arg(long, value_enum, default_value_t = crate::tasks::mario::StartPower::default())]
+    pub start_power: crate::tasks::mario::StartPower,
     /// Leave out level files that cannot be read (each named on stderr) instead of stopping.
     #[arg(long)]
     pub skip_unreadable: bool,
@@ -91,9 +94,13 @@ struct Played {
 /// A stage to play: the stage, its seed and difficulty, its group and file.
 type Job = (Stage, u64, u32, String, String);
 
-fn play(planner: &Planner, (stage, seed, difficulty, group, level): Job) -> Played {
+fn play(
+    planner: &Planner,
+    power: platformer::Power,
+    (stage, seed, difficulty, group, level): Job,
+) -> Played {
     let stage = Arc::new(stage);
-    let mut episode = MarioState::start(Arc::clone(&stage));
+    let mut episode = MarioState::start_as(Arc::clone(&stage), power);
     let (mut decision_ms, mut nodes) = (Vec::new(), 0);
     while !episode.game.is_over() {
         let started = Instant::now();
@@ -178,7 +185,7 @@ fn mario(args: &MarioExpertArgs) -> Result<()> {
     create_out_dir(&args.out)?;
     let played: Vec<Played> = jobs
         .into_par_iter()
-        .map(|job| play(&planner, job))
+        .map(|job| play(&planner, args.start_power.power(), job))
         .collect();
     let path = args.out.join("expert.csv");
     crate::results::write_csv_with(&path, csv::WriterBuilder::new(), |csv| {

@@ -28,6 +28,36 @@ pub enum SvmSolver {
     Dual,
 }
 
+/// The player's power state when a stage starts.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum StartPower {
+    /// One hit kills.
+    Small,
+    /// Two hits kill.
+    Big,
+    /// Three hits kill (fire, then big, then small), and speed throws fireballs: the Mario AI
+    /// Benchmark's default (`-mm 2`), which the paper's experiment ran on.
+    #[default]
+    Fire,
+}
+
+impl StartPower {
+    /// What a configuration written before the setting existed played: small.
+    fn before_it_was_recorded() -> StartPower {
+        StartPower::Small
+    }
+
+    /// The game's power state.
+    pub fn power(self) -> platformer::Power {
+        match self {
+            StartPower::Small => platformer::Power::Small,
+            StartPower::Big => platformer::Power::Big,
+            StartPower::Fire => platformer::Power::Fire,
+        }
+    }
+}
+
 /// The format of a level file.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
@@ -86,6 +116,9 @@ pub struct MarioConfig {
     pub diagnostic_stages: u64,
     /// Game seconds a stage lasts.
     pub time_limit: u32,
+    /// The player's power state when a stage starts.
+    #[serde(default = "StartPower::before_it_was_recorded")]
+    pub start_power: StartPower,
     pub seed: u64,
     /// A level file to play instead of generated stages.
     pub level: Option<PathBuf>,
@@ -127,6 +160,7 @@ impl Default for MarioConfig {
             validation_stages: 100,
             diagnostic_stages: 8,
             time_limit: 60,
+            start_power: StartPower::default(),
             seed: 1,
             level: None,
             level_hash: None,
@@ -169,6 +203,9 @@ pub struct MarioFlags {
     /// Game seconds per stage.
     #[arg(long)]
     pub time_limit: Option<u32>,
+    /// The player's power state when a stage starts: small, big or fire.
+    #[arg(long, value_enum)]
+    pub start_power: Option<StartPower>,
     #[arg(long)]
     pub seed: Option<u64>,
     /// Play this level file in every episode instead of generated stages.
@@ -222,6 +259,7 @@ impl Flags<MarioConfig> for MarioFlags {
                 validation_stages,
                 diagnostic_stages,
                 time_limit,
+                start_power,
                 seed,
                 level_format,
                 svm_lambda,
@@ -358,6 +396,7 @@ impl Task for Mario {
             None => MarioTask::generated(c.difficulty),
         };
         env.set_time_limit(c.time_limit)?;
+        env.set_start_power(c.start_power.power());
         let expert = Planner {
             budget: c.planner_budget as usize,
             ..Planner::default()
@@ -528,4 +567,19 @@ fn files_hash(split: &LevelSplit) -> Result<String> {
         all.extend_from_slice(imitation::files::content_hash(&bytes).as_bytes());
     }
     Ok(imitation::files::content_hash(&all))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_configuration_written_before_start_power_existed_plays_small_and_new_runs_fire() {
+        let old: MarioConfig = toml::from_str("iterations = 3\n").unwrap();
+        assert_eq!(old.start_power, StartPower::Small);
+        assert_eq!(old.iterations, 3);
+        assert_eq!(MarioConfig::default().start_power, StartPower::Fire);
+        let written = toml::to_string(&MarioConfig::default()).unwrap();
+        assert!(written.contains("start_power = \"fire\""), "{written}");
+    }
 }

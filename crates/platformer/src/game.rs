@@ -51,8 +51,22 @@ pub enum Power {
     Small,
     /// Big: a hit makes it small.
     Big,
-    /// Fire: throws fireballs; a hit makes it small.
+    /// Fire: throws fireballs; a hit makes it big.
     Fire,
+}
+
+impl Power {
+    /// Every power state, weakest first.
+    pub const ALL: [Power; 3] = [Power::Small, Power::Big, Power::Fire];
+
+    /// Its name: small, big or fire.
+    pub fn name(self) -> &'static str {
+        match self {
+            Power::Small => "small",
+            Power::Big => "big",
+            Power::Fire => "fire",
+        }
+    }
 }
 
 /// How an episode ended, if it has.
@@ -414,12 +428,23 @@ impl Stage {
         }
     }
 
-    /// The state at the start of the stage.
+    /// The state at the start of the stage, the player small.
     pub fn start(&self) -> GameState {
+        self.start_as(Power::Small)
+    }
+
+    /// The state at the start of the stage, the player in `power` (big and fire stand as tall
+    /// as a grown player, on the same cell).
+    pub fn start_as(&self, power: Power) -> GameState {
         let (column, row) = self.level.start;
+        let mut player = Body::small_at(column, row);
+        if power != Power::Small {
+            player.y -= Body::BIG_HEIGHT - player.height;
+            player.height = Body::BIG_HEIGHT;
+        }
         let mut state = GameState {
-            player: Body::small_at(column, row),
-            power: Power::Small,
+            player,
+            power,
             invulnerable: 0,
             fire_cooldown: 0,
             speed_was_held: false,

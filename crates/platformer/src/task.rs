@@ -12,7 +12,7 @@ use imitation::{
 };
 
 use crate::features::{self, History};
-use crate::game::{GameState, Stage};
+use crate::game::{GameState, Power, Stage};
 use crate::generator::generate;
 use crate::level::{Level, LevelError};
 use crate::physics::Buttons;
@@ -47,6 +47,8 @@ pub struct MarioTask {
     pub stages: Stages,
     /// Game seconds every stage lasts (generated stages are made with 60).
     time_limit: Option<u32>,
+    /// The player's power state at the start of every episode.
+    start_power: Power,
 }
 
 /// An episode: the stage, the game and what the agent has seen of it.
@@ -61,9 +63,14 @@ pub struct MarioState {
 }
 
 impl MarioState {
-    /// An episode on `stage` from its start.
+    /// An episode on `stage` from its start, the player small.
     pub fn start(stage: Arc<Stage>) -> MarioState {
-        let game = stage.start();
+        MarioState::start_as(stage, Power::Small)
+    }
+
+    /// An episode on `stage` from its start, the player in `power`.
+    pub fn start_as(stage: Arc<Stage>, power: Power) -> MarioState {
+        let game = stage.start_as(power);
         let history = History::start(&stage, &game);
         MarioState {
             stage,
@@ -90,6 +97,7 @@ impl MarioTask {
         MarioTask {
             stages: Stages::Generated { difficulty },
             time_limit: None,
+            start_power: Power::Small,
         }
     }
 
@@ -98,6 +106,7 @@ impl MarioTask {
         Ok(MarioTask {
             stages: Stages::Fixed(Arc::new(Stage::new(level)?)),
             time_limit: None,
+            start_power: Power::Small,
         })
     }
 
@@ -120,7 +129,18 @@ impl MarioTask {
                 test: stages(test)?,
             },
             time_limit: None,
+            start_power: Power::Small,
         })
+    }
+
+    /// Starts every episode with the player in `power` (small unless set).
+    pub fn set_start_power(&mut self, power: Power) {
+        self.start_power = power;
+    }
+
+    /// The player's power state at the start of every episode.
+    pub fn start_power(&self) -> Power {
+        self.start_power
     }
 
     /// Makes every stage last `seconds` of game time.
@@ -216,7 +236,7 @@ impl Env for MarioTask {
     }
 
     fn reset(&self, episode: &EpisodeSpec) -> MarioState {
-        MarioState::start(self.episode_stage(episode))
+        MarioState::start_as(self.episode_stage(episode), self.start_power)
     }
 
     fn observe(&self, state: &MarioState, out: &mut Features) {

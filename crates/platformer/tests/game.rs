@@ -59,6 +59,45 @@ fn a_fire_player_hit_steps_down_to_big() {
 }
 
 #[test]
+fn a_stage_started_in_fire_takes_three_walkers_to_end() {
+    let stage = stage(|_| {});
+    let small = stage.start();
+    let fire = stage.start_as(Power::Fire);
+    assert_eq!(fire.power, Power::Fire);
+    assert_eq!(fire.player.height, 28.0);
+    // As tall as a grown player, standing where the small one stands.
+    let feet = |s: &GameState| s.player.y + s.player.height;
+    assert_eq!(feet(&fire), feet(&small));
+    assert_eq!(stage.start_as(Power::Small), small);
+    let mut state = fire;
+    for _ in 0..20 {
+        state.step(&stage, IDLE);
+    }
+    assert!(state.player.on_ground);
+    let mut powers = Vec::new();
+    for _ in 0..3 {
+        // Wait out the blinking, then walk into a walker.
+        while state.invulnerable > 0 {
+            state.step(&stage, IDLE);
+        }
+        let p = state.player;
+        state.entities[0] = walker(p.x + 30.0, -0.5);
+        run(&stage, &mut state, RIGHT, 40);
+        powers.push((state.power, state.outcome));
+        // The walker that hit goes far behind, out of the way.
+        state.entities[0] = walker(state.player.x - 300.0, 0.0);
+    }
+    assert_eq!(
+        powers,
+        [
+            (Power::Big, Outcome::Playing),
+            (Power::Small, Outcome::Playing),
+            (Power::Small, Outcome::Death)
+        ]
+    );
+}
+
+#[test]
 fn a_pit_kills() {
     let stage = stage(|level| {
         for c in 10..14 {
