@@ -25,9 +25,7 @@ fn main() -> anyhow::Result<()> {
     let difficulty: u32 = args.get(2).map_or(Ok(1), |s| s.parse())?;
     let run_seed: u64 = args.get(3).map_or(Ok(1), |s| s.parse())?;
     let policy = learners::model_file::load_policy(std::path::Path::new(policy_path))?.to_policy();
-    // Stages start as `dagger-lab mario` starts them by default: the player in fire.
-    let mut task = MarioTask::generated(difficulty);
-    task.set_start_power(platformer::Power::Fire);
+    let task = MarioTask::generated(difficulty);
     let planner = Planner::default();
     const BACK: usize = 5;
     let (mut deaths, mut planner_disagreed, mut savable_at) = (0, 0, [0usize; BACK]);

@@ -20,9 +20,7 @@ fn main() -> anyhow::Result<()> {
     let policy = learners::model_file::load_policy(std::path::Path::new(path))?.to_policy();
     let stages: u64 = args.get(1).map_or(Ok(60), |s| s.parse())?;
     let run_seed: u64 = args.get(2).map_or(Ok(1), |s| s.parse())?;
-    // Stages start as `dagger-lab mario` starts them by default: the player in fire.
-    let mut task = MarioTask::generated(1);
-    task.set_start_power(platformer::Power::Fire);
+    let task = MarioTask::generated(1);
     let planner = Planner::default();
     let mut rng = seed::rng(run_seed, &[]);
     let mut table: BTreeMap<String, [usize; 2]> = BTreeMap::new();

@@ -57,7 +57,7 @@ class PlatformerEnv(gym.Env):
         observation: str = "multibinary",
         planner_budget: int = 6000,
         render_mode: Optional[str] = None,
-        start_power: str = "fire",
+        start_power: str = "small",
     ):
         if observation not in ("multibinary", "sparse"):
             raise ValueError(f"observation must be 'multibinary' or 'sparse', got {observation!r}")

@@ -33,21 +33,17 @@ pub enum SvmSolver {
 #[serde(rename_all = "lowercase")]
 pub enum StartPower {
     /// One hit kills.
+    #[default]
     Small,
     /// Two hits kill.
     Big,
     /// Three hits kill (fire, then big, then small), and speed throws fireballs: the Mario AI
-    /// Benchmark's default (`-mm 2`), which the paper's experiment ran on.
-    #[default]
+    /// Benchmark's default (`-mm 2`), which the paper's experiment ran on. Not the lab's
+    /// default: a tall player gets stuck on some generated stages (README, "What was tried").
     Fire,
 }
 
 impl StartPower {
-    /// What a configuration written before the setting existed played: small.
-    fn before_it_was_recorded() -> StartPower {
-        StartPower::Small
-    }
-
     /// The game's power state.
     pub fn power(self) -> platformer::Power {
         match self {
@@ -117,7 +113,6 @@ pub struct MarioConfig {
     /// Game seconds a stage lasts.
     pub time_limit: u32,
     /// The player's power state when a stage starts.
-    #[serde(default = "StartPower::before_it_was_recorded")]
     pub start_power: StartPower,
     pub seed: u64,
     /// A level file to play instead of generated stages.
@@ -574,12 +569,13 @@ mod tests {
     use super::*;
 
     #[test]
-    fn a_configuration_written_before_start_power_existed_plays_small_and_new_runs_fire() {
+    fn a_configuration_without_start_power_plays_small_as_runs_before_it_did() {
         let old: MarioConfig = toml::from_str("iterations = 3\n").unwrap();
         assert_eq!(old.start_power, StartPower::Small);
         assert_eq!(old.iterations, 3);
-        assert_eq!(MarioConfig::default().start_power, StartPower::Fire);
+        let fire: MarioConfig = toml::from_str("start_power = \"fire\"\n").unwrap();
+        assert_eq!(fire.start_power.power(), platformer::Power::Fire);
         let written = toml::to_string(&MarioConfig::default()).unwrap();
-        assert!(written.contains("start_power = \"fire\""), "{written}");
+        assert!(written.contains("start_power = \"small\""), "{written}");
     }
 }
