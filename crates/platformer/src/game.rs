@@ -437,14 +437,9 @@ impl Stage {
     /// as a grown player, on the same cell).
     pub fn start_as(&self, power: Power) -> GameState {
         let (column, row) = self.level.start;
-        let mut player = Body::small_at(column, row);
-        if power != Power::Small {
-            player.y -= Body::BIG_HEIGHT - player.height;
-            player.height = Body::BIG_HEIGHT;
-        }
         let mut state = GameState {
-            player,
-            power,
+            player: Body::small_at(column, row),
+            power: Power::Small,
             invulnerable: 0,
             fire_cooldown: 0,
             speed_was_held: false,
@@ -460,6 +455,11 @@ impl Stage {
             killer: EntityKind::None,
             outcome: Outcome::Playing,
         };
+        if power != Power::Small {
+            // Grown as a mushroom grows the player, then given the power asked for.
+            state.grow();
+            state.power = power;
+        }
         state.farthest = state.player.distance();
         state
     }

@@ -138,11 +138,6 @@ impl MarioTask {
         self.start_power = power;
     }
 
-    /// The player's power state at the start of every episode.
-    pub fn start_power(&self) -> Power {
-        self.start_power
-    }
-
     /// Makes every stage last `seconds` of game time.
     pub fn set_time_limit(&mut self, seconds: u32) -> Result<(), LevelError> {
         self.time_limit = Some(seconds);
