@@ -1,7 +1,8 @@
 //! Procedural stages from `(seed, difficulty)`: difficulty 0 is flat with few enemies; higher
 //! difficulties mix in wider gaps, more and harder enemies, cannons, pipes with plants and
 //! staircases, the mix changing smoothly. Every stage keeps to the limits a good player can
-//! clear ([`MAX_GAP`], [`MAX_RISE`]), and no seed or difficulty makes it fail.
+//! clear ([`MAX_GAP`], [`MAX_RISE`]) whether small or tall ([`HEADROOM_REACH`]), and no seed or
+//! difficulty makes it fail.
 
 use rand::{Rng as _, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -17,6 +18,10 @@ pub const STAGE_COLUMNS: usize = 266;
 pub const MAX_GAP: usize = 4;
 /// Highest step up from one standing surface to the next, in tiles.
 pub const MAX_RISE: usize = 3;
+/// Floating blocks leave a tall (two-tile) player three tiles of headroom, too little to jump up a
+/// step or across a pit beneath them (and a used question block cannot be broken): no floating
+/// block stands within this many columns of higher ground or a pit.
+pub const HEADROOM_REACH: usize = 2;
 /// Highest difficulty with its own settings; above it the settings stay as at this one.
 pub const TOP_DIFFICULTY: u32 = 10;
 
@@ -239,9 +244,44 @@ pub fn generate(seed: u64, difficulty: u32) -> Level {
         }
         fill_ground(&mut level, c, ground);
     }
+    clear_low_ceilings(&mut level);
     spawns.retain(|s| s.column < STAGE_COLUMNS - 4);
     spawns.sort_by_key(|s| (s.row, s.column));
     spawns.dedup_by_key(|s| (s.row, s.column));
     level.enemies = spawns;
     level
+}
+
+/// The top row of the solid run standing on the bottom of `column` (its floor); `None` over a pit.
+fn floor(level: &Level, column: usize) -> Option<usize> {
+    let bottom = level.height() as i64 - 1;
+    if !level.tile(column as i64, bottom).is_solid() {
+        return None;
+    }
+    let mut top = bottom;
+    while top > 0 && level.tile(column as i64, top - 1).is_solid() {
+        top -= 1;
+    }
+    Some(top as usize)
+}
+
+/// Removes every floating block within [`HEADROOM_REACH`] columns of a pit or of ground higher
+/// than its own column's, where it would be a ceiling too low for a tall player.
+fn clear_low_ceilings(level: &mut Level) {
+    let floors: Vec<Option<usize>> = (0..level.width()).map(|c| floor(level, c)).collect();
+    for (column, own) in floors.iter().enumerate() {
+        let Some(own) = *own else { continue };
+        let near =
+            column.saturating_sub(HEADROOM_REACH)..=(column + HEADROOM_REACH).min(floors.len() - 1);
+        let cramped = floors[near]
+            .iter()
+            .any(|other| other.is_none_or(|top| top < own));
+        if cramped {
+            for row in 0..own {
+                if level.tile(column as i64, row as i64).is_solid() {
+                    level.set(column, row, Tile::Empty);
+                }
+            }
+        }
+    }
 }

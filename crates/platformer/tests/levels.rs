@@ -2,7 +2,9 @@
 
 use std::path::Path;
 
-use platformer::generator::{self, HEIGHT, MAX_GAP, MAX_RISE, STAGE_COLUMNS, TOP_DIFFICULTY};
+use platformer::generator::{
+    self, HEADROOM_REACH, HEIGHT, MAX_GAP, MAX_RISE, STAGE_COLUMNS, TOP_DIFFICULTY,
+};
 use platformer::{generate, EnemyKind, Level, Tile};
 
 /// Top row of the solid run that stands on the bottom of `column` (its floor), if any.
@@ -60,6 +62,26 @@ fn check_playable(level: &Level) -> Result<(), String> {
     Ok(())
 }
 
+/// Checks that a tall player fits under floating blocks: none stands where it must jump up or
+/// across (the generator's promise; hand-made levels need not keep it).
+fn check_headroom(level: &Level) -> Result<(), String> {
+    let goal = level.goal_column().ok_or("no pole")?;
+    for c in 0..=goal {
+        let Some(own) = floor(level, c) else { continue };
+        let Some(block) = (0..own).find(|&r| level.tile(c as i64, r as i64).is_solid()) else {
+            continue;
+        };
+        for n in c.saturating_sub(HEADROOM_REACH)..=c + HEADROOM_REACH {
+            if floor(level, n).is_none_or(|top| top < own) {
+                return Err(format!(
+                    "a block at column {c}, row {block} over a tall player's jump at column {n}"
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
 #[test]
 fn generated_stages_are_playable_for_thousands_of_seeds_and_every_difficulty() {
     for difficulty in 0..=TOP_DIFFICULTY + 2 {
@@ -74,7 +96,7 @@ fn generated_stages_are_playable_for_thousands_of_seeds_and_every_difficulty() {
                 4_256.0,
                 "stages are ~4,250 long as in the paper"
             );
-            if let Err(problem) = check_playable(&level) {
+            if let Err(problem) = check_playable(&level).and_then(|()| check_headroom(&level)) {
                 panic!(
                     "seed {seed}, difficulty {difficulty}: {problem}\n{}",
                     level.to_text()
