@@ -76,7 +76,7 @@ fn mario_writes_results_curves_policies_and_its_configuration() {
     let config = read(&dir.join("config.toml"));
     assert!(config.contains("points = 60"), "{config}");
     assert!(config.contains("svm_lambda = 0.0001"), "{config}");
-    assert!(config.contains("start_power = \"small\""), "{config}");
+    assert!(config.contains("start_power = \"fire\""), "{config}");
 
     // The saved configuration, read back with --config, reproduces the run byte for byte,
     // on one thread as on all of them.

@@ -38,7 +38,7 @@ class PlatformerEnv(gym.Env):
     Keyword arguments: ``difficulty`` (0 to 10, stages generated from the reset seed),
     ``level`` (a level file to play instead), ``time_limit`` (game seconds, 1 to 999; running
     out truncates the episode), ``start_power`` (the player's power state when a stage starts:
-    ``"small"``, ``"big"`` or ``"fire"``, as the lab's ``mario --start-power``), ``observation`` (``"multibinary"``: the 27,152 binary features
+    ``"small"``, ``"big"`` or ``"fire"``, the default, as the lab's ``mario --start-power``), ``observation`` (``"multibinary"``: the 27,152 binary features
     as a dense 0/1 vector; ``"sparse"``: the indices of the features that are set),
     ``planner_budget`` (the expert's children per decision) and ``render_mode``.
 
@@ -57,7 +57,7 @@ class PlatformerEnv(gym.Env):
         observation: str = "multibinary",
         planner_budget: int = 6000,
         render_mode: Optional[str] = None,
-        start_power: str = "small",
+        start_power: str = "fire",
     ):
         if observation not in ("multibinary", "sparse"):
             raise ValueError(f"observation must be 'multibinary' or 'sparse', got {observation!r}")

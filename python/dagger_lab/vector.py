@@ -30,7 +30,7 @@ class PlatformerVec:
         difficulty: int = 1,
         level: Optional[str | os.PathLike] = None,
         time_limit: int = 60,
-        start_power: str = "small",
+        start_power: str = "fire",
     ):
         for name, value in (("n", n), ("difficulty", difficulty), ("time_limit", time_limit)):
             if isinstance(value, bool) or not isinstance(value, (int, np.integer)):

@@ -44,7 +44,7 @@ fn episode(seed: u64, split: Split) -> EpisodeSpec {
 
 /// The player's power state when a stage starts, unless `start_power` says otherwise: the
 /// lab's `mario` experiment's default.
-const START_POWER: &str = "small";
+const START_POWER: &str = "fire";
 
 /// A platformer task from the keyword arguments of `Platformer-v0`.
 fn platformer_task(

@@ -207,12 +207,12 @@ def test_the_readme_example_runs_as_written():
 
 
 def test_start_power_sets_the_players_power_state_that_the_features_show():
-    small = dagger_lab.PlatformerEnv(observation="sparse")  # small, the default
-    fire = dagger_lab.PlatformerEnv(observation="sparse", start_power="fire")
+    small = dagger_lab.PlatformerEnv(observation="sparse", start_power="small")
+    fire = dagger_lab.PlatformerEnv(observation="sparse")  # fire, the default
     a, _ = small.reset(seed=3)
     b, _ = fire.reset(seed=3)
     assert set(a.tolist()) != set(b.tolist())
-    games = PlatformerVec(2, start_power="fire")
+    games = PlatformerVec(2)  # fire, the default
     obs, _ = games.reset(seed=3)
     assert set(np.flatnonzero(obs[0]).tolist()) == set(b.tolist())
     with pytest.raises(ValueError, match="start_power"):

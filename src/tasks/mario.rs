@@ -33,13 +33,12 @@ pub enum SvmSolver {
 #[serde(rename_all = "lowercase")]
 pub enum StartPower {
     /// One hit kills.
-    #[default]
     Small,
     /// Two hits kill.
     Big,
     /// Three hits kill (fire, then big, then small), and speed throws fireballs: the Mario AI
-    /// Benchmark's default (`-mm 2`), which the paper's experiment ran on. Not the lab's
-    /// default: a tall player gets stuck on some generated stages (README, "What was tried").
+    /// Benchmark's default (`-mm 2`), which the paper's experiment ran on, and the lab's.
+    #[default]
     Fire,
 }
 
@@ -569,13 +568,13 @@ mod tests {
     use super::*;
 
     #[test]
-    fn a_configuration_without_start_power_plays_small_as_runs_before_it_did() {
-        let old: MarioConfig = toml::from_str("iterations = 3\n").unwrap();
-        assert_eq!(old.start_power, StartPower::Small);
-        assert_eq!(old.iterations, 3);
-        let fire: MarioConfig = toml::from_str("start_power = \"fire\"\n").unwrap();
-        assert_eq!(fire.start_power.power(), platformer::Power::Fire);
+    fn a_configuration_without_start_power_starts_in_fire_as_the_mario_ai_benchmark() {
+        let plain: MarioConfig = toml::from_str("iterations = 3\n").unwrap();
+        assert_eq!(plain.start_power, StartPower::Fire);
+        assert_eq!(plain.iterations, 3);
+        let small: MarioConfig = toml::from_str("start_power = \"small\"\n").unwrap();
+        assert_eq!(small.start_power.power(), platformer::Power::Small);
         let written = toml::to_string(&MarioConfig::default()).unwrap();
-        assert!(written.contains("start_power = \"small\""), "{written}");
+        assert!(written.contains("start_power = \"fire\""), "{written}");
     }
 }

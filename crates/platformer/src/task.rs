@@ -97,7 +97,7 @@ impl MarioTask {
         MarioTask {
             stages: Stages::Generated { difficulty },
             time_limit: None,
-            start_power: Power::Small,
+            start_power: Power::Fire,
         }
     }
 
@@ -106,7 +106,7 @@ impl MarioTask {
         Ok(MarioTask {
             stages: Stages::Fixed(Arc::new(Stage::new(level)?)),
             time_limit: None,
-            start_power: Power::Small,
+            start_power: Power::Fire,
         })
     }
 
@@ -129,11 +129,12 @@ impl MarioTask {
                 test: stages(test)?,
             },
             time_limit: None,
-            start_power: Power::Small,
+            start_power: Power::Fire,
         })
     }
 
-    /// Starts every episode with the player in `power` (small unless set).
+    /// Starts every episode with the player in `power` (fire unless set, as the Mario AI
+    /// Benchmark the paper ran on starts its Mario).
     pub fn set_start_power(&mut self, power: Power) {
         self.start_power = power;
     }
