@@ -27,8 +27,10 @@ def _check_int(name: str, value: Any) -> int:
 
 
 def _check_start_power(value: Any) -> str:
-    if value not in ("small", "big", "fire"):
-        raise ValueError(f"start_power must be 'small', 'big' or 'fire', got {value!r}")
+    # The type only, as _check_int: the Rust core checks the name against the game's power
+    # states and raises ValueError naming the argument.
+    if not isinstance(value, str):
+        raise ValueError(f"start_power must be a power state's name, got {value!r}")
     return value
 
 

@@ -59,8 +59,13 @@ fn platformer_task(
         .into_iter()
         .find(|p| p.name() == start_power)
     else {
+        let names: Vec<String> = platformer::Power::ALL
+            .iter()
+            .map(|p| format!("'{}'", p.name()))
+            .collect();
         return Err(PyValueError::new_err(format!(
-            "start_power must be 'small', 'big' or 'fire', got {start_power:?}"
+            "start_power must be one of {}, got {start_power:?}",
+            names.join(", ")
         )));
     };
     let mut task = match level {
