@@ -49,6 +49,9 @@ enum Command {
     Expert(commands::expert::ExpertArgs),
     /// PNG frames of an episode, rendered headless (`frames kart`).
     Frames(commands::frames::FramesCommand),
+    /// A level played under recorded buttons, the player's position after every tick
+    /// (`replay mario`: the Mario AI Framework's game).
+    Replay(commands::replay::ReplayCommand),
     /// Speed benchmarks (`bench learners`, `bench kart`, `bench platformer`).
     Bench(commands::bench::BenchArgs),
 }
@@ -92,6 +95,7 @@ fn run() -> Result<()> {
         Command::Sweep(args) => args.run()?,
         Command::Expert(args) => commands::expert::run(args)?,
         Command::Frames(args) => args.task.run()?,
+        Command::Replay(args) => commands::replay::run(args)?,
         Command::Bench(args) => commands::bench::run(args)?,
     }
     eprintln!("done in {:.1} s", started.elapsed().as_secs_f64());

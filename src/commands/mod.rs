@@ -6,6 +6,7 @@ pub mod experiment;
 pub mod expert;
 pub mod frames;
 pub mod ocr;
+pub mod replay;
 pub mod sweep;
 pub mod theory;
 

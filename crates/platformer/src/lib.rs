@@ -8,6 +8,7 @@
 
 pub mod draw;
 pub mod features;
+pub mod framework;
 pub mod game;
 pub mod generator;
 pub mod level;
