@@ -62,7 +62,7 @@ fn main() -> anyhow::Result<()> {
         let mut disagreed = false;
         let offset = BACK - recent.len();
         for (k, (before, acted)) in recent.iter().enumerate() {
-            let decision = planner.decide(&before.stage, &before.game);
+            let decision = planner.decide(before.stage.as_ref(), &before.game);
             if decision.found {
                 savable_at[k + offset] += 1;
             }

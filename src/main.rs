@@ -49,6 +49,8 @@ enum Command {
     Expert(commands::expert::ExpertArgs),
     /// PNG frames of an episode, rendered headless (`frames kart`).
     Frames(commands::frames::FramesCommand),
+    /// A generated stage written as a level file (`level mario --format ours|marioai`).
+    Level(commands::level::LevelCommand),
     /// A level played under recorded buttons, the player's position after every tick
     /// (`replay mario`: the Mario AI Framework's game).
     Replay(commands::replay::ReplayCommand),
@@ -95,6 +97,7 @@ fn run() -> Result<()> {
         Command::Sweep(args) => args.run()?,
         Command::Expert(args) => commands::expert::run(args)?,
         Command::Frames(args) => args.task.run()?,
+        Command::Level(args) => commands::level::run(args)?,
         Command::Replay(args) => commands::replay::run(args)?,
         Command::Bench(args) => commands::bench::run(args)?,
     }

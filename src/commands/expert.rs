@@ -8,6 +8,7 @@ use std::time::Instant;
 
 use anyhow::Result;
 use clap::{Args, Subcommand};
+use platformer::framework::{Map, Play, Status};
 use platformer::marioai::load_level;
 use platformer::planner::Planner;
 use platformer::task::MarioState;
@@ -62,9 +63,22 @@ pub struct MarioExpertArgs {
     /// Children the planner simulates per decision, at most.
     #[arg(long, default_value_t = Planner::default().budget as u64, value_parser = clap::value_parser!(u64).range(10..=10_000_000))]
     pub budget: u64,
+    /// The game: ours, or the Mario AI Framework's (`platformer::framework`, tick for tick;
+    /// a decision is 7 of its ticks, and `--time-limit` is on its timer).
+    #[arg(long, value_enum, default_value = "ours")]
+    pub game: GameChoice,
     /// Output folder: writes expert.csv.
     #[arg(long)]
     pub out: PathBuf,
+}
+
+/// Which Mario game the planner plays.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum GameChoice {
+    /// The lab's platformer.
+    Ours,
+    /// The Mario AI Framework's game.
+    Framework,
 }
 
 pub fn run(args: &ExpertArgs) -> Result<()> {
@@ -104,7 +118,7 @@ fn play(
     let (mut decision_ms, mut nodes) = (Vec::new(), 0);
     while !episode.game.is_over() {
         let started = Instant::now();
-        let decision = planner.decide(&stage, &episode.game);
+        let decision = planner.decide(stage.as_ref(), &episode.game);
         decision_ms.push(started.elapsed().as_secs_f64() * 1e3);
         nodes += decision.nodes;
         episode.decide(decision.buttons);
@@ -124,7 +138,56 @@ fn play(
     }
 }
 
+/// A stage of the framework's game to play: the level, its seed and difficulty, its group and
+/// file, its time limit.
+type FrameworkJob = (Map, u64, u32, String, String, u32);
+
+fn play_framework(
+    planner: &Planner,
+    power: platformer::Power,
+    (map, seed, difficulty, group, level, seconds): FrameworkJob,
+) -> Played {
+    let power = match power {
+        platformer::Power::Small => 0,
+        platformer::Power::Big => 1,
+        platformer::Power::Fire => 2,
+    };
+    let mut game = Play::start(&map, power, seconds as i32);
+    let (mut decision_ms, mut nodes) = (Vec::new(), 0);
+    while !game.is_over() {
+        let started = Instant::now();
+        let decision = planner.decide(&map, &game);
+        decision_ms.push(started.elapsed().as_secs_f64() * 1e3);
+        nodes += decision.nodes;
+        game.decide(&map, decision.buttons);
+    }
+    let (outcome, ending) = match game.world.status {
+        Status::Win => (Outcome::Win, "win"),
+        Status::TimeOut => (Outcome::Timeout, "timeout"),
+        Status::Lose if game.world.mario.y > map.height_px() as f32 => (Outcome::Death, "pit"),
+        Status::Lose => (Outcome::Death, "hurt"),
+        Status::Running => (Outcome::Playing, "playing"),
+    };
+    let start_x = (map.start_tile.0 * 16 + 8) as f32;
+    Played {
+        group,
+        level,
+        ending,
+        seed,
+        difficulty,
+        outcome,
+        distance: game.distance(&map),
+        length: (map.exit_tile.0 * 16) as f32 - start_x,
+        frames: game.ticks,
+        decision_ms,
+        nodes,
+    }
+}
+
 fn mario(args: &MarioExpertArgs) -> Result<()> {
+    if args.game == GameChoice::Framework {
+        return mario_framework(args);
+    }
     let planner = Planner {
         budget: args.budget as usize,
         ..Planner::default()
@@ -187,6 +250,84 @@ fn mario(args: &MarioExpertArgs) -> Result<()> {
         .into_par_iter()
         .map(|job| play(&planner, args.start_power.power(), job))
         .collect();
+    report(args, &played)
+}
+
+/// The planner on the framework's game: level files read as the framework reads them (ours
+/// converted to its format), generated stages likewise.
+fn mario_framework(args: &MarioExpertArgs) -> Result<()> {
+    let planner = Planner {
+        budget: args.budget as usize,
+        ..Planner::default()
+    };
+    let mut jobs: Vec<FrameworkJob> = Vec::new();
+    match level_files(args)? {
+        Some((root, files)) => {
+            let mut unreadable = Vec::new();
+            for path in files {
+                let relative = path.strip_prefix(&root).unwrap_or(&path).to_path_buf();
+                let group = relative
+                    .parent()
+                    .map(|p| p.display().to_string())
+                    .filter(|p| !p.is_empty())
+                    .unwrap_or_else(|| ".".into());
+                match Map::load(&path) {
+                    Ok(map) => jobs.push((
+                        map,
+                        args.seed,
+                        0,
+                        group,
+                        relative.display().to_string(),
+                        args.time_limit.unwrap_or(60),
+                    )),
+                    Err(e) => unreadable.push(e.to_string()),
+                }
+            }
+            if !unreadable.is_empty() {
+                for e in unreadable.iter().take(20) {
+                    eprintln!("{e}");
+                }
+                if !args.skip_unreadable {
+                    anyhow::bail!(
+                        "{} level files cannot be read (the first above); give \
+                         --skip-unreadable to play the others",
+                        unreadable.len()
+                    );
+                }
+            }
+        }
+        None => {
+            for &d in &args.difficulty.0 {
+                for k in 0..args.stages {
+                    let seed = args.seed + k;
+                    let level = generate(seed, d);
+                    let seconds = args.time_limit.unwrap_or(level.time_limit);
+                    let map = Map::from_level(&level)?;
+                    jobs.push((
+                        map,
+                        seed,
+                        d,
+                        format!("difficulty {d}"),
+                        String::new(),
+                        seconds,
+                    ));
+                }
+            }
+        }
+    }
+    if jobs.is_empty() {
+        anyhow::bail!("no level files to play");
+    }
+    create_out_dir(&args.out)?;
+    let played: Vec<Played> = jobs
+        .into_par_iter()
+        .map(|job| play_framework(&planner, args.start_power.power(), job))
+        .collect();
+    report(args, &played)
+}
+
+/// `expert.csv` and the table by group.
+fn report(args: &MarioExpertArgs, played: &[Played]) -> Result<()> {
     let path = args.out.join("expert.csv");
     crate::results::write_csv_with(&path, csv::WriterBuilder::new(), |csv| {
         csv.write_record([
@@ -201,7 +342,7 @@ fn mario(args: &MarioExpertArgs) -> Result<()> {
             "level",
             "ending",
         ])?;
-        for p in &played {
+        for p in played {
             let decisions = p.decision_ms.len().max(1);
             csv.write_record([
                 p.seed.to_string(),

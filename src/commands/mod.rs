@@ -5,6 +5,7 @@ pub mod chain;
 pub mod experiment;
 pub mod expert;
 pub mod frames;
+pub mod level;
 pub mod ocr;
 pub mod replay;
 pub mod sweep;

@@ -61,7 +61,7 @@ public class AStarCorpus {
         // worse: one unrecorded game first lets the JIT compile the search.
         new MarioGame().runGame(new Timed(), new String(Files.readAllBytes(Paths.get(args[1]))),
                 seconds, 0, false);
-        System.out.println("level,status,ending,completion,ticks,median_ms,max_ms");
+        System.out.println("level,status,ending,completion,ticks,median_ms,max_ms,total_ms");
         for (int i = 1; i < args.length; i++) {
             String level = new String(Files.readAllBytes(Paths.get(args[i])));
             Timed agent = new Timed();
@@ -70,9 +70,14 @@ public class AStarCorpus {
             Collections.sort(sorted);
             double median = sorted.isEmpty() ? 0 : sorted.get(sorted.size() / 2);
             double max = sorted.isEmpty() ? 0 : sorted.get(sorted.size() - 1);
-            System.out.printf("%s,%s,%s,%.4f,%d,%.3f,%.3f%n", args[i], result.getGameStatus(),
+            double total = 0;
+            for (double ms : sorted) {
+                total += ms;
+            }
+            System.out.printf("%s,%s,%s,%.4f,%d,%.3f,%.3f,%.1f%n", args[i], result.getGameStatus(),
                     ending(result),
-                    Math.min(1.0f, result.getCompletionPercentage()), sorted.size(), median, max);
+                    Math.min(1.0f, result.getCompletionPercentage()), sorted.size(), median, max,
+                    total);
         }
     }
 }

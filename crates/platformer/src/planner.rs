@@ -19,6 +19,79 @@ use crate::game::{GameState, Outcome, Power, Stage, STEPS_PER_DECISION};
 use crate::physics::tuning::RUN_SPEED;
 use crate::physics::{Buttons, STEPS_PER_SECOND};
 
+/// A game the planner searches: a `Copy` state that goes one decision at a time over a
+/// read-only stage (our platformer's [`GameState`], the framework's
+/// [`Play`](crate::framework::Play)).
+pub trait Plannable: Copy {
+    /// What the state is played on.
+    type Stage: ?Sized;
+    /// Game steps a second.
+    const STEPS_PER_SECOND: u32;
+    /// Game steps a decision.
+    const STEPS_PER_DECISION: u32;
+    /// The player's top running speed, units a step.
+    const RUN_SPEED: f32;
+    /// Holds `buttons` for one decision.
+    fn decide(&mut self, stage: &Self::Stage, buttons: Buttons);
+    /// Where the stage is won.
+    fn goal_x(stage: &Self::Stage) -> f32;
+    /// The player: x, y, horizontal and vertical speed, standing.
+    fn body(&self) -> (f32, f32, f32, f32, bool);
+    /// 0 small, 1 big, 2 fire.
+    fn power_rank(&self) -> u8;
+    /// Game steps played.
+    fn steps(&self) -> u32;
+    /// Game steps since the player last got farther.
+    fn steps_since_progress(&self) -> u32;
+    /// Won.
+    fn won(&self) -> bool;
+    /// Died or ran out of time.
+    fn failed(&self) -> bool;
+    /// Won or failed.
+    fn is_over(&self) -> bool {
+        self.won() || self.failed()
+    }
+}
+
+impl Plannable for GameState {
+    type Stage = Stage;
+    const STEPS_PER_SECOND: u32 = STEPS_PER_SECOND;
+    const STEPS_PER_DECISION: u32 = STEPS_PER_DECISION;
+    const RUN_SPEED: f32 = RUN_SPEED;
+    fn decide(&mut self, stage: &Stage, buttons: Buttons) {
+        GameState::decide(self, stage, buttons);
+    }
+    fn goal_x(stage: &Stage) -> f32 {
+        stage.goal_x
+    }
+    fn body(&self) -> (f32, f32, f32, f32, bool) {
+        let p = &self.player;
+        (p.x, p.y, p.vx, p.vy, p.on_ground)
+    }
+    fn power_rank(&self) -> u8 {
+        match self.power {
+            Power::Small => 0,
+            Power::Big => 1,
+            Power::Fire => 2,
+        }
+    }
+    fn steps(&self) -> u32 {
+        self.frame
+    }
+    fn steps_since_progress(&self) -> u32 {
+        self.frame - self.progress_frame
+    }
+    fn won(&self) -> bool {
+        self.outcome == Outcome::Win
+    }
+    fn failed(&self) -> bool {
+        matches!(self.outcome, Outcome::Death | Outcome::Timeout)
+    }
+    fn is_over(&self) -> bool {
+        GameState::is_over(self)
+    }
+}
+
 const fn buttons(left: bool, right: bool, jump: bool, speed: bool) -> Buttons {
     Buttons {
         left,
@@ -100,8 +173,8 @@ struct Found {
     found: bool,
 }
 
-struct Node {
-    state: GameState,
+struct Node<G> {
+    state: G,
     depth: u32,
     cost: f32,
     first: u8,
@@ -133,28 +206,25 @@ impl PartialOrd for Open {
     }
 }
 
-fn power_rank(power: Power) -> f32 {
-    match power {
-        Power::Small => 0.0,
-        Power::Big => 1.0,
-        Power::Fire => 2.0,
-    }
-}
-
 /// A coarse fingerprint of where a state is, to skip expanding near-duplicates: each quantity
 /// rounded and kept in a field of its own, so no two fields share a bit (a negative number is
 /// cut to its field's width, not sign-extended into the next).
-pub fn fingerprint(state: &GameState, depth: u32) -> u64 {
-    let p = &state.player;
+pub fn fingerprint<G: Plannable>(state: &G, depth: u32) -> u64 {
+    let (x, y, vx, vy, on_ground) = state.body();
     let field =
         |v: f32, scale: f32, bits: u32| (v * scale).round() as i64 as u64 & ((1 << bits) - 1);
-    field(p.x, 0.5, 16)
-        | field(p.y, 0.5, 12) << 16
-        | field(p.vx, 4.0, 8) << 28
-        | field(p.vy, 2.0, 8) << 36
+    field(x, 0.5, 16)
+        | field(y, 0.5, 12) << 16
+        | field(vx, 4.0, 8) << 28
+        | field(vy, 2.0, 8) << 36
         | u64::from(depth & 0xff) << 44
-        | (power_rank(state.power) as u64) << 52
-        | u64::from(p.on_ground) << 54
+        | u64::from(state.power_rank()) << 52
+        | u64::from(on_ground) << 54
+}
+
+/// Power states lost from `before` to `after`.
+fn power_lost<G: Plannable>(before: &G, after: &G) -> f32 {
+    f32::from(before.power_rank().saturating_sub(after.power_rank()))
 }
 
 /// The same buttons with jump held.
@@ -168,7 +238,7 @@ fn with_jump(k: u8) -> Option<u8> {
 
 impl Planner {
     /// Which buttons to hold for the next decision from `state`.
-    pub fn decide(&self, stage: &Stage, state: &GameState) -> Decision {
+    pub fn decide<G: Plannable>(&self, stage: &G::Stage, state: &G) -> Decision {
         let best = self.search(stage, state, self.horizon);
         let mut decision = Decision {
             buttons: ACTIONS[usize::from(best.first)],
@@ -178,7 +248,7 @@ impl Planner {
         let jumps_next = best.second.is_some_and(|k| ACTIONS[usize::from(k)].jump);
         // Not while stuck (a second without getting farther): jumping early at a wall can be
         // a loop of short jumps, where the last moment's jump gets over.
-        let stuck = state.frame - state.progress_frame > STEPS_PER_SECOND;
+        let stuck = state.steps_since_progress() > G::STEPS_PER_SECOND;
         if !(self.early_jumps && best.found && jumps_next && !decision.buttons.jump) || stuck {
             return decision;
         }
@@ -192,8 +262,8 @@ impl Planner {
         }
         let after = self.search(stage, &jumped, self.horizon - 1);
         decision.nodes += after.nodes + 1;
-        let lost = (power_rank(state.power) - power_rank(jumped.power)).max(0.0);
-        let steps = (jumped.frame - state.frame) as f32;
+        let lost = power_lost(state, &jumped);
+        let steps = (jumped.steps() - state.steps()) as f32;
         let cost = steps + lost * self.hit_penalty + self.jump_cost + after.cost;
         // As safe and as far: no power lost, and the path ends where the other does.
         if after.found && cost <= best.cost + 2.0 * self.jump_cost && after.x >= best.x - 2.0 {
@@ -203,12 +273,13 @@ impl Planner {
     }
 
     /// A* from `state` to `horizon` decisions ahead (see the module's doc).
-    fn search(&self, stage: &Stage, state: &GameState, horizon: u32) -> Found {
-        let speed_per_step = RUN_SPEED;
-        let target = (state.player.x + speed_per_step * (horizon * STEPS_PER_DECISION) as f32)
-            .min(stage.goal_x);
-        let heuristic = |s: &GameState| ((target - s.player.x).max(0.0)) / speed_per_step;
-        let mut nodes: Vec<Node> = vec![Node {
+    fn search<G: Plannable>(&self, stage: &G::Stage, state: &G, horizon: u32) -> Found {
+        let speed_per_step = G::RUN_SPEED;
+        let x_of = |s: &G| s.body().0;
+        let target = (x_of(state) + speed_per_step * (horizon * G::STEPS_PER_DECISION) as f32)
+            .min(G::goal_x(stage));
+        let heuristic = |s: &G| ((target - x_of(s)).max(0.0)) / speed_per_step;
+        let mut nodes: Vec<Node<G>> = vec![Node {
             state: *state,
             depth: 0,
             cost: 0.0,
@@ -224,20 +295,20 @@ impl Planner {
         let mut simulated = 0usize;
         // The best fallback: deepest, then farthest, then cheapest.
         let mut best: Option<usize> = None;
-        let better = |a: &Node, b: &Node| {
-            (a.depth, a.state.player.x - a.cost) > (b.depth, b.state.player.x - b.cost)
+        let better = |a: &Node<G>, b: &Node<G>| {
+            (a.depth, x_of(&a.state) - a.cost) > (b.depth, x_of(&b.state) - b.cost)
         };
-        let found = |node: &Node, nodes: usize, found: bool| Found {
+        let found = |node: &Node<G>, nodes: usize, found: bool| Found {
             first: node.first,
             second: (node.second != u8::MAX).then_some(node.second),
             cost: node.cost,
-            x: node.state.player.x,
+            x: x_of(&node.state),
             nodes,
             found,
         };
         while let Some(Open { id, .. }) = open.pop() {
             let depth = nodes[id].depth;
-            if id != 0 && (depth >= horizon || nodes[id].state.outcome == Outcome::Win) {
+            if id != 0 && (depth >= horizon || nodes[id].state.won()) {
                 return found(&nodes[id], simulated, true);
             }
             if simulated + ACTIONS.len() > self.budget {
@@ -256,11 +327,11 @@ impl Planner {
                 let mut child = parent;
                 child.decide(stage, buttons);
                 simulated += 1;
-                if matches!(child.outcome, Outcome::Death | Outcome::Timeout) {
+                if child.failed() {
                     continue;
                 }
-                let lost = (power_rank(parent.power) - power_rank(child.power)).max(0.0);
-                let steps = (child.frame - parent.frame) as f32;
+                let lost = power_lost(&parent, &child);
+                let steps = (child.steps() - parent.steps()) as f32;
                 let jumped = if buttons.jump { self.jump_cost } else { 0.0 };
                 let child_cost = cost + steps + lost * self.hit_penalty + jumped;
                 let node = Node {

@@ -263,6 +263,10 @@ impl Env for MarioTask {
 
 impl Expert<MarioTask> for Planner {
     fn act(&self, _: &MarioTask, state: &MarioState, _: &mut imitation::seed::Rng) -> Action {
-        Action::Buttons(self.decide(&state.stage, &state.game).buttons.bits())
+        Action::Buttons(
+            self.decide(state.stage.as_ref(), &state.game)
+                .buttons
+                .bits(),
+        )
     }
 }

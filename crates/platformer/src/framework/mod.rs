@@ -8,6 +8,7 @@
 //! What the framework draws and does not play (effects, animation frames, events) is left out.
 
 mod map;
+mod play;
 mod replay;
 mod sprites;
 mod world;
@@ -15,6 +16,7 @@ mod world;
 pub use map::{
     framework_text, read_text, EnemyType, Map, MAX_CHANGEABLE, MAX_LEVEL_BYTES, TILE_PX,
 };
+pub use play::{keys, Play, RUN_SPEED, TICKS_PER_DECISION, TICKS_PER_SECOND};
 pub use replay::{
     parse_inputs, parse_trace, replay, trace_csv, TraceRow, MAX_INPUT_TICKS, TRACE_HEADER,
 };
