@@ -63,7 +63,24 @@ pub(crate) mod feature {
 }
 
 /// The features of tile id `tile` (`TileFeature.getTileType`).
-pub(crate) const fn features(tile: u8) -> u16 {
+#[inline]
+pub(crate) fn features(tile: u8) -> u16 {
+    FEATURES[tile as usize]
+}
+
+/// [`tile_features`] of every tile id, looked up.
+static FEATURES: [u16; 256] = {
+    let mut table = [0; 256];
+    let mut t = 0;
+    while t < 256 {
+        table[t] = tile_features(t as u8);
+        t += 1;
+    }
+    table
+};
+
+/// The features of tile id `tile`, as the framework's switch lists them.
+const fn tile_features(tile: u8) -> u16 {
     use feature::*;
     match tile {
         1 | 2 | 14 | 18 | 19 | 20 | 21 | 4 | 5 | 52 | 53 => BLOCK_ALL,
@@ -88,7 +105,7 @@ pub(crate) const USED: u8 = 14;
 /// A tile a game can change, and what it becomes: a bumpable block becomes used; a brick
 /// (broken by a big player or a shell) and a coin (taken) become empty.
 const fn changed_tile(tile: u8) -> Option<u8> {
-    let f = features(tile);
+    let f = tile_features(tile);
     if f & feature::BUMPABLE != 0 {
         Some(USED)
     } else if f & (feature::BREAKABLE | feature::PICKABLE) != 0 {
@@ -111,11 +128,15 @@ pub struct Map {
     width: i32,
     height: i32,
     tiles: Vec<u8>,
-    /// Per cell: the index of its template in `templates`, or `u16::MAX`.
-    template_at: Vec<u16>,
     templates: Vec<(i32, i32, EnemyType)>,
     /// Per cell: its bit in the game's change set, or `u16::MAX` for a tile no game changes.
     changeable_at: Vec<u16>,
+    /// Per cell, packed for the game's hot path: the tile id (bits 0-7), its change bit (bits
+    /// 8-23, `0xffff` for none) and what it becomes once changed (bits 24-31).
+    packed: Vec<u32>,
+    /// Per column, what the camera's scan finds there, by row: templates and cannons (the only
+    /// cells where the scan does anything).
+    scan_events: Vec<Vec<ScanEvent>>,
     /// The start tile (the framework's `marioTileX`, `marioTileY`).
     pub start_tile: (i32, i32),
     /// The exit tile (`exitTileX`, `exitTileY`): reaching past its left edge wins.
@@ -141,6 +162,17 @@ pub fn read_text(path: &std::path::Path, name: &str, limit: u64) -> Result<Strin
         return Err(fail(format!("larger than {limit} bytes")));
     }
     Ok(text)
+}
+
+/// A cell where the camera's scan does something: a template spawns, or a cannon fires.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct ScanEvent {
+    /// The row.
+    pub y: i32,
+    /// The template there: its index and kind.
+    pub template: Option<(u16, EnemyType)>,
+    /// A cannon's muzzle (a tile that spawns bullet bills; no game changes it).
+    pub cannon: bool,
 }
 
 /// Characters the framework's `findFirstFloor` takes as floor.
@@ -389,6 +421,31 @@ impl Map {
                 changeable += 1;
             }
         }
+        let packed = tiles
+            .iter()
+            .zip(&changeable_at)
+            .map(|(&t, &bit)| {
+                u32::from(t) | u32::from(bit) << 8 | u32::from(changed_tile(t).unwrap_or(0)) << 24
+            })
+            .collect();
+        let scan_events = (0..width)
+            .map(|x| {
+                (0..height)
+                    .filter_map(|y| {
+                        let template = match template_at[cell(x, y)] {
+                            u16::MAX => None,
+                            i => Some((i, templates[i as usize].2)),
+                        };
+                        let cannon = tile_features(tiles[cell(x, y)]) & feature::SPAWNER != 0;
+                        (template.is_some() || cannon).then_some(ScanEvent {
+                            y: y as i32,
+                            template,
+                            cannon,
+                        })
+                    })
+                    .collect()
+            })
+            .collect();
         let name = std::path::Path::new(source_name).file_stem().map_or_else(
             || source_name.to_string(),
             |s| s.to_string_lossy().into_owned(),
@@ -398,9 +455,10 @@ impl Map {
             width: w,
             height: h,
             tiles,
-            template_at,
             templates,
+            packed,
             changeable_at,
+            scan_events,
             start_tile,
             exit_tile,
         })
@@ -452,6 +510,21 @@ impl Map {
         self.tiles[(x * self.height + y) as usize]
     }
 
+    /// The tile id at a cell now, given the game's change bits (`MarioLevel.getBlock`).
+    #[inline]
+    pub(crate) fn block(&self, changed: &[u64], x: i32, y: i32) -> u8 {
+        if y < 0 || y >= self.height {
+            return 0;
+        }
+        let cell = self.packed[(x.clamp(0, self.width - 1) * self.height + y) as usize];
+        let bit = (cell >> 8 & 0xffff) as usize;
+        if bit != 0xffff && changed[bit / 64] >> (bit % 64) & 1 == 1 {
+            (cell >> 24) as u8
+        } else {
+            cell as u8
+        }
+    }
+
     /// The bit of a changeable cell inside the level, with what it becomes once changed.
     #[inline]
     pub(crate) fn changeable(&self, x: i32, y: i32) -> Option<(usize, u8)> {
@@ -465,16 +538,15 @@ impl Map {
         }
     }
 
-    /// The template at a cell: its index and kind.
+    /// What the scan finds in column `x`: its templates (none outside the level) and cannons
+    /// (a column outside the level reads the nearest edge's, as `getBlock` clamps x).
     #[inline]
-    pub(crate) fn template(&self, x: i32, y: i32) -> Option<(u16, EnemyType)> {
-        if x < 0 || y < 0 || x >= self.width || y >= self.height {
-            return None;
-        }
-        match self.template_at[(x * self.height + y) as usize] {
-            u16::MAX => None,
-            i => Some((i, self.templates[i as usize].2)),
-        }
+    pub(crate) fn scan_events(&self, x: i32) -> (&[ScanEvent], bool) {
+        let inside = (0..self.width).contains(&x);
+        (
+            &self.scan_events[x.clamp(0, self.width - 1) as usize],
+            inside,
+        )
     }
 
     /// The enemies' templates: tile x, tile y, kind, in column order.

@@ -149,14 +149,7 @@ impl World {
     /// it empty).
     #[inline]
     pub fn block(&self, map: &Map, x: i32, y: i32) -> u8 {
-        let base = map.base_tile(x, y);
-        if base == 0 || features(base) & CHANGEABLE == 0 {
-            return base;
-        }
-        match map.changeable(x.clamp(0, map.width() - 1), y) {
-            Some((bit, to)) if self.changed[bit / 64] >> (bit % 64) & 1 == 1 => to,
-            _ => base,
-        }
+        map.block(&self.changed, x, y)
     }
 
     /// `MarioLevel.setBlock` for the only changes a game makes (a tile becomes what
@@ -280,20 +273,23 @@ impl World {
         }
 
         // The added sprites go to the front of the list; the removed leave it.
-        let mut next = [Sprite::EMPTY; MAX_SPRITES];
-        let mut n = 0;
         let (listed, count) = (self.listed as usize, self.count as usize);
-        for s in self.sprites[listed..count]
-            .iter()
-            .chain(&self.sprites[..listed])
-        {
-            if s.alive {
-                next[n] = *s;
-                n += 1;
+        let mut kept = 0;
+        for i in 0..listed {
+            if self.sprites[i].alive {
+                self.sprites[kept] = self.sprites[i];
+                kept += 1;
             }
         }
-        self.sprites = next;
-        self.count = n as u8;
+        let mut end = kept;
+        for i in listed..count {
+            if self.sprites[i].alive {
+                self.sprites[end] = self.sprites[i];
+                end += 1;
+            }
+        }
+        self.sprites[..end].rotate_right(end - kept);
+        self.count = end as u8;
         self.listed = self.count;
     }
 
@@ -305,17 +301,24 @@ impl World {
         let y0 = int(self.camera_y) / TILE_PX - 1;
         let y1 = int(self.camera_y + SCREEN_PX as f32) / TILE_PX + 1;
         let [px0, px1, py0, py1] = self.previous_scan;
+        // Only templates and cannons do anything, so only their cells are visited, in the
+        // framework's order (column by column, top to bottom).
         for x in x0..=x1 {
-            for y in y0..=y1 {
-                let centre = (x * TILE_PX + 8) as f32;
-                let mut dir = 0;
-                if centre > self.mario.x + 16.0 {
-                    dir = -1;
+            let centre = (x * TILE_PX + 8) as f32;
+            let mut dir = 0;
+            if centre > self.mario.x + 16.0 {
+                dir = -1;
+            }
+            if centre < self.mario.x - 16.0 {
+                dir = 1;
+            }
+            let (events, inside) = map.scan_events(x);
+            for event in events {
+                let y = event.y;
+                if y < y0 || y > y1 {
+                    continue;
                 }
-                if centre < self.mario.x - 16.0 {
-                    dir = 1;
-                }
-                if let Some((template, kind)) = map.template(x, y) {
+                if let (Some((template, kind)), true) = (event.template, inside) {
                     let found = self.sprites[..self.listed as usize]
                         .iter()
                         .any(|s| s.template == template);
@@ -335,10 +338,7 @@ impl World {
                         self.add_sprite(map, Sprite { template, ..sprite });
                     }
                 }
-                if dir != 0
-                    && features(self.block(map, x, y)) & feature::SPAWNER != 0
-                    && self.tick % 100 == 0
-                {
+                if dir != 0 && event.cannon && self.tick % 100 == 0 {
                     let bill = Sprite::bullet_bill(
                         (x * TILE_PX + 8 + dir * 8) as f32,
                         (y * TILE_PX + 15) as f32,
@@ -608,6 +608,3 @@ impl World {
         }
     }
 }
-
-/// Tiles a game may change: [`World::block`] looks up the change bits only for these.
-const CHANGEABLE: u16 = feature::BUMPABLE | feature::BREAKABLE | feature::PICKABLE;
