@@ -60,6 +60,10 @@ pub fn run(command: &LevelCommand) -> Result<()> {
         WrittenFormat::Ours => level.to_text(),
         WrittenFormat::Marioai => framework_text(&level),
     };
+    if let Some(parent) = args.out.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(parent)
+            .with_context(|| format!("cannot create {}", parent.display()))?;
+    }
     imitation::files::write_atomically(&args.out, text.as_bytes())
         .with_context(|| format!("cannot write {}", args.out.display()))?;
     eprintln!(

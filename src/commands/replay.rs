@@ -60,6 +60,10 @@ pub fn run(command: &ReplayCommand) -> Result<()> {
         StartPower::Fire => 2,
     };
     let rows = replay(&map, power, args.seconds, &inputs);
+    if let Some(parent) = args.out.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(parent)
+            .with_context(|| format!("cannot create {}", parent.display()))?;
+    }
     imitation::files::write_atomically(&args.out, trace_csv(&rows).as_bytes())
         .with_context(|| format!("cannot write {}", args.out.display()))?;
     let last = rows.last();
