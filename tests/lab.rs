@@ -367,7 +367,7 @@ fn the_expert_writes_its_csv_and_the_platformer_bench_prints_json() {
     let lines: Vec<&str> = csv.lines().collect();
     assert_eq!(
         lines[0],
-        "seed,difficulty,outcome,distance,stage_length,frames,ms_per_decision,nodes,level,ending"
+        "seed,difficulty,outcome,distance,stage_length,frames,ms_per_decision,nodes,level,ending,total_ms"
     );
     assert_eq!(lines.len(), 3);
     assert!(lines[1].starts_with("1,0,win,4256.0,4256,"), "{}", lines[1]);

@@ -99,6 +99,8 @@ struct Played {
     distance: f32,
     length: f32,
     frames: u32,
+    /// Game seconds played (ours: 60 steps a second; the framework's: 30 ms a tick).
+    game_seconds: f64,
     decision_ms: Vec<f64>,
     nodes: usize,
     /// How it ended, as the outcome tables name it (`win`, `pit`, `walker`, ...).
@@ -133,6 +135,8 @@ fn play(
         distance: episode.game.distance(&stage),
         length: stage.length(),
         frames: episode.game.frame,
+        game_seconds: f64::from(episode.game.frame)
+            / f64::from(platformer::physics::STEPS_PER_SECOND),
         decision_ms,
         nodes,
     }
@@ -179,6 +183,7 @@ fn play_framework(
         distance: game.distance(&map),
         length: (map.exit_tile.0 * 16) as f32 - start_x,
         frames: game.ticks,
+        game_seconds: f64::from(game.ticks) * f64::from(platformer::framework::TICK_MS) / 1e3,
         decision_ms,
         nodes,
     }
@@ -341,6 +346,7 @@ fn report(args: &MarioExpertArgs, played: &[Played]) -> Result<()> {
             "nodes",
             "level",
             "ending",
+            "total_ms",
         ])?;
         for p in played {
             let decisions = p.decision_ms.len().max(1);
@@ -355,6 +361,7 @@ fn report(args: &MarioExpertArgs, played: &[Played]) -> Result<()> {
                 (p.nodes / decisions).to_string(),
                 p.level.clone(),
                 p.ending.to_string(),
+                format!("{:.1}", p.decision_ms.iter().sum::<f64>()),
             ])?;
         }
         Ok(())
@@ -370,12 +377,14 @@ fn report(args: &MarioExpertArgs, played: &[Played]) -> Result<()> {
         let nodes: usize = group.iter().map(|p| p.nodes).sum();
         let mean_distance =
             group.iter().map(|p| f64::from(p.distance)).sum::<f64>() / group.len() as f64;
+        let game_seconds: f64 = group.iter().map(|p| p.game_seconds).sum();
         table.push(vec![
             name.to_string(),
             format!("{wins}/{}", group.len()),
             format!("{:.0}", mean_distance),
             format!("{:.2}", median(&mut ms)),
             format!("{:.2}", ms.iter().copied().fold(0.0, f64::max)),
+            format!("{:.1}", ms.iter().sum::<f64>() / game_seconds.max(1e-9)),
             format!("{}", nodes / decisions.max(1)),
         ]);
     }
@@ -386,6 +395,7 @@ fn report(args: &MarioExpertArgs, played: &[Played]) -> Result<()> {
             "mean distance",
             "median ms/decision",
             "max ms",
+            "ms/game second",
             "nodes/decision",
         ],
         &table,

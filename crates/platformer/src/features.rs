@@ -198,28 +198,76 @@ pub struct History {
 impl History {
     /// A history that begins at `state`: every frame is its grid, no actions yet.
     pub fn start(stage: &Stage, state: &GameState) -> History {
+        History::starting_with(grid(stage, state))
+    }
+
+    /// A history whose every frame is `grid`, no actions yet.
+    pub fn starting_with(grid: Grid) -> History {
         History {
-            grids: [grid(stage, state); FRAMES],
+            grids: [grid; FRAMES],
             actions: [0; PAST_ACTIONS],
         }
     }
 
     /// Records the action just taken and the state it led to.
     pub fn push(&mut self, stage: &Stage, state: &GameState, action_bits: u32) {
+        self.push_grid(grid(stage, state), action_bits);
+    }
+
+    /// Records the action just taken and the grid of the state it led to.
+    pub fn push_grid(&mut self, grid: Grid, action_bits: u32) {
         self.grids.rotate_right(1);
-        self.grids[0] = grid(stage, state);
+        self.grids[0] = grid;
         self.actions.rotate_right(1);
         self.actions[0] = (action_bits & 0xf) as u8;
     }
 }
 
 /// Which of 8 equal bins of `[-limit, limit]` holds `value`.
-fn bin(value: f32, limit: f32) -> usize {
+pub(crate) fn bin(value: f32, limit: f32) -> usize {
     (((value / limit + 1.0) / 2.0 * 8.0).floor() as i64).clamp(0, 7) as usize
 }
 
 /// Writes the indices of the set features, ascending, into `out` (cleared first).
 pub fn write(history: &History, state: &GameState, out: &mut Vec<u32>) {
+    write_history(history, out);
+    let p = &state.player;
+    let live_fireballs = state
+        .entities
+        .iter()
+        .filter(|e| e.kind == EntityKind::Fireball)
+        .count();
+    write_state(
+        [
+            (0, state.power == Power::Small),
+            (1, state.power == Power::Big),
+            (2, state.power == Power::Fire),
+            (3, p.on_ground),
+            (4, p.on_ground && !p.jump_was_held),
+            (5, p.jump_hold > 0),
+            (6 + bin(p.vx, RUN_SPEED), true),
+            (14 + bin(p.vy, MAX_FALL_SPEED), true),
+            (22, state.invulnerable > 0),
+            (
+                23,
+                state.power == Power::Fire && state.fire_cooldown == 0 && live_fireballs < 2,
+            ),
+        ],
+        out,
+    );
+}
+
+/// Writes the player-state features that are set, after the history's.
+pub(crate) fn write_state(flags: [(usize, bool); 10], out: &mut Vec<u32>) {
+    for (index, set) in flags {
+        if set {
+            out.push((STATE_OFFSET + index) as u32);
+        }
+    }
+}
+
+/// Clears `out` and writes the grids' and past actions' features.
+pub(crate) fn write_history(history: &History, out: &mut Vec<u32>) {
     out.clear();
     for (frame, grid) in history.grids.iter().enumerate() {
         for (cell, &mask) in grid.iter().enumerate() {
@@ -236,32 +284,6 @@ pub fn write(history: &History, state: &GameState, out: &mut Vec<u32>) {
             if a & (1 << b) != 0 {
                 out.push((ACTIONS_OFFSET + k * BUTTONS + b) as u32);
             }
-        }
-    }
-    let p = &state.player;
-    let live_fireballs = state
-        .entities
-        .iter()
-        .filter(|e| e.kind == EntityKind::Fireball)
-        .count();
-    let flags = [
-        (0, state.power == Power::Small),
-        (1, state.power == Power::Big),
-        (2, state.power == Power::Fire),
-        (3, p.on_ground),
-        (4, p.on_ground && !p.jump_was_held),
-        (5, p.jump_hold > 0),
-        (6 + bin(p.vx, RUN_SPEED), true),
-        (14 + bin(p.vy, MAX_FALL_SPEED), true),
-        (22, state.invulnerable > 0),
-        (
-            23,
-            state.power == Power::Fire && state.fire_cooldown == 0 && live_fireballs < 2,
-        ),
-    ];
-    for (index, set) in flags {
-        if set {
-            out.push((STATE_OFFSET + index) as u32);
         }
     }
 }

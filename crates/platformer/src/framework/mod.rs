@@ -7,12 +7,15 @@
 //! changed tiles as bits) over a read-only [`Map`], so a planner can branch it cheaply.
 //! What the framework draws and does not play (effects, animation frames, events) is left out.
 
+mod env;
 mod map;
+pub mod observe;
 mod play;
 mod replay;
 mod sprites;
 mod world;
 
+pub use env::{FrameworkEnv, FrameworkState, Maps, DEFAULT_SECONDS};
 pub use map::{
     framework_text, read_text, EnemyType, Map, MAX_CHANGEABLE, MAX_LEVEL_BYTES, TILE_PX,
 };

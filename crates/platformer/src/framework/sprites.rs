@@ -365,8 +365,9 @@ impl World {
         m.invulnerable = 1;
     }
 
-    /// `Mario.getHurt`: a big player shrinks (fire to big, big to small), a small one dies.
-    fn hurt(&mut self) {
+    /// `Mario.getHurt` by a sprite of `kind`: a big player shrinks (fire to big, big to small),
+    /// a small one dies.
+    fn hurt(&mut self, kind: SpriteKind) {
         let m = &mut self.mario;
         if m.invulnerable > 0 || !m.alive {
             return;
@@ -382,6 +383,7 @@ impl World {
         } else {
             self.status = Status::Lose;
             m.alive = false;
+            self.killer = Some(kind);
         }
     }
 
@@ -591,7 +593,7 @@ impl World {
                         self.sprites[i].alive = false;
                     }
                 } else {
-                    self.hurt();
+                    self.hurt(kind);
                 }
             }
             SpriteKind::Shell { .. } => {
@@ -610,7 +612,7 @@ impl World {
                         s.facing = facing;
                     }
                 } else if self.sprites[i].facing != 0 {
-                    self.hurt();
+                    self.hurt(kind);
                 } else {
                     // A kick.
                     if self.mario.alive {
@@ -628,7 +630,7 @@ impl World {
                     self.stomp(map, s.y - (s.height / 2) as f32);
                     self.sprites[i].alive = false;
                 } else {
-                    self.hurt();
+                    self.hurt(kind);
                 }
             }
             SpriteKind::Mushroom | SpriteKind::LifeMushroom | SpriteKind::FireFlower => {

@@ -89,6 +89,9 @@ pub struct World {
     shell_count: u8,
     fireballs: [u8; MAX_CHECKS],
     fireball_count: u8,
+    /// What hurt the player to death, if something did (not the framework's: for the lab's
+    /// outcome tables).
+    pub killer: Option<SpriteKind>,
     /// Whether a sprite was ever dropped because the list was full (a game that no longer
     /// matches the framework's).
     pub overflowed: bool,
@@ -129,6 +132,7 @@ impl World {
             shell_count: 0,
             fireballs: [0; MAX_CHECKS],
             fireball_count: 0,
+            killer: None,
             overflowed: false,
         };
         world.tick(map, Keys::default());
