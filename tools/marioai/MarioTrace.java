@@ -30,6 +30,16 @@
 // CSV, so that traces.sh can check that the replay reproduces it byte for byte. The A* searches
 // against a 40 ms wall clock a tick, so its recordings are not reproducible: the inputs file is the
 // record. Both subcommands print one line of key=value fields about the run on stdout.
+//
+// "random:SEED:RETRIES" is the same script with rewinds, for longer runs: when the game is lost, or
+// Mario has got no further right for STALL_TICKS (300) ticks, the recording keeps its inputs up to
+// REWIND_TICKS (40) ticks before the loss (before the stall's last gain; 80, 120, 160 after a second,
+// third, fourth failure that got no further right than the furthest attempt so far, then 40 again),
+// rebuilds the world by replaying them from a fresh one (so the run is exactly what a replay of the
+// file gives; MarioWorld.clone is not used), and goes on with a fresh script on
+// java.util.Random(SEED * 1000003 + n) for the n-th rewind. After RETRIES rewinds the attempt that got
+// furthest right is the record. The script itself still sees only the present; the rewinds are the
+// recorder's, and are deterministic too (same file every time). The summary adds rewinds=N.
 import java.io.IOException;
 import java.lang.reflect.Field;
 import java.nio.charset.StandardCharsets;
@@ -123,6 +133,8 @@ public class MarioTrace {
         int modeChanges = 0;
         int lastMode;
         float maxX;
+        /** The tick that last moved maxX (0: none yet). */
+        int gainTick = 0;
 
         Run(MarioWorld world) {
             this.world = world;
@@ -158,7 +170,10 @@ public class MarioTrace {
                 modeChanges++;
                 lastMode = mode;
             }
-            maxX = Math.max(maxX, world.mario.x);
+            if (world.mario.x > maxX) {
+                maxX = world.mario.x;
+                gainTick = ticks;
+            }
             inputs.append(format(actions)).append('\n');
             csv.append(ticks).append(',').append(Float.toString(world.mario.x)).append(',')
                     .append(Float.toString(world.mario.y)).append(',').append(mode).append(',')
@@ -451,24 +466,81 @@ public class MarioTrace {
         }
         MarioWorld world = newWorld(level, seconds, mode);
         Player player;
+        long seed = 0;
+        int retries = 0;
         if (agent.equals("astar")) {
             player = new AStarPlayer(world);
-        } else if (agent.startsWith("random:")) {
-            player = new RandomPlayer(Long.parseLong(agent.substring("random:".length())));
+        } else if (agent.matches("random:-?[0-9]+(:[0-9]+)?")) {
+            String[] parts = agent.split(":");
+            seed = Long.parseLong(parts[1]);
+            retries = parts.length > 2 ? Integer.parseInt(parts[2]) : 0;
+            player = new RandomPlayer(seed);
         } else {
-            throw new IllegalArgumentException("AGENT is astar or random:SEED, not " + agent);
+            throw new IllegalArgumentException("AGENT is astar, random:SEED or random:SEED:RETRIES, not " + agent);
         }
         Run run = new Run(world);
-        while (run.running() && run.ticks < maxTicks) {
-            run.tick(player.next(world));
+        int rewinds = 0, lossesHere = 0;
+        float furthest = Float.NEGATIVE_INFINITY;
+        String best = null;
+        float bestX = Float.NEGATIVE_INFINITY;
+        while (true) {
+            while (run.running() && run.ticks < maxTicks
+                    && !(retries > 0 && run.ticks - run.gainTick >= STALL_TICKS)) {
+                run.tick(player.next(run.world));
+            }
+            boolean stalled = run.running() && run.ticks < maxTicks;
+            if (!(run.world.gameStatus == GameStatus.LOSE || stalled) || retries == 0) {
+                break;
+            }
+            if (run.maxX > bestX) {
+                bestX = run.maxX;
+                best = run.inputs.toString();
+            }
+            if (rewinds >= retries) {
+                // Out of retries: the attempt that got furthest (the first of those) is the record.
+                run = rebuild(level, seconds, mode, best, Integer.MAX_VALUE);
+                break;
+            }
+            // Rewind: keep the inputs up to REWIND_TICKS ticks before the loss, or before the stall's
+            // last gain (2, 3, 4 times that after further failures that got no further right than
+            // the furthest attempt so far, then once again), rebuild the world by replaying them
+            // from the start (exact, unlike MarioWorld.clone), and go on with a fresh script on
+            // another seed.
+            if (run.maxX > furthest) {
+                furthest = run.maxX;
+                lossesHere = 1;
+            } else {
+                lossesHere++;
+            }
+            int keep = Math.max(0, (stalled ? run.gainTick : run.ticks) - REWIND_TICKS * (1 + (lossesHere - 1) % 4));
+            run = rebuild(level, seconds, mode, run.inputs.toString(), keep);
+            rewinds++;
+            player = new RandomPlayer(seed * 1_000_003L + rewinds);
         }
         write(args[6], run.inputs);
         if (args.length > 7) {
             write(args[7], run.csv);
         }
-        String down = player instanceof AStarPlayer ? " down_masked=" + ((AStarPlayer) player).downPresses : "";
-        System.out.println(run.summary() + down);
+        String extra = player instanceof AStarPlayer ? " down_masked=" + ((AStarPlayer) player).downPresses
+                : retries > 0 ? " rewinds=" + rewinds : "";
+        System.out.println(run.summary() + extra);
     }
+
+    /** A fresh run that has played the first `ticks` lines (at most) of `inputs`. */
+    static Run rebuild(String level, int seconds, int mode, String inputs, int ticks) {
+        Run run = new Run(newWorld(level, seconds, mode));
+        String[] lines = inputs.isEmpty() ? new String[0] : inputs.split("\n");
+        for (int i = 0; i < lines.length && i < ticks; i++) {
+            run.tick(parse(lines[i], i + 1));
+        }
+        return run;
+    }
+
+    /** How far back (in ticks) a random:SEED:RETRIES recording rewinds after its first loss at a place. */
+    static final int REWIND_TICKS = 40;
+
+    /** A random:SEED:RETRIES attempt that has got no further right for this many ticks has failed too. */
+    static final int STALL_TICKS = 300;
 
     public static void main(String[] args) throws Exception {
         if (args.length == 6 && args[0].equals("replay")) {
@@ -477,7 +549,7 @@ public class MarioTrace {
             record(args);
         } else {
             System.err.println("usage: MarioTrace replay LEVEL SECONDS MODE INPUTS OUT_CSV\n"
-                    + "       MarioTrace record LEVEL SECONDS MODE astar|random:SEED MAX_TICKS OUT_INPUTS [OUT_CSV]");
+                    + "       MarioTrace record LEVEL SECONDS MODE astar|random:SEED[:RETRIES] MAX_TICKS OUT_INPUTS [OUT_CSV]");
             System.exit(2);
         }
     }
