@@ -549,7 +549,7 @@ fn run_files(dir: &Path) -> Vec<(String, Vec<u8>)> {
 /// (faer's Cholesky factorisation split its sums by the thread count).
 #[test]
 fn kart_mario_and_the_human_demonstrator_are_byte_identical_at_1_2_and_3_threads() {
-    let runs: [(&str, Vec<&str>); 3] = [
+    let runs: [(&str, Vec<&str>); 4] = [
         (
             "kart",
             vec![
@@ -567,6 +567,11 @@ fn kart_mario_and_the_human_demonstrator_are_byte_identical_at_1_2_and_3_threads
             ],
         ),
         ("mario", [&["mario"][..], &SMALL_MARIO[..]].concat()),
+        // The Mario AI Framework's game.
+        (
+            "mario-framework",
+            [&["mario"][..], &SMALL_MARIO[..], &["--game", "framework"]].concat(),
+        ),
         // The human-like demonstrator: its noise is drawn per episode and decision, and its
         // reaction time reads the karts the state keeps.
         (

@@ -9,9 +9,14 @@ use anyhow::{Context, Result};
 use clap::Args;
 use learners::{LinearSvm, Solver, SvmParams};
 use platformer::draw;
+use platformer::framework::{FrameworkEnv, Map, Maps};
 use platformer::generator::TOP_DIFFICULTY;
+use platformer::marioai::LevelFormat;
 use platformer::planner::Planner;
-use platformer::task::{MarioState, MarioTask};
+use platformer::task::MarioTask;
+
+pub use super::mario_env::Game;
+use super::mario_env::{MarioEnv, MarioEpisode};
 use serde::{Deserialize, Serialize};
 
 use super::{Axis, Count, Flags, Frame, FramesReport, Parts, Protocol, Task};
@@ -113,6 +118,9 @@ pub struct MarioConfig {
     pub time_limit: u32,
     /// The player's power state when a stage starts.
     pub start_power: StartPower,
+    /// The game: ours, or the Mario AI Framework's (a configuration without it is from
+    /// before the framework's game: ours).
+    pub game: Game,
     pub seed: u64,
     /// A level file to play instead of generated stages.
     pub level: Option<PathBuf>,
@@ -155,6 +163,7 @@ impl Default for MarioConfig {
             diagnostic_stages: 8,
             time_limit: 60,
             start_power: StartPower::default(),
+            game: Game::default(),
             seed: 1,
             level: None,
             level_hash: None,
@@ -200,6 +209,10 @@ pub struct MarioFlags {
     /// The player's power state when a stage starts: small, big or fire.
     #[arg(long, value_enum)]
     pub start_power: Option<StartPower>,
+    /// The game: ours, or framework (the Mario AI Framework's, tick for tick; decisions of 7
+    /// ticks, the time limit on its timer).
+    #[arg(long, value_enum)]
+    pub game: Option<Game>,
     #[arg(long)]
     pub seed: Option<u64>,
     /// Play this level file in every episode instead of generated stages.
@@ -254,6 +267,7 @@ impl Flags<MarioConfig> for MarioFlags {
                 diagnostic_stages,
                 time_limit,
                 start_power,
+                game,
                 seed,
                 level_format,
                 svm_lambda,
@@ -284,7 +298,7 @@ impl Task for Mario {
     const TEST_EPISODES: &'static str = "test stages";
     type Config = MarioConfig;
     type Flags = MarioFlags;
-    type Env = MarioTask;
+    type Env = MarioEnv;
     type Expert = Planner;
     type Learner = LinearSvm;
 
@@ -347,50 +361,10 @@ impl Task for Mario {
     }
 
     fn build(c: &MarioConfig) -> Result<Parts<Mario>> {
-        let mut env = match &c.level {
-            None if c.levels.is_some() => {
-                let split = match &c.level_split {
-                    Some(split) => split.clone(),
-                    None => split_levels(c)?,
-                };
-                let read = |files: &[PathBuf]| -> Result<Vec<platformer::Level>> {
-                    files
-                        .iter()
-                        .map(|path| {
-                            Ok(platformer::marioai::load_level(
-                                path,
-                                c.level_format.format(),
-                            )?)
-                        })
-                        .collect()
-                };
-                if files_hash(&split)? != split.hash {
-                    anyhow::bail!(
-                        "a level file of the split recorded in the configuration has changed \
-                         since the run started (level_split.hash); start a new run"
-                    );
-                }
-                MarioTask::files(
-                    read(&split.train)?,
-                    read(&split.validation)?,
-                    read(&split.test)?,
-                )?
-            }
-            Some(path) => {
-                let bytes = imitation::files::read_pinned(path, c.level_hash.as_deref())
-                    .map_err(anyhow::Error::msg)?;
-                let text = String::from_utf8_lossy(&bytes);
-                let name = path.display().to_string();
-                MarioTask::fixed(platformer::marioai::parse_level(
-                    &text,
-                    &name,
-                    c.level_format.format(),
-                )?)?
-            }
-            None => MarioTask::generated(c.difficulty),
+        let env = match c.game {
+            Game::Ours => MarioEnv::Ours(our_env(c)?),
+            Game::Framework => MarioEnv::Framework(framework_env(c)?),
         };
-        env.set_time_limit(c.time_limit)?;
-        env.set_start_power(c.start_power.power());
         let expert = Planner {
             budget: c.planner_budget as usize,
             ..Planner::default()
@@ -442,8 +416,11 @@ impl Task for Mario {
 
     const EXPERT_NAME: &'static str = "the planner";
 
-    fn picture(_: &MarioTask, state: &MarioState) -> Result<Frame> {
-        let image = draw::draw(&state.stage, &state.game);
+    fn picture(_: &MarioEnv, state: &MarioEpisode) -> Result<Frame> {
+        let image = match state {
+            MarioEpisode::Ours(s) => draw::draw(&s.stage, &s.game),
+            MarioEpisode::Framework(s) => platformer::framework::draw::draw(&s.map, &s.play.world),
+        };
         Ok((image.width as u32, image.height as u32, image.pixels))
     }
 
@@ -452,39 +429,75 @@ impl Task for Mario {
     const STEP_STRIDE: u32 = 2;
 
     fn pictures_between(
-        _: &MarioTask,
-        state: &MarioState,
+        _: &MarioEnv,
+        state: &MarioEpisode,
         action: &imitation::Action,
     ) -> Result<Vec<Frame>> {
         let imitation::Action::Buttons(bits) = *action else {
             anyhow::bail!("the platformer takes button actions, not {action:?}");
         };
-        let mut game = state.game;
+        let buttons = platformer::Buttons::from_bits(bits);
         let mut pictures = Vec::new();
-        for step in 1..Self::STEPS_PER_DECISION {
-            game.step(&state.stage, platformer::Buttons::from_bits(bits));
-            if game.is_over() {
-                break;
+        let mut keep = |image: draw::Image| {
+            pictures.push((image.width as u32, image.height as u32, image.pixels));
+        };
+        match state {
+            MarioEpisode::Ours(s) => {
+                let mut game = s.game;
+                for step in 1..Self::STEPS_PER_DECISION {
+                    game.step(&s.stage, buttons);
+                    if game.is_over() {
+                        break;
+                    }
+                    if step % Self::STEP_STRIDE == 0 {
+                        keep(draw::draw(&s.stage, &game));
+                    }
+                }
             }
-            if step % Self::STEP_STRIDE == 0 {
-                let image = draw::draw(&state.stage, &game);
-                pictures.push((image.width as u32, image.height as u32, image.pixels));
+            MarioEpisode::Framework(s) => {
+                // 5 of the decision's 6 later ticks, so that a decision is 6 frames as ours
+                // and the GIF's 30 a second stays real time (7 ticks are 210 ms).
+                let mut world = s.play.world;
+                let keys = platformer::framework::keys(buttons);
+                for tick in 1..platformer::framework::TICKS_PER_DECISION {
+                    world.tick(&s.map, keys);
+                    if world.status != platformer::framework::Status::Running {
+                        break;
+                    }
+                    if tick != 3 {
+                        keep(platformer::framework::draw::draw(&s.map, &world));
+                    }
+                }
             }
         }
         Ok(pictures)
     }
 
-    fn frames_report(_: &MarioTask, state: &MarioState) -> FramesReport {
-        let stage = &state.stage;
-        FramesReport {
-            subject: stage.level.name.clone(),
-            verb: "played",
-            ending: format!(
-                ": {} at distance {:.0} of {:.0}",
-                state.game.outcome.name(),
-                state.game.distance(stage),
-                stage.length()
+    fn frames_report(_: &MarioEnv, state: &MarioEpisode) -> FramesReport {
+        let (subject, ending) = match state {
+            MarioEpisode::Ours(s) => (
+                s.stage.level.name.clone(),
+                format!(
+                    ": {} at distance {:.0} of {:.0}",
+                    s.game.outcome.name(),
+                    s.game.distance(&s.stage),
+                    s.stage.length()
+                ),
             ),
+            MarioEpisode::Framework(s) => (
+                s.map.name.clone(),
+                format!(
+                    ": {} at distance {:.0} of {:.0}",
+                    s.ending().unwrap_or("playing"),
+                    s.play.distance(&s.map),
+                    (s.map.exit_tile.0 * 16 - s.map.start_tile.0 * 16 - 8) as f32
+                ),
+            ),
+        };
+        FramesReport {
+            subject,
+            verb: "played",
+            ending,
         }
     }
 
@@ -512,6 +525,129 @@ impl Task for Mario {
             title: |y_label, _| format!("{y_label} of the returned policies by difficulty"),
         }
     }
+}
+
+/// The lab's platformer for `c`: generated stages, one level file or a split folder of them.
+fn our_env(c: &MarioConfig) -> Result<MarioTask> {
+    let mut env = match &c.level {
+        None if c.levels.is_some() => {
+            let split = match &c.level_split {
+                Some(split) => split.clone(),
+                None => split_levels(c)?,
+            };
+            let read = |files: &[PathBuf]| -> Result<Vec<platformer::Level>> {
+                files
+                    .iter()
+                    .map(|path| {
+                        Ok(platformer::marioai::load_level(
+                            path,
+                            c.level_format.format(),
+                        )?)
+                    })
+                    .collect()
+            };
+            if files_hash(&split)? != split.hash {
+                anyhow::bail!(
+                    "a level file of the split recorded in the configuration has changed \
+                     since the run started (level_split.hash); start a new run"
+                );
+            }
+            MarioTask::files(
+                read(&split.train)?,
+                read(&split.validation)?,
+                read(&split.test)?,
+            )?
+        }
+        Some(path) => {
+            let bytes = imitation::files::read_pinned(path, c.level_hash.as_deref())
+                .map_err(anyhow::Error::msg)?;
+            let text = String::from_utf8_lossy(&bytes);
+            let name = path.display().to_string();
+            MarioTask::fixed(platformer::marioai::parse_level(
+                &text,
+                &name,
+                c.level_format.format(),
+            )?)?
+        }
+        None => MarioTask::generated(c.difficulty),
+    };
+    env.set_time_limit(c.time_limit)?;
+    env.set_start_power(c.start_power.power());
+    Ok(env)
+}
+
+/// A level file's text in the framework's terms: the framework's format read as its parser
+/// reads it, ours converted to it.
+fn framework_map(text: &str, name: &str, format: Option<LevelFormat>) -> Result<Map> {
+    Ok(match format.unwrap_or_else(|| LevelFormat::detect(text)) {
+        LevelFormat::MarioAi => Map::parse(text, name)?,
+        LevelFormat::Ours => Map::from_level(&platformer::Level::parse(text, name)?)?,
+    })
+}
+
+/// The framework's game for `c`: the same stages or level files as ours.
+fn framework_env(c: &MarioConfig) -> Result<FrameworkEnv> {
+    use std::sync::Arc;
+    let maps = match &c.level {
+        None if c.levels.is_some() => {
+            let split = match &c.level_split {
+                Some(split) => split.clone(),
+                None => split_levels(c)?,
+            };
+            if files_hash(&split)? != split.hash {
+                anyhow::bail!(
+                    "a level file of the split recorded in the configuration has changed \
+                     since the run started (level_split.hash); start a new run"
+                );
+            }
+            let read = |files: &[PathBuf]| -> Result<Vec<Arc<Map>>> {
+                files
+                    .iter()
+                    .map(|path| {
+                        let name = path.display().to_string();
+                        let text = platformer::framework::read_text(
+                            path,
+                            &name,
+                            platformer::framework::MAX_LEVEL_BYTES,
+                        )?;
+                        Ok(Arc::new(framework_map(
+                            &text,
+                            &name,
+                            c.level_format.format(),
+                        )?))
+                    })
+                    .collect()
+            };
+            Maps::Files {
+                train: read(&split.train)?,
+                validation: read(&split.validation)?,
+                test: read(&split.test)?,
+            }
+        }
+        Some(path) => {
+            let bytes = imitation::files::read_pinned(path, c.level_hash.as_deref())
+                .map_err(anyhow::Error::msg)?;
+            let text = String::from_utf8_lossy(&bytes);
+            let name = path.display().to_string();
+            Maps::Fixed(Arc::new(framework_map(
+                &text,
+                &name,
+                c.level_format.format(),
+            )?))
+        }
+        None => Maps::Generated {
+            difficulty: c.difficulty,
+        },
+    };
+    Ok(FrameworkEnv {
+        maps,
+        seconds: c.time_limit as i32,
+        start_power: match c.start_power {
+            StartPower::Small => 0,
+            StartPower::Big => 1,
+            StartPower::Fire => 2,
+        },
+    })
 }
 
 /// Splits the level files of `c.levels` by a shuffle seeded by `c.seed`: a fifth (at least one

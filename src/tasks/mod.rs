@@ -10,6 +10,7 @@
 
 pub mod kart;
 pub mod mario;
+pub mod mario_env;
 pub mod registry;
 
 use std::fmt::Debug;

@@ -21,22 +21,22 @@ pub struct Image {
     pub pixels: Vec<u8>,
 }
 
-type Rgb = [u8; 3];
-const SKY: Rgb = [107, 140, 255];
-const GROUND: Rgb = [200, 76, 12];
-const GROUND_DARK: Rgb = [120, 40, 0];
-const BRICK: Rgb = [180, 60, 20];
-const QUESTION: Rgb = [252, 188, 60];
-const USED: Rgb = [150, 100, 60];
-const HARD: Rgb = [160, 110, 80];
-const PIPE: Rgb = [0, 168, 0];
-const PIPE_LIGHT: Rgb = [128, 208, 16];
-const CANNON: Rgb = [40, 40, 40];
-const COIN: Rgb = [252, 216, 0];
-const POLE: Rgb = [220, 220, 220];
-const FLAG: Rgb = [0, 200, 0];
-const BLACK: Rgb = [0, 0, 0];
-const WHITE: Rgb = [255, 255, 255];
+pub(crate) type Rgb = [u8; 3];
+pub(crate) const SKY: Rgb = [107, 140, 255];
+pub(crate) const GROUND: Rgb = [200, 76, 12];
+pub(crate) const GROUND_DARK: Rgb = [120, 40, 0];
+pub(crate) const BRICK: Rgb = [180, 60, 20];
+pub(crate) const QUESTION: Rgb = [252, 188, 60];
+pub(crate) const USED: Rgb = [150, 100, 60];
+pub(crate) const HARD: Rgb = [160, 110, 80];
+pub(crate) const PIPE: Rgb = [0, 168, 0];
+pub(crate) const PIPE_LIGHT: Rgb = [128, 208, 16];
+pub(crate) const CANNON: Rgb = [40, 40, 40];
+pub(crate) const COIN: Rgb = [252, 216, 0];
+pub(crate) const POLE: Rgb = [220, 220, 220];
+pub(crate) const FLAG: Rgb = [0, 200, 0];
+pub(crate) const BLACK: Rgb = [0, 0, 0];
+pub(crate) const WHITE: Rgb = [255, 255, 255];
 
 impl Image {
     /// An image of `width` x `height` filled with `fill`.

@@ -7,6 +7,7 @@
 //! changed tiles as bits) over a read-only [`Map`], so a planner can branch it cheaply.
 //! What the framework draws and does not play (effects, animation frames, events) is left out.
 
+pub mod draw;
 mod env;
 mod map;
 pub mod observe;

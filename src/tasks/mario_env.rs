@@ -1,0 +1,123 @@
+//! The two Mario games behind the `mario` task: the lab's platformer (`platformer::task`) or
+//! the Mario AI Framework's game (`platformer::framework`), chosen by the run's `game` setting;
+//! both with the paper's 27,152 features, 4 buttons at 5 Hz, the planner as expert and the
+//! distance as metric.
+
+use imitation::{
+    Action, ActionSpace, Env, EpisodeMetric, EpisodeSpec, Expert, FeatureSpace, Features, Progress,
+    Split,
+};
+use platformer::framework::{FrameworkEnv, FrameworkState};
+use platformer::planner::Planner;
+use platformer::task::{MarioState, MarioTask};
+
+/// Which game the `mario` task plays.
+#[derive(
+    Clone,
+    Copy,
+    Debug,
+    Default,
+    PartialEq,
+    Eq,
+    serde::Serialize,
+    serde::Deserialize,
+    clap::ValueEnum,
+)]
+#[serde(rename_all = "lowercase")]
+pub enum Game {
+    /// The lab's own platformer (60 steps a second; README "Platformer").
+    #[default]
+    Ours,
+    /// The Mario AI Framework's game, tick for tick (docs/framework-mario.md).
+    Framework,
+}
+
+/// The `mario` task's env: one of the two games.
+pub enum MarioEnv {
+    /// The lab's platformer.
+    Ours(MarioTask),
+    /// The framework's game.
+    Framework(FrameworkEnv),
+}
+
+/// An episode of either game.
+// Both states are a few kilobytes (ours 4.7, the framework's 6): boxing one only moves the
+// size lint to the other.
+#[allow(clippy::large_enum_variant)]
+#[derive(Clone, Debug)]
+pub enum MarioEpisode {
+    /// On the lab's platformer.
+    Ours(MarioState),
+    /// On the framework's game.
+    Framework(FrameworkState),
+}
+
+/// Calls `$body` with the env (and the episode) of whichever game, as `$e` (and `$s`).
+macro_rules! either {
+    ($env:expr, $e:ident => $body:expr) => {
+        match $env {
+            MarioEnv::Ours($e) => $body,
+            MarioEnv::Framework($e) => $body,
+        }
+    };
+    ($env:expr, $state:expr, $e:ident, $s:ident => $body:expr) => {
+        match ($env, $state) {
+            (MarioEnv::Ours($e), MarioEpisode::Ours($s)) => $body,
+            (MarioEnv::Framework($e), MarioEpisode::Framework($s)) => $body,
+            _ => unreachable!("an episode of the other game"),
+        }
+    };
+}
+
+impl Env for MarioEnv {
+    type State = MarioEpisode;
+
+    fn feature_space(&self) -> FeatureSpace {
+        either!(self, e => e.feature_space())
+    }
+
+    fn action_space(&self) -> ActionSpace {
+        either!(self, e => e.action_space())
+    }
+
+    fn metric_name(&self) -> &'static str {
+        either!(self, e => e.metric_name())
+    }
+
+    fn higher_is_better(&self) -> bool {
+        either!(self, e => e.higher_is_better())
+    }
+
+    fn split_size(&self, split: Split) -> Option<usize> {
+        either!(self, e => e.split_size(split))
+    }
+
+    fn reset(&self, episode: &EpisodeSpec) -> MarioEpisode {
+        match self {
+            MarioEnv::Ours(e) => MarioEpisode::Ours(e.reset(episode)),
+            MarioEnv::Framework(e) => MarioEpisode::Framework(e.reset(episode)),
+        }
+    }
+
+    fn observe(&self, state: &MarioEpisode, features: &mut Features) {
+        either!(self, state, e, s => e.observe(s, features))
+    }
+
+    fn step(&self, state: &mut MarioEpisode, action: Action) -> Progress {
+        either!(self, state, e, s => e.step(s, action))
+    }
+
+    fn metric(&self, state: &MarioEpisode) -> EpisodeMetric {
+        either!(self, state, e, s => e.metric(s))
+    }
+
+    fn outcome(&self, state: &MarioEpisode) -> Option<&'static str> {
+        either!(self, state, e, s => e.outcome(s))
+    }
+}
+
+impl Expert<MarioEnv> for Planner {
+    fn act(&self, env: &MarioEnv, state: &MarioEpisode, rng: &mut imitation::seed::Rng) -> Action {
+        either!(env, state, e, s => self.act(e, s, rng))
+    }
+}
