@@ -129,7 +129,7 @@ fn a_written_stage_read_back_plays_identically() {
             } else {
                 assert_eq!(text, framework_text(&generated));
             }
-            let read = Map::load(&file).unwrap();
+            let read = Map::load(&file, None).unwrap();
             assert_eq!(
                 replay(&read, 2, 200, &keys),
                 played,

@@ -214,7 +214,7 @@ fn framework_bench(args: &FrameworkBenchArgs) -> Result<()> {
     let files = astar_games(args)?;
     let mut games: Vec<(Map, Vec<Keys>)> = Vec::new();
     for (level, inputs) in &files {
-        let map = Map::load(level)?;
+        let map = Map::load(level, None)?;
         let name = inputs.display().to_string();
         let keys = parse_inputs(&std::fs::read_to_string(inputs)?, &name)?;
         games.push((map, keys));

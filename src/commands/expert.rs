@@ -197,47 +197,18 @@ fn mario(args: &MarioExpertArgs) -> Result<()> {
         budget: args.budget as usize,
         ..Planner::default()
     };
-    let jobs: Vec<Job> = match level_files(args)? {
-        Some((root, files)) => {
-            let mut jobs = Vec::new();
-            let mut unreadable = Vec::new();
-            for path in files {
-                let relative = path.strip_prefix(&root).unwrap_or(&path).to_path_buf();
-                let group = relative
-                    .parent()
-                    .map(|p| p.display().to_string())
-                    .filter(|p| !p.is_empty())
-                    .unwrap_or_else(|| ".".into());
-                match load_level(&path, args.level_format.format()).and_then(|mut level| {
-                    if let Some(t) = args.time_limit {
-                        level.time_limit = t;
-                    }
-                    Stage::new(level)
-                }) {
-                    Ok(stage) => {
-                        jobs.push((stage, args.seed, 0, group, relative.display().to_string()))
-                    }
-                    Err(e) => unreadable.push(e.to_string()),
-                }
+    let jobs: Vec<Job> = match load_files(args, |path| {
+        load_level(path, args.level_format.format()).and_then(|mut level| {
+            if let Some(t) = args.time_limit {
+                level.time_limit = t;
             }
-            if !unreadable.is_empty() {
-                for e in unreadable.iter().take(20) {
-                    eprintln!("{e}");
-                }
-                if !args.skip_unreadable {
-                    anyhow::bail!(
-                        "{} level files cannot be read (the first above); give \
-                         --skip-unreadable to play the others",
-                        unreadable.len()
-                    );
-                }
-                eprintln!("left out {} unreadable level files", unreadable.len());
-            }
-            if jobs.is_empty() {
-                anyhow::bail!("no level files to play");
-            }
-            jobs
-        }
+            Stage::new(level)
+        })
+    })? {
+        Some(files) => files
+            .into_iter()
+            .map(|(stage, group, level)| (stage, args.seed, 0, group, level))
+            .collect(),
         None => {
             let mut jobs = Vec::new();
             for &d in &args.difficulty.0 {
@@ -266,39 +237,11 @@ fn mario_framework(args: &MarioExpertArgs) -> Result<()> {
         ..Planner::default()
     };
     let mut jobs: Vec<FrameworkJob> = Vec::new();
-    match level_files(args)? {
-        Some((root, files)) => {
-            let mut unreadable = Vec::new();
-            for path in files {
-                let relative = path.strip_prefix(&root).unwrap_or(&path).to_path_buf();
-                let group = relative
-                    .parent()
-                    .map(|p| p.display().to_string())
-                    .filter(|p| !p.is_empty())
-                    .unwrap_or_else(|| ".".into());
-                match Map::load(&path) {
-                    Ok(map) => jobs.push((
-                        map,
-                        args.seed,
-                        0,
-                        group,
-                        relative.display().to_string(),
-                        args.time_limit.unwrap_or(60),
-                    )),
-                    Err(e) => unreadable.push(e.to_string()),
-                }
-            }
-            if !unreadable.is_empty() {
-                for e in unreadable.iter().take(20) {
-                    eprintln!("{e}");
-                }
-                if !args.skip_unreadable {
-                    anyhow::bail!(
-                        "{} level files cannot be read (the first above); give \
-                         --skip-unreadable to play the others",
-                        unreadable.len()
-                    );
-                }
+    match load_files(args, |path| Map::load(path, args.level_format.format()))? {
+        Some(files) => {
+            for (map, group, level) in files {
+                let seconds = args.time_limit.unwrap_or(60);
+                jobs.push((map, args.seed, 0, group, level, seconds));
             }
         }
         None => {
@@ -319,9 +262,6 @@ fn mario_framework(args: &MarioExpertArgs) -> Result<()> {
                 }
             }
         }
-    }
-    if jobs.is_empty() {
-        anyhow::bail!("no level files to play");
     }
     create_out_dir(&args.out)?;
     let played: Vec<Played> = jobs
@@ -410,6 +350,48 @@ fn report(args: &MarioExpertArgs, played: &[Played]) -> Result<()> {
         path.display()
     );
     Ok(())
+}
+
+/// The level files the flags name, each read by `load`, with its group (its folder) and its
+/// name relative to the folder given; `None` for generated stages. Unreadable files are named
+/// on stderr and refused, unless `--skip-unreadable` leaves them out.
+fn load_files<J>(
+    args: &MarioExpertArgs,
+    load: impl Fn(&std::path::Path) -> Result<J, platformer::LevelError>,
+) -> Result<Option<Vec<(J, String, String)>>> {
+    let Some((root, files)) = level_files(args)? else {
+        return Ok(None);
+    };
+    let (mut loaded, mut unreadable) = (Vec::new(), Vec::new());
+    for path in files {
+        let relative = path.strip_prefix(&root).unwrap_or(&path).to_path_buf();
+        let group = relative
+            .parent()
+            .map(|p| p.display().to_string())
+            .filter(|p| !p.is_empty())
+            .unwrap_or_else(|| ".".into());
+        match load(&path) {
+            Ok(job) => loaded.push((job, group, relative.display().to_string())),
+            Err(e) => unreadable.push(e.to_string()),
+        }
+    }
+    if !unreadable.is_empty() {
+        for e in unreadable.iter().take(20) {
+            eprintln!("{e}");
+        }
+        if !args.skip_unreadable {
+            anyhow::bail!(
+                "{} level files cannot be read (the first above); give \
+                 --skip-unreadable to play the others",
+                unreadable.len()
+            );
+        }
+        eprintln!("left out {} unreadable level files", unreadable.len());
+    }
+    if loaded.is_empty() {
+        anyhow::bail!("no level files to play");
+    }
+    Ok(Some(loaded))
 }
 
 /// The level files the flags name, sorted, with the folder their names are relative to;

@@ -51,7 +51,7 @@ const MAX_INPUTS_BYTES: u64 = 10 << 20;
 /// Runs `replay`.
 pub fn run(command: &ReplayCommand) -> Result<()> {
     let ReplayGame::Mario(args) = &command.game;
-    let map = Map::load(&args.level)?;
+    let map = Map::load(&args.level, None)?;
     let name = args.inputs.display().to_string();
     let inputs = parse_inputs(&read_text(&args.inputs, &name, MAX_INPUTS_BYTES)?, &name)?;
     let power = match args.start_power {

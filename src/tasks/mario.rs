@@ -11,7 +11,6 @@ use learners::{LinearSvm, Solver, SvmParams};
 use platformer::draw;
 use platformer::framework::{FrameworkEnv, Map, Maps};
 use platformer::generator::TOP_DIFFICULTY;
-use platformer::marioai::LevelFormat;
 use platformer::planner::Planner;
 use platformer::task::MarioTask;
 
@@ -576,15 +575,6 @@ fn our_env(c: &MarioConfig) -> Result<MarioTask> {
     Ok(env)
 }
 
-/// A level file's text in the framework's terms: the framework's format read as its parser
-/// reads it, ours converted to it.
-fn framework_map(text: &str, name: &str, format: Option<LevelFormat>) -> Result<Map> {
-    Ok(match format.unwrap_or_else(|| LevelFormat::detect(text)) {
-        LevelFormat::MarioAi => Map::parse(text, name)?,
-        LevelFormat::Ours => Map::from_level(&platformer::Level::parse(text, name)?)?,
-    })
-}
-
 /// The framework's game for `c`: the same stages or level files as ours.
 fn framework_env(c: &MarioConfig) -> Result<FrameworkEnv> {
     use std::sync::Arc;
@@ -603,19 +593,7 @@ fn framework_env(c: &MarioConfig) -> Result<FrameworkEnv> {
             let read = |files: &[PathBuf]| -> Result<Vec<Arc<Map>>> {
                 files
                     .iter()
-                    .map(|path| {
-                        let name = path.display().to_string();
-                        let text = platformer::framework::read_text(
-                            path,
-                            &name,
-                            platformer::framework::MAX_LEVEL_BYTES,
-                        )?;
-                        Ok(Arc::new(framework_map(
-                            &text,
-                            &name,
-                            c.level_format.format(),
-                        )?))
-                    })
+                    .map(|path| Ok(Arc::new(Map::load(path, c.level_format.format())?)))
                     .collect()
             };
             Maps::Files {
@@ -629,7 +607,7 @@ fn framework_env(c: &MarioConfig) -> Result<FrameworkEnv> {
                 .map_err(anyhow::Error::msg)?;
             let text = String::from_utf8_lossy(&bytes);
             let name = path.display().to_string();
-            Maps::Fixed(Arc::new(framework_map(
+            Maps::Fixed(Arc::new(Map::parse_as(
                 &text,
                 &name,
                 c.level_format.format(),

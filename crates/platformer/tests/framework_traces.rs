@@ -79,7 +79,7 @@ fn every_reference_trace_matches_tick_for_tick() {
             "fire" => 2,
             other => panic!("{name}: unknown start `{other}`"),
         };
-        let map = Map::load(&level_of(parts[0])).expect("level");
+        let map = Map::load(&level_of(parts[0]), None).expect("level");
         let keys = parse_inputs(&std::fs::read_to_string(path).unwrap(), &name).expect("inputs");
         let csv = path.with_extension("csv");
         let theirs = parse_trace(&std::fs::read_to_string(&csv).unwrap(), &name).expect("trace");

@@ -134,9 +134,11 @@ pub struct Map {
     /// Per cell, packed for the game's hot path: the tile id (bits 0-7), its change bit (bits
     /// 8-23, `0xffff` for none) and what it becomes once changed (bits 24-31).
     packed: Vec<u32>,
-    /// Per column, what the camera's scan finds there, by row: templates and cannons (the only
-    /// cells where the scan does anything).
-    scan_events: Vec<Vec<ScanEvent>>,
+    /// What the camera's scan finds, column by column and by row within a column: templates
+    /// and cannons (the only cells where the scan does anything); column `x`'s are
+    /// `scan_events[scan_start[x]..scan_start[x + 1]]`.
+    scan_events: Vec<ScanEvent>,
+    scan_start: Vec<u32>,
     /// The start tile (the framework's `marioTileX`, `marioTileY`).
     pub start_tile: (i32, i32),
     /// The exit tile (`exitTileX`, `exitTileY`): reaching past its left edge wins.
@@ -428,24 +430,24 @@ impl Map {
                 u32::from(t) | u32::from(bit) << 8 | u32::from(changed_tile(t).unwrap_or(0)) << 24
             })
             .collect();
-        let scan_events = (0..width)
-            .map(|x| {
-                (0..height)
-                    .filter_map(|y| {
-                        let template = match template_at[cell(x, y)] {
-                            u16::MAX => None,
-                            i => Some((i, templates[i as usize].2)),
-                        };
-                        let cannon = tile_features(tiles[cell(x, y)]) & feature::SPAWNER != 0;
-                        (template.is_some() || cannon).then_some(ScanEvent {
-                            y: y as i32,
-                            template,
-                            cannon,
-                        })
-                    })
-                    .collect()
-            })
-            .collect();
+        let (mut scan_events, mut scan_start) = (Vec::new(), vec![0u32]);
+        for x in 0..width {
+            for y in 0..height {
+                let template = match template_at[cell(x, y)] {
+                    u16::MAX => None,
+                    i => Some((i, templates[i as usize].2)),
+                };
+                let cannon = tile_features(tiles[cell(x, y)]) & feature::SPAWNER != 0;
+                if template.is_some() || cannon {
+                    scan_events.push(ScanEvent {
+                        y: y as i32,
+                        template,
+                        cannon,
+                    });
+                }
+            }
+            scan_start.push(scan_events.len() as u32);
+        }
         let name = std::path::Path::new(source_name).file_stem().map_or_else(
             || source_name.to_string(),
             |s| s.to_string_lossy().into_owned(),
@@ -459,6 +461,7 @@ impl Map {
             packed,
             changeable_at,
             scan_events,
+            scan_start,
             start_tile,
             exit_tile,
         })
@@ -470,13 +473,26 @@ impl Map {
         Map::parse(&framework_text(level), &level.name)
     }
 
-    /// Reads a level file in either format (ours, by its header line, or the framework's).
-    pub fn load(path: &std::path::Path) -> Result<Map, LevelError> {
+    /// Reads a level file in `format` (`None`: told apart by our header line): the
+    /// framework's read as its parser reads it, ours converted to it.
+    pub fn load(
+        path: &std::path::Path,
+        format: Option<crate::marioai::LevelFormat>,
+    ) -> Result<Map, LevelError> {
         let name = path.display().to_string();
-        let text = read_text(path, &name, MAX_LEVEL_BYTES)?;
-        match crate::marioai::LevelFormat::detect(&text) {
-            crate::marioai::LevelFormat::Ours => Map::from_level(&Level::parse(&text, &name)?),
-            crate::marioai::LevelFormat::MarioAi => Map::parse(&text, &name),
+        Map::parse_as(&read_text(path, &name, MAX_LEVEL_BYTES)?, &name, format)
+    }
+
+    /// A level's text in `format` (`None`: told apart by our header line).
+    pub fn parse_as(
+        text: &str,
+        source_name: &str,
+        format: Option<crate::marioai::LevelFormat>,
+    ) -> Result<Map, LevelError> {
+        use crate::marioai::LevelFormat;
+        match format.unwrap_or_else(|| LevelFormat::detect(text)) {
+            LevelFormat::Ours => Map::from_level(&Level::parse(text, source_name)?),
+            LevelFormat::MarioAi => Map::parse(text, source_name),
         }
     }
 
@@ -543,10 +559,9 @@ impl Map {
     #[inline]
     pub(crate) fn scan_events(&self, x: i32) -> (&[ScanEvent], bool) {
         let inside = (0..self.width).contains(&x);
-        (
-            &self.scan_events[x.clamp(0, self.width - 1) as usize],
-            inside,
-        )
+        let column = x.clamp(0, self.width - 1) as usize;
+        let (from, to) = (self.scan_start[column], self.scan_start[column + 1]);
+        (&self.scan_events[from as usize..to as usize], inside)
     }
 
     /// The enemies' templates: tile x, tile y, kind, in column order.

@@ -165,7 +165,7 @@ impl World {
     }
 
     /// `MarioLevel.isBlocking`.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn level_blocks(&self, map: &Map, x: i32, y: i32, _xa: f32, ya: f32) -> bool {
         let f = features(self.block(map, x, y));
         f & feature::BLOCK_ALL != 0
@@ -308,6 +308,10 @@ impl World {
         // Only templates and cannons do anything, so only their cells are visited, in the
         // framework's order (column by column, top to bottom).
         for x in x0..=x1 {
+            let (events, inside) = map.scan_events(x);
+            if events.is_empty() {
+                continue;
+            }
             let centre = (x * TILE_PX + 8) as f32;
             let mut dir = 0;
             if centre > self.mario.x + 16.0 {
@@ -316,7 +320,6 @@ impl World {
             if centre < self.mario.x - 16.0 {
                 dir = 1;
             }
-            let (events, inside) = map.scan_events(x);
             for event in events {
                 let y = event.y;
                 if y < y0 || y > y1 {
