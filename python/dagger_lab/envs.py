@@ -26,6 +26,13 @@ def _check_int(name: str, value: Any) -> int:
     return int(value)
 
 
+def _check_game(value: Any) -> str:
+    # The type only: the Rust core checks the name and raises ValueError naming the argument.
+    if not isinstance(value, str):
+        raise ValueError(f"game must be 'ours' or 'framework', got {value!r}")
+    return value
+
+
 def _check_start_power(value: Any) -> str:
     # The type only, as _check_int: the Rust core checks the name against the game's power
     # states and raises ValueError naming the argument.
@@ -42,7 +49,10 @@ class PlatformerEnv(gym.Env):
     out truncates the episode), ``start_power`` (the player's power state when a stage starts:
     ``"small"``, ``"big"`` or ``"fire"``, the default, as the lab's ``mario --start-power``), ``observation`` (``"multibinary"``: the 27,152 binary features
     as a dense 0/1 vector; ``"sparse"``: the indices of the features that are set),
-    ``planner_budget`` (the expert's children per decision) and ``render_mode``.
+    ``planner_budget`` (the expert's children per decision), ``game`` (``"ours"``, the lab's
+    platformer, the default, or ``"framework"``: the Mario AI Framework's game, tick for tick,
+    decisions of 7 of its ticks, the time limit on its timer, distances in its pixels) and
+    ``render_mode``.
 
     Action: ``MultiBinary(4)``, held for one decision (5 a second): left, right, jump, speed.
     Reward: the distance gained. Terminated when the player wins or dies; truncated when time
@@ -60,6 +70,7 @@ class PlatformerEnv(gym.Env):
         planner_budget: int = 6000,
         render_mode: Optional[str] = None,
         start_power: str = "fire",
+        game: str = "ours",
     ):
         if observation not in ("multibinary", "sparse"):
             raise ValueError(f"observation must be 'multibinary' or 'sparse', got {observation!r}")
@@ -72,6 +83,7 @@ class PlatformerEnv(gym.Env):
             time_limit=_check_int("time_limit", time_limit),
             planner_budget=_check_int("planner_budget", planner_budget),
             start_power=_check_start_power(start_power),
+            game=_check_game(game),
         )
         self._sparse = observation == "sparse"
         n = _core.Platformer.FEATURES

@@ -18,7 +18,7 @@ import numpy as np
 from gymnasium import spaces
 
 from dagger_lab import _core
-from dagger_lab.envs import _check_start_power
+from dagger_lab.envs import _check_game, _check_start_power
 
 
 class PlatformerVec:
@@ -31,6 +31,7 @@ class PlatformerVec:
         level: Optional[str | os.PathLike] = None,
         time_limit: int = 60,
         start_power: str = "fire",
+        game: str = "ours",
     ):
         for name, value in (("n", n), ("difficulty", difficulty), ("time_limit", time_limit)):
             if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
@@ -41,6 +42,7 @@ class PlatformerVec:
             level=None if level is None else os.fspath(level),
             time_limit=int(time_limit),
             start_power=_check_start_power(start_power),
+            game=_check_game(game),
         )
         self.num_envs = int(n)
         features = _core.Platformer.FEATURES

@@ -12,9 +12,11 @@ use numpy::{
     PyArray1, PyArray3, PyArrayMethods, PyReadonlyArray2, PyReadwriteArray1, PyReadwriteArray2,
     PyUntypedArrayMethods,
 };
+use platformer::framework::{FrameworkEnv, Map, Maps};
+use platformer::games::{MarioEnv, MarioEpisode};
 use platformer::generator::TOP_DIFFICULTY;
 use platformer::planner::Planner;
-use platformer::task::{MarioState, MarioTask};
+use platformer::task::MarioTask;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use rayon::prelude::*;
@@ -46,13 +48,18 @@ fn episode(seed: u64, split: Split) -> EpisodeSpec {
 /// lab's `mario` experiment's default.
 const START_POWER: &str = "fire";
 
-/// A platformer task from the keyword arguments of `Platformer-v0`.
+/// The game played unless `game` says otherwise: the lab's `mario` experiment's default.
+const GAME: &str = "ours";
+
+/// A platformer task from the keyword arguments of `Platformer-v0`: `game` is `"ours"` (the
+/// lab's platformer) or `"framework"` (the Mario AI Framework's game).
 fn platformer_task(
     difficulty: i64,
     level: Option<PathBuf>,
     time_limit: i64,
     start_power: &str,
-) -> PyResult<MarioTask> {
+    game: &str,
+) -> PyResult<MarioEnv> {
     let difficulty = in_range("difficulty", difficulty, 0, i64::from(TOP_DIFFICULTY))?;
     let time_limit = in_range("time_limit", time_limit, 1, 999)?;
     let Some(start_power) = platformer::Power::ALL
@@ -68,6 +75,30 @@ fn platformer_task(
             names.join(", ")
         )));
     };
+    if game == "framework" {
+        let maps = match level {
+            Some(path) => Maps::Fixed(std::sync::Arc::new(
+                Map::load(&path, None).map_err(|e| PyValueError::new_err(format!("level: {e}")))?,
+            )),
+            None => Maps::Generated {
+                difficulty: difficulty as u32,
+            },
+        };
+        return Ok(MarioEnv::Framework(FrameworkEnv {
+            maps,
+            seconds: time_limit as i32,
+            start_power: match start_power {
+                platformer::Power::Small => 0,
+                platformer::Power::Big => 1,
+                platformer::Power::Fire => 2,
+            },
+        }));
+    }
+    if game != "ours" {
+        return Err(PyValueError::new_err(format!(
+            "game must be 'ours' or 'framework', got {game:?}"
+        )));
+    }
     let mut task = match level {
         Some(path) => {
             let text = std::fs::read_to_string(&path).map_err(|e| {
@@ -82,7 +113,7 @@ fn platformer_task(
     task.set_time_limit(time_limit as u32)
         .map_err(|e| PyValueError::new_err(format!("time_limit: {e}")))?;
     task.set_start_power(start_power);
-    Ok(task)
+    Ok(MarioEnv::Ours(task))
 }
 
 fn planner(budget: i64) -> PyResult<Planner> {
@@ -95,7 +126,7 @@ fn planner(budget: i64) -> PyResult<Planner> {
 /// How an episode of the platformer stands after a decision: the distance gained (the
 /// reward), whether it ended by the game's rules (won, died: terminated) or by its clock
 /// (timed out: truncated).
-fn platformer_step(task: &MarioTask, state: &mut MarioState, bits: u32) -> (f64, bool, bool) {
+fn platformer_step(task: &MarioEnv, state: &mut MarioEpisode, bits: u32) -> (f64, bool, bool) {
     let before = task.metric(state).value;
     let progress = task.step(state, Action::Buttons(bits & 0b1111));
     let reward = task.metric(state).value - before;
@@ -109,7 +140,7 @@ fn platformer_step(task: &MarioTask, state: &mut MarioState, bits: u32) -> (f64,
 }
 
 /// The platformer's sparse features of `state`: the indices of the features that are set.
-fn indices(task: &MarioTask, state: &MarioState) -> Vec<u32> {
+fn indices(task: &MarioEnv, state: &MarioEpisode) -> Vec<u32> {
     let mut features = task.feature_space().buffer();
     task.observe(state, &mut features);
     match features {
@@ -122,13 +153,13 @@ fn indices(task: &MarioTask, state: &MarioState) -> Vec<u32> {
 /// 5 Hz, distance travelled; the planner as expert.
 #[pyclass(module = "dagger_lab._core")]
 struct Platformer {
-    task: MarioTask,
+    task: MarioEnv,
     planner: Planner,
-    state: Option<MarioState>,
+    state: Option<MarioEpisode>,
 }
 
 impl Platformer {
-    fn state(&self) -> PyResult<&MarioState> {
+    fn state(&self) -> PyResult<&MarioEpisode> {
         self.state
             .as_ref()
             .ok_or_else(|| PyRuntimeError::new_err("call reset() before using the episode"))
@@ -142,16 +173,17 @@ impl Platformer {
     const FEATURES: usize = platformer::features::DIM;
 
     #[new]
-    #[pyo3(signature = (difficulty = 1, level = None, time_limit = 60, planner_budget = 6000, start_power = START_POWER))]
+    #[pyo3(signature = (difficulty = 1, level = None, time_limit = 60, planner_budget = 6000, start_power = START_POWER, game = GAME))]
     fn new(
         difficulty: i64,
         level: Option<PathBuf>,
         time_limit: i64,
         planner_budget: i64,
         start_power: &str,
+        game: &str,
     ) -> PyResult<Self> {
         Ok(Platformer {
-            task: platformer_task(difficulty, level, time_limit, start_power)?,
+            task: platformer_task(difficulty, level, time_limit, start_power, game)?,
             planner: planner(planner_budget)?,
             state: None,
         })
@@ -192,7 +224,7 @@ impl Platformer {
     /// The screen with its HUD, as an RGB array (height, width, 3).
     fn render<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<u8>>> {
         let state = self.state()?;
-        let image = platformer::draw::draw(&state.stage, &state.game);
+        let image = state.draw();
         let (h, w) = (image.height, image.width);
         PyArray1::from_vec(py, rgb_of_rgba(&image.pixels)).reshape([h, w, 3])
     }
@@ -212,7 +244,7 @@ impl Platformer {
     /// The stage's length (its distance when won).
     #[getter]
     fn stage_length(&self) -> PyResult<f64> {
-        Ok(f64::from(self.state()?.stage.length()))
+        Ok(f64::from(self.state()?.stage_length()))
     }
 }
 
@@ -225,15 +257,15 @@ const GAMES_PER_THREAD: usize = 4;
 /// the threads.
 #[pyclass(module = "dagger_lab._core")]
 struct PlatformerVec {
-    task: MarioTask,
+    task: MarioEnv,
     /// Each game and the episodes it has started.
-    games: Vec<(MarioState, u64)>,
+    games: Vec<(MarioEpisode, u64)>,
     seed: u64,
 }
 
 impl PlatformerVec {
     /// The first state of game `k`'s episode `episode`.
-    fn start(task: &MarioTask, seed: u64, n: usize, k: usize, episode: u64) -> MarioState {
+    fn start(task: &MarioEnv, seed: u64, n: usize, k: usize, episode: u64) -> MarioEpisode {
         let seed = seed
             .wrapping_add(k as u64)
             .wrapping_add(episode.wrapping_mul(n as u64));
@@ -244,16 +276,17 @@ impl PlatformerVec {
 #[pymethods]
 impl PlatformerVec {
     #[new]
-    #[pyo3(signature = (n, difficulty = 1, level = None, time_limit = 60, start_power = START_POWER))]
+    #[pyo3(signature = (n, difficulty = 1, level = None, time_limit = 60, start_power = START_POWER, game = GAME))]
     fn new(
         n: i64,
         difficulty: i64,
         level: Option<PathBuf>,
         time_limit: i64,
         start_power: &str,
+        game: &str,
     ) -> PyResult<Self> {
         let n = in_range("n", n, 1, 4096)? as usize;
-        let task = platformer_task(difficulty, level, time_limit, start_power)?;
+        let task = platformer_task(difficulty, level, time_limit, start_power, game)?;
         let games = (0..n)
             .map(|k| (PlatformerVec::start(&task, 0, n, k, 0), 1))
             .collect();
@@ -395,7 +428,7 @@ fn dense_rows<'a>(array: &'a mut PyReadwriteArray2<'_, u8>, n: usize) -> PyResul
 }
 
 /// Writes `state`'s features into `row` as 0s and 1s.
-fn write_dense(task: &MarioTask, state: &MarioState, row: &mut [u8]) {
+fn write_dense(task: &MarioEnv, state: &MarioEpisode, row: &mut [u8]) {
     row.fill(0);
     for i in indices(task, state) {
         row[i as usize] = 1;

@@ -80,6 +80,25 @@ def test_the_planner_wins_a_generated_stage_at_difficulty_1():
     assert terminated and not truncated
 
 
+def test_the_framework_s_game_passes_the_checker_and_the_planner_wins_on_it():
+    env = gym.make("dagger_lab/Platformer-v0", game="framework", render_mode="rgb_array")
+    check_env(env.unwrapped, skip_render_check=False)
+    random_buttons = lambda env: env.action_space.sample()
+    env.action_space.seed(3)
+    first = play(env, 4, 40, random_buttons)
+    env.action_space.seed(3)
+    same(first, play(env, 4, 40, random_buttons))
+    env.reset(seed=11)
+    for _ in range(400):
+        _, _, terminated, truncated, info = env.step(env.unwrapped.expert_action())
+        if terminated or truncated:
+            break
+    assert info["outcome"] == "win", info
+    assert info["distance"] == env.unwrapped._game.stage_length
+    vector = PlatformerVec(3, game="framework")
+    assert vector.reset(seed=2)[0].shape == (3, 27_152)
+
+
 def test_pure_pursuit_drives_a_clean_lap():
     env = gym.make("dagger_lab/Kart-v0", track="oval")
     env.reset(seed=1)
@@ -103,6 +122,8 @@ def test_pure_pursuit_drives_a_clean_lap():
         ({"planner_budget": 1}, "planner_budget"),
         ({"level": "/no/such/level.txt"}, "level"),
         ({"render_mode": "rgb"}, "render_mode"),
+        ({"game": "nes"}, "game"),
+        ({"game": 1}, "game"),
     ],
 )
 def test_bad_platformer_kwargs_raise_value_error_naming_the_argument(kwargs, argument):

@@ -172,7 +172,6 @@ fn play_framework(
         Status::Lose => (Outcome::Death, "hurt"),
         Status::Running => (Outcome::Playing, "playing"),
     };
-    let start_x = (map.start_tile.0 * 16 + 8) as f32;
     Played {
         group,
         level,
@@ -181,7 +180,7 @@ fn play_framework(
         difficulty,
         outcome,
         distance: game.distance(&map),
-        length: (map.exit_tile.0 * 16) as f32 - start_x,
+        length: map.length(),
         frames: game.ticks,
         game_seconds: f64::from(game.ticks) * f64::from(platformer::framework::TICK_MS) / 1e3,
         decision_ms,

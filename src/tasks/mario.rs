@@ -14,8 +14,18 @@ use platformer::generator::TOP_DIFFICULTY;
 use platformer::planner::Planner;
 use platformer::task::MarioTask;
 
-pub use super::mario_env::Game;
-use super::mario_env::{MarioEnv, MarioEpisode};
+use platformer::games::{MarioEnv, MarioEpisode};
+
+/// Which game the `mario` task plays.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Game {
+    /// The lab's own platformer (60 steps a second; README "Platformer").
+    #[default]
+    Ours,
+    /// The Mario AI Framework's game, tick for tick (docs/framework-mario.md).
+    Framework,
+}
 use serde::{Deserialize, Serialize};
 
 use super::{Axis, Count, Flags, Frame, FramesReport, Parts, Protocol, Task};
@@ -489,7 +499,7 @@ impl Task for Mario {
                     ": {} at distance {:.0} of {:.0}",
                     s.ending().unwrap_or("playing"),
                     s.play.distance(&s.map),
-                    (s.map.exit_tile.0 * 16 - s.map.start_tile.0 * 16 - 8) as f32
+                    s.map.length()
                 ),
             ),
         };

@@ -10,7 +10,6 @@
 
 pub mod kart;
 pub mod mario;
-pub mod mario_env;
 pub mod registry;
 
 use std::fmt::Debug;

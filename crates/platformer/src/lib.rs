@@ -10,6 +10,7 @@ pub mod draw;
 pub mod features;
 pub mod framework;
 pub mod game;
+pub mod games;
 pub mod generator;
 pub mod level;
 pub mod marioai;

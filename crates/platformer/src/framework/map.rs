@@ -496,6 +496,11 @@ impl Map {
         }
     }
 
+    /// The distance from the player's start to the exit, in pixels (a win's distance).
+    pub fn length(&self) -> f32 {
+        (self.exit_tile.0 * TILE_PX - self.start_tile.0 * TILE_PX - 8) as f32
+    }
+
     /// Columns.
     pub fn width(&self) -> i32 {
         self.width

@@ -1,38 +1,19 @@
-//! The two Mario games behind the `mario` task: the lab's platformer (`platformer::task`) or
-//! the Mario AI Framework's game (`platformer::framework`), chosen by the run's `game` setting;
-//! both with the paper's 27,152 features, 4 buttons at 5 Hz, the planner as expert and the
-//! distance as metric.
+//! Either Mario game behind one env: the lab's platformer ([`crate::task`]) or the Mario AI
+//! Framework's game ([`crate::framework`]), both with the paper's 27,152 features, 4 buttons
+//! at 5 Hz, the planner as expert and the distance as metric; what the lab's `mario` task and
+//! the Python environments play.
 
 use imitation::{
     Action, ActionSpace, Env, EpisodeMetric, EpisodeSpec, Expert, FeatureSpace, Features, Progress,
     Split,
 };
-use platformer::framework::{FrameworkEnv, FrameworkState};
-use platformer::planner::Planner;
-use platformer::task::{MarioState, MarioTask};
 
-/// Which game the `mario` task plays.
-#[derive(
-    Clone,
-    Copy,
-    Debug,
-    Default,
-    PartialEq,
-    Eq,
-    serde::Serialize,
-    serde::Deserialize,
-    clap::ValueEnum,
-)]
-#[serde(rename_all = "lowercase")]
-pub enum Game {
-    /// The lab's own platformer (60 steps a second; README "Platformer").
-    #[default]
-    Ours,
-    /// The Mario AI Framework's game, tick for tick (docs/framework-mario.md).
-    Framework,
-}
+use crate::draw::Image;
+use crate::framework::{FrameworkEnv, FrameworkState};
+use crate::planner::Planner;
+use crate::task::{MarioState, MarioTask};
 
-/// The `mario` task's env: one of the two games.
+/// One of the two games.
 pub enum MarioEnv {
     /// The lab's platformer.
     Ours(MarioTask),
@@ -67,6 +48,24 @@ macro_rules! either {
             _ => unreachable!("an episode of the other game"),
         }
     };
+}
+
+impl MarioEpisode {
+    /// The screen with its HUD.
+    pub fn draw(&self) -> Image {
+        match self {
+            MarioEpisode::Ours(s) => crate::draw::draw(&s.stage, &s.game),
+            MarioEpisode::Framework(s) => crate::framework::draw::draw(&s.map, &s.play.world),
+        }
+    }
+
+    /// The distance of a win.
+    pub fn stage_length(&self) -> f32 {
+        match self {
+            MarioEpisode::Ours(s) => s.stage.length(),
+            MarioEpisode::Framework(s) => s.map.length(),
+        }
+    }
 }
 
 impl Env for MarioEnv {
