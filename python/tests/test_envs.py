@@ -69,13 +69,18 @@ def test_the_same_seed_gives_the_same_episode():
     same(play(kart, 3, 15, expert), play(kart, 3, 15, expert))
 
 
-def test_the_planner_wins_a_generated_stage_at_difficulty_1():
-    env = gym.make("dagger_lab/Platformer-v0", difficulty=1)
-    env.reset(seed=11)
+def planner_episode(env, seed):
+    """The planner plays the stage of `seed`: the last step's flags and info."""
+    env.reset(seed=seed)
     for _ in range(400):
         _, _, terminated, truncated, info = env.step(env.unwrapped.expert_action())
         if terminated or truncated:
             break
+    return terminated, truncated, info
+
+
+def test_the_planner_wins_a_generated_stage_at_difficulty_1():
+    terminated, truncated, info = planner_episode(gym.make("dagger_lab/Platformer-v0"), 11)
     assert info["outcome"] == "win", info
     assert terminated and not truncated
 
@@ -88,12 +93,8 @@ def test_the_framework_s_game_passes_the_checker_and_the_planner_wins_on_it():
     first = play(env, 4, 40, random_buttons)
     env.action_space.seed(3)
     same(first, play(env, 4, 40, random_buttons))
-    env.reset(seed=11)
-    for _ in range(400):
-        _, _, terminated, truncated, info = env.step(env.unwrapped.expert_action())
-        if terminated or truncated:
-            break
-    assert info["outcome"] == "win", info
+    terminated, _, info = planner_episode(env, 11)
+    assert terminated and info["outcome"] == "win", info
     assert info["distance"] == env.unwrapped._game.stage_length
     vector = PlatformerVec(3, game="framework")
     assert vector.reset(seed=2)[0].shape == (3, 27_152)

@@ -2,7 +2,7 @@
 //! one: an episode plays one level (generated from the episode's seed, one fixed level, or one
 //! of a split of level files) from its start in the power asked; the observation is the
 //! 27,152 features of [`super::observe`]; an action is the 4 buttons held for a decision of
-//! [`TICKS_PER_DECISION`] ticks; the metric is the distance travelled in pixels. The planner
+//! [`TICKS_PER_DECISION`](super::TICKS_PER_DECISION) ticks; the metric is the distance travelled in pixels. The planner
 //! is its expert.
 
 use std::sync::Arc;
