@@ -169,6 +169,8 @@ pub fn read_text(path: &std::path::Path, name: &str, limit: u64) -> Result<Strin
 /// A cell where the camera's scan does something: a template spawns, or a cannon fires.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct ScanEvent {
+    /// The column.
+    pub x: i32,
     /// The row.
     pub y: i32,
     /// The template there: its index and kind.
@@ -440,6 +442,7 @@ impl Map {
                 let cannon = tile_features(tiles[cell(x, y)]) & feature::SPAWNER != 0;
                 if template.is_some() || cannon {
                     scan_events.push(ScanEvent {
+                        x: x as i32,
                         y: y as i32,
                         template,
                         cannon,
@@ -559,14 +562,14 @@ impl Map {
         }
     }
 
-    /// What the scan finds in column `x`: its templates (none outside the level) and cannons
-    /// (a column outside the level reads the nearest edge's, as `getBlock` clamps x).
+    /// What the scan finds in columns `from..=to` of the level, column by column.
     #[inline]
-    pub(crate) fn scan_events(&self, x: i32) -> (&[ScanEvent], bool) {
-        let inside = (0..self.width).contains(&x);
-        let column = x.clamp(0, self.width - 1) as usize;
-        let (from, to) = (self.scan_start[column], self.scan_start[column + 1]);
-        (&self.scan_events[from as usize..to as usize], inside)
+    pub(crate) fn scan_events(&self, from: i32, to: i32) -> &[ScanEvent] {
+        let (a, b) = (
+            self.scan_start[from as usize],
+            self.scan_start[to as usize + 1],
+        );
+        &self.scan_events[a as usize..b as usize]
     }
 
     /// The enemies' templates: tile x, tile y, kind, in column order.

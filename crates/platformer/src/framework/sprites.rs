@@ -291,9 +291,10 @@ impl World {
                 // The framework probes the head's cells here for its jump event; a probe that
                 // blocks bumps the block.
                 let (x, y, w, h) = (m.x, m.y, m.width as f32, m.height as f32);
-                let _ = self.probe(map, Who::Mario, x, y - 4.0 - h, 0.0, -4.0)
-                    || self.probe(map, Who::Mario, x - w, y - 4.0 - h, 0.0, -4.0)
-                    || self.probe(map, Who::Mario, x + w, y - 4.0 - h, 0.0, -4.0);
+                let own = (int(x / 16.0), int(y / 16.0));
+                let _ = self.probe(map, Who::Mario, own, x, y - 4.0 - h, 0.0, -4.0)
+                    || self.probe(map, Who::Mario, own, x - w, y - 4.0 - h, 0.0, -4.0)
+                    || self.probe(map, Who::Mario, own, x + w, y - 4.0 - h, 0.0, -4.0);
             } else if m.jump_time > 0 {
                 m.xa += m.x_jump_speed;
                 m.ya = m.jump_time as f32 * m.y_jump_speed;

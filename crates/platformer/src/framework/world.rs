@@ -3,7 +3,7 @@
 //! shells' and fireballs' checks, then the sprites added during the tick put first in the list.
 //! And what sprites do to the level: bumps, broken bricks, taken coins.
 
-use super::map::{feature, features, EnemyType, Map, MAX_CHANGEABLE, TILE_PX};
+use super::map::{feature, features, EnemyType, Map, ScanEvent, MAX_CHANGEABLE, TILE_PX};
 use super::sprites::{Mario, Sprite, SpriteKind};
 
 /// The framework's screen, in pixels (`MarioGame.width`, `height`): the camera's view.
@@ -43,6 +43,12 @@ pub enum Status {
     Lose,
     /// The timer ran out.
     TimeOut,
+}
+
+/// This tick's scan: its rows, and the previous tick's cells (x0, x1, y0, y1).
+struct Scan {
+    rows: (i32, i32),
+    previous: [i32; 4],
 }
 
 /// A sprite a tick refers to: the player or a slot of the sprite list.
@@ -304,58 +310,78 @@ impl World {
         let x1 = int(self.camera_x + SCREEN_PX as f32) / TILE_PX + 1;
         let y0 = int(self.camera_y) / TILE_PX - 1;
         let y1 = int(self.camera_y + SCREEN_PX as f32) / TILE_PX + 1;
-        let [px0, px1, py0, py1] = self.previous_scan;
         // Only templates and cannons do anything, so only their cells are visited, in the
-        // framework's order (column by column, top to bottom).
-        for x in x0..=x1 {
-            let (events, inside) = map.scan_events(x);
-            if events.is_empty() {
-                continue;
+        // framework's order (column by column, top to bottom). Columns outside the level read
+        // the nearest edge's cannons, as `getBlock` clamps x, and spawn no templates.
+        let scan = Scan {
+            rows: (y0, y1),
+            previous: self.previous_scan,
+        };
+        let last = map.width() - 1;
+        for x in x0..=x1.min(-1) {
+            for event in map.scan_events(0, 0) {
+                self.scan_cell(map, x, event, false, &scan);
             }
-            let centre = (x * TILE_PX + 8) as f32;
-            let mut dir = 0;
-            if centre > self.mario.x + 16.0 {
-                dir = -1;
+        }
+        let (from, to) = (x0.max(0), x1.min(last));
+        if from <= to {
+            for event in map.scan_events(from, to) {
+                self.scan_cell(map, event.x, event, true, &scan);
             }
-            if centre < self.mario.x - 16.0 {
-                dir = 1;
-            }
-            for event in events {
-                let y = event.y;
-                if y < y0 || y > y1 {
-                    continue;
-                }
-                if let (Some((template, kind)), true) = (event.template, inside) {
-                    let found = self.sprites[..self.listed as usize]
-                        .iter()
-                        .any(|s| s.template == template);
-                    let scanned_last_tick = (px0..=px1).contains(&x) && (py0..=py1).contains(&y);
-                    if !found && !scanned_last_tick {
-                        let sprite = match kind {
-                            EnemyType::Flower => {
-                                Sprite::flower((x * TILE_PX + 17) as f32, (y * TILE_PX + 18) as f32)
-                            }
-                            _ => Sprite::enemy(
-                                kind,
-                                (x * TILE_PX + 8) as f32,
-                                (y * TILE_PX + 15) as f32,
-                                dir,
-                            ),
-                        };
-                        self.add_sprite(map, Sprite { template, ..sprite });
-                    }
-                }
-                if dir != 0 && event.cannon && self.tick % 100 == 0 {
-                    let bill = Sprite::bullet_bill(
-                        (x * TILE_PX + 8 + dir * 8) as f32,
-                        (y * TILE_PX + 15) as f32,
-                        dir,
-                    );
-                    self.add_sprite(map, bill);
-                }
+        }
+        for x in x0.max(last + 1)..=x1 {
+            for event in map.scan_events(last, last) {
+                self.scan_cell(map, x, event, false, &scan);
             }
         }
         self.previous_scan = [x0, x1, y0, y1];
+    }
+
+    /// What the scan does at a template or cannon found at column `x` (`inside` the level: a
+    /// template may spawn there).
+    #[inline(always)]
+    fn scan_cell(&mut self, map: &Map, x: i32, event: &ScanEvent, inside: bool, scan: &Scan) {
+        let y = event.y;
+        if y < scan.rows.0 || y > scan.rows.1 {
+            return;
+        }
+        let centre = (x * TILE_PX + 8) as f32;
+        let mut dir = 0;
+        if centre > self.mario.x + 16.0 {
+            dir = -1;
+        }
+        if centre < self.mario.x - 16.0 {
+            dir = 1;
+        }
+        if let (Some((template, kind)), true) = (event.template, inside) {
+            let found = self.sprites[..self.listed as usize]
+                .iter()
+                .any(|s| s.template == template);
+            let [px0, px1, py0, py1] = scan.previous;
+            let scanned_last_tick = (px0..=px1).contains(&x) && (py0..=py1).contains(&y);
+            if !found && !scanned_last_tick {
+                let sprite = match kind {
+                    EnemyType::Flower => {
+                        Sprite::flower((x * TILE_PX + 17) as f32, (y * TILE_PX + 18) as f32)
+                    }
+                    _ => Sprite::enemy(
+                        kind,
+                        (x * TILE_PX + 8) as f32,
+                        (y * TILE_PX + 15) as f32,
+                        dir,
+                    ),
+                };
+                self.add_sprite(map, Sprite { template, ..sprite });
+            }
+        }
+        if dir != 0 && event.cannon && self.tick % 100 == 0 {
+            let bill = Sprite::bullet_bill(
+                (x * TILE_PX + 8 + dir * 8) as f32,
+                (y * TILE_PX + 15) as f32,
+                dir,
+            );
+            self.add_sprite(map, bill);
+        }
     }
 
     /// `MarioWorld.addSprite`: the sprite joins the added ones and takes its first update now.
@@ -432,24 +458,29 @@ impl World {
     /// A probe of a moving sprite (`isBlocking` of each sprite class): its own cell never
     /// blocks; the player takes coins it touches and bumps what blocks its head; a sliding
     /// shell bumps what blocks its side.
+    /// `own` is the cell of the sprite's position, which no probe changes.
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn probe(
         &mut self,
         map: &Map,
         who: Who,
+        own: (i32, i32),
         px: f32,
         py: f32,
         xa: f32,
         ya: f32,
     ) -> bool {
         let (xt, yt) = (int(px / 16.0), int(py / 16.0));
-        let (x, y) = self.position(who);
-        if xt == int(x / 16.0) && yt == int(y / 16.0) {
+        if (xt, yt) == own {
             return false;
         }
-        let blocking = self.level_blocks(map, xt, yt, xa, ya);
+        let f = features(self.block(map, xt, yt));
+        let blocking = f & feature::BLOCK_ALL != 0
+            || (ya < 0.0 && f & feature::BLOCK_UPPER != 0)
+            || (ya > 0.0 && f & feature::BLOCK_LOWER != 0);
         match who {
             Who::Mario => {
-                if features(self.block(map, xt, yt)) & feature::PICKABLE != 0 {
+                if f & feature::PICKABLE != 0 {
                     self.collect_coin();
                     self.change_block(map, xt, yt);
                 }
@@ -507,6 +538,7 @@ impl World {
             ya += 8.0;
         }
         let (x, y) = self.position(who);
+        let own = (int(x / 16.0), int(y / 16.0));
         let (width, height, avoid_cliffs, on_ground) = match who {
             Who::Mario => (self.mario.width, self.mario.height, false, false),
             Who::Sprite(i) => {
@@ -517,20 +549,20 @@ impl World {
         let (w, h, half) = (width as f32, height as f32, (height / 2) as f32);
         let mut collide = false;
         if ya > 0.0 {
-            collide = self.probe(map, who, x + xa - w, y + ya, xa, 0.0)
-                || self.probe(map, who, x + xa + w, y + ya, xa, 0.0)
-                || self.probe(map, who, x + xa - w, y + ya + 1.0, xa, ya)
-                || self.probe(map, who, x + xa + w, y + ya + 1.0, xa, ya);
+            collide = self.probe(map, who, own, x + xa - w, y + ya, xa, 0.0)
+                || self.probe(map, who, own, x + xa + w, y + ya, xa, 0.0)
+                || self.probe(map, who, own, x + xa - w, y + ya + 1.0, xa, ya)
+                || self.probe(map, who, own, x + xa + w, y + ya + 1.0, xa, ya);
         }
         if ya < 0.0 {
-            collide = self.probe(map, who, x + xa, y + ya - h, xa, ya)
-                || self.probe(map, who, x + xa - w, y + ya - h, xa, ya)
-                || self.probe(map, who, x + xa + w, y + ya - h, xa, ya);
+            collide = self.probe(map, who, own, x + xa, y + ya - h, xa, ya)
+                || self.probe(map, who, own, x + xa - w, y + ya - h, xa, ya)
+                || self.probe(map, who, own, x + xa + w, y + ya - h, xa, ya);
         }
         if xa > 0.0 {
-            collide |= self.probe(map, who, x + xa + w, y + ya - h, xa, ya);
-            collide |= self.probe(map, who, x + xa + w, y + ya - half, xa, ya);
-            collide |= self.probe(map, who, x + xa + w, y + ya, xa, ya);
+            collide |= self.probe(map, who, own, x + xa + w, y + ya - h, xa, ya);
+            collide |= self.probe(map, who, own, x + xa + w, y + ya - half, xa, ya);
+            collide |= self.probe(map, who, own, x + xa + w, y + ya, xa, ya);
             if avoid_cliffs
                 && on_ground
                 && !self.level_blocks(map, int((x + xa + w) / 16.0), int(y / 16.0 + 1.0), xa, 1.0)
@@ -539,9 +571,9 @@ impl World {
             }
         }
         if xa < 0.0 {
-            collide |= self.probe(map, who, x + xa - w, y + ya - h, xa, ya);
-            collide |= self.probe(map, who, x + xa - w, y + ya - half, xa, ya);
-            collide |= self.probe(map, who, x + xa - w, y + ya, xa, ya);
+            collide |= self.probe(map, who, own, x + xa - w, y + ya - h, xa, ya);
+            collide |= self.probe(map, who, own, x + xa - w, y + ya - half, xa, ya);
+            collide |= self.probe(map, who, own, x + xa - w, y + ya, xa, ya);
             if avoid_cliffs
                 && on_ground
                 && !self.level_blocks(map, int((x + xa - w) / 16.0), int(y / 16.0 + 1.0), xa, 1.0)
