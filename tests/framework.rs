@@ -1,6 +1,7 @@
 //! `replay mario` and `level mario` end to end: a reference trace replayed by the binary comes
 //! out byte for byte as the Java game wrote it; a generated stage written in either format and
-//! read back plays identically; bad inputs name their file and line.
+//! read back plays identically; bad inputs name their file and line; a sweep runs on the
+//! framework's game.
 
 use std::path::Path;
 
@@ -136,5 +137,27 @@ fn a_written_stage_read_back_plays_identically() {
                 "difficulty {difficulty}, seed {seed}, {format}"
             );
         }
+    }
+}
+
+#[test]
+fn a_sweep_runs_on_the_framework_s_game() {
+    let dir = out_dir("sweep-framework");
+    let mut args = vec![
+        "sweep",
+        "mario",
+        "--game",
+        "framework",
+        "--difficulties",
+        "0,1",
+    ];
+    args.extend(common::SMALL_MARIO);
+    args.extend(["--out", dir.to_str().unwrap()]);
+    ok(&dagger_lab(&args));
+    let results = std::fs::read_to_string(dir.join("results.csv")).unwrap();
+    assert!(results.lines().count() > 2, "{results}");
+    for cell in ["difficulty-00-0", "difficulty-01-1"] {
+        let config = std::fs::read_to_string(dir.join(cell).join("config.toml")).unwrap();
+        assert!(config.contains("game = \"framework\""), "{cell}: {config}");
     }
 }
