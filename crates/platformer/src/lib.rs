@@ -3,8 +3,10 @@
 //! procedural generator, the game itself
 //! (movement, power states, enemies, blocks, items, time limit; level geometry as a parry2d
 //! `Voxels` shape), the learners' observation,
-//! frame drawing, and the planner expert. It knows the `imitation` roles (it is an `Env` with an
-//! `Expert`) and nothing of learners.
+//! frame drawing, and the planner expert; and the Mario AI Framework's game ported tick for tick
+//! (`framework`: its world, sprites, level format, replays, observation, drawing and `Env`),
+//! with `games` putting either game behind one env. It knows the `imitation` roles (it is an
+//! `Env` with an `Expert`) and nothing of learners.
 
 pub mod draw;
 pub mod features;
