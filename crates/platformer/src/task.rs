@@ -190,17 +190,22 @@ impl MarioTask {
                 train,
                 validation,
                 test,
-            } => {
-                let (stages, pick) = match episode.split {
-                    Split::Train => (train, episode.seed),
-                    Split::Validation => (validation, episode.index),
-                    Split::Test => (test, episode.index),
-                };
-                Arc::clone(&stages[(pick % stages.len() as u64) as usize])
-            }
+            } => Arc::clone(split_pick([train, validation, test], episode)),
             _ => self.stage(episode.seed),
         }
     }
+}
+
+/// What `episode` plays from the lists of a split's files (train, validation, test): a
+/// training episode draws by its seed, validation and test episodes take their index,
+/// cycling. No list may be empty.
+pub fn split_pick<'a, T>(lists: [&'a [T]; 3], episode: &EpisodeSpec) -> &'a T {
+    let (list, pick) = match episode.split {
+        Split::Train => (lists[0], episode.seed),
+        Split::Validation => (lists[1], episode.index),
+        Split::Test => (lists[2], episode.index),
+    };
+    &list[(pick % list.len() as u64) as usize]
 }
 
 impl Env for MarioTask {

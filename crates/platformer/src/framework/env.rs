@@ -18,6 +18,7 @@ use crate::game::STUCK_SECONDS;
 use crate::generator::generate;
 use crate::physics::Buttons;
 use crate::planner::Planner;
+use crate::task::split_pick;
 
 /// Game seconds on the timer when the env is not told otherwise: the paper's 60.
 pub const DEFAULT_SECONDS: i32 = 60;
@@ -139,14 +140,7 @@ impl FrameworkEnv {
                 train,
                 validation,
                 test,
-            } => {
-                let (maps, pick) = match episode.split {
-                    Split::Train => (train, episode.seed),
-                    Split::Validation => (validation, episode.index),
-                    Split::Test => (test, episode.index),
-                };
-                Arc::clone(&maps[(pick % maps.len() as u64) as usize])
-            }
+            } => Arc::clone(split_pick([train, validation, test], episode)),
         }
     }
 }

@@ -524,16 +524,6 @@ impl Map {
         self.height * TILE_PX
     }
 
-    /// The tile id at a cell as the level file gave it (x clamped to the level, rows outside
-    /// it empty), before any game changed it.
-    pub fn base_tile(&self, x: i32, y: i32) -> u8 {
-        if y < 0 || y >= self.height {
-            return 0;
-        }
-        let x = x.clamp(0, self.width - 1);
-        self.tiles[(x * self.height + y) as usize]
-    }
-
     /// The tile id at a cell now, given the game's change bits (`MarioLevel.getBlock`).
     #[inline]
     pub(crate) fn block(&self, changed: &[u64], x: i32, y: i32) -> u8 {
