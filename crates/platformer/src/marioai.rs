@@ -54,7 +54,7 @@ pub fn load_level(
 }
 
 /// Cells the framework's parser counts as floor when it looks for a start or exit row.
-fn is_floor(c: char) -> bool {
+pub(crate) fn is_floor(c: char) -> bool {
     "X#@!BCQ<>[]?SUD%tT".contains(c)
 }
 

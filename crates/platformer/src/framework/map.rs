@@ -179,17 +179,12 @@ pub(crate) struct ScanEvent {
     pub cannon: bool,
 }
 
-/// Characters the framework's `findFirstFloor` takes as floor.
-fn is_solid(c: u8) -> bool {
-    b"X#@!BCQ<>[]?SUD%tT".contains(&c)
-}
-
 /// The framework's `findFirstFloor`: from the bottom of column `x`, past its floor, the first
 /// row that is not floor; -1 for none.
 fn first_floor(rows: &[&[u8]], x: usize) -> i32 {
     let mut skip = true;
     for y in (0..rows.len()).rev() {
-        if is_solid(rows[y][x]) {
+        if crate::marioai::is_floor(char::from(rows[y][x])) {
             skip = false;
         } else if !skip {
             return y as i32;
