@@ -40,6 +40,7 @@ fn main() -> anyhow::Result<()> {
         test: Budget::Episodes(test as usize),
         diagnostics: Budget::Episodes(0),
         seed,
+        eval_seed: None,
     };
     println!("algorithm  iteration  points  distance  95% interval  outcomes");
     for algorithm in [

@@ -22,6 +22,7 @@ fn main() {
         test: Budget::Episodes(1),
         diagnostics: Budget::Episodes(0),
         seed: 1,
+        eval_seed: None,
     };
     for algo in ["sup", "dagger", "smile:0.1"] {
         let algorithm: Algorithm = algo.parse().expect("a known name");

@@ -3,7 +3,10 @@
 //!
 //! - `DIR/config.toml`: the resolved configuration, written first;
 //! - `DIR/checkpoints/<algo>.csv`: an algorithm's rows, written when it finishes, with
-//!   `DIR/policy-<algo>.json`, the policy it returns;
+//!   `DIR/policy-<algo>.json`, the policy it returns, and `checkpoints/<algo>.episodes.csv`,
+//!   that policy's metric on each test episode;
+//! - `DIR/paired.csv`: each algorithm's returned policy against supervised learning's,
+//!   episode by episode on the same test episodes (mean difference and its 95% interval);
 //! - `DIR/results.csv` and `DIR/curves.png`: rewritten after every algorithm;
 //! - `DIR/outcomes.csv`, `DIR/outcomes.png` and `DIR/disagreement.csv`, for tasks that name
 //!   how episodes end and runs that measure disagreement (see [`crate::diagnostics`]).
@@ -34,7 +37,7 @@ pub const CONFIG_FILE: &str = "config.toml";
 
 /// What a run writes in its folder (names, or `prefix*suffix` patterns): what `--overwrite`
 /// removes.
-pub const RUN_FILES: [&str; 13] = [
+pub const RUN_FILES: [&str; 14] = [
     crate::report::REPORT_FILE,
     crate::report::GIF_FOLDER,
     CONFIG_FILE,
@@ -44,6 +47,7 @@ pub const RUN_FILES: [&str; 13] = [
     "outcomes.csv",
     "outcomes.png",
     "disagreement.csv",
+    PAIRED_FILE,
     EXPERT_FILE,
     "policy-*.json",
     "*.partial",
@@ -106,9 +110,75 @@ pub fn run_plan<T: Task>(
 
 const EXPERT_FILE: &str = "expert.csv";
 
+/// The paired comparisons with supervised learning.
+pub const PAIRED_FILE: &str = "paired.csv";
+
+/// The algorithm the paired comparisons are against.
+pub const BASELINE: &str = "sup";
+
+/// One test episode's metric under an algorithm's returned policy.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct EpisodeValue {
+    /// The test episode's index.
+    pub episode: usize,
+    pub value: f64,
+}
+
+/// An algorithm's returned policy against the baseline's on the same test episodes.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct PairedRow {
+    pub algo: String,
+    pub baseline: String,
+    /// The training seed, or `pooled` (every seed's episodes together) or `across seeds`
+    /// (the per-seed mean differences, with a t interval over the seeds).
+    pub seed: String,
+    /// Mean of `algo - baseline` over the episodes.
+    pub mean_difference: f64,
+    pub ci_low: f64,
+    pub ci_high: f64,
+    /// Paired episodes (or seeds) behind the mean.
+    pub n: usize,
+}
+
+/// Each algorithm's paired difference with [`BASELINE`] over the test episodes both played
+/// (none without the baseline, or for an algorithm whose episodes are not known).
+pub fn paired_rows(finished: &[Finished], seed: &str) -> Vec<PairedRow> {
+    let Some(baseline) = finished.iter().find(|f| f.algo == BASELINE) else {
+        return Vec::new();
+    };
+    finished
+        .iter()
+        .filter(|f| f.algo != BASELINE)
+        .filter_map(|f| {
+            let differences = paired_differences(&f.test_values, &baseline.test_values)?;
+            Some(paired_row(&f.algo, seed, &differences))
+        })
+        .collect()
+}
+
+/// `ours - baseline`, episode by episode; `None` unless both played the same episodes.
+pub fn paired_differences(ours: &[f64], baseline: &[f64]) -> Option<Vec<f64>> {
+    (!ours.is_empty() && ours.len() == baseline.len())
+        .then(|| ours.iter().zip(baseline).map(|(a, b)| a - b).collect())
+}
+
+/// The row of a paired comparison from its differences.
+pub fn paired_row(algo: &str, seed: &str, differences: &[f64]) -> PairedRow {
+    let s = imitation::Summary::of(differences);
+    PairedRow {
+        algo: algo.to_string(),
+        baseline: BASELINE.to_string(),
+        seed: seed.to_string(),
+        mean_difference: s.mean,
+        ci_low: s.ci_low,
+        ci_high: s.ci_high,
+        n: s.n,
+    }
+}
+
 /// Test episodes the expert plays in an experiment, for the curves' reference line (a sweep
 /// plays more: its figure compares the expert across difficulties).
-const REFERENCE_EPISODES: usize = 16;
+pub const REFERENCE_EPISODES: usize = 16;
 
 /// The expert's score on the first test episodes of a run in `out`, if it played them.
 pub fn expert_reference(out: &Path) -> Result<Option<ResultRow>> {
@@ -176,6 +246,9 @@ pub struct Finished {
     pub time: Option<imitation::TimeSpent>,
     /// The iteration whose policy the algorithm returns (DAgger: its best on validation).
     pub selected_iteration: u32,
+    /// The returned policy's metric on each test episode (empty when a checkpoint from before
+    /// they were kept does not have them).
+    pub test_values: Vec<f64>,
 }
 
 impl Finished {
@@ -318,7 +391,7 @@ impl Experiment<'_> {
                 None,
                 imitation::Split::Test,
                 imitation::Budget::Episodes(self.expert_episodes),
-                config.seed,
+                config.eval_seed(),
             );
             let metrics: Vec<imitation::EpisodeMetric> = played.iter().map(|e| e.metric).collect();
             let summary = imitation::summarise(&metrics);
@@ -383,9 +456,21 @@ impl Experiment<'_> {
                 .iter()
                 .flat_map(|r| disagreement_rows(&name, r))
                 .collect();
+            let test_values = trained
+                .records
+                .iter()
+                .find(|r| r.iteration == trained.selected_iteration)
+                .map(|r| r.test_values.clone())
+                .unwrap_or_default();
+            let episodes: Vec<EpisodeValue> = test_values
+                .iter()
+                .enumerate()
+                .map(|(episode, &value)| EpisodeValue { episode, value })
+                .collect();
             // The policy first, then the rows, then the returned iteration: a checkpoint
             // counts only once all of them are there.
             model_file::save_policy(&policy, &SavedPolicy::of(&name, &trained.policy))?;
+            write_csv(&companion(&checkpoint, "episodes"), &episodes)?;
             write_csv(&companion(&checkpoint, "outcomes"), &outcomes)?;
             write_csv(&companion(&checkpoint, "disagreement"), &disagreement)?;
             write_csv(&checkpoint, &rows)?;
@@ -404,6 +489,7 @@ impl Experiment<'_> {
                 disagreement,
                 time: Some(trained.time),
                 selected_iteration: trained.selected_iteration,
+                test_values,
             });
             self.write_outputs(&finished)?;
             up_to_date = true;
@@ -473,6 +559,10 @@ impl Experiment<'_> {
         if !disagreement.is_empty() {
             write_csv(&self.out.join("disagreement.csv"), &disagreement)?;
         }
+        let paired = paired_rows(finished, "run");
+        if !paired.is_empty() {
+            write_csv(&self.out.join(PAIRED_FILE), &paired)?;
+        }
         Ok(())
     }
 }
@@ -489,6 +579,15 @@ fn kept(name: &str, checkpoint: &Path, policy: &Path) -> Result<Finished> {
         );
     }
     let selected_iteration = selected_iteration_of(&rows, checkpoint)?;
+    let episodes = companion(checkpoint, "episodes");
+    let test_values = if episodes.exists() {
+        read_rows::<EpisodeValue>(&episodes)?
+            .into_iter()
+            .map(|e| e.value)
+            .collect()
+    } else {
+        Vec::new()
+    };
     Ok(Finished {
         algo: name.to_string(),
         rows,
@@ -496,6 +595,7 @@ fn kept(name: &str, checkpoint: &Path, policy: &Path) -> Result<Finished> {
         disagreement: read_rows(&companion(checkpoint, "disagreement"))?,
         time: None,
         selected_iteration,
+        test_values,
     })
 }
 

@@ -9,6 +9,7 @@ mod pictures;
 mod plot;
 mod report;
 mod results;
+mod seeds;
 mod tasks;
 
 use anyhow::{Context, Result};

@@ -52,6 +52,7 @@ pub fn run(args: &ChainArgs) -> Result<()> {
         test: Budget::Episodes(args.test_episodes as usize),
         diagnostics: Budget::Episodes(0),
         seed: args.seed,
+        eval_seed: None,
     };
     let mut rows = Vec::new();
     let mut table = Vec::new();

@@ -16,6 +16,12 @@ pub struct ExperimentArgs<T: Task> {
     /// `--config`, `--resume`, `--out`.
     #[command(flatten)]
     pub run: RunFlags,
+    /// Independent training runs with seeds S, S+1, ... (S: `--seed`), everything else
+    /// shared, the validation and test episodes included: DIR/seed-K/ each, pooled into
+    /// DIR/results.csv (the across-seed mean and its 95% interval), DIR/curves.png (bands over
+    /// seeds) and DIR/paired.csv (each algorithm against sup on the same test episodes).
+    #[arg(long, conflicts_with = "resume", value_parser = clap::value_parser!(u32).range(1..=i64::from(crate::seeds::MAX_SEEDS)))]
+    pub seeds: Option<u32>,
 }
 
 impl<T: Task> ExperimentArgs<T> {
@@ -28,5 +34,12 @@ impl<T: Task> ExperimentArgs<T> {
 
 /// Runs the experiment the flags ask for and prints its summary.
 pub fn run<T: Task>(args: &ExperimentArgs<T>) -> Result<()> {
-    crate::experiment::run_and_report::<T>(args.resolve()?)
+    let seeds = match &args.run.resume {
+        Some(dir) => crate::seeds::seeds_of(dir)?,
+        None => args.seeds,
+    };
+    match seeds {
+        Some(seeds) => crate::seeds::run_seeds::<T>(args.resolve()?, seeds),
+        None => crate::experiment::run_and_report::<T>(args.resolve()?),
+    }
 }

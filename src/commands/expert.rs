@@ -12,7 +12,9 @@ use platformer::framework::{Map, Play, Status};
 use platformer::marioai::load_level;
 use platformer::planner::Planner;
 use platformer::task::MarioState;
-use platformer::{generate, Outcome, Stage};
+use platformer::{Outcome, Stage};
+
+use crate::tasks::mario::{Game, GeneratorChoice};
 use rayon::prelude::*;
 
 use crate::results::{create_out_dir, median, print_table};
@@ -63,22 +65,16 @@ pub struct MarioExpertArgs {
     /// Children the planner simulates per decision, at most.
     #[arg(long, default_value_t = Planner::default().budget as u64, value_parser = clap::value_parser!(u64).range(10..=10_000_000))]
     pub budget: u64,
-    /// The game: ours, or the Mario AI Framework's (`platformer::framework`, tick for tick;
-    /// a decision is 7 of its ticks, and `--time-limit` is on its timer).
-    #[arg(long, value_enum, default_value = "ours")]
-    pub game: GameChoice,
+    /// The game: framework (the Mario AI Framework's, `platformer::framework`, tick for tick;
+    /// a decision is 7 of its ticks, and `--time-limit` is on its timer) or ours.
+    #[arg(long, value_enum, default_value_t = Game::default())]
+    pub game: Game,
+    /// The generated stages' generator: comp2009 (the 2009 Mario AI competition's) or ours.
+    #[arg(long, value_enum, default_value_t = GeneratorChoice::default())]
+    pub generator: GeneratorChoice,
     /// Output folder: writes expert.csv.
     #[arg(long)]
     pub out: PathBuf,
-}
-
-/// Which Mario game the planner plays.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum GameChoice {
-    /// The lab's platformer.
-    Ours,
-    /// The Mario AI Framework's game.
-    Framework,
 }
 
 pub fn run(args: &ExpertArgs) -> Result<()> {
@@ -189,7 +185,7 @@ fn play_framework(
 }
 
 fn mario(args: &MarioExpertArgs) -> Result<()> {
-    if args.game == GameChoice::Framework {
+    if args.game == Game::Framework {
         return mario_framework(args);
     }
     let planner = Planner {
@@ -213,7 +209,7 @@ fn mario(args: &MarioExpertArgs) -> Result<()> {
             for &d in &args.difficulty.0 {
                 for k in 0..args.stages {
                     let seed = args.seed + k;
-                    let stage = Stage::new(generate(seed, d))?;
+                    let stage = Stage::new(args.generator.generator().generate(seed, d))?;
                     jobs.push((stage, seed, d, format!("difficulty {d}"), String::new()));
                 }
             }
@@ -247,7 +243,7 @@ fn mario_framework(args: &MarioExpertArgs) -> Result<()> {
             for &d in &args.difficulty.0 {
                 for k in 0..args.stages {
                     let seed = args.seed + k;
-                    let level = generate(seed, d);
+                    let level = args.generator.generator().generate(seed, d);
                     let seconds = args.time_limit.unwrap_or(level.time_limit);
                     let map = Map::from_level(&level)?;
                     jobs.push((

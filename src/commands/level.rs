@@ -7,7 +7,6 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand, ValueEnum};
 use platformer::framework::framework_text;
-use platformer::generate;
 use platformer::generator::TOP_DIFFICULTY;
 
 /// `dagger-lab level`: which game.
@@ -34,6 +33,9 @@ pub struct LevelArgs {
     /// The stage's seed.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// The generator: comp2009 (the 2009 Mario AI competition's, the paper's stages) or ours.
+    #[arg(long, value_enum, default_value_t = crate::tasks::mario::GeneratorChoice::default())]
+    pub generator: crate::tasks::mario::GeneratorChoice,
     /// The file format.
     #[arg(long, value_enum, default_value_t = WrittenFormat::Ours)]
     pub format: WrittenFormat,
@@ -55,7 +57,10 @@ pub enum WrittenFormat {
 /// Runs `level`.
 pub fn run(command: &LevelCommand) -> Result<()> {
     let LevelGame::Mario(args) = &command.game;
-    let level = generate(args.seed, args.difficulty);
+    let level = args
+        .generator
+        .generator()
+        .generate(args.seed, args.difficulty);
     let text = match args.format {
         WrittenFormat::Ours => level.to_text(),
         WrittenFormat::Marioai => framework_text(&level),

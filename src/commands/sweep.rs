@@ -361,13 +361,18 @@ fn make_plan<T: Task>(
     }
     let base = resolved.config.clone();
     let first_seed = T::protocol(&base).seed;
+    // Replicates train on their own seeds and score on the same stages (the first seed's),
+    // so that the paired differences between algorithms are over the same episodes.
+    let eval_seed = T::protocol(&base)
+        .eval_seed
+        .or((seeds > 1).then_some(first_seed));
     let mut cells = Vec::new();
     for (k, point) in points.iter().enumerate() {
         for replicate in 0..u64::from(seeds) {
             let mut config = base.clone();
             (axis.set)(&mut config, point)?;
             let seed = first_seed.wrapping_add(replicate);
-            T::set_seed(&mut config, seed);
+            T::set_seeds(&mut config, seed, eval_seed);
             let plan = Plan::<T>::fresh(config, &resolved.source)?;
             cells.push(Cell {
                 point: point.clone(),

@@ -41,6 +41,9 @@ pub struct KartConfig {
     /// Validation laps on which DAgger picks its best iteration.
     pub validation_laps: u64,
     pub seed: u64,
+    /// The seed of the validation and test laps' starts, when not `seed` (`--seeds` runs
+    /// share them).
+    pub eval_seed: Option<u64>,
     pub ridge_lambda: f64,
     /// Who labels the states: `pursuit` or `human`.
     pub expert: KartExpert,
@@ -61,6 +64,7 @@ impl Default for KartConfig {
             eval_laps: 6,
             validation_laps: 2,
             seed: 1,
+            eval_seed: None,
             ridge_lambda: 1e-3,
             expert: KartExpert::Pursuit,
             human_noise: 0.3,
@@ -91,6 +95,9 @@ pub struct KartFlags {
     pub validation_laps: Option<u64>,
     #[arg(long)]
     pub seed: Option<u64>,
+    /// The validation and test laps' seed, when not `--seed`'s.
+    #[arg(long)]
+    pub eval_seed: Option<u64>,
     /// Ridge regularisation.
     #[arg(long)]
     pub ridge_lambda: Option<f64>,
@@ -111,6 +118,9 @@ impl Flags<KartConfig> for KartFlags {
             // Another track than a configuration's: its recorded hash no longer applies.
             c.track_hash = None;
         }
+        if let Some(seed) = self.eval_seed {
+            c.eval_seed = Some(seed);
+        }
         config::overlay!(
             self,
             c,
@@ -127,7 +137,7 @@ impl Flags<KartConfig> for KartFlags {
                 human_noise,
                 human_delay
             ]
-        )
+        ) || self.eval_seed.is_some()
     }
 }
 
@@ -161,11 +171,12 @@ impl Task for Kart {
             validation: count("validation_laps", c.validation_laps, 10_000),
             diagnostics: None,
             seed: c.seed,
+            eval_seed: c.eval_seed,
         }
     }
 
-    fn set_seed(c: &mut KartConfig, seed: u64) {
-        c.seed = seed;
+    fn set_seeds(c: &mut KartConfig, seed: u64, eval_seed: Option<u64>) {
+        (c.seed, c.eval_seed) = (seed, eval_seed);
     }
 
     fn check(c: &KartConfig, source: &str) -> Result<()> {

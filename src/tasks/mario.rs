@@ -21,10 +21,42 @@ use platformer::games::{MarioEnv, MarioEpisode};
 #[serde(rename_all = "lowercase")]
 pub enum Game {
     /// The lab's own platformer (60 steps a second; README "Platformer").
-    #[default]
     Ours,
     /// The Mario AI Framework's game, tick for tick (docs/framework-mario.md).
+    #[default]
     Framework,
+}
+
+/// Which generator draws the `mario` task's stages.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum GeneratorChoice {
+    /// The 2009 Mario AI competition's (the paper's stages; `platformer::comp2009`).
+    #[default]
+    Comp2009,
+    /// The lab's own (`platformer::generator`).
+    Ours,
+}
+
+impl GeneratorChoice {
+    /// The platformer's generator.
+    pub fn generator(self) -> platformer::generator::StageGenerator {
+        use platformer::generator::StageGenerator;
+        match self {
+            GeneratorChoice::Comp2009 => StageGenerator::Comp2009,
+            GeneratorChoice::Ours => StageGenerator::Ours,
+        }
+    }
+}
+
+/// What a configuration written before the framework's game and the 2009 generator meant by
+/// leaving the game and the generator out: the lab's own.
+fn game_before_framework() -> Game {
+    Game::Ours
+}
+
+fn generator_before_comp2009() -> GeneratorChoice {
+    GeneratorChoice::Ours
 }
 use serde::{Deserialize, Serialize};
 
@@ -127,10 +159,18 @@ pub struct MarioConfig {
     pub time_limit: u32,
     /// The player's power state when a stage starts.
     pub start_power: StartPower,
-    /// The game: ours, or the Mario AI Framework's (a configuration without it is from
-    /// before the framework's game: ours).
+    /// The game: the Mario AI Framework's (the default), or ours (a configuration without
+    /// it is from before the framework's game: ours).
+    #[serde(default = "game_before_framework")]
     pub game: Game,
+    /// The generator of the stages: the 2009 competition's (the default), or ours (a
+    /// configuration without it is from before the 2009 generator: ours).
+    #[serde(default = "generator_before_comp2009")]
+    pub generator: GeneratorChoice,
     pub seed: u64,
+    /// The seed of the validation and test stages, when not `seed` (`--seeds` runs share
+    /// them).
+    pub eval_seed: Option<u64>,
     /// A level file to play instead of generated stages.
     pub level: Option<PathBuf>,
     /// The level file's content hash, recorded when the run started (resuming refuses a
@@ -173,7 +213,9 @@ impl Default for MarioConfig {
             time_limit: 60,
             start_power: StartPower::default(),
             game: Game::default(),
+            generator: GeneratorChoice::default(),
             seed: 1,
+            eval_seed: None,
             level: None,
             level_hash: None,
             levels: None,
@@ -218,12 +260,18 @@ pub struct MarioFlags {
     /// The player's power state when a stage starts: small, big or fire.
     #[arg(long, value_enum)]
     pub start_power: Option<StartPower>,
-    /// The game: ours, or framework (the Mario AI Framework's, tick for tick; decisions of 7
-    /// ticks, the time limit on its timer).
+    /// The game: framework (the Mario AI Framework's, tick for tick; decisions of 7 ticks, the
+    /// time limit on its timer) or ours.
     #[arg(long, value_enum)]
     pub game: Option<Game>,
+    /// The stages' generator: comp2009 (the 2009 Mario AI competition's, the paper's) or ours.
+    #[arg(long, value_enum)]
+    pub generator: Option<GeneratorChoice>,
     #[arg(long)]
     pub seed: Option<u64>,
+    /// The validation and test stages' seed, when not `--seed`'s.
+    #[arg(long)]
+    pub eval_seed: Option<u64>,
     /// Play this level file in every episode instead of generated stages.
     #[arg(long)]
     pub level: Option<PathBuf>,
@@ -263,6 +311,9 @@ impl Flags<MarioConfig> for MarioFlags {
         let levels = self.levels.as_ref().inspect(|levels| {
             (c.levels, c.level_split) = (Some((*levels).clone()), None);
         });
+        if let Some(seed) = self.eval_seed {
+            c.eval_seed = Some(seed);
+        }
         config::overlay!(
             self,
             c,
@@ -277,6 +328,7 @@ impl Flags<MarioConfig> for MarioFlags {
                 time_limit,
                 start_power,
                 game,
+                generator,
                 seed,
                 level_format,
                 svm_lambda,
@@ -288,6 +340,7 @@ impl Flags<MarioConfig> for MarioFlags {
             ]
         ) || level.is_some()
             || levels.is_some()
+            || self.eval_seed.is_some()
     }
 }
 
@@ -322,11 +375,12 @@ impl Task for Mario {
             validation: count("validation_stages", c.validation_stages, 100_000),
             diagnostics: Some(count("diagnostic_stages", c.diagnostic_stages, 100_000)),
             seed: c.seed,
+            eval_seed: c.eval_seed,
         }
     }
 
-    fn set_seed(c: &mut MarioConfig, seed: u64) {
-        c.seed = seed;
+    fn set_seeds(c: &mut MarioConfig, seed: u64, eval_seed: Option<u64>) {
+        (c.seed, c.eval_seed) = (seed, eval_seed);
     }
 
     fn check(c: &MarioConfig, source: &str) -> Result<()> {
@@ -419,7 +473,18 @@ impl Task for Mario {
         match (&c.level, &c.levels) {
             (Some(level), _) => format!("Mario, {}", level.display()),
             (None, Some(levels)) => format!("Mario, the levels of {}", levels.display()),
-            (None, None) => format!("Mario, difficulty {}", c.difficulty),
+            (None, None) => format!(
+                "Mario ({}), {} stages, difficulty {}",
+                match c.game {
+                    Game::Framework => "the framework's game",
+                    Game::Ours => "our game",
+                },
+                match c.generator {
+                    GeneratorChoice::Comp2009 => "2009",
+                    GeneratorChoice::Ours => "our",
+                },
+                c.difficulty
+            ),
         }
     }
 
@@ -578,7 +643,7 @@ fn our_env(c: &MarioConfig) -> Result<MarioTask> {
                 c.level_format.format(),
             )?)?
         }
-        None => MarioTask::generated(c.difficulty),
+        None => MarioTask::generated_by(c.generator.generator(), c.difficulty),
     };
     env.set_time_limit(c.time_limit)?;
     env.set_start_power(c.start_power.power());
@@ -625,6 +690,7 @@ fn framework_env(c: &MarioConfig) -> Result<FrameworkEnv> {
         }
         None => Maps::Generated {
             difficulty: c.difficulty,
+            generator: c.generator.generator(),
         },
     };
     Ok(FrameworkEnv {
@@ -690,6 +756,23 @@ fn files_hash(split: &LevelSplit) -> Result<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_configuration_without_game_or_generator_is_from_before_them_and_means_ours() {
+        let old: MarioConfig = toml::from_str("iterations = 3\n").unwrap();
+        assert_eq!(
+            (old.game, old.generator),
+            (Game::Ours, GeneratorChoice::Ours)
+        );
+        let new = MarioConfig::default();
+        assert_eq!(
+            (new.game, new.generator),
+            (Game::Framework, GeneratorChoice::Comp2009)
+        );
+        let written = toml::to_string(&new).unwrap();
+        let read: MarioConfig = toml::from_str(&written).unwrap();
+        assert_eq!(read, new);
+    }
 
     #[test]
     fn a_configuration_without_start_power_starts_in_fire_as_the_mario_ai_benchmark() {

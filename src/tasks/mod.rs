@@ -49,8 +49,9 @@ pub trait Task: 'static {
 
     /// The settings every experiment shares, read from a configuration.
     fn protocol(config: &Self::Config) -> Protocol<'_>;
-    /// Sets the seed every episode and fit of a run derives from (a sweep's replicates).
-    fn set_seed(config: &mut Self::Config, seed: u64);
+    /// Sets the seed every episode and fit of a run derives from (a sweep's replicates), and
+    /// the validation and test episodes' own seed (`None`: `seed`'s).
+    fn set_seeds(config: &mut Self::Config, seed: u64, eval_seed: Option<u64>);
     /// Checks the settings that are this task's own, naming `source` in errors.
     fn check(config: &Self::Config, source: &str) -> Result<()>;
     /// The env, expert and learner of checked settings (refusing input files whose content
@@ -136,6 +137,8 @@ pub struct Protocol<'a> {
     pub diagnostics: Option<Count>,
     /// The run's seed.
     pub seed: u64,
+    /// The validation and test episodes' seed, when not `seed` (runs over training seeds).
+    pub eval_seed: Option<u64>,
 }
 
 /// A size setting: its field, its value and its largest allowed value.
@@ -311,6 +314,7 @@ fn train_config(p: &Protocol) -> TrainConfig {
             None => Budget::Episodes(0),
         },
         seed: p.seed,
+        eval_seed: p.eval_seed,
     }
 }
 

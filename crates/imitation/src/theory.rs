@@ -308,6 +308,7 @@ pub fn measure(
         test: crate::Budget::Episodes(1),
         diagnostics: crate::Budget::Episodes(0),
         seed: config.seed,
+        eval_seed: None,
     };
     let trained = crate::train(
         &chain,

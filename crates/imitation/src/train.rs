@@ -28,8 +28,13 @@ pub struct TrainConfig {
     /// policy disagrees with the expert on its own states and on the expert's (`Episodes(0)`:
     /// not measured).
     pub diagnostics: Budget,
-    /// The run's seed: every episode's and fit's seed derives from it.
+    /// The run's seed: every episode's and fit's seed derives from it, but for the
+    /// validation and test episodes' when `eval_seed` is set.
     pub seed: u64,
+    /// The seed of the validation and test episodes (and of the diagnostics on them), when
+    /// not `seed`: runs with other training seeds then score on the very same episodes, so
+    /// that their policies can be compared episode by episode.
+    pub eval_seed: Option<u64>,
 }
 
 /// A parameter out of range; the name is the config field's.
@@ -47,6 +52,11 @@ pub enum ConfigError {
 }
 
 impl TrainConfig {
+    /// The seed validation and test episodes derive from.
+    pub fn eval_seed(&self) -> u64 {
+        self.eval_seed.unwrap_or(self.seed)
+    }
+
     /// Checks that the trainers can run this configuration.
     pub fn check(&self) -> Result<(), ConfigError> {
         if self.iterations == 0 {
@@ -124,6 +134,8 @@ pub struct IterationRecord {
     pub validation: Option<Summary>,
     /// The iteration's policy on the test episodes.
     pub test: Summary,
+    /// Its metric on each test episode, in episode order (for comparisons episode by episode).
+    pub test_values: Vec<f64>,
     /// How its test episodes ended ([`Env::outcome`]): each outcome with its count, in order
     /// of first appearance; empty for tasks that name no outcomes.
     pub outcomes: Vec<(&'static str, usize)>,
@@ -418,7 +430,7 @@ where
             expert,
             None,
             config.diagnostics,
-            config.seed,
+            config.eval_seed(),
             &clock,
         )
     });
@@ -525,7 +537,7 @@ where
             Some(&candidate),
             Split::Test,
             config.test,
-            config.seed,
+            config.eval_seed(),
         );
         let metrics: Vec<EpisodeMetric> = test_episodes.iter().map(|e| e.metric).collect();
         let test = summarise(&metrics);
@@ -536,7 +548,7 @@ where
                 &candidate,
                 Split::Validation,
                 config.validation,
-                config.seed,
+                config.eval_seed(),
             ))
         });
         time.evaluation += started.elapsed();
@@ -547,12 +559,12 @@ where
                 expert,
                 Some(&candidate),
                 config.diagnostics,
-                config.seed,
+                config.eval_seed(),
                 &clock,
             );
             Disagreement {
-                own: disagreement(&candidate, &own, config.seed),
-                expert: disagreement(&candidate, expert_states, config.seed),
+                own: disagreement(&candidate, &own, config.eval_seed()),
+                expert: disagreement(&candidate, expert_states, config.eval_seed()),
             }
         });
         time.diagnostics += started.elapsed();
@@ -563,6 +575,7 @@ where
             data_points: aggregate.len(),
             validation,
             test,
+            test_values: metrics.iter().map(|m| m.value).collect(),
             outcomes: tally_outcomes(&test_episodes),
             disagreement,
         };

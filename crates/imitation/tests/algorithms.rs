@@ -19,6 +19,7 @@ fn config(iterations: u32, episodes: usize) -> TrainConfig {
         test: Budget::Episodes(200),
         diagnostics: Budget::Episodes(0),
         seed: 42,
+        eval_seed: None,
     }
 }
 

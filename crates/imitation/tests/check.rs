@@ -177,6 +177,7 @@ fn training_refuses_an_expert_action_of_the_wrong_kind() {
         test: Budget::Episodes(2),
         diagnostics: Budget::Episodes(0),
         seed: 1,
+        eval_seed: None,
     };
     let trained = std::panic::catch_unwind(|| {
         imitation::train(

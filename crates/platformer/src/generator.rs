@@ -64,7 +64,28 @@ fn mix(difficulty: u32) -> Mix {
     }
 }
 
-/// A stage for `(seed, difficulty)`; the same arguments give the same stage.
+/// Which generator draws a task's stages.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum StageGenerator {
+    /// The 2009 Mario AI competition's (the paper's stages): [`crate::comp2009`].
+    #[default]
+    Comp2009,
+    /// The lab's own, this module's [`generate`] (kept within our game's jump).
+    Ours,
+}
+
+impl StageGenerator {
+    /// The stage for `(seed, difficulty)`.
+    pub fn generate(self, seed: u64, difficulty: u32) -> Level {
+        match self {
+            StageGenerator::Comp2009 => crate::comp2009::generate(seed, difficulty),
+            StageGenerator::Ours => generate(seed, difficulty),
+        }
+    }
+}
+
+/// A stage of the lab's own generator for `(seed, difficulty)`; the same arguments give the
+/// same stage.
 pub fn generate(seed: u64, difficulty: u32) -> Level {
     let mut rng = ChaCha8Rng::seed_from_u64(
         seed ^ (u64::from(difficulty) << 56) ^ imitation::seed::salt::LEVEL,

@@ -8,6 +8,7 @@
 //! with `games` putting either game behind one env. It knows the `imitation` roles (it is an
 //! `Env` with an `Expert`) and nothing of learners.
 
+pub mod comp2009;
 pub mod draw;
 pub mod features;
 pub mod framework;

@@ -13,7 +13,7 @@ use imitation::{
 
 use crate::features::{self, History};
 use crate::game::{GameState, Power, Stage};
-use crate::generator::generate;
+use crate::generator::StageGenerator;
 use crate::level::{Level, LevelError};
 use crate::physics::Buttons;
 use crate::planner::Planner;
@@ -25,6 +25,8 @@ pub enum Stages {
     Generated {
         /// The difficulty, 0 to 10.
         difficulty: u32,
+        /// The generator drawing them.
+        generator: StageGenerator,
     },
     /// The same stage every episode.
     Fixed(Arc<Stage>),
@@ -92,10 +94,18 @@ impl MarioState {
 }
 
 impl MarioTask {
-    /// Episodes on stages generated at `difficulty`, one per episode seed.
+    /// Episodes on stages of the lab's own generator at `difficulty`, one per episode seed.
     pub fn generated(difficulty: u32) -> MarioTask {
+        MarioTask::generated_by(StageGenerator::Ours, difficulty)
+    }
+
+    /// Episodes on stages of `generator` at `difficulty`, one per episode seed.
+    pub fn generated_by(generator: StageGenerator, difficulty: u32) -> MarioTask {
         MarioTask {
-            stages: Stages::Generated { difficulty },
+            stages: Stages::Generated {
+                difficulty,
+                generator,
+            },
             time_limit: None,
             start_power: Power::Fire,
         }
@@ -170,8 +180,11 @@ impl MarioTask {
     /// The stage an episode with `seed` plays.
     pub fn stage(&self, seed: u64) -> Arc<Stage> {
         match &self.stages {
-            Stages::Generated { difficulty } => {
-                let mut level = generate(seed, *difficulty);
+            Stages::Generated {
+                difficulty,
+                generator,
+            } => {
+                let mut level = generator.generate(seed, *difficulty);
                 if let Some(seconds) = self.time_limit {
                     level.time_limit = seconds;
                 }

@@ -15,7 +15,7 @@ use imitation::{
 use super::{observe, EnemyType, Map, Play, SpriteKind, Status, TICKS_PER_SECOND};
 use crate::features::{self, History};
 use crate::game::STUCK_SECONDS;
-use crate::generator::generate;
+use crate::generator::StageGenerator;
 use crate::physics::Buttons;
 use crate::planner::Planner;
 use crate::task::split_pick;
@@ -26,10 +26,12 @@ pub const DEFAULT_SECONDS: i32 = 60;
 /// Where an env's levels come from.
 #[derive(Clone, Debug)]
 pub enum Maps {
-    /// A new level of the lab's generator for every episode seed, at this difficulty.
+    /// A new generated level for every episode seed, at this difficulty.
     Generated {
         /// 0 to 10.
         difficulty: u32,
+        /// The generator drawing them.
+        generator: StageGenerator,
     },
     /// The same level every episode.
     Fixed(Arc<Map>),
@@ -119,10 +121,13 @@ impl FrameworkState {
 }
 
 impl FrameworkEnv {
-    /// Episodes on levels generated at `difficulty`, started in fire, 60 seconds.
+    /// Episodes on the 2009 competition's stages at `difficulty`, started in fire, 60 seconds.
     pub fn generated(difficulty: u32) -> FrameworkEnv {
         FrameworkEnv {
-            maps: Maps::Generated { difficulty },
+            maps: Maps::Generated {
+                difficulty,
+                generator: StageGenerator::Comp2009,
+            },
             seconds: DEFAULT_SECONDS,
             start_power: 2,
         }
@@ -131,8 +136,11 @@ impl FrameworkEnv {
     /// The level an episode plays.
     pub fn episode_map(&self, episode: &EpisodeSpec) -> Arc<Map> {
         match &self.maps {
-            Maps::Generated { difficulty } => Arc::new(
-                Map::from_level(&generate(episode.seed, *difficulty))
+            Maps::Generated {
+                difficulty,
+                generator,
+            } => Arc::new(
+                Map::from_level(&generator.generate(episode.seed, *difficulty))
                     .expect("generated levels stay within the framework's limits"),
             ),
             Maps::Fixed(map) => Arc::clone(map),
