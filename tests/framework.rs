@@ -6,7 +6,8 @@
 use std::path::Path;
 
 use platformer::framework::{framework_text, replay, Keys, Map};
-use platformer::{generate, Level};
+use platformer::generator::StageGenerator;
+use platformer::Level;
 
 mod common;
 use common::{dagger_lab, ok, out_dir, refused};
@@ -106,15 +107,23 @@ fn script(ticks: usize) -> Vec<Keys> {
 fn a_written_stage_read_back_plays_identically() {
     let dir = out_dir("level-written");
     let keys = script(900);
-    for (difficulty, seed) in [(1, 3), (6, 5), (10, 2)] {
-        let generated = generate(seed, difficulty);
+    for (generator, name, difficulty, seed) in [
+        (StageGenerator::Comp2009, "comp2009", 1, 3),
+        (StageGenerator::Comp2009, "comp2009", 6, 5),
+        (StageGenerator::Comp2009, "comp2009", 10, 2),
+        (StageGenerator::Ours, "ours", 1, 3),
+        (StageGenerator::Ours, "ours", 10, 2),
+    ] {
+        let generated = generator.generate(seed, difficulty);
         let direct = Map::from_level(&generated).unwrap();
         let played = replay(&direct, 2, 200, &keys);
         for format in ["ours", "marioai"] {
-            let file = dir.join(format!("d{difficulty}-s{seed}.{format}.txt"));
+            let file = dir.join(format!("{name}-d{difficulty}-s{seed}.{format}.txt"));
             ok(&dagger_lab(&[
                 "level",
                 "mario",
+                "--generator",
+                name,
                 "--difficulty",
                 &difficulty.to_string(),
                 "--seed",
@@ -134,7 +143,7 @@ fn a_written_stage_read_back_plays_identically() {
             assert_eq!(
                 replay(&read, 2, 200, &keys),
                 played,
-                "difficulty {difficulty}, seed {seed}, {format}"
+                "{name} difficulty {difficulty}, seed {seed}, {format}"
             );
         }
     }

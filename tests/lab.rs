@@ -370,7 +370,13 @@ fn the_expert_writes_its_csv_and_the_platformer_bench_prints_json() {
         "seed,difficulty,outcome,distance,stage_length,frames,ms_per_decision,nodes,level,ending,total_ms"
     );
     assert_eq!(lines.len(), 3);
-    assert!(lines[1].starts_with("1,0,win,4256.0,4256,"), "{}", lines[1]);
+    // The default: the framework's game on the 2009 competition's stages, won to the exit.
+    let cells: Vec<&str> = lines[1].split(',').collect();
+    assert_eq!(&cells[..3], ["1", "0", "win"], "{}", lines[1]);
+    assert_eq!(
+        cells[3].parse::<f64>().unwrap(),
+        cells[4].parse::<f64>().unwrap()
+    );
     let level = format!("{}/levels/gaps-and-pipes.txt", env!("CARGO_MANIFEST_DIR"));
     let stdout = ok(&dagger_lab(&[
         "expert",
@@ -549,7 +555,8 @@ fn run_files(dir: &Path) -> Vec<(String, Vec<u8>)> {
 /// (faer's Cholesky factorisation split its sums by the thread count).
 #[test]
 fn kart_mario_and_the_human_demonstrator_are_byte_identical_at_1_2_and_3_threads() {
-    let runs: [(&str, Vec<&str>); 4] = [
+    let runs: [(&str, Vec<&str>); 5] = [
+        ("mario", [&["mario"][..], &SMALL_MARIO[..]].concat()),
         (
             "kart",
             vec![
@@ -566,11 +573,21 @@ fn kart_mario_and_the_human_demonstrator_are_byte_identical_at_1_2_and_3_threads
                 "1",
             ],
         ),
-        ("mario", [&["mario"][..], &SMALL_MARIO[..]].concat()),
-        // The Mario AI Framework's game.
+        // Our game on our stages.
         (
-            "mario-framework",
-            [&["mario"][..], &SMALL_MARIO[..], &["--game", "framework"]].concat(),
+            "mario-ours",
+            [
+                &["mario"][..],
+                &SMALL_MARIO[..],
+                &["--game", "ours", "--generator", "ours"],
+            ]
+            .concat(),
+        ),
+        // The Mario AI Framework's game on the 2009 stages (the default), over two training
+        // seeds (the pooled files).
+        (
+            "mario-seeds",
+            [&["mario"][..], &SMALL_MARIO[..], &["--seeds", "2"]].concat(),
         ),
         // The human-like demonstrator: its noise is drawn per episode and decision, and its
         // reaction time reads the karts the state keeps.
@@ -749,4 +766,92 @@ fn mario_trains_and_tests_on_a_folder_of_level_files_split_by_the_seed() {
         dir.join("other").to_str().unwrap(),
     ]);
     assert!(err.contains("needs 3 at least"), "{err}");
+}
+
+/// `--seeds N`: a run per training seed, all on the same test stages; the pooled results
+/// keep every seed's rows and add the mean over seeds; the paired comparisons are per seed,
+/// pooled and across seeds; seed 1's run is the plain run with seed 1; a run cut short resumes
+/// to the same files.
+#[test]
+fn mario_over_seeds_pools_the_runs_and_pairs_them_on_the_same_test_stages() {
+    let dir = out_dir("mario-seeds");
+    let stdout = mario(&dir, &["--seeds", "2"]);
+    assert!(stdout.contains("paired differences with sup"), "{stdout}");
+    let results = read(&dir.join("results.csv"));
+    let lines: Vec<&str> = results.lines().collect();
+    assert_eq!(
+        lines[0],
+        "seed,algo,iteration,data_points,metric,mean,ci_low,ci_high,n,returned"
+    );
+    // 2 seeds x 2 algorithms x 2 iterations, the means of each iteration and of the returned
+    // policies.
+    assert_eq!(lines.len(), 1 + 8 + 4 + 2, "{results}");
+    for seed in ["1", "2"] {
+        assert_eq!(
+            lines
+                .iter()
+                .filter(|l| l.starts_with(&format!("{seed},")))
+                .count(),
+            4
+        );
+    }
+    let returned_mean = lines
+        .iter()
+        .find(|l| l.starts_with("mean,dagger,0,"))
+        .expect("the returned policies' mean");
+    assert!(returned_mean.ends_with(",2,true"), "{returned_mean}");
+    let paired = read(&dir.join("paired.csv"));
+    let seeds: Vec<&str> = paired
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(2).unwrap())
+        .collect();
+    assert_eq!(seeds, ["1", "2", "pooled", "across seeds"], "{paired}");
+    assert!(is_png(&dir.join("curves.png")));
+
+    // Seed 1's run is the plain run with seed 1: the same test stages, the same files.
+    let plain = out_dir("mario-seeds-plain");
+    mario(&plain, &["--seed", "1"]);
+    for file in ["results.csv", "paired.csv", "outcomes.csv"] {
+        assert_eq!(
+            read(&plain.join(file)),
+            read(&dir.join("seed-1").join(file)),
+            "{file}"
+        );
+    }
+    // The test stages are the same for both seeds: the planner's reference is too.
+    assert_eq!(
+        read(&dir.join("seed-1/expert.csv")),
+        read(&dir.join("seed-2/expert.csv"))
+    );
+
+    // Cut short in seed 2's second algorithm: the resumed run writes the same files.
+    let before = run_files(&dir);
+    for cut in ["seed-2/checkpoints/dagger.csv", "results.csv", "paired.csv"] {
+        std::fs::remove_file(dir.join(cut)).unwrap();
+    }
+    ok(&dagger_lab(&["mario", "--resume", dir.to_str().unwrap()]));
+    assert_eq!(run_files(&dir), before);
+
+    // Resuming takes the number of seeds from the folder; --seeds with --resume is refused.
+    let stderr = refused(&["mario", "--resume", dir.to_str().unwrap(), "--seeds", "3"]);
+    assert!(stderr.contains("--seeds"), "{stderr}");
+}
+
+#[test]
+fn kart_over_seeds_pools_the_runs() {
+    let dir = out_dir("kart-seeds");
+    let mut args = vec!["kart"];
+    args.extend(SMALL_KART);
+    args.extend(["--seeds", "2", "--out", dir.to_str().unwrap()]);
+    ok(&dagger_lab(&args));
+    let results = read(&dir.join("results.csv"));
+    assert!(
+        results.lines().any(|l| l.starts_with("mean,dagger,2,")),
+        "{results}"
+    );
+    assert!(read(&dir.join("paired.csv")).contains("dagger,sup,across seeds,"));
+    for seed in ["seed-1", "seed-2"] {
+        assert!(dir.join(seed).join("policy-dagger.json").exists());
+    }
 }

@@ -48,7 +48,9 @@ fn episode(seed: u64, split: Split) -> EpisodeSpec {
 /// lab's `mario` experiment's default.
 const START_POWER: &str = "fire";
 
-/// The game played unless `game` says otherwise: the lab's `mario` experiment's default.
+/// The game played unless `game` says otherwise: the lab's own (the `mario` experiment's
+/// default is the framework's since the 2009 stages; the Python default stays ours, so that
+/// scripts written before keep their meaning).
 const GAME: &str = "ours";
 
 /// A platformer task from the keyword arguments of `Platformer-v0`: `game` is `"ours"` (the
@@ -80,8 +82,10 @@ fn platformer_task(
             Some(path) => Maps::Fixed(std::sync::Arc::new(
                 Map::load(&path, None).map_err(|e| PyValueError::new_err(format!("level: {e}")))?,
             )),
+            // The framework's game plays the 2009 competition's stages, as `mario` does.
             None => Maps::Generated {
                 difficulty: difficulty as u32,
+                generator: platformer::generator::StageGenerator::Comp2009,
             },
         };
         return Ok(MarioEnv::Framework(FrameworkEnv {

@@ -16,6 +16,15 @@ pub struct ExperimentArgs<T: Task> {
     /// `--config`, `--resume`, `--out`.
     #[command(flatten)]
     pub run: RunFlags,
+}
+
+/// A task's experiment command: its settings and run flags (shared with `sweep`), and
+/// `--seeds`.
+#[derive(Args, Debug)]
+pub struct ExperimentCommand<T: Task> {
+    /// The settings, `--config`, `--resume`, `--out`.
+    #[command(flatten)]
+    pub experiment: ExperimentArgs<T>,
     /// Independent training runs with seeds S, S+1, ... (S: `--seed`), everything else
     /// shared, the validation and test episodes included: DIR/seed-K/ each, pooled into
     /// DIR/results.csv (the across-seed mean and its 95% interval), DIR/curves.png (bands over
@@ -33,10 +42,11 @@ impl<T: Task> ExperimentArgs<T> {
 }
 
 /// Runs the experiment the flags ask for and prints its summary.
-pub fn run<T: Task>(args: &ExperimentArgs<T>) -> Result<()> {
+pub fn run<T: Task>(command: &ExperimentCommand<T>) -> Result<()> {
+    let args = &command.experiment;
     let seeds = match &args.run.resume {
         Some(dir) => crate::seeds::seeds_of(dir)?,
-        None => args.seeds,
+        None => command.seeds,
     };
     match seeds {
         Some(seeds) => crate::seeds::run_seeds::<T>(args.resolve()?, seeds),

@@ -96,7 +96,8 @@ impl<T: Task> Args for SweepArgs<T> {
                     .long("seeds")
                     .value_name("N")
                     .help(
-                        "Replicates of every value, seeded seed, seed+1, ... (results.csv \
+                        "Replicates of every value, trained with seeds seed, seed+1, ... and \
+                         scored on the first seed's validation and test episodes (results.csv \
                          gains a seed column; the final figure's intervals span the seeds) \
                          [default: 1]",
                     )

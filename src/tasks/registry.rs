@@ -7,7 +7,7 @@ use std::path::Path;
 use anyhow::Result;
 
 use super::{kart, mario, with_task_defaults, Task};
-use crate::commands::experiment::{self, ExperimentArgs};
+use crate::commands::experiment::{self, ExperimentCommand};
 use crate::commands::frames::{self, FramesArgs};
 use crate::commands::sweep::{self, SweepArgs};
 
@@ -20,7 +20,7 @@ macro_rules! register_tasks {
             $(
                 #[command(about = <$task as Task>::ABOUT)]
                 #[allow(missing_docs)]
-                $variant(ExperimentArgs<$task>),
+                $variant(ExperimentCommand<$task>),
             )+
         }
 

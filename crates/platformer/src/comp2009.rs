@@ -606,6 +606,8 @@ pub fn generate(seed: u64, difficulty: u32) -> Level {
             row,
         });
     }
+    // In reading order, as a level file lists them.
+    level.enemies.sort_by_key(|spawn| (spawn.row, spawn.column));
     let (exit_column, exit_floor) = stage.exit;
     for row in exit_floor.saturating_sub(9).max(1)..exit_floor {
         level.set(exit_column, row, Tile::Pole);
