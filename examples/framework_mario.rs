@@ -41,6 +41,7 @@ fn main() -> anyhow::Result<()> {
         diagnostics: Budget::Episodes(0),
         seed,
         eval_seed: None,
+        mixture: Default::default(),
     };
     println!("algorithm  iteration  points  distance  95% interval  outcomes");
     for algorithm in [

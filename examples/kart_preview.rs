@@ -23,6 +23,7 @@ fn main() {
         diagnostics: Budget::Episodes(0),
         seed: 1,
         eval_seed: None,
+        mixture: Default::default(),
     };
     for algo in ["sup", "dagger", "smile:0.1"] {
         let algorithm: Algorithm = algo.parse().expect("a known name");

@@ -53,6 +53,7 @@ pub fn run(args: &ChainArgs) -> Result<()> {
         diagnostics: Budget::Episodes(0),
         seed: args.seed,
         eval_seed: None,
+        mixture: Default::default(),
     };
     let mut rows = Vec::new();
     let mut table = Vec::new();

@@ -116,6 +116,7 @@ fn run_fold(
         diagnostics: Budget::Episodes(0),
         seed: imitation::seed::derive(args.seed, &[u64::from(fold)]),
         eval_seed: None,
+        mixture: Default::default(),
     };
     let trained = imitation::train(&task, &TrueLabel, &learner, &algorithm, &config)
         .with_context(|| format!("{algo} on fold {fold}"))?;

@@ -172,6 +172,7 @@ impl Task for Kart {
             diagnostics: None,
             seed: c.seed,
             eval_seed: c.eval_seed,
+            mixture: imitation::MixtureRule::default(),
         }
     }
 

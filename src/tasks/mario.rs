@@ -49,6 +49,28 @@ impl GeneratorChoice {
     }
 }
 
+/// When SMILe's and SEARN's mixtures draw who acts.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum MixtureDrawChoice {
+    /// At every decision, as the algorithms define their mixtures.
+    #[default]
+    Decision,
+    /// Once per episode (an experiment: docs/paper-stages.md).
+    Episode,
+}
+
+/// What each new member of SMILe's and SEARN's mixtures is fitted on.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum MixtureFitChoice {
+    /// Its own iteration's data, as the algorithms define it.
+    #[default]
+    Iteration,
+    /// Every iteration's data so far (an experiment: docs/paper-stages.md).
+    Aggregate,
+}
+
 /// What a configuration written before the framework's game and the 2009 generator meant by
 /// leaving the game and the generator out: the lab's own.
 fn game_before_framework() -> Game {
@@ -193,6 +215,11 @@ pub struct MarioConfig {
     pub svm_jump_weight: f64,
     /// The planner's children simulated per decision.
     pub planner_budget: u64,
+    /// When SMILe's and SEARN's mixtures draw who acts: decision (their definitions) or
+    /// episode.
+    pub mixture_draw: MixtureDrawChoice,
+    /// What their new members are fitted on: iteration (their definitions) or aggregate.
+    pub mixture_fit: MixtureFitChoice,
     /// How `levels` was split (recorded when the run starts).
     pub level_split: Option<LevelSplit>,
 }
@@ -226,6 +253,8 @@ impl Default for MarioConfig {
             svm_dual_tolerance: 1.0,
             svm_jump_weight: 4.0,
             planner_budget: Planner::default().budget as u64,
+            mixture_draw: MixtureDrawChoice::default(),
+            mixture_fit: MixtureFitChoice::default(),
             level_split: None,
         }
     }
@@ -300,6 +329,14 @@ pub struct MarioFlags {
     /// The planner's children simulated per decision.
     #[arg(long)]
     pub planner_budget: Option<u64>,
+    /// When SMILe's and SEARN's mixtures draw who acts: decision (their definitions) or
+    /// episode (an experiment).
+    #[arg(long, value_enum)]
+    pub mixture_draw: Option<MixtureDrawChoice>,
+    /// What their new members are fitted on: iteration (their definitions) or aggregate (an
+    /// experiment).
+    #[arg(long, value_enum)]
+    pub mixture_fit: Option<MixtureFitChoice>,
 }
 
 impl Flags<MarioConfig> for MarioFlags {
@@ -336,7 +373,9 @@ impl Flags<MarioConfig> for MarioFlags {
                 svm_solver,
                 svm_dual_tolerance,
                 svm_jump_weight,
-                planner_budget
+                planner_budget,
+                mixture_draw,
+                mixture_fit
             ]
         ) || level.is_some()
             || levels.is_some()
@@ -376,6 +415,13 @@ impl Task for Mario {
             diagnostics: Some(count("diagnostic_stages", c.diagnostic_stages, 100_000)),
             seed: c.seed,
             eval_seed: c.eval_seed,
+            mixture: imitation::MixtureRule {
+                draw: match c.mixture_draw {
+                    MixtureDrawChoice::Decision => imitation::MixtureDraw::Decision,
+                    MixtureDrawChoice::Episode => imitation::MixtureDraw::Episode,
+                },
+                fit_on_aggregate: c.mixture_fit == MixtureFitChoice::Aggregate,
+            },
         }
     }
 

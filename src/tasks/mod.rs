@@ -139,6 +139,8 @@ pub struct Protocol<'a> {
     pub seed: u64,
     /// The validation and test episodes' seed, when not `seed` (runs over training seeds).
     pub eval_seed: Option<u64>,
+    /// How SMILe's and SEARN's mixtures are drawn and fitted.
+    pub mixture: imitation::MixtureRule,
 }
 
 /// A size setting: its field, its value and its largest allowed value.
@@ -315,6 +317,7 @@ fn train_config(p: &Protocol) -> TrainConfig {
         },
         seed: p.seed,
         eval_seed: p.eval_seed,
+        mixture: p.mixture,
     }
 }
 

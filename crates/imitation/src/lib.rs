@@ -26,11 +26,11 @@ pub use env::{
     Env, EpisodeMetric, EpisodeSpec, Expert, LearnError, Learner, Policy, Progress, Split,
 };
 pub use policy::LearnedPolicy;
-pub use rollout::{Budget, Clock, Controller, Episode, Labels};
+pub use rollout::{Budget, Clock, Controller, Episode, Labels, MixtureDraw};
 pub use space::{Action, ActionSpace, FeatureRow, FeatureSpace, Features};
 pub use stats::Summary;
 pub use train::{
     action_components, best_index, disagreement, evaluate, mixture_weights, play, summarise,
-    tally_outcomes, train, train_with, ConfigError, Disagreement, IterationRecord, TimeSpent,
-    TrainConfig, TrainError, Trained,
+    tally_outcomes, train, train_with, ConfigError, Disagreement, IterationRecord, MixtureRule,
+    TimeSpent, TrainConfig, TrainError, Trained,
 };

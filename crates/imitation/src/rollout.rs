@@ -66,6 +66,21 @@ pub struct Controller<'a, M> {
     pub labels: Labels,
     /// Where to add the time spent in the expert and the features, if anywhere.
     pub clock: Option<&'a Clock>,
+    /// Whether who acts (the expert or a mixture's member) is drawn once per episode rather
+    /// than at each decision.
+    pub draw: MixtureDraw,
+}
+
+/// When a stochastic mixture (the mixing policy's expert-or-learner, SMILe's and SEARN's
+/// members) draws who acts.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum MixtureDraw {
+    /// At every decision, as SMILe and SEARN define their mixtures.
+    #[default]
+    Decision,
+    /// Once per episode, the drawn member playing the whole episode (an experiment on why
+    /// the mixtures lag: a member drawn at a decision can end a jump another began).
+    Episode,
 }
 
 /// One finished episode.
@@ -142,6 +157,13 @@ where
     let mut state = env.reset(spec);
     let mut features = env.feature_space().buffer();
     let mut mixing = seed::rng(spec.seed, &[seed::salt::MIXING]);
+    // Drawn per episode: every decision draws from the same two streams, started afresh.
+    let sticky = (controller.draw == MixtureDraw::Episode).then(|| {
+        (
+            seed::rng(spec.seed, &[seed::salt::MIXING_EPISODE, 0]),
+            seed::rng(spec.seed, &[seed::salt::MIXING_EPISODE, 1]),
+        )
+    });
     let mut samples = match controller.labels {
         Labels::Never => None,
         _ => Some(Dataset::new(env.feature_space(), env.action_space())),
@@ -159,7 +181,12 @@ where
             (_, None) => true,
             _ => {
                 let w = controller.expert_weight;
-                w >= 1.0 || (w > 0.0 && mixing.random::<f64>() < w)
+                // Drawn only when the weight leaves a choice, as before per-episode draws.
+                let mut draw = || match &sticky {
+                    Some((expert_draw, _)) => expert_draw.clone().random::<f64>(),
+                    None => mixing.random::<f64>(),
+                };
+                w >= 1.0 || (w > 0.0 && draw() < w)
             }
         };
         let label_here = match controller.labels {
@@ -169,7 +196,12 @@ where
         };
         let action = match controller.learned {
             Some(policy) if !expert_acts => {
-                let action = policy.act(features.row(), step as usize, &mut mixing);
+                let action = match &sticky {
+                    Some((_, member)) => {
+                        policy.act(features.row(), step as usize, &mut member.clone())
+                    }
+                    None => policy.act(features.row(), step as usize, &mut mixing),
+                };
                 assert!(
                     action.fits(space),
                     "{}",

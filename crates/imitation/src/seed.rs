@@ -32,6 +32,8 @@ pub fn rng(base: u64, path: &[u64]) -> Rng {
 pub mod salt {
     /// A roll-out's draws between expert and learner (the mixing policy), per episode.
     pub const MIXING: u64 = 1;
+    /// A roll-out's draws drawn once for the whole episode (mixtures drawn per episode).
+    pub const MIXING_EPISODE: u64 = 0xe915;
     /// The expert's own draws, per episode and step.
     pub const EXPERT: u64 = 2;
     /// The disagreement roll-outs' draws, per episode and step.

@@ -309,6 +309,7 @@ pub fn measure(
         diagnostics: crate::Budget::Episodes(0),
         seed: config.seed,
         eval_seed: None,
+        mixture: Default::default(),
     };
     let trained = crate::train(
         &chain,

@@ -7,7 +7,7 @@ use crate::algo::Algorithm;
 use crate::dataset::Dataset;
 use crate::env::{Env, EpisodeMetric, Expert, LearnError, Learner, Policy, Split};
 use crate::policy::LearnedPolicy;
-use crate::rollout::{run_split, Budget, Clock, Controller, Episode, Labels};
+use crate::rollout::{run_split, Budget, Clock, Controller, Episode, Labels, MixtureDraw};
 use crate::seed;
 use crate::space::{Action, ActionSpace};
 use crate::stats::Summary;
@@ -35,6 +35,19 @@ pub struct TrainConfig {
     /// not `seed`: runs with other training seeds then score on the very same episodes, so
     /// that their policies can be compared episode by episode.
     pub eval_seed: Option<u64>,
+    /// How SMILe's and SEARN's mixtures are drawn and fitted: as they are defined (the
+    /// default), or otherwise, for experiments on why they lag.
+    pub mixture: MixtureRule,
+}
+
+/// How SMILe's and SEARN's mixtures are drawn and their members fitted.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct MixtureRule {
+    /// When the mixture draws who acts: at every decision (the definitions) or per episode.
+    pub draw: MixtureDraw,
+    /// Whether each new member is fitted on every iteration's data so far rather than on its
+    /// own iteration's (the definitions: its own).
+    pub fit_on_aggregate: bool,
 }
 
 /// A parameter out of range; the name is the config field's.
@@ -266,7 +279,33 @@ where
     X: Expert<E>,
     M: Policy,
 {
-    play(env, expert, Some(policy), split, episodes, seed)
+    evaluate_drawn(
+        env,
+        expert,
+        policy,
+        split,
+        episodes,
+        seed,
+        MixtureDraw::Decision,
+    )
+}
+
+/// [`evaluate`], a mixture drawing who acts as `draw` says.
+fn evaluate_drawn<E, X, M>(
+    env: &E,
+    expert: &X,
+    policy: &LearnedPolicy<M>,
+    split: Split,
+    episodes: Budget,
+    seed: u64,
+    draw: MixtureDraw,
+) -> Vec<EpisodeMetric>
+where
+    E: Env,
+    X: Expert<E>,
+    M: Policy,
+{
+    play_drawn(env, expert, Some(policy), split, episodes, seed, draw)
         .into_iter()
         .map(|e| e.metric)
         .collect()
@@ -277,12 +316,14 @@ fn alone<'a, M>(
     actor: Option<&'a LearnedPolicy<M>>,
     labels: Labels,
     clock: Option<&'a Clock>,
+    draw: MixtureDraw,
 ) -> Controller<'a, M> {
     Controller {
         expert_weight: if actor.is_some() { 0.0 } else { 1.0 },
         learned: actor,
         labels,
         clock,
+        draw,
     }
 }
 
@@ -301,7 +342,33 @@ where
     X: Expert<E>,
     M: Policy,
 {
-    let controller = alone(actor, Labels::Never, None);
+    play_drawn(
+        env,
+        expert,
+        actor,
+        split,
+        episodes,
+        seed,
+        MixtureDraw::Decision,
+    )
+}
+
+/// [`play`], a mixture drawing who acts as `draw` says.
+fn play_drawn<E, X, M>(
+    env: &E,
+    expert: &X,
+    actor: Option<&LearnedPolicy<M>>,
+    split: Split,
+    episodes: Budget,
+    seed: u64,
+    draw: MixtureDraw,
+) -> Vec<Episode>
+where
+    E: Env,
+    X: Expert<E>,
+    M: Policy,
+{
+    let controller = alone(actor, Labels::Never, None, draw);
     run_split(env, expert, &controller, seed, split, 0, episodes)
 }
 
@@ -314,13 +381,14 @@ fn labelled_test_states<E, X, M>(
     episodes: Budget,
     seed: u64,
     clock: &Clock,
+    draw: MixtureDraw,
 ) -> Dataset
 where
     E: Env,
     X: Expert<E>,
     M: Policy,
 {
-    let controller = alone(actor, Labels::Every, Some(clock));
+    let controller = alone(actor, Labels::Every, Some(clock), draw);
     let mut data = Dataset::new(env.feature_space(), env.action_space());
     for episode in run_split(env, expert, &controller, seed, Split::Test, 0, episodes) {
         if let Some(samples) = &episode.samples {
@@ -423,6 +491,13 @@ where
     let clock = Clock::default();
     let mut time = TimeSpent::default();
     let diagnose = config.diagnostics != Budget::Episodes(0);
+    let is_mixture = matches!(algorithm, Algorithm::Smile { .. } | Algorithm::Searn { .. });
+    // The mixture rule is SMILe's and SEARN's; every other algorithm draws per decision.
+    let (draw, fit_on_aggregate) = if is_mixture {
+        (config.mixture.draw, config.mixture.fit_on_aggregate)
+    } else {
+        (MixtureDraw::Decision, false)
+    };
     let started = Instant::now();
     let expert_states = diagnose.then(|| {
         labelled_test_states::<E, X, L::Model>(
@@ -432,6 +507,7 @@ where
             config.diagnostics,
             config.eval_seed(),
             &clock,
+            draw,
         )
     });
     time.diagnostics += started.elapsed();
@@ -461,6 +537,7 @@ where
             learned: current.as_ref(),
             labels,
             clock: Some(&clock),
+            draw,
         };
         let started = Instant::now();
         let episodes = run_split(
@@ -504,9 +581,8 @@ where
                 if batch.is_empty() {
                     return Err(no_data());
                 }
-                let model = learner
-                    .fit_fresh(&batch, &mut hint, fit_seed)
-                    .map_err(fail)?;
+                let data = if fit_on_aggregate { &aggregate } else { &batch };
+                let model = learner.fit_fresh(data, &mut hint, fit_seed).map_err(fail)?;
                 mixture_models.push(Arc::new(model));
                 let (_, weights) = mixture_weights(algorithm, iteration);
                 let parts: Vec<(f64, Arc<L::Model>)> = weights
@@ -531,24 +607,26 @@ where
         };
         time.fit += started.elapsed();
         let started = Instant::now();
-        let test_episodes = play(
+        let test_episodes = play_drawn(
             env,
             expert,
             Some(&candidate),
             Split::Test,
             config.test,
             config.eval_seed(),
+            draw,
         );
         let metrics: Vec<EpisodeMetric> = test_episodes.iter().map(|e| e.metric).collect();
         let test = summarise(&metrics);
         let validation = use_validation.then(|| {
-            summarise(&evaluate(
+            summarise(&evaluate_drawn(
                 env,
                 expert,
                 &candidate,
                 Split::Validation,
                 config.validation,
                 config.eval_seed(),
+                draw,
             ))
         });
         time.evaluation += started.elapsed();
@@ -561,6 +639,7 @@ where
                 config.diagnostics,
                 config.eval_seed(),
                 &clock,
+                draw,
             );
             Disagreement {
                 own: disagreement(&candidate, &own, config.eval_seed()),

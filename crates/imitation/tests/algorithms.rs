@@ -20,6 +20,7 @@ fn config(iterations: u32, episodes: usize) -> TrainConfig {
         diagnostics: Budget::Episodes(0),
         seed: 42,
         eval_seed: None,
+        mixture: Default::default(),
     }
 }
 
@@ -282,6 +283,50 @@ fn smile_and_searn_fit_each_policy_on_its_own_iteration() {
         assert_eq!(weights.len(), 3);
         assert!((weights.iter().sum::<f64>() - 1.0).abs() < 1e-12);
     }
+}
+
+/// The mixture experiments' rule: drawn per episode, one actor plays a whole training episode
+/// (the expert's share over episodes still the mixture's weight); fitted on the aggregate, each
+/// new member sees every iteration's data so far. DAgger keeps its per-step mixing.
+#[test]
+fn a_mixture_drawn_per_episode_keeps_one_actor_and_one_fitted_on_the_aggregate_sees_it_all() {
+    let mut rule = config(3, 600);
+    rule.mixture = imitation::MixtureRule {
+        draw: imitation::MixtureDraw::Episode,
+        fit_on_aggregate: true,
+    };
+    let learner = Recording::default();
+    let algo: Algorithm = "smile:0.3".parse().unwrap();
+    let trained = train(&chain(), &ChainExpert, &learner, &algo, &rule).unwrap();
+    assert_eq!(*learner.sizes.lock().unwrap(), vec![12_000, 24_000, 36_000]);
+    let data = &trained.dataset;
+    for iteration in [2, 3] {
+        let mut episodes = std::collections::BTreeMap::<u64, Vec<Actor>>::new();
+        for p in (0..data.len()).map(|i| data.provenance(i)) {
+            if p.iteration == iteration {
+                episodes.entry(p.episode).or_default().push(p.actor);
+            }
+        }
+        for actors in episodes.values() {
+            assert!(actors.iter().all(|a| *a == actors[0]), "{actors:?}");
+        }
+        let expert = episodes.values().filter(|a| a[0] == Actor::Expert).count();
+        let share = expert as f64 / episodes.len() as f64;
+        let weight = [0.7, 0.49][iteration as usize - 2];
+        assert!(
+            (share - weight).abs() < 0.06,
+            "iteration {iteration}: {share}"
+        );
+    }
+    // DAgger ignores the rule: its mixing stays per step.
+    let dagger: Algorithm = "dagger:0.5".parse().unwrap();
+    let trained = train(&chain(), &ChainExpert, &MajorityLearner, &dagger, &rule).unwrap();
+    let episode0: Vec<Actor> = (0..trained.dataset.len())
+        .map(|i| trained.dataset.provenance(i))
+        .filter(|p| p.iteration == 2 && p.episode == 0)
+        .map(|p| p.actor)
+        .collect();
+    assert!(episode0.contains(&Actor::Expert) && episode0.contains(&Actor::Learner));
 }
 
 #[test]

@@ -178,6 +178,7 @@ fn training_refuses_an_expert_action_of_the_wrong_kind() {
         diagnostics: Budget::Episodes(0),
         seed: 1,
         eval_seed: None,
+        mixture: Default::default(),
     };
     let trained = std::panic::catch_unwind(|| {
         imitation::train(
