@@ -311,6 +311,21 @@ fn read_rows<T: serde::de::DeserializeOwned>(path: &Path) -> Result<Vec<T>> {
     Ok(rows)
 }
 
+/// The returned policy's metric on each test episode of `algo` in the run folder `out`, if
+/// the run kept them.
+pub fn read_test_values(out: &Path, algo: &str) -> Result<Option<Vec<f64>>> {
+    let path = companion(&checkpoint_path(out, algo), "episodes");
+    if !path.exists() {
+        return Ok(None);
+    }
+    Ok(Some(
+        read_rows::<EpisodeValue>(&path)?
+            .into_iter()
+            .map(|e| e.value)
+            .collect(),
+    ))
+}
+
 /// A finished algorithm's rows in the run folder `out`, and the row of the iteration it returns.
 pub fn read_returned(out: &Path, algo: &str) -> Result<(Vec<ResultRow>, ResultRow)> {
     let checkpoint = checkpoint_path(out, algo);

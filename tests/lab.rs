@@ -298,6 +298,14 @@ fn sweep_adds_the_difficulty_column_and_plots_the_final_metric() {
     assert!(lines[1].starts_with("0,sup,1,"));
     assert!(lines.last().unwrap().starts_with("3,dagger,2,"));
     assert!(is_png(&dir.join("final.png")));
+    // DAgger against supervised learning, stage by stage, at each difficulty.
+    let paired = read(&dir.join("paired.csv"));
+    let paired: Vec<&str> = paired.lines().collect();
+    assert_eq!(
+        paired[0],
+        "difficulty,algo,baseline,seed,mean_difference,ci_low,ci_high,n"
+    );
+    assert!(paired[1].starts_with("0,dagger,sup,1,") && paired[2].starts_with("3,dagger,sup,1,"));
     // The sweep's page links each experiment's own.
     let page = read(&dir.join("report.html"));
     assert!(page.contains("final.png"), "{page}");

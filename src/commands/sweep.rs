@@ -560,6 +560,47 @@ fn merge<T: Task>(dir: &Path) -> Result<()> {
             }
         })
     })?;
+    let paired = sweep_paired::<T>(&plan, dir)?;
+    if !paired.is_empty() {
+        let path = dir.join(crate::experiment::PAIRED_FILE);
+        let mut builder = csv::WriterBuilder::new();
+        builder.has_headers(false);
+        crate::results::write_csv_with(&path, builder, |writer| {
+            writer.write_record([
+                column,
+                "algo",
+                "baseline",
+                "seed",
+                "mean_difference",
+                "ci_low",
+                "ci_high",
+                "n",
+            ])?;
+            paired
+                .iter()
+                .try_for_each(|(point, row)| writer.serialize((point, row)))
+        })?;
+        println!(
+            "paired differences with {} on the same test episodes (pooled over seeds):",
+            crate::experiment::BASELINE
+        );
+        let table: Vec<Vec<String>> = paired
+            .iter()
+            .filter(|(_, p)| p.seed == "pooled" || plan.seeds == 1)
+            .map(|(point, p)| {
+                vec![
+                    point.clone(),
+                    p.algo.clone(),
+                    format!(
+                        "{:.2} [{:.2}, {:.2}]",
+                        p.mean_difference, p.ci_low, p.ci_high
+                    ),
+                    p.n.to_string(),
+                ]
+            })
+            .collect();
+        print_table(&[column, "algo", "mean difference (95% CI)", "n"], &table);
+    }
     let mut finals = pool_replicates(finals, plan.seeds);
     let title = (axis.title)(T::Y_LABEL, &plan.points);
     // One series per algorithm, the expert's last.
@@ -619,6 +660,47 @@ fn merge<T: Task>(dir: &Path) -> Result<()> {
     writeln!(stdout, "wrote {}", path.display())?;
     writeln!(stdout, "report: {}", report.display())?;
     Ok(())
+}
+
+/// Each value's paired comparisons with the baseline on its test episodes: every cell's, and
+/// with replicates the pooled and across-seed rows (see [`crate::experiment::PairedRow`]).
+fn sweep_paired<T: Task>(
+    plan: &SweepPlan<T::Config>,
+    dir: &Path,
+) -> Result<Vec<(String, crate::experiment::PairedRow)>> {
+    use crate::experiment::{paired_differences, paired_row, read_test_values, BASELINE};
+    let mut rows = Vec::new();
+    for (k, point) in plan.points.iter().enumerate() {
+        let cells: Vec<&Cell<T::Config>> =
+            plan.cells.iter().filter(|c| c.point_index == k).collect();
+        let Some(first) = cells.first() else { continue };
+        let algos = T::protocol(&first.config).algos;
+        if !algos.iter().any(|a| a == BASELINE) {
+            return Ok(Vec::new());
+        }
+        for algo in algos.iter().filter(|a| *a != BASELINE) {
+            let (mut pooled, mut per_seed) = (Vec::new(), Vec::new());
+            for cell in &cells {
+                let folder = dir.join(&cell.folder);
+                let (Some(ours), Some(baseline)) = (
+                    read_test_values(&folder, algo)?,
+                    read_test_values(&folder, BASELINE)?,
+                ) else {
+                    continue;
+                };
+                if let Some(d) = paired_differences(&ours, &baseline) {
+                    rows.push((point.clone(), paired_row(algo, &cell.seed.to_string(), &d)));
+                    per_seed.push(d.iter().sum::<f64>() / d.len() as f64);
+                    pooled.extend(d);
+                }
+            }
+            if cells.len() > 1 && per_seed.len() == cells.len() {
+                rows.push((point.clone(), paired_row(algo, "pooled", &pooled)));
+                rows.push((point.clone(), paired_row(algo, "across seeds", &per_seed)));
+            }
+        }
+    }
+    Ok(rows)
 }
 
 /// The final figure's rows: with one seed, each cell's rows as they are; with replicates, one
