@@ -214,17 +214,16 @@ def test_the_dagger_example_runs_three_iterations():
         assert any(line.startswith(f"DAgger iteration {i}: ") for line in lines), done.stdout
 
 
-def test_the_readme_example_runs_as_written():
+def test_the_python_page_example_runs_as_written():
     import contextlib
     import io
     import pathlib
 
-    readme = (pathlib.Path(__file__).parent.parent.parent / "README.md").read_text()
-    section = readme.split("## From Python", 1)[1]
-    code = section.split("```python\n", 1)[1].split("```", 1)[0]
+    page = pathlib.Path(__file__).parent.parent.parent / "docs" / "python.md"
+    code = page.read_text().split("```python\n", 1)[1].split("```", 1)[0]
     printed = io.StringIO()
     with contextlib.redirect_stdout(printed):
-        exec(compile(code, "README.md", "exec"), {})
+        exec(compile(code, "docs/python.md", "exec"), {})
     assert printed.getvalue() == "4256.0 win\n"
 
 

@@ -1,7 +1,7 @@
 // Plays Mario AI Framework level files with the framework's own A* agent (robinBaumgarten),
 // headless, and prints one CSV row per file, so the lab's planner can be compared with it on the
-// same files (tools/marioai/astar_corpus.sh builds and runs this; see README "Measured on the
-// framework's corpus").
+// same files (tools/marioai/astar_corpus.sh builds and runs this; see docs/marioai-levels.md,
+// "Measured on the framework's corpus").
 import java.nio.file.Files;
 import java.nio.file.Paths;
 import java.util.ArrayList;

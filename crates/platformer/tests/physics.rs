@@ -200,7 +200,7 @@ fn the_same_buttons_give_bit_identical_states_and_snapshots_replay() {
     assert_eq!(Buttons::from_bits(13).bits(), 13);
 }
 
-/// The figures README compares with the Mario AI Framework's movement (4.2 tiles up, about 9.7
+/// The figures docs/marioai-levels.md compares with the Mario AI Framework's movement (4.2 tiles up, about 9.7
 /// along at a run): ours rises 55.5 units (3.5 tiles) and, at full running speed, carries
 /// about 95 units (5.9 tiles) before landing at the height it left.
 #[test]
