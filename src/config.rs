@@ -9,7 +9,8 @@ use serde::Serialize;
 
 /// Reads a configuration file; unknown fields and wrong types are errors naming the line.
 pub fn read<T: DeserializeOwned>(path: &Path) -> Result<T> {
-    let text = std::fs::read_to_string(path)
+    let text = imitation::files::read_text_bounded(path, imitation::files::MAX_INPUT_BYTES)
+        .map_err(anyhow::Error::msg)
         .with_context(|| format!("cannot read the configuration {}", path.display()))?;
     parse(&text, &path.display().to_string())
 }
@@ -168,5 +169,38 @@ impl RunFlags {
             resume: false,
             overwrite: self.overwrite,
         })
+    }
+}
+
+/// The settings (dotted names, `level_split.test`) whose values differ between two
+/// configurations written by [`write()`]; a text that does not parse differs everywhere (`*`).
+pub fn changed_fields(a: &str, b: &str) -> Vec<String> {
+    fn walk(prefix: &str, a: &toml::Value, b: &toml::Value, out: &mut Vec<String>) {
+        match (a, b) {
+            (toml::Value::Table(a), toml::Value::Table(b)) => {
+                let keys: std::collections::BTreeSet<&String> = a.keys().chain(b.keys()).collect();
+                for key in keys {
+                    let name = if prefix.is_empty() {
+                        key.clone()
+                    } else {
+                        format!("{prefix}.{key}")
+                    };
+                    match (a.get(key), b.get(key)) {
+                        (Some(x), Some(y)) => walk(&name, x, y, out),
+                        _ => out.push(name),
+                    }
+                }
+            }
+            _ if a != b => out.push(prefix.to_string()),
+            _ => {}
+        }
+    }
+    match (a.parse::<toml::Table>(), b.parse::<toml::Table>()) {
+        (Ok(a), Ok(b)) => {
+            let mut out = Vec::new();
+            walk("", &toml::Value::Table(a), &toml::Value::Table(b), &mut out);
+            out
+        }
+        _ => vec!["*".to_string()],
     }
 }

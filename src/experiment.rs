@@ -184,9 +184,20 @@ pub const REFERENCE_EPISODES: usize = 16;
 pub fn expert_reference(out: &Path) -> Result<Option<ResultRow>> {
     let path = out.join(EXPERT_FILE);
     if !path.exists() {
+        if settings_path(out, "expert").exists() {
+            bail!("{}: missing, though the run wrote it", path.display());
+        }
         return Ok(None);
     }
-    Ok(read_rows(&path)?.into_iter().next())
+    let rows: Vec<ResultRow> = read_rows(&path)?;
+    match &rows[..] {
+        [row] => Ok(Some(row.clone())),
+        _ => bail!(
+            "{}: {} rows where the run wrote one (cut short or edited)",
+            path.display(),
+            rows.len()
+        ),
+    }
 }
 
 /// Checks resolved settings, runs them and prints the summary table, as the experiment
@@ -284,6 +295,15 @@ fn checkpoint_path(out: &Path, algo: &str) -> PathBuf {
         .join(format!("{}.csv", file_stem(algo)))
 }
 
+/// How the file that records a finished part's settings ends.
+const SETTINGS_SUFFIX: &str = ".settings.toml";
+
+/// `checkpoints/<name>.settings.toml`: the configuration a finished part was made with.
+fn settings_path(out: &Path, name: &str) -> PathBuf {
+    out.join("checkpoints")
+        .join(format!("{}{SETTINGS_SUFFIX}", file_stem(name)))
+}
+
 /// A checkpoint's companion file: `checkpoints/<algo>.<what>.csv`.
 fn companion(checkpoint: &Path, what: &str) -> PathBuf {
     checkpoint.with_extension(format!("{what}.csv"))
@@ -328,6 +348,7 @@ pub fn read_test_values(out: &Path, algo: &str) -> Result<Option<Vec<f64>>> {
 
 /// A finished algorithm's rows in the run folder `out`, and the row of the iteration it returns.
 pub fn read_returned(out: &Path, algo: &str) -> Result<(Vec<ResultRow>, ResultRow)> {
+    check_whole(out, algo)?;
     let checkpoint = checkpoint_path(out, algo);
     let rows = read_checkpoint(&checkpoint)?;
     let iteration = selected_iteration_of(&rows, &checkpoint)?;
@@ -372,6 +393,7 @@ impl Experiment<'_> {
                     config.display()
                 );
             }
+            self.refuse_changed_settings()?;
         } else {
             imitation::files::write_atomically(&config, self.config_toml.as_bytes())
                 .with_context(|| format!("cannot write {}", config.display()))?;
@@ -379,6 +401,58 @@ impl Experiment<'_> {
         let checkpoints = self.out.join("checkpoints");
         std::fs::create_dir_all(&checkpoints)
             .with_context(|| format!("cannot create {}", checkpoints.display()))
+    }
+
+    /// Refuses a resume whose configuration differs from the one any finished part (the
+    /// expert's reference, an algorithm) was made with: each recorded its settings beside its
+    /// checkpoint, and a setting edited in `config.toml` since would mix runs.
+    fn refuse_changed_settings(&self) -> Result<()> {
+        let dir = self.out.join("checkpoints");
+        let Ok(entries) = std::fs::read_dir(&dir) else {
+            return Ok(());
+        };
+        // Only the parts that finished count: an algorithm cut short trains again anyway.
+        let finished = |stem: &str| {
+            if stem == "expert" {
+                self.out.join(EXPERT_FILE).exists()
+            } else {
+                dir.join(format!("{stem}.selected")).exists()
+            }
+        };
+        let mut recorded: Vec<PathBuf> = entries
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| {
+                p.file_name()
+                    .and_then(|n| n.to_str())
+                    .and_then(|n| n.strip_suffix(SETTINGS_SUFFIX))
+                    .is_some_and(finished)
+            })
+            .collect();
+        recorded.sort();
+        for path in recorded {
+            let text = std::fs::read_to_string(&path)
+                .with_context(|| format!("cannot read {}", path.display()))?;
+            let changed = crate::config::changed_fields(&text, &self.config_toml);
+            if !changed.is_empty() {
+                bail!(
+                    "{} was changed since {} was recorded: {} differ{} from the settings the \
+                     finished part was made with; put {} back, or start a new run",
+                    self.out.join(CONFIG_FILE).display(),
+                    path.display(),
+                    changed.join(", "),
+                    if changed.len() == 1 { "s" } else { "" },
+                    if changed.len() == 1 { "it" } else { "them" },
+                );
+            }
+        }
+        Ok(())
+    }
+
+    /// Records the settings a finished part (`name`: an algorithm, or `expert`) was made with.
+    fn record_settings(&self, name: &str) -> Result<()> {
+        let path = settings_path(self.out, name);
+        imitation::files::write_atomically(&path, self.config_toml.as_bytes())
+            .with_context(|| format!("cannot write {}", path.display()))
     }
 
     /// Runs every algorithm not already checkpointed, writing files as it goes.
@@ -414,6 +488,7 @@ impl Experiment<'_> {
                 &expert_file,
                 &[ResultRow::new("expert", 0, 0, metric, &summary)],
             )?;
+            self.record_settings("expert")?;
         }
         let mut finished: Vec<Finished> = Vec::new();
         // Whether results.csv and curves.png show every algorithm in `finished`.
@@ -482,14 +557,16 @@ impl Experiment<'_> {
                 .enumerate()
                 .map(|(episode, &value)| EpisodeValue { episode, value })
                 .collect();
-            // The policy first, then the rows, then the returned iteration: a checkpoint
-            // counts only once all of them are there.
+            // The settings and the policy first, then the rows, then the returned iteration
+            // (with every other file's size and fingerprint): a checkpoint counts only once
+            // all of them are there, whole.
+            self.record_settings(&name)?;
             model_file::save_policy(&policy, &SavedPolicy::of(&name, &trained.policy))?;
             write_csv(&companion(&checkpoint, "episodes"), &episodes)?;
             write_csv(&companion(&checkpoint, "outcomes"), &outcomes)?;
             write_csv(&companion(&checkpoint, "disagreement"), &disagreement)?;
             write_csv(&checkpoint, &rows)?;
-            write_selected(&checkpoint, trained.selected_iteration)?;
+            write_selected(self.out, &name, trained.selected_iteration)?;
             if self.progress {
                 eprintln!(
                     "{name}: {} iterations in {:.0} s",
@@ -584,6 +661,11 @@ impl Experiment<'_> {
 
 /// An algorithm finished before, read back from its checkpoint and policy.
 fn kept(name: &str, checkpoint: &Path, policy: &Path) -> Result<Finished> {
+    let out = checkpoint
+        .parent()
+        .and_then(Path::parent)
+        .expect("a checkpoint lies in DIR/checkpoints");
+    check_whole(out, name)?;
     let rows = read_checkpoint(checkpoint)?;
     let selected = model_file::load_policy(policy)?;
     if selected.algorithm != name {
@@ -618,10 +700,84 @@ fn selected_path(checkpoint: &Path) -> PathBuf {
     checkpoint.with_extension("selected")
 }
 
-fn write_selected(checkpoint: &Path, iteration: u32) -> Result<()> {
-    let path = selected_path(checkpoint);
-    imitation::files::write_atomically(&path, format!("{iteration}\n").as_bytes())
+/// The files of `algo`'s checkpoint in the run folder `out`, as paths relative to it: the
+/// policy, the rows and their companions.
+fn checkpoint_files(out: &Path, algo: &str) -> Vec<String> {
+    let checkpoint = checkpoint_path(out, algo);
+    let files = [
+        settings_path(out, algo),
+        policy_path(out, algo),
+        companion(&checkpoint, "episodes"),
+        companion(&checkpoint, "outcomes"),
+        companion(&checkpoint, "disagreement"),
+        checkpoint,
+    ];
+    files
+        .iter()
+        .map(|f| {
+            f.strip_prefix(out)
+                .expect("inside the run folder")
+                .to_string_lossy()
+                .into_owned()
+        })
+        .collect()
+}
+
+/// Writes `checkpoints/<algo>.selected`, last of a checkpoint's files: the returned
+/// iteration, then every other file of the checkpoint with its size in bytes and its
+/// [`imitation::files::content_hash`], so that a resume can tell a whole checkpoint from one
+/// cut short or edited ([`check_whole`]).
+fn write_selected(out: &Path, algo: &str, iteration: u32) -> Result<()> {
+    let mut text = format!("{iteration}\n");
+    for file in checkpoint_files(out, algo) {
+        let path = out.join(&file);
+        let bytes =
+            std::fs::read(&path).with_context(|| format!("cannot read {}", path.display()))?;
+        let hash = imitation::files::content_hash(&bytes);
+        text += &format!("{file} {} {hash}\n", bytes.len());
+    }
+    let path = selected_path(&checkpoint_path(out, algo));
+    imitation::files::write_atomically(&path, text.as_bytes())
         .with_context(|| format!("cannot write {}", path.display()))
+}
+
+/// Checks that every file of `algo`'s checkpoint in `out` is the one its `.selected` file
+/// recorded, size and content (a checkpoint written before the sizes were recorded has only
+/// the iteration, and is read as it is).
+pub fn check_whole(out: &Path, algo: &str) -> Result<()> {
+    let selected = selected_path(&checkpoint_path(out, algo));
+    let text = std::fs::read_to_string(&selected)
+        .with_context(|| format!("cannot read {}", selected.display()))?;
+    for (k, line) in text.lines().enumerate().skip(1) {
+        let at = || format!("{}: line {}", selected.display(), k + 1);
+        let fields: Vec<&str> = line.split(' ').collect();
+        let [file, size, hash] = fields[..] else {
+            bail!("{}: not `file size hash`", at());
+        };
+        if !checkpoint_files(out, algo).iter().any(|f| f == file) {
+            bail!("{}: `{file}` is not a file of {algo}'s checkpoint", at());
+        }
+        let size: usize = size
+            .parse()
+            .with_context(|| format!("{}: `{size}` is not a size", at()))?;
+        let path = out.join(file);
+        let bytes =
+            std::fs::read(&path).with_context(|| format!("cannot read {}", path.display()))?;
+        if bytes.len() != size {
+            bail!(
+                "{}: {} bytes where the checkpoint recorded {size} (cut short or edited)",
+                path.display(),
+                bytes.len()
+            );
+        }
+        if imitation::files::content_hash(&bytes) != hash {
+            bail!(
+                "{}: not the content the checkpoint recorded (edited since)",
+                path.display()
+            );
+        }
+    }
+    Ok(())
 }
 
 fn selected_iteration_of(rows: &[ResultRow], checkpoint: &Path) -> Result<u32> {
@@ -629,6 +785,9 @@ fn selected_iteration_of(rows: &[ResultRow], checkpoint: &Path) -> Result<u32> {
     let text = std::fs::read_to_string(&path)
         .with_context(|| format!("cannot read {}", path.display()))?;
     let iteration: u32 = text
+        .lines()
+        .next()
+        .unwrap_or("")
         .trim()
         .parse()
         .with_context(|| format!("{}: line 1: not an iteration number", path.display()))?;

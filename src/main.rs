@@ -15,6 +15,9 @@ mod tasks;
 use anyhow::{Context, Result};
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 
+/// The most worker threads `--threads` may ask for, `--allow-many-threads` or not.
+const MAX_THREADS: usize = 1024;
+
 #[derive(Parser, Debug)]
 #[command(
     name = "dagger-lab",
@@ -82,6 +85,13 @@ fn run() -> Result<()> {
         anyhow::bail!(
             "--threads {} is more than 4 a core on this machine ({cores} cores): threads past \
              the cores only cost memory; give --allow-many-threads to insist",
+            cli.threads
+        );
+    }
+    // Even when insisted on: past this, starting the threads alone takes minutes.
+    if cli.threads > MAX_THREADS {
+        anyhow::bail!(
+            "--threads {} is more than {MAX_THREADS}, the most the lab starts",
             cli.threads
         );
     }

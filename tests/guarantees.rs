@@ -1,4 +1,4 @@
-//! The lab's promises against crashes, reused folders and hostile input (README, "Guarantees"):
+//! The lab's promises against crashes, reused folders and hostile input (docs/guarantees.md):
 //! one regression test per defect found by trying the command line as a new user would.
 
 use std::path::Path;
@@ -99,6 +99,43 @@ fn a_checkpoint_cut_short_is_trained_again_not_an_error() {
     ] {
         assert_eq!(read(&whole.join(file)), read(&broken.join(file)), "{file}");
     }
+    // A companion file cut short (the outcomes) or edited in place (the test episodes, same
+    // size) is not taken as finished: every file of a checkpoint is checked whole.
+    let outcomes = broken.join("checkpoints/sup.outcomes.csv");
+    let bytes = std::fs::read(&outcomes).unwrap();
+    std::fs::write(&outcomes, &bytes[..30]).unwrap();
+    let episodes = broken.join("checkpoints/dagger.episodes.csv");
+    let text = read(&episodes);
+    let last = text.trim_end().rfind(',').unwrap() + 1;
+    let digit = if text.as_bytes()[last] == b'9' {
+        "8"
+    } else {
+        "9"
+    };
+    std::fs::write(
+        &episodes,
+        format!("{}{digit}{}", &text[..last], &text[last + 1..]),
+    )
+    .unwrap();
+    let resumed = dagger_lab(&["mario", "--resume", broken.to_str().unwrap()]);
+    ok(&resumed);
+    let stderr = String::from_utf8_lossy(&resumed.stderr);
+    assert!(
+        stderr.contains("sup.outcomes.csv: 30 bytes where the checkpoint recorded")
+            && stderr.contains("dagger.episodes.csv: not the content the checkpoint recorded")
+            && stderr.matches("training it again").count() == 2,
+        "{stderr}"
+    );
+    for file in [
+        "results.csv",
+        "outcomes.csv",
+        "paired.csv",
+        "checkpoints/sup.outcomes.csv",
+        "checkpoints/dagger.episodes.csv",
+        "checkpoints/dagger.selected",
+    ] {
+        assert_eq!(read(&whole.join(file)), read(&broken.join(file)), "{file}");
+    }
     // No partial file is left anywhere.
     let partial = std::fs::read_dir(&broken)
         .unwrap()
@@ -177,6 +214,20 @@ fn sizes_have_upper_bounds_checked_before_any_work() {
     }
     let err = refused(&["--threads", "10000", "chain", "--out", out]);
     assert!(err.contains("--allow-many-threads"), "{err}");
+    let err = refused(&[
+        "--threads",
+        "100000",
+        "--allow-many-threads",
+        "chain",
+        "--out",
+        out,
+    ]);
+    assert!(
+        err.contains("more than 1024, the most the lab starts"),
+        "{err}"
+    );
+    let err = refused(&["mario", "--difficulty=-1", "--out", out]);
+    assert!(err.contains("0..=10"), "{err}");
     assert!(!dir.exists(), "a refused run created its folder");
     // Tracks: far coordinates, too many points, a centre line too long.
     let tracks = out_dir("hostile-tracks");
@@ -279,20 +330,57 @@ fn nonsense_is_refused_clearly() {
         boms.join("track.txt").to_str().unwrap(),
     ]));
 
-    // A Mario policy file with another number of buttons than the game's 4.
+    // Mario policy files edited by hand.
     let run = out_dir("nonsense-policy");
     ok(&mario(&run, &["--algos", "sup", "--iterations", "1"]));
     let policy: serde_json::Value =
         serde_json::from_str(&read(&run.join("policy-sup.json"))).unwrap();
-    for buttons in [1, 7] {
+    // Another number of buttons than the game's 4; unknown top-level fields, an unknown
+    // algorithm, a weight that would overflow the scores.
+    type Edit = Box<dyn Fn(&mut serde_json::Value)>;
+    let buttons = |n: usize| -> Edit {
+        Box::new(move |p| {
+            let outputs = p["policy"]["model"]["outputs"]
+                .as_array_mut()
+                .expect("a linear SVM policy");
+            let first = outputs[0].clone();
+            outputs.clear();
+            outputs.extend(std::iter::repeat_n(first, n));
+        })
+    };
+    let edits: [(&str, Edit, &str); 5] = [
+        (
+            "1",
+            buttons(1),
+            "chooses Buttons(1), this game takes Buttons(4)",
+        ),
+        (
+            "7",
+            buttons(7),
+            "chooses Buttons(7), this game takes Buttons(4)",
+        ),
+        (
+            "extra",
+            Box::new(|p| p["comment"] = serde_json::json!("mine")),
+            "unknown field `comment`",
+        ),
+        (
+            "algorithm",
+            Box::new(|p| p["algorithm"] = serde_json::json!("magic")),
+            "field `algorithm`: unknown algorithm `magic`",
+        ),
+        (
+            "huge",
+            Box::new(|p| {
+                p["policy"]["model"]["outputs"][0]["weights"][0] = serde_json::json!(1e308)
+            }),
+            "beyond +-1e12",
+        ),
+    ];
+    for (name, edit, expected) in edits {
         let mut edited = policy.clone();
-        let outputs = edited["policy"]["model"]["outputs"]
-            .as_array_mut()
-            .expect("a linear SVM policy");
-        let first = outputs[0].clone();
-        outputs.clear();
-        outputs.extend(std::iter::repeat_n(first, buttons));
-        let path = run.join(format!("policy-{buttons}.json"));
+        edit(&mut edited);
+        let path = run.join(format!("policy-{name}.json"));
         std::fs::write(&path, edited.to_string()).unwrap();
         let err = refused(&[
             "frames",
@@ -302,12 +390,7 @@ fn nonsense_is_refused_clearly() {
             "--out",
             run.join("frames").to_str().unwrap(),
         ]);
-        assert!(
-            err.contains(&format!(
-                "chooses Buttons({buttons}), this game takes Buttons(4)"
-            )),
-            "{err}"
-        );
+        assert!(err.contains(expected), "{name}: {err}");
     }
 }
 
@@ -452,4 +535,163 @@ fn runs_killed_at_random_moments_resume_to_the_same_files() {
         kills >= trials / 2,
         "only {kills} kills landed: the runs finished too fast"
     );
+}
+
+#[test]
+fn a_folder_that_links_back_into_itself_gives_each_file_once_and_disjoint_splits() {
+    let levels = out_dir("linked-levels");
+    std::fs::create_dir_all(&levels).unwrap();
+    let samples = Path::new(ROOT).join("../shared/data/marioai");
+    let mut names = Vec::new();
+    for entry in std::fs::read_dir(&samples).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|x| x == "txt") {
+            std::fs::copy(&path, levels.join(path.file_name().unwrap())).unwrap();
+            names.push(path.file_name().unwrap().to_string_lossy().into_owned());
+        }
+    }
+    assert_eq!(names.len(), 5, "{names:?}");
+    // A loop back to the folder, and a second name for one of its files.
+    std::os::unix::fs::symlink("../linked-levels", levels.join("sub")).unwrap();
+    std::os::unix::fs::symlink(&names[0], levels.join("again.txt")).unwrap();
+    let run = out_dir("linked-levels-run");
+    let l = levels.to_str().unwrap();
+    ok(&mario(&run, &["--levels", l, "--time-limit", "5"]));
+    let config: toml::Value = toml::from_str(&read(&run.join("config.toml"))).unwrap();
+    let split = &config["level_split"];
+    let mut all: Vec<String> = ["train", "validation", "test"]
+        .iter()
+        .flat_map(|k| split[*k].as_array().unwrap().clone())
+        .map(|v| v.as_str().unwrap().to_string())
+        .collect();
+    assert_eq!(all.len(), 5, "{all:?}");
+    all.sort();
+    all.dedup();
+    assert_eq!(all.len(), 5, "a file in two splits: {all:?}");
+    // The planner plays each file once.
+    let played = out_dir("linked-levels-expert");
+    ok(&dagger_lab(&[
+        "expert",
+        "mario",
+        "--levels",
+        l,
+        "--budget",
+        "100",
+        "--time-limit",
+        "2",
+        "--out",
+        played.to_str().unwrap(),
+    ]));
+    assert_eq!(read(&played.join("expert.csv")).lines().count(), 1 + 5);
+    // A hand-edited split that puts a training file among the test files is refused.
+    let config_path = run.join("config.toml");
+    let text = read(&config_path);
+    let train0 = split["train"][0].as_str().unwrap();
+    let test0 = split["test"][0].as_str().unwrap();
+    let edited = text.replacen(&format!("\"{test0}\""), &format!("\"{train0}\""), 1);
+    assert_ne!(edited, text);
+    std::fs::write(&config_path, edited).unwrap();
+    cut(&run, "dagger");
+    let err = refused(&["mario", "--resume", run.to_str().unwrap()]);
+    assert!(
+        err.contains("is in train and in test (the splits must not share a file)"),
+        "{err}"
+    );
+    // A link out of the folder, or to nothing, is refused before any work.
+    let outside = out_dir("linked-levels-out");
+    std::fs::create_dir_all(&outside).unwrap();
+    std::fs::copy(samples.join(&names[0]), outside.join("mine.txt")).unwrap();
+    let expert_on_outside = || {
+        let (o, x) = (outside.to_str().unwrap(), played.join("x"));
+        refused(&[
+            "expert",
+            "mario",
+            "--levels",
+            o,
+            "--out",
+            x.to_str().unwrap(),
+        ])
+    };
+    std::os::unix::fs::symlink(&samples, outside.join("theirs")).unwrap();
+    let err = expert_on_outside();
+    assert!(err.contains("theirs: a link out of"), "{err}");
+    std::fs::remove_file(outside.join("theirs")).unwrap();
+    std::os::unix::fs::symlink("nowhere.txt", outside.join("dangling.txt")).unwrap();
+    let err = expert_on_outside();
+    assert!(
+        err.contains("dangling.txt: a link that leads nowhere"),
+        "{err}"
+    );
+    assert!(!played.join("x").exists());
+}
+
+#[test]
+fn a_resume_refuses_settings_edited_since_a_part_finished() {
+    let dir = out_dir("edited-config");
+    ok(&mario(&dir, &[]));
+    let config_path = dir.join("config.toml");
+    let config = read(&config_path);
+    let whole = read(&dir.join("results.csv"));
+    cut(&dir, "dagger");
+    // A change of value, in the file the resume reads its settings from.
+    assert!(config.contains("\ndifficulty = 1\n") && config.contains("\npoints = 60\n"));
+    let edited = config
+        .replace("\ndifficulty = 1\n", "\ndifficulty = 5\n")
+        .replace("\npoints = 60\n", "\npoints = 70\n");
+    std::fs::write(&config_path, &edited).unwrap();
+    let err = refused(&["mario", "--resume", dir.to_str().unwrap()]);
+    assert!(
+        err.contains("was changed since")
+            && err.contains("expert.settings.toml was recorded: difficulty, points differ"),
+        "{err}"
+    );
+    // Nothing was mixed: put back, the resume gives the uninterrupted run's files.
+    std::fs::write(&config_path, &config).unwrap();
+    ok(&dagger_lab(&["mario", "--resume", dir.to_str().unwrap()]));
+    assert_eq!(read(&dir.join("results.csv")), whole);
+}
+
+#[test]
+fn readers_take_only_regular_files_of_bounded_size_and_lines() {
+    let dir = out_dir("bounded-readers");
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("run");
+    let o = out.to_str().unwrap();
+    // A line of 1 MB where a letter's is 300 bytes: refused at its line, not allocated whole.
+    let long = dir.join("long.data");
+    std::fs::write(&long, vec![b'0'; 1 << 20]).unwrap();
+    let err = refused(&["ocr", "--data", long.to_str().unwrap(), "--out", o]);
+    assert!(
+        err.contains("long.data, line 1: longer than 65536 bytes"),
+        "{err}"
+    );
+    // The same line gzipped (a file of 1 KB that unpacks to a line of 1 MB).
+    let gz = dir.join("long.data.gz");
+    let zipped = Command::new("gzip")
+        .args(["-k", "-f", long.to_str().unwrap()])
+        .status()
+        .expect("gzip (Debian package gzip) runs");
+    assert!(zipped.success() && gz.exists());
+    let err = refused(&["ocr", "--data", gz.to_str().unwrap(), "--out", o]);
+    assert!(err.contains("line 1: longer than 65536 bytes"), "{err}");
+    // A device that never ends and a FIFO that would block are not regular files.
+    let fifo = dir.join("level.fifo");
+    let made = Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .expect("mkfifo (coreutils) runs");
+    assert!(made.success());
+    for path in ["/dev/zero", fifo.to_str().unwrap()] {
+        let err = refused(&["mario", "--level", path, "--out", o]);
+        assert!(err.contains("not a regular file"), "{path}: {err}");
+        let err = refused(&["mario", "--config", path, "--out", o]);
+        assert!(err.contains("not a regular file"), "{path}: {err}");
+        let err = refused(&["ocr", "--data", path, "--out", o]);
+        assert!(err.contains("not a regular file"), "{path}: {err}");
+        let err = refused(&["kart", "--track", path, "--out", o]);
+        assert!(err.contains("not a regular file"), "{path}: {err}");
+        let err = refused(&["expert", "mario", "--level", path, "--out", o]);
+        assert!(err.contains("not a regular file"), "{path}: {err}");
+    }
+    assert!(!out.exists(), "a refused run created its folder");
 }

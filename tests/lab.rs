@@ -329,6 +329,24 @@ fn sweep_adds_the_difficulty_column_and_plots_the_final_metric() {
     }
     let expert_rows = stdout.lines().filter(|l| l.contains(" expert ")).count();
     assert_eq!(expert_rows, 2, "{stdout}");
+    // A finished cell's expert.csv cut to its header, or gone, is named, not left out.
+    let expert = dir.join("difficulty-01-3/expert.csv");
+    let kept = read(&expert);
+    std::fs::write(&expert, kept.lines().next().unwrap().to_string() + "\n").unwrap();
+    let err = refused(&["sweep", "merge", dir.to_str().unwrap()]);
+    assert!(
+        err.contains("expert.csv: 0 rows where the run wrote one"),
+        "{err}"
+    );
+    std::fs::remove_file(&expert).unwrap();
+    let err = refused(&["sweep", "merge", dir.to_str().unwrap()]);
+    assert!(
+        err.contains("expert.csv: missing, though the run wrote it"),
+        "{err}"
+    );
+    std::fs::write(&expert, &kept).unwrap();
+    ok(&dagger_lab(&["sweep", "merge", dir.to_str().unwrap()]));
+    assert_eq!(read(&dir.join("results.csv")), results);
     let plan: serde_json::Value = serde_json::from_str(&read(&dir.join("plan.json"))).unwrap();
     assert_eq!(plan["points"], serde_json::json!(["0", "3"]));
     assert_eq!(plan["cells"][1]["config"]["difficulty"], 3);
@@ -386,7 +404,7 @@ fn the_expert_writes_its_csv_and_the_platformer_bench_prints_json() {
         cells[4].parse::<f64>().unwrap()
     );
     let level = format!("{}/levels/gaps-and-pipes.txt", env!("CARGO_MANIFEST_DIR"));
-    let stdout = ok(&dagger_lab(&[
+    let again = [
         "expert",
         "mario",
         "--level",
@@ -395,7 +413,23 @@ fn the_expert_writes_its_csv_and_the_platformer_bench_prints_json() {
         "1000",
         "--out",
         dir.to_str().unwrap(),
-    ]));
+    ];
+    // A folder with files in it is refused (a run's expert.csv is its own), and kept as it was.
+    let err = refused(&again);
+    assert!(
+        err.contains("is not empty (expert.csv)") && err.contains("--overwrite"),
+        "{err}"
+    );
+    assert_eq!(read(&dir.join("expert.csv")), csv);
+    let run = out_dir("expert-into-a-run");
+    std::fs::create_dir_all(&run).unwrap();
+    std::fs::write(run.join("config.toml"), "").unwrap();
+    let mut into_run = again.to_vec();
+    *into_run.last_mut().unwrap() = run.to_str().unwrap();
+    let err = refused(&into_run);
+    assert!(err.contains("is not empty (config.toml)"), "{err}");
+    assert!(!run.join("expert.csv").exists());
+    let stdout = ok(&dagger_lab(&[&again[..], &["--overwrite"]].concat()));
     assert!(stdout.contains("(1/1)"), "{stdout}");
 
     // The Mario AI Framework's sample levels, a folder of them, and a pattern.
@@ -411,6 +445,7 @@ fn the_expert_writes_its_csv_and_the_platformer_bench_prints_json() {
         "5",
         "--out",
         dir.to_str().unwrap(),
+        "--overwrite",
     ]));
     assert!(
         stdout.contains("(0/5)") || stdout.contains("/5)"),
@@ -438,6 +473,7 @@ fn the_expert_writes_its_csv_and_the_platformer_bench_prints_json() {
         "5",
         "--out",
         dir.to_str().unwrap(),
+        "--overwrite",
     ]));
     assert!(stdout.contains("/2)"), "{stdout}");
     // A malformed file in a folder is named with its line and column.
@@ -672,6 +708,73 @@ fn a_planned_sweep_names_its_unfinished_cells_and_refuses_bad_plans() {
             && err.contains("eval_stages"),
         "{err}"
     );
+    // A plan typed right but wrong as a whole is refused by run-cell and merge alike.
+    let edited = |edit: &dyn Fn(&mut serde_json::Value)| {
+        let mut plan: serde_json::Value = serde_json::from_str(&good).unwrap();
+        edit(&mut plan);
+        std::fs::write(&plan_path, serde_json::to_string(&plan).unwrap()).unwrap();
+        let merged = refused(&["sweep", "merge", d]);
+        let ran = refused(&["sweep", "run-cell", d, "0"]);
+        assert!(ran.contains("plan.json: "), "{ran}");
+        merged
+    };
+    type Edit = Box<dyn Fn(&mut serde_json::Value)>;
+    let cases: Vec<(Edit, &str)> = vec![
+        (
+            Box::new(|p| p["cells"][0]["folder"] = serde_json::json!("../../x")),
+            "cell 0: folder \"../../x\" is not a plain name",
+        ),
+        (
+            Box::new(|p| p["cells"][0]["folder"] = serde_json::json!("/abs")),
+            "is not a plain name",
+        ),
+        (
+            Box::new(|p| p["cells"][1]["folder"] = serde_json::json!(".")),
+            "cell 1: folder \".\" is not a plain name",
+        ),
+        (
+            Box::new(|p| p["cells"][1]["folder"] = p["cells"][0]["folder"].clone()),
+            "is not the cell's own",
+        ),
+        (
+            Box::new(|p| p["seeds"] = serde_json::json!(0)),
+            "seeds is 0, not 1 to",
+        ),
+        (
+            Box::new(|p| p["cells"][1]["point_index"] = serde_json::json!(99)),
+            "cell 1: point \"2\" at point_index 99 is not in points",
+        ),
+        (
+            Box::new(|p| p["points"] = serde_json::json!(["0"])),
+            "2 cells, where 1 points of 1 seeds make 1",
+        ),
+        (
+            Box::new(|p| {
+                let first = p["cells"][0].clone();
+                p["cells"][1] = first;
+                p["cells"][1]["folder"] = serde_json::json!("other");
+            }),
+            "cell 1: a second cell for point \"0\" and seed 1",
+        ),
+        (
+            Box::new(|p| p["cells"][1]["config"]["difficulty"] = serde_json::json!(5)),
+            "cell 1: its config's difficulty is not its point, \"2\"",
+        ),
+    ];
+    for (edit, expected) in cases {
+        let err = edited(&*edit);
+        assert!(err.contains(expected), "{expected}: {err}");
+    }
+    assert!(!dir.join("../../x").exists() && !Path::new("/abs").exists());
+    // A finished cell whose settings were edited since no longer counts as finished.
+    let mut plan: serde_json::Value = serde_json::from_str(&good).unwrap();
+    plan["cells"][0]["config"]["eval_stages"] = serde_json::json!(3);
+    std::fs::write(&plan_path, serde_json::to_string(&plan).unwrap()).unwrap();
+    let err = refused(&["sweep", "merge", d]);
+    assert!(
+        err.contains("cell 0 (difficulty-00-0): finished with other settings"),
+        "{err}"
+    );
     // Malformed plans name the file and the place.
     std::fs::write(
         &plan_path,
@@ -699,15 +802,49 @@ fn a_planned_sweep_names_its_unfinished_cells_and_refuses_bad_plans() {
     let err = refused(&["sweep", "mario", "--slurm-mem", "4G", "--out", d]);
     assert!(err.contains("go with --plan"), "{err}");
     let other = out_dir("sweep-planned-bad");
-    let err = refused(&[
-        "sweep",
-        "mario",
-        "--plan",
-        other.to_str().unwrap(),
-        "--slurm-time",
-        "1:00 --x",
-    ]);
-    assert!(err.contains("--slurm-time"), "{err}");
+    for (time, expected) in [
+        ("1:00 --x", "--slurm-time"),
+        ("banana", "not a SLURM time limit"),
+    ] {
+        let o = other.to_str().unwrap();
+        let err = refused(&["sweep", "mario", "--plan", o, "--slurm-time", time]);
+        assert!(err.contains(expected), "{time}: {err}");
+    }
+    assert!(!other.join("plan.json").exists() && !other.join("sweep.sbatch").exists());
+}
+
+#[test]
+fn a_sweep_refuses_repeated_points_and_an_axis_that_does_nothing() {
+    let dir = out_dir("sweep-refused");
+    let d = dir.to_str().unwrap();
+    let sweep = |extra: &[&str]| {
+        let mut args = vec!["sweep", "mario", "--out", d];
+        args.extend(extra);
+        args.extend(SMALL_MARIO);
+        refused(&args)
+    };
+    let err = sweep(&["--difficulties", "0,2,0"]);
+    assert!(
+        err.contains("--difficulties: `0` is given twice (each value runs once)"),
+        "{err}"
+    );
+    let err = sweep(&["--difficulties", "0-2,1"]);
+    assert!(err.contains("`1` is given twice"), "{err}");
+    // Over level files the difficulty changes nothing: the rows would be one run, relabelled.
+    let level = concat!(env!("CARGO_MANIFEST_DIR"), "/levels/flat-run.txt");
+    let err = sweep(&["--difficulties", "0,1", "--level", level]);
+    assert!(
+        err.contains("--difficulties: the difficulty does nothing to this run (--level plays"),
+        "{err}"
+    );
+    let samples = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data/marioai");
+    let err = sweep(&["--levels", samples]);
+    assert!(
+        err.contains("the difficulty does nothing to this run (--levels plays"),
+        "{err}"
+    );
+    // Nothing was started or written.
+    assert!(!dir.join("plan.json").exists());
 }
 
 #[test]
@@ -742,7 +879,7 @@ fn mario_trains_and_tests_on_a_folder_of_level_files_split_by_the_seed() {
     };
     let stdout = ok(&run());
     assert!(
-        stdout.contains("distance travelled on 1 test stages"),
+        stdout.contains("distance travelled on 2 test stages"),
         "{stdout}"
     );
     let config = read(&dir.join("config.toml"));
@@ -751,7 +888,7 @@ fn mario_trains_and_tests_on_a_folder_of_level_files_split_by_the_seed() {
     let count = |k: &str| split["level_split"][k].as_array().unwrap().len();
     assert_eq!(
         (count("train"), count("validation"), count("test")),
-        (3, 1, 1)
+        (2, 1, 2)
     );
     // A changed file is refused on resume.
     let test_file = split["level_split"]["test"][0]
@@ -765,7 +902,9 @@ fn mario_trains_and_tests_on_a_folder_of_level_files_split_by_the_seed() {
     // Too few files for a split.
     let two = out_dir("mario-levels-two");
     std::fs::create_dir_all(&two).unwrap();
-    std::fs::write(two.join("a.txt"), &text).unwrap();
+    for name in ["a.txt", "b.txt", "c.txt"] {
+        std::fs::write(two.join(name), &text).unwrap();
+    }
     let err = refused(&[
         "mario",
         "--levels",
@@ -773,7 +912,35 @@ fn mario_trains_and_tests_on_a_folder_of_level_files_split_by_the_seed() {
         "--out",
         dir.join("other").to_str().unwrap(),
     ]);
-    assert!(err.contains("needs 3 at least"), "{err}");
+    assert!(
+        err.contains("3 level files, and a split needs 4 at least (2 test files"),
+        "{err}"
+    );
+    // More test files than the test count: the headline says the set was cut.
+    let many = out_dir("mario-levels-many");
+    std::fs::create_dir_all(&many).unwrap();
+    for k in 0..15 {
+        std::fs::write(many.join(format!("{k}.txt")), &text).unwrap();
+    }
+    let stdout = ok(&small_mario(
+        &dir.join("many"),
+        &[
+            "--levels",
+            many.to_str().unwrap(),
+            "--time-limit",
+            "3",
+            "--diagnostic-stages",
+            "0",
+            "--algos",
+            "sup",
+            "--eval-stages",
+            "2",
+        ],
+    ));
+    assert!(
+        stdout.contains("on 2 test stages (of the 3 in the test split: the test count is 2)"),
+        "{stdout}"
+    );
 }
 
 /// `--seeds N`: a run per training seed, all on the same test stages; the pooled results

@@ -9,7 +9,7 @@ use imitation::theory::{Chain, ChainExpert, MajorityLearner};
 use imitation::{Algorithm, Budget, Env, TrainConfig};
 
 use crate::plot::{learning_curves, XAxis};
-use crate::results::{create_out_dir, print_table, write_results, ResultRow};
+use crate::results::{claim_out_dir, print_table, write_results, ResultRow};
 
 #[derive(Args, Debug)]
 pub struct ChainArgs {
@@ -39,12 +39,21 @@ pub struct ChainArgs {
     /// Output folder: writes results.csv and curves.png.
     #[arg(long)]
     pub out: PathBuf,
+    /// Write into a folder that is not empty, replacing the files this command wrote there
+    /// before (anything else is kept).
+    #[arg(long)]
+    pub overwrite: bool,
 }
 
 pub fn run(args: &ChainArgs) -> Result<()> {
     crate::tasks::refuse_repeats(&args.algos, "--algos")?;
     let chain = Chain::new(args.horizon, args.epsilon)?;
-    create_out_dir(&args.out)?;
+    claim_out_dir(
+        &args.out,
+        &["results.csv", "curves.png", "*.partial", "*.partial.png"],
+        args.overwrite,
+        "choose another --out",
+    )?;
     let config = TrainConfig {
         iterations: args.iterations,
         budget: Budget::Points(args.points as usize),

@@ -17,7 +17,7 @@ use platformer::{Outcome, Stage};
 use crate::tasks::mario::{Game, GeneratorChoice};
 use rayon::prelude::*;
 
-use crate::results::{create_out_dir, median, print_table};
+use crate::results::{claim_out_dir, median, print_table};
 
 #[derive(Args, Debug)]
 pub struct ExpertArgs {
@@ -75,6 +75,10 @@ pub struct MarioExpertArgs {
     /// Output folder: writes expert.csv.
     #[arg(long)]
     pub out: PathBuf,
+    /// Write into a folder that is not empty, replacing the files this command wrote there
+    /// before (anything else is kept).
+    #[arg(long)]
+    pub overwrite: bool,
 }
 
 pub fn run(args: &ExpertArgs) -> Result<()> {
@@ -216,7 +220,7 @@ fn mario(args: &MarioExpertArgs) -> Result<()> {
             jobs
         }
     };
-    create_out_dir(&args.out)?;
+    claim_expert_out(args)?;
     let played: Vec<Played> = jobs
         .into_par_iter()
         .map(|job| play(&planner, args.start_power.power(), job))
@@ -258,12 +262,23 @@ fn mario_framework(args: &MarioExpertArgs) -> Result<()> {
             }
         }
     }
-    create_out_dir(&args.out)?;
+    claim_expert_out(args)?;
     let played: Vec<Played> = jobs
         .into_par_iter()
         .map(|job| play_framework(&planner, args.start_power.power(), job))
         .collect();
     report(args, &played)
+}
+
+/// Claims `--out` for `expert.csv`: a folder with other files in it (a run's, whose
+/// `expert.csv` is its own) is refused unless `--overwrite`.
+fn claim_expert_out(args: &MarioExpertArgs) -> Result<()> {
+    claim_out_dir(
+        &args.out,
+        &["expert.csv", "*.partial"],
+        args.overwrite,
+        "choose another --out",
+    )
 }
 
 /// `expert.csv` and the table by group.

@@ -12,7 +12,7 @@ use ocr::{OcrTask, TrueLabel};
 use rayon::prelude::*;
 
 use crate::plot::{learning_curves, XAxis};
-use crate::results::{create_out_dir, print_table, write_results, ResultRow};
+use crate::results::{claim_out_dir, print_table, write_results, ResultRow};
 
 /// An OCR algorithm: `none` (no structure: each letter alone) or one of the imitation algorithms.
 #[derive(Clone, Debug)]
@@ -76,6 +76,10 @@ pub struct OcrArgs {
     /// Output folder: results.csv, curves.png.
     #[arg(long)]
     pub out: PathBuf,
+    /// Write into a folder that is not empty, replacing the files this command wrote there
+    /// before (anything else is kept).
+    #[arg(long)]
+    pub overwrite: bool,
 }
 
 fn parse_positive(text: &str) -> Result<f64, String> {
@@ -151,7 +155,18 @@ pub fn run(args: &OcrArgs) -> Result<()> {
             }
         }
     }
-    create_out_dir(&args.out)?;
+    claim_out_dir(
+        &args.out,
+        &[
+            "results.csv",
+            "curves.png",
+            crate::report::REPORT_FILE,
+            "*.partial",
+            "*.partial.png",
+        ],
+        args.overwrite,
+        "choose another --out",
+    )?;
     let mut rows = Vec::new();
     let mut table = Vec::new();
     for algo in &args.algos {

@@ -243,13 +243,15 @@ fn read_header(dir: &Path) -> Result<String> {
 }
 
 fn read_plan_text(path: &Path) -> Result<String> {
-    std::fs::read_to_string(path).with_context(|| {
-        format!(
-            "cannot read {} (is this a sweep's folder? `sweep <task> --plan DIR` or a plain \
+    imitation::files::read_text_bounded(path, imitation::files::MAX_INPUT_BYTES)
+        .map_err(anyhow::Error::msg)
+        .with_context(|| {
+            format!(
+                "cannot read {} (is this a sweep's folder? `sweep <task> --plan DIR` or a plain \
              sweep writes it)",
-            path.display()
-        )
-    })
+                path.display()
+            )
+        })
 }
 
 /// Reads the plan of task `T` in `dir`.
@@ -262,7 +264,113 @@ fn read_plan<T: Task>(dir: &Path) -> Result<(SweepPlan<T::Config>, String)> {
     if plan.task != T::NAME || plan.cells.is_empty() {
         bail!("{source}: not a {} sweep with cells", T::NAME);
     }
+    check_plan::<T>(&plan).map_err(|e| anyhow::anyhow!("{source}: {e}"))?;
     Ok((plan, source))
+}
+
+/// Checks a plan as a whole, since a hand-edited `plan.json` can be typed right and still
+/// wrong: cells that write outside the sweep or into one folder, a cell for a value or seed
+/// the plan does not have (or two for one), a cell whose settings disagree with its value.
+fn check_plan<T: Task>(plan: &SweepPlan<T::Config>) -> Result<(), String> {
+    if !(1..=MAX_SEEDS).contains(&plan.seeds) {
+        return Err(format!("seeds is {}, not 1 to {MAX_SEEDS}", plan.seeds));
+    }
+    if plan.points.is_empty() {
+        return Err("points is empty".into());
+    }
+    crate::tasks::refuse_repeated(&plan.points, "points", "value").map_err(|e| e.to_string())?;
+    let expected = plan.points.len() * plan.seeds as usize;
+    if plan.cells.len() != expected {
+        return Err(format!(
+            "{} cells, where {} points of {} seeds make {expected}",
+            plan.cells.len(),
+            plan.points.len(),
+            plan.seeds
+        ));
+    }
+    let axis = T::axis();
+    let (mut folders, mut pairs) = (
+        std::collections::HashSet::new(),
+        std::collections::HashSet::new(),
+    );
+    for (k, cell) in plan.cells.iter().enumerate() {
+        let bad = |problem: String| Err(format!("cell {k}: {problem}"));
+        let plain = !cell.folder.is_empty()
+            && cell.folder != "."
+            && cell.folder != ".."
+            && !cell.folder.contains(['/', '\\', '\0']);
+        if !plain {
+            return bad(format!(
+                "folder {:?} is not a plain name (a cell writes only in its own sub-folder of \
+                 the sweep)",
+                cell.folder
+            ));
+        }
+        if [PLAN_FILE, CELLS_FOLDER, slurm::LOGS_FOLDER].contains(&cell.folder.as_str())
+            || !folders.insert(cell.folder.clone())
+        {
+            return bad(format!("folder {:?} is not the cell's own", cell.folder));
+        }
+        if plan.points.get(cell.point_index) != Some(&cell.point) {
+            return bad(format!(
+                "point {:?} at point_index {} is not in points at that place",
+                cell.point, cell.point_index
+            ));
+        }
+        if !pairs.insert((cell.point_index, cell.seed)) {
+            return bad(format!(
+                "a second cell for point {:?} and seed {}",
+                cell.point, cell.seed
+            ));
+        }
+        if T::protocol(&cell.config).seed != cell.seed {
+            return bad(format!(
+                "its config's seed is {}, the cell's {}",
+                T::protocol(&cell.config).seed,
+                cell.seed
+            ));
+        }
+        let mut at_point = cell.config.clone();
+        (axis.set)(&mut at_point, &cell.point).map_err(|e| format!("cell {k}: {e:#}"))?;
+        let field = |c: &T::Config| {
+            toml::Value::try_from(c)
+                .ok()
+                .and_then(|v| v.get(axis.field).cloned())
+        };
+        if field(&at_point) != field(&cell.config) {
+            return bad(format!(
+                "its config's {} is not its point, {:?}",
+                axis.field, cell.point
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// What a cell's `K.finished` mark holds: its folder and a fingerprint of its settings, so
+/// that a cell whose settings were edited in `plan.json` since no longer counts as finished.
+fn finished_mark<C: Serialize>(cell: &Cell<C>) -> String {
+    format!(
+        "{}\n{}\n",
+        cell.folder,
+        imitation::files::content_hash(config::write(&cell.config).as_bytes())
+    )
+}
+
+/// Whether cell `k` finished, with the settings it has now (a mark from before the
+/// fingerprint, the folder alone, counts).
+fn finished_as_planned<C: Serialize>(dir: &Path, k: usize, cell: &Cell<C>) -> Result<bool, String> {
+    let Ok(mark) = std::fs::read_to_string(cell_mark(dir, k, "finished")) else {
+        return Ok(false);
+    };
+    if mark.lines().count() < 2 || mark == finished_mark(cell) {
+        Ok(true)
+    } else {
+        Err(format!(
+            "finished with other settings (its config in {PLAN_FILE} was edited since): run \
+             it again"
+        ))
+    }
 }
 
 /// Runs the sweep the flags ask for.
@@ -279,6 +387,7 @@ pub fn run<T: Task>(args: &SweepArgs<T>) -> Result<()> {
     if args.plan.is_none() && args.slurm.any_given() {
         bail!("the --slurm-* options go with --plan DIR (they are written into its sweep.sbatch)");
     }
+    slurm::check_flags(&args.slurm)?;
     let mut run = args.base.run.clone();
     if let Some(dir) = &args.plan {
         run.out = Some(dir.clone());
@@ -318,10 +427,20 @@ pub fn run<T: Task>(args: &SweepArgs<T>) -> Result<()> {
     claim_out_dir(&out, &ours, resolved.overwrite, &again)?;
     let path = out.join(PLAN_FILE);
     let json = serde_json::to_string_pretty(&plan).context("cannot write the plan")? + "\n";
+    // The script before the plan: a plan is there only with its script (a full disk in
+    // between leaves a script whose cells say the plan is missing).
+    let script = match args.plan {
+        Some(_) => Some(slurm::write_script(
+            &out,
+            T::NAME,
+            plan.cells.len(),
+            &args.slurm,
+        )?),
+        None => None,
+    };
     imitation::files::write_atomically(&path, json.as_bytes())
         .with_context(|| format!("cannot write {}", path.display()))?;
-    if args.plan.is_some() {
-        let script = slurm::write_script(&out, T::NAME, plan.cells.len(), &args.slurm)?;
+    if let Some(script) = script {
         println!("wrote {} ({} cells)", path.display(), plan.cells.len());
         println!("wrote {}", script.display());
         println!("submit: sbatch {}", script.display());
@@ -360,7 +479,16 @@ fn make_plan<T: Task>(
     if points.is_empty() {
         bail!("{}: nothing to sweep over", resolved.source);
     }
+    let flag = format!("--{}", axis.flag);
+    crate::tasks::refuse_repeated(&points, &flag, "value")?;
     let base = resolved.config.clone();
+    if let Some(why) = (axis.inert)(&base) {
+        bail!(
+            "{flag}: the {} does nothing to this run ({why}), so every point would be the \
+             same run; sweep generated stages, or run the files once without sweep",
+            axis.column
+        );
+    }
     let first_seed = T::protocol(&base).seed;
     // Replicates train on their own seeds and score on the same stages (the first seed's),
     // so that the paired differences between algorithms are over the same episodes.
@@ -437,12 +565,20 @@ fn run_cell<T: Task>(dir: &Path, k: usize, local: bool) -> Result<()> {
     };
     let folder = dir.join(&cell.folder);
     let finished = cell_mark(dir, k, "finished");
-    if finished.exists() {
-        eprintln!(
-            "cell {k} ({what}): finished before, in {}",
-            folder.display()
-        );
-        return Ok(());
+    match finished_as_planned(dir, k, cell) {
+        Ok(true) => {
+            eprintln!(
+                "cell {k} ({what}): finished before, in {}",
+                folder.display()
+            );
+            return Ok(());
+        }
+        Ok(false) => {}
+        Err(stale) => {
+            eprintln!("cell {k} ({what}): {stale}");
+            std::fs::remove_file(&finished)
+                .with_context(|| format!("cannot remove {}", finished.display()))?;
+        }
     }
     eprintln!("cell {k} ({what}): {}", folder.display());
     let failed = cell_mark(dir, k, "failed");
@@ -456,7 +592,7 @@ fn run_cell<T: Task>(dir: &Path, k: usize, local: bool) -> Result<()> {
         run_plan(&checked, &folder, resume, true, local, expert_episodes).map(|_| ())
     })();
     match ran {
-        Ok(()) => imitation::files::write_atomically(&finished, cell.folder.as_bytes())
+        Ok(()) => imitation::files::write_atomically(&finished, finished_mark(cell).as_bytes())
             .with_context(|| format!("cannot write {}", finished.display())),
         Err(e) => {
             let _ = imitation::files::write_atomically(&failed, format!("{e:#}\n").as_bytes());
@@ -478,11 +614,12 @@ fn merge<T: Task>(dir: &Path) -> Result<()> {
     let column = plan.column.as_str();
     let mut missing = Vec::new();
     for (k, cell) in plan.cells.iter().enumerate() {
-        if cell_mark(dir, k, "finished").exists() {
-            continue;
-        }
         let failed = cell_mark(dir, k, "failed");
-        let state = if let Ok(error) = std::fs::read_to_string(&failed) {
+        let state = if let Err(stale) = finished_as_planned(dir, k, cell) {
+            stale
+        } else if cell_mark(dir, k, "finished").exists() {
+            continue;
+        } else if let Ok(error) = std::fs::read_to_string(&failed) {
             format!("failed: {}", error.lines().next().unwrap_or(""))
         } else if dir
             .join(&cell.folder)

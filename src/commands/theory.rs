@@ -8,7 +8,7 @@ use imitation::theory::{self, TheoryConfig};
 use imitation::Algorithm;
 use serde::Serialize;
 
-use crate::results::{create_out_dir, print_table, write_csv};
+use crate::results::{claim_out_dir, print_table, write_csv};
 
 #[derive(Args, Debug)]
 pub struct TheoryArgs {
@@ -32,6 +32,10 @@ pub struct TheoryArgs {
     /// Output folder: writes theory.csv.
     #[arg(long)]
     pub out: PathBuf,
+    /// Write into a folder that is not empty, replacing the files this command wrote there
+    /// before (anything else is kept).
+    #[arg(long)]
+    pub overwrite: bool,
 }
 
 /// Parses a chain's flip probability for clap.
@@ -53,7 +57,12 @@ struct TheoryRow {
 }
 
 pub fn run(args: &TheoryArgs) -> Result<()> {
-    create_out_dir(&args.out)?;
+    claim_out_dir(
+        &args.out,
+        &["theory.csv", "*.partial"],
+        args.overwrite,
+        "choose another --out",
+    )?;
     let config = TheoryConfig {
         epsilon: args.epsilon,
         iterations: args.iterations,

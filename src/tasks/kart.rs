@@ -294,6 +294,7 @@ impl Task for Kart {
             x: |_| None,
             x_label: "track (1, 2, ...: the order given)",
             title: |y_label, tracks| format!("final {y_label} by track: {}", tracks.join(", ")),
+            inert: |_| None,
         }
     }
 }

@@ -20,7 +20,7 @@ use platformer::games::{MarioEnv, MarioEpisode};
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum Game {
-    /// The lab's own platformer (60 steps a second; README "Platformer").
+    /// The lab's own platformer (60 steps a second; docs/platformer.md).
     Ours,
     /// The Mario AI Framework's game, tick for tick (docs/framework-mario.md).
     #[default]
@@ -272,7 +272,7 @@ pub struct MarioFlags {
     #[arg(long)]
     pub points: Option<u64>,
     /// Difficulty of the generated stages, 0 to 10.
-    #[arg(long)]
+    #[arg(long, value_parser = clap::value_parser!(u32).range(0..=i64::from(TOP_DIFFICULTY)))]
     pub difficulty: Option<u32>,
     /// Test stages for each iteration's policy.
     #[arg(long)]
@@ -452,6 +452,13 @@ impl Task for Mario {
                 return bad(field, "a positive number", value.to_string());
             }
         }
+        if c.level_split.is_some() && c.levels.is_none() {
+            return bad(
+                "level_split",
+                "unset when `levels` is unset (it is the split of a folder of level files)",
+                "a split".into(),
+            );
+        }
         if c.level.is_some() && c.levels.is_some() {
             return bad(
                 "levels",
@@ -509,7 +516,14 @@ impl Task for Mario {
             let (path, hash) = super::pin(level)?;
             (c.level, c.level_hash) = (Some(path), Some(hash));
         }
-        if c.levels.is_some() && c.level_split.is_none() {
+        // Derived again for every new run, so that a configuration read from another run
+        // (`--config run/config.toml --seed 2`) gets its own seed's split.
+        if let Some(levels) = &c.levels {
+            // Recorded by its real path, not as typed (`../two/../lv`), for any resume.
+            let real = levels
+                .canonicalize()
+                .with_context(|| format!("--levels {}: cannot resolve", levels.display()))?;
+            c.levels = Some(real);
             c.level_split = Some(split_levels(c)?);
         }
         Ok(())
@@ -643,6 +657,15 @@ impl Task for Mario {
             x: |value| value.parse().ok(),
             x_label: "difficulty",
             title: |y_label, _| format!("{y_label} of the returned policies by difficulty"),
+            inert: |c| {
+                if c.level.is_some() {
+                    Some("--level plays one level file in every episode")
+                } else if c.levels.is_some() {
+                    Some("--levels plays the folder's level files")
+                } else {
+                    None
+                }
+            },
         }
     }
 }
@@ -651,10 +674,7 @@ impl Task for Mario {
 fn our_env(c: &MarioConfig) -> Result<MarioTask> {
     let mut env = match &c.level {
         None if c.levels.is_some() => {
-            let split = match &c.level_split {
-                Some(split) => split.clone(),
-                None => split_levels(c)?,
-            };
+            let split = checked_split(c)?;
             let read = |files: &[PathBuf]| -> Result<Vec<platformer::Level>> {
                 files
                     .iter()
@@ -666,12 +686,6 @@ fn our_env(c: &MarioConfig) -> Result<MarioTask> {
                     })
                     .collect()
             };
-            if files_hash(&split)? != split.hash {
-                anyhow::bail!(
-                    "a level file of the split recorded in the configuration has changed \
-                     since the run started (level_split.hash); start a new run"
-                );
-            }
             MarioTask::files(
                 read(&split.train)?,
                 read(&split.validation)?,
@@ -701,16 +715,7 @@ fn framework_env(c: &MarioConfig) -> Result<FrameworkEnv> {
     use std::sync::Arc;
     let maps = match &c.level {
         None if c.levels.is_some() => {
-            let split = match &c.level_split {
-                Some(split) => split.clone(),
-                None => split_levels(c)?,
-            };
-            if files_hash(&split)? != split.hash {
-                anyhow::bail!(
-                    "a level file of the split recorded in the configuration has changed \
-                     since the run started (level_split.hash); start a new run"
-                );
-            }
+            let split = checked_split(c)?;
             let read = |files: &[PathBuf]| -> Result<Vec<Arc<Map>>> {
                 files
                     .iter()
@@ -752,16 +757,23 @@ fn framework_env(c: &MarioConfig) -> Result<FrameworkEnv> {
 
 /// Splits the level files of `c.levels` by a shuffle seeded by `c.seed`: a fifth (at least one
 /// file) for validation, a fifth for test, the rest for training; paths made absolute.
+/// The fewest level files `--levels` splits: 2 to test, 1 to validate, 1 to train on.
+pub const MIN_LEVEL_FILES: usize = 4;
+
 fn split_levels(c: &MarioConfig) -> Result<LevelSplit> {
     use rand::seq::SliceRandom;
     let dir = c.levels.as_ref().expect("called for a folder of levels");
     let mut files: Vec<PathBuf> = crate::commands::level_files_under(dir)?
         .into_iter()
-        .map(|p| std::path::absolute(&p).unwrap_or(p))
+        .map(|p| p.canonicalize().unwrap_or(p))
         .collect();
-    if files.len() < 3 {
+    // The rule (docs/marioai-levels.md): a fifth of the files are the test split, at least 2
+    // (a 95% interval needs two episodes), a fifth the validation split, at least 1, the rest
+    // training; each test file is played once, at most `eval_stages` of them.
+    if files.len() < MIN_LEVEL_FILES {
         anyhow::bail!(
-            "{}: {} level files, and a train, validation and test split needs 3 at least",
+            "{}: {} level files, and a split needs {MIN_LEVEL_FILES} at least (2 test files for \
+             a 95% interval, 1 validation file, 1 training file)",
             dir.display(),
             files.len()
         );
@@ -770,9 +782,8 @@ fn split_levels(c: &MarioConfig) -> Result<LevelSplit> {
         c.seed,
         &[imitation::seed::salt::LEVEL_SPLIT],
     ));
-    let held_out = (files.len() / 5).max(1);
-    let test = files.split_off(files.len() - held_out);
-    let validation = files.split_off(files.len() - held_out);
+    let test = files.split_off(files.len() - (files.len() / 5).max(2));
+    let validation = files.split_off(files.len() - (files.len() / 5).max(1));
     let mut split = LevelSplit {
         train: files,
         validation,
@@ -780,6 +791,57 @@ fn split_levels(c: &MarioConfig) -> Result<LevelSplit> {
         hash: String::new(),
     };
     split.hash = files_hash(&split)?;
+    Ok(split)
+}
+
+/// The split of `c`'s folder of level files: the one its configuration recorded, or a new
+/// one; refused if a file has changed since it was recorded, or if one file (by real path)
+/// is in two places of it.
+fn checked_split(c: &MarioConfig) -> Result<LevelSplit> {
+    let split = match &c.level_split {
+        Some(split) => split.clone(),
+        None => split_levels(c)?,
+    };
+    let mut seen = std::collections::HashMap::new();
+    for (part, files) in [
+        ("train", &split.train),
+        ("validation", &split.validation),
+        ("test", &split.test),
+    ] {
+        for path in files {
+            let real = path.canonicalize().unwrap_or_else(|_| path.clone());
+            if let Some(other) = seen.insert(real.clone(), part) {
+                anyhow::bail!(
+                    "level_split: {} is in {other} and in {part} (the splits must not share a \
+                     file); start a new run",
+                    real.display()
+                );
+            }
+        }
+    }
+    if c.level_split.is_some() {
+        let derived = split_levels(c)?;
+        if (&derived.train, &derived.validation, &derived.test)
+            != (&split.train, &split.validation, &split.test)
+        {
+            anyhow::bail!(
+                "level_split: not the split of `levels` ({}) with `seed` {}: the folder, its \
+                 files or the seed changed since the run started, or the split was edited; \
+                 start a new run",
+                c.levels
+                    .as_deref()
+                    .unwrap_or(std::path::Path::new(""))
+                    .display(),
+                c.seed
+            );
+        }
+    }
+    if files_hash(&split)? != split.hash {
+        anyhow::bail!(
+            "a level file of the split recorded in the configuration has changed \
+             since the run started (level_split.hash); start a new run"
+        );
+    }
     Ok(split)
 }
 
@@ -792,8 +854,8 @@ fn files_hash(split: &LevelSplit) -> Result<String> {
         .chain(&split.validation)
         .chain(&split.test)
     {
-        let bytes =
-            std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
+        let bytes = imitation::files::read_bounded(path, platformer::framework::MAX_LEVEL_BYTES)
+            .map_err(anyhow::Error::msg)?;
         all.extend_from_slice(imitation::files::content_hash(&bytes).as_bytes());
     }
     Ok(imitation::files::content_hash(&all))

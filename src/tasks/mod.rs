@@ -178,6 +178,9 @@ pub struct Axis<C> {
     pub x_label: &'static str,
     /// The final plot's title, given the y label and the swept values.
     pub title: fn(&str, &[String]) -> String,
+    /// Why the setting would do nothing to a configuration's run (`None`: it does), so that a
+    /// sweep over it would give the same run under different labels.
+    pub inert: fn(&C) -> Option<&'static str>,
 }
 
 /// A task's flags: copies the settings given into a configuration.
@@ -245,12 +248,19 @@ impl<T: Task> Plan<T> {
 
     /// The line printed above the summary table.
     pub fn headline(&self) -> String {
-        // A task with a fixed set of test episodes (level files) plays each once at most.
+        // A task with a fixed set of test episodes (level files) plays each once at most, and
+        // says when the test count cuts the set short.
         let asked = T::protocol(&self.config).test.value;
-        let test = imitation::Env::split_size(&self.parts.env, imitation::Split::Test)
-            .map_or(asked, |n| asked.min(n as u64));
+        let held = imitation::Env::split_size(&self.parts.env, imitation::Split::Test);
+        let test = held.map_or(asked, |n| asked.min(n as u64));
+        let cut = match held {
+            Some(n) if n as u64 > asked => {
+                format!(" (of the {n} in the test split: the test count is {asked})")
+            }
+            _ => String::new(),
+        };
         format!(
-            "{}: {} on {test} {}",
+            "{}: {} on {test} {}{cut}",
             T::title(&self.config),
             T::Y_LABEL,
             T::TEST_EPISODES
@@ -324,14 +334,20 @@ fn train_config(p: &Protocol) -> TrainConfig {
 /// Refuses a list of algorithms that names one twice (both would write the same files);
 /// `setting` names where the list came from.
 pub fn refuse_repeats<A: std::fmt::Display>(algos: &[A], setting: &str) -> Result<()> {
+    refuse_repeated(algos, setting, "algorithm")
+}
+
+/// Refuses a list that names one `item` (an algorithm, a swept value) twice, naming it and
+/// `setting`, where the list came from.
+pub fn refuse_repeated<A: std::fmt::Display>(items: &[A], setting: &str, item: &str) -> Result<()> {
     let mut seen = std::collections::HashSet::new();
-    match algos
+    match items
         .iter()
         .map(A::to_string)
         .find(|a| !seen.insert(a.clone()))
     {
         Some(twice) => Err(anyhow::anyhow!(
-            "{setting}: `{twice}` is given twice (each algorithm runs once)"
+            "{setting}: `{twice}` is given twice (each {item} runs once)"
         )),
         None => Ok(()),
     }

@@ -290,11 +290,14 @@ impl Track {
     /// Reads and parses a track file.
     pub fn load(path: &Path) -> Result<Track, TrackError> {
         let name = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| TrackError {
-            source_name: name.clone(),
-            line: 0,
-            problem: format!("cannot read: {e}"),
-        })?;
+        let text = imitation::files::read_text_bounded(path, imitation::files::MAX_INPUT_BYTES)
+            .map_err(|problem| TrackError {
+                source_name: name.clone(),
+                line: 0,
+                problem: problem
+                    .strip_prefix(&format!("{name}: "))
+                    .map_or(problem.clone(), str::to_string),
+            })?;
         Track::parse(&text, &name)
     }
 

@@ -100,10 +100,19 @@ fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<(), ModelFileError
         .map_err(|e| problem(path, format!("cannot write: {e}")))
 }
 
+/// The text of a model or policy file, bounded by [`imitation::files::MAX_INPUT_BYTES`].
+fn read_model_text(path: &Path) -> Result<String, ModelFileError> {
+    imitation::files::read_text_bounded(path, imitation::files::MAX_INPUT_BYTES).map_err(|p| {
+        let p = p
+            .strip_prefix(&format!("{}: ", path.display()))
+            .map_or(p.clone(), str::to_string);
+        problem(path, p)
+    })
+}
+
 /// Reads a model written by [`save`], checking its shapes.
 pub fn load(path: &Path) -> Result<SavedModel, ModelFileError> {
-    let text =
-        std::fs::read_to_string(path).map_err(|e| problem(path, format!("cannot read: {e}")))?;
+    let text = read_model_text(path)?;
     parse(&text).map_err(|p| problem(path, p))
 }
 
@@ -131,9 +140,23 @@ pub fn parse(text: &str) -> Result<SavedModel, String> {
 fn finite(field: &str, values: &[f64]) -> Result<(), String> {
     match values.iter().position(|v| !v.is_finite()) {
         Some(i) => Err(format!("field `{field}`: entry {i} is not a finite number")),
-        None => Ok(()),
+        None => match values.iter().position(|v| v.abs() > MAX_WEIGHT) {
+            // A sum of a few thousand such products would overflow to infinity, then NaN.
+            Some(i) => Err(format!(
+                "field `{field}`: entry {i} is {}, beyond +-{MAX_WEIGHT:e}, the largest a \
+                 model's score can add up without overflowing",
+                values[i]
+            )),
+            None => Ok(()),
+        },
     }
 }
+
+/// The largest magnitude of a stored weight, bias or mixture weight.
+pub const MAX_WEIGHT: f64 = 1e12;
+
+/// The fields a policy file holds at its top level.
+const POLICY_FIELDS: [&str; 4] = ["format", "version", "algorithm", "policy"];
 
 /// Checks that the arrays of a model agree with each other.
 fn check(model: &SavedModel) -> Result<(), String> {
@@ -319,8 +342,7 @@ pub fn save_policy(path: &Path, policy: &SavedPolicy) -> Result<(), ModelFileErr
 
 /// Reads and checks a policy file.
 pub fn load_policy(path: &Path) -> Result<SavedPolicy, ModelFileError> {
-    let text =
-        std::fs::read_to_string(path).map_err(|e| problem(path, format!("cannot read: {e}")))?;
+    let text = read_model_text(path)?;
     parse_policy(&text).map_err(|p| problem(path, p))
 }
 
@@ -341,7 +363,19 @@ pub fn parse_policy(text: &str) -> Result<SavedPolicy, String> {
         ));
     }
     let doc: PolicyDocument = serde_json::from_str(text).map_err(|e| located(&e))?;
+    // `flatten` lets unknown fields through: they are refused here, by name.
+    let top: serde_json::Map<String, serde_json::Value> =
+        serde_json::from_str(text).map_err(|e| located(&e))?;
+    if let Some(unknown) = top.keys().find(|k| !POLICY_FIELDS.contains(&k.as_str())) {
+        return Err(format!(
+            "unknown field `{unknown}` (a policy file holds {})",
+            POLICY_FIELDS.map(|f| format!("`{f}`")).join(", ")
+        ));
+    }
     let saved = doc.saved;
+    if let Err(e) = saved.algorithm.parse::<imitation::Algorithm>() {
+        return Err(format!("field `algorithm`: {e}"));
+    }
     if let PolicyParts::Mixture { weights, models } = &saved.policy {
         if weights.len() != models.len() || models.is_empty() {
             return Err(format!(

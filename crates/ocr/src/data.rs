@@ -49,6 +49,14 @@ pub enum OcrDataError {
         /// What is wrong.
         problem: String,
     },
+    #[error("{path}: {problem}")]
+    /// The file is not one this reader takes (not a regular file, too large).
+    Refused {
+        /// The file.
+        path: PathBuf,
+        /// Which limit it broke.
+        problem: String,
+    },
     #[error("{path}: no letters in the file")]
     /// The file holds no letters.
     Empty {
@@ -127,12 +135,33 @@ fn parse_row(text: &str) -> Result<Row, String> {
     })
 }
 
+/// The longest line read (a letter's line is about 300 bytes).
+pub const MAX_LINE_BYTES: u64 = 64 << 10;
+
+/// The most text read from one file, after decompression (Taskar's letters are 15 MB).
+pub const MAX_TEXT_BYTES: u64 = 1 << 30;
+
 /// Reads `letter.data` or `letter.data.gz` (gzip is recognised by its magic bytes).
 pub fn load(path: &Path) -> Result<Letters, OcrDataError> {
     let io = |source| OcrDataError::Io {
         path: path.to_path_buf(),
         source,
     };
+    let meta = std::fs::metadata(path).map_err(io)?;
+    let refused = |problem: String| OcrDataError::Refused {
+        path: path.to_path_buf(),
+        problem,
+    };
+    if !meta.is_file() {
+        return Err(refused("not a regular file".into()));
+    }
+    if meta.len() > imitation::files::MAX_INPUT_BYTES {
+        return Err(refused(format!(
+            "{} bytes, more than the {} this reader takes",
+            meta.len(),
+            imitation::files::MAX_INPUT_BYTES
+        )));
+    }
     let mut file = std::fs::File::open(path).map_err(io)?;
     let mut magic = [0u8; 2];
     let gz = file.read(&mut magic).map_err(io)? == 2 && magic == [0x1f, 0x8b];
@@ -156,13 +185,39 @@ pub fn parse(reader: impl BufRead, path: &Path) -> Result<Letters, OcrDataError>
     // The previous row's (id, next_id, word_id, position, fold), while its word is unfinished.
     let mut open: Option<(i64, i64, i64, i64, u8)> = None;
     let mut last_line = 0;
-    for (k, bytes) in reader.split(b'\n').enumerate() {
-        let line = k + 1;
+    let mut reader = reader;
+    let mut total: u64 = 0;
+    for line in 1.. {
+        // Lines and the whole text are bounded, so that a line of gigabytes (a gzip bomb)
+        // is refused, not allocated.
+        let mut bytes = Vec::new();
+        let read = (&mut reader)
+            .take(MAX_LINE_BYTES + 1)
+            .read_until(b'\n', &mut bytes)
+            .map_err(|source| OcrDataError::Io {
+                path: path.to_path_buf(),
+                source,
+            })?;
+        if read == 0 {
+            break;
+        }
+        if bytes.len() as u64 > MAX_LINE_BYTES {
+            return Err(format(
+                line,
+                format!("longer than {MAX_LINE_BYTES} bytes, the longest line this reader takes"),
+            ));
+        }
+        total += read as u64;
+        if total > MAX_TEXT_BYTES {
+            return Err(format(
+                line,
+                format!("the text passes {MAX_TEXT_BYTES} bytes, the most this reader takes"),
+            ));
+        }
         last_line = line;
-        let mut bytes = bytes.map_err(|source| OcrDataError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        if bytes.last() == Some(&b'\n') {
+            bytes.pop();
+        }
         if bytes.last() == Some(&b'\r') {
             bytes.pop();
         }

@@ -173,6 +173,18 @@ impl Level {
             };
             let (key, value) = (key.trim(), value.trim());
             let value_column = lines[k - 1].find(value).map_or(1, |i| i + 1);
+            let given_before = match key {
+                "name" => name.is_some(),
+                "time" => time_limit.is_some(),
+                _ => false,
+            };
+            if given_before {
+                return Err(err(
+                    k,
+                    1,
+                    format!("field `{key}` is given twice (each header field once)"),
+                ));
+            }
             match key {
                 "name" => name = Some(value.to_string()),
                 "time" => match value.parse::<u32>() {
@@ -334,4 +346,19 @@ impl Level {
         }
         out
     }
+}
+
+/// The largest level file read (a 4,096-column level of 32 rows is about 130 KB).
+pub const MAX_LEVEL_BYTES: u64 = 4 << 20;
+
+/// The text of a regular file of at most `limit` bytes; errors name the file.
+pub fn read_text(path: &std::path::Path, name: &str, limit: u64) -> Result<String, LevelError> {
+    imitation::files::read_text_bounded(path, limit).map_err(|problem| {
+        // The message names the path already; the error names it once, as `name`.
+        let problem = problem
+            .strip_prefix(&format!("{}: ", path.display()))
+            .map(str::to_string)
+            .unwrap_or(problem);
+        LevelError::at(name, 0, 0, problem)
+    })
 }

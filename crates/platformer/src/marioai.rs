@@ -48,8 +48,7 @@ pub fn load_level(
     format: Option<LevelFormat>,
 ) -> Result<Level, LevelError> {
     let name = path.display().to_string();
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| LevelError::at(&name, 0, 0, format!("cannot read: {e}")))?;
+    let text = crate::level::read_text(path, &name, crate::level::MAX_LEVEL_BYTES)?;
     parse_level(&text, &name, format)
 }
 
@@ -217,7 +216,7 @@ pub fn parse(text: &str, source_name: &str) -> Result<Level, LevelError> {
                         c + 1,
                         format!(
                             "unknown cell `{other}` in a Mario AI level (see the format's \
-                             characters in README.md, \"Mario AI Framework levels\")"
+                             characters in docs/marioai-levels.md)"
                         ),
                     ))
                 }

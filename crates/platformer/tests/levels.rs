@@ -213,6 +213,10 @@ fn level_errors_name_line_and_column() {
     );
     assert!(error(&GOOD.replace("time = 30", "speed = 3"))
         .starts_with("bad.txt:3:1: unknown field `speed`"));
+    assert_eq!(
+        error(&GOOD.replace("time = 30", "time = 30\ntime = 40")),
+        "bad.txt:4:1: field `time` is given twice (each header field once)"
+    );
     assert!(
         error(&GOOD.replace("time = 30", "nonsense")).contains("expected `key = value` or `---`")
     );

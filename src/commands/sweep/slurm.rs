@@ -60,6 +60,64 @@ fn word<'a>(flag: &str, value: &'a str, example: &str) -> Result<&'a str> {
     Ok(value)
 }
 
+/// Checks a time limit as SLURM reads one (`minutes`, `minutes:seconds`,
+/// `hours:minutes:seconds`, `days-hours`, `days-hours:minutes`, `days-hours:minutes:seconds`,
+/// or `UNLIMITED`), so that a typo is refused here rather than by `sbatch` on the cluster.
+fn slurm_time(value: &str) -> Result<&str> {
+    let word = word("slurm-time", value, "2:00:00")?;
+    if ["unlimited", "infinite"].contains(&word.to_ascii_lowercase().as_str()) {
+        return Ok(word);
+    }
+    let numbers = |s: &str| -> Option<usize> {
+        let parts: Vec<&str> = s.split(':').collect();
+        parts
+            .iter()
+            .all(|p| !p.is_empty() && p.len() <= 6 && p.chars().all(|c| c.is_ascii_digit()))
+            .then_some(parts.len())
+    };
+    let fine = match word.split_once('-') {
+        Some((days, rest)) => {
+            numbers(days) == Some(1) && numbers(rest).is_some_and(|n| (1..=3).contains(&n))
+        }
+        None => numbers(word).is_some_and(|n| (1..=3).contains(&n)),
+    };
+    if !fine {
+        bail!(
+            "--slurm-time {value:?}: not a SLURM time limit (minutes, minutes:seconds, \
+             hours:minutes:seconds, days-hours, days-hours:minutes, days-hours:minutes:seconds \
+             or UNLIMITED; for example 2:00:00 or 1-00:00:00)"
+        );
+    }
+    Ok(word)
+}
+
+/// Checks a memory size as SLURM's `--mem` reads one: a whole number with an optional unit
+/// (`K`, `M`, `G` or `T`).
+fn slurm_mem(value: &str) -> Result<&str> {
+    let word = word("slurm-mem", value, "4G")?;
+    let digits = word.trim_end_matches(['K', 'M', 'G', 'T', 'k', 'm', 'g', 't']);
+    if digits.is_empty()
+        || word.len() - digits.len() > 1
+        || !digits.chars().all(|c| c.is_ascii_digit())
+    {
+        bail!("--slurm-mem {value:?}: not a SLURM memory size (a whole number with K, M, G or T; for example 4G)");
+    }
+    Ok(word)
+}
+
+/// Checks the flags that go into the script, before anything is written.
+pub fn check_flags(flags: &SlurmFlags) -> Result<()> {
+    slurm_time(flags.slurm_time.as_deref().unwrap_or(DEFAULT_TIME))?;
+    slurm_mem(flags.slurm_mem.as_deref().unwrap_or(DEFAULT_MEM))?;
+    Ok(())
+}
+
+/// The cells' time limit unless `--slurm-time` is given.
+const DEFAULT_TIME: &str = "1-00:00:00";
+
+/// The cells' memory unless `--slurm-mem` is given.
+const DEFAULT_MEM: &str = "4G";
+
 /// A path in single quotes for the shell.
 fn quoted(path: &Path) -> String {
     format!("'{}'", path.display().to_string().replace('\'', r"'\''"))
@@ -72,16 +130,8 @@ pub fn write_script(dir: &Path, task: &str, cells: usize, flags: &SlurmFlags) ->
         .with_context(|| format!("cannot make {} absolute", dir.display()))?;
     let exe = std::env::current_exe().context("cannot find this program's path")?;
     let cpus = flags.slurm_cpus.unwrap_or(2);
-    let time = word(
-        "slurm-time",
-        flags.slurm_time.as_deref().unwrap_or("1-00:00:00"),
-        "2:00:00",
-    )?;
-    let mem = word(
-        "slurm-mem",
-        flags.slurm_mem.as_deref().unwrap_or("4G"),
-        "4G",
-    )?;
+    let time = slurm_time(flags.slurm_time.as_deref().unwrap_or(DEFAULT_TIME))?;
+    let mem = slurm_mem(flags.slurm_mem.as_deref().unwrap_or(DEFAULT_MEM))?;
     let throttle = flags
         .slurm_throttle
         .map_or(String::new(), |n| format!("%{n}"));
@@ -148,5 +198,26 @@ mod tests {
             assert!(err.contains("--slurm-mem"), "{err}");
         }
         assert_eq!(quoted(Path::new("/a/it's")), r"'/a/it'\''s'");
+        for fine in [
+            "30",
+            "30:00",
+            "2:00:00",
+            "1-0",
+            "1-00:00",
+            "1-00:00:00",
+            "UNLIMITED",
+        ] {
+            assert!(slurm_time(fine).is_ok(), "{fine}");
+        }
+        for bad in ["banana", "1:2:3:4", "1-", "-1", "1-2-3", "1::0", "2h"] {
+            let err = slurm_time(bad).unwrap_err().to_string();
+            assert!(err.contains("--slurm-time"), "{bad}: {err}");
+        }
+        for fine in ["4G", "4096", "512M", "1t"] {
+            assert!(slurm_mem(fine).is_ok(), "{fine}");
+        }
+        for bad in ["G", "4GG", "4.5G", "four"] {
+            assert!(slurm_mem(bad).is_err(), "{bad}");
+        }
     }
 }

@@ -145,26 +145,7 @@ pub struct Map {
     pub exit_tile: (i32, i32),
 }
 
-/// The largest level file read (a 4,096-column level of 32 rows is about 130 KB).
-pub const MAX_LEVEL_BYTES: u64 = 4 << 20;
-
-/// The text of a regular file of at most `limit` bytes; errors name the file.
-pub fn read_text(path: &std::path::Path, name: &str, limit: u64) -> Result<String, LevelError> {
-    use std::io::Read as _;
-    let fail = |problem: String| LevelError::at(name, 0, 0, problem);
-    let meta = std::fs::metadata(path).map_err(|e| fail(format!("cannot read: {e}")))?;
-    if !meta.is_file() {
-        return Err(fail("not a regular file".into()));
-    }
-    let mut text = String::new();
-    std::fs::File::open(path)
-        .and_then(|f| f.take(limit + 1).read_to_string(&mut text))
-        .map_err(|e| fail(format!("cannot read: {e}")))?;
-    if text.len() as u64 > limit {
-        return Err(fail(format!("larger than {limit} bytes")));
-    }
-    Ok(text)
-}
+pub use crate::level::{read_text, MAX_LEVEL_BYTES};
 
 /// A cell where the camera's scan does something: a template spawns, or a cannon fires.
 #[derive(Clone, Copy, Debug)]
@@ -367,7 +348,7 @@ impl Map {
                             x + 1,
                             format!(
                                 "unknown cell `{}` in a Mario AI level (see the format's \
-                                 characters in docs, \"Mario AI Framework levels\")",
+                                 characters in docs/marioai-levels.md)",
                                 other as char
                             ),
                         ))
