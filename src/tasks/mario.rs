@@ -865,6 +865,70 @@ fn files_hash(split: &LevelSplit) -> Result<String> {
 mod tests {
     use super::*;
 
+    /// Random folders of level files with links among them (to files, to folders, back up to
+    /// an ancestor, to the root): every split lists each real file once, in one part only.
+    #[test]
+    fn no_split_of_a_linked_folder_ever_shares_a_real_file() {
+        use rand::Rng as _;
+        let base = std::env::temp_dir().join(format!("dagger-lab-split-{}", std::process::id()));
+        let level = "dagger-lab level 1\nname = t\ntime = 30\n---\n........\n........\n\
+                     ........\n........\n........\n........\n.S....|.\n########\n";
+        for case in 0..60u64 {
+            let mut rng = imitation::seed::rng(case, &[7]);
+            let root = base.join(format!("case-{case}"));
+            let _ = std::fs::remove_dir_all(&root);
+            let mut folders = vec![root.clone()];
+            for k in 0..rng.random_range(0..4) {
+                let parent = folders[rng.random_range(0..folders.len())].clone();
+                folders.push(parent.join(format!("d{k}")));
+            }
+            for f in &folders {
+                std::fs::create_dir_all(f).unwrap();
+            }
+            let mut files = Vec::new();
+            for k in 0..rng.random_range(4..12) {
+                let path = folders[rng.random_range(0..folders.len())].join(format!("{k}.txt"));
+                std::fs::write(&path, level).unwrap();
+                files.push(path);
+            }
+            for k in 0..rng.random_range(0..5) {
+                let at = folders[rng.random_range(0..folders.len())].clone();
+                let target = if rng.random_bool(0.5) {
+                    files[rng.random_range(0..files.len())].clone()
+                } else {
+                    folders[rng.random_range(0..folders.len())].clone()
+                };
+                let name = if target.is_dir() {
+                    format!("link{k}")
+                } else {
+                    format!("link{k}.txt")
+                };
+                std::os::unix::fs::symlink(&target, at.join(name)).unwrap();
+            }
+            let config = MarioConfig {
+                levels: Some(root.clone()),
+                seed: case,
+                ..MarioConfig::default()
+            };
+            let split = checked_split(&config).unwrap();
+            let parts = [&split.train, &split.validation, &split.test];
+            let mut seen = std::collections::HashSet::new();
+            for path in parts.iter().flat_map(|p| p.iter()) {
+                let real = path.canonicalize().unwrap();
+                assert!(real.starts_with(root.canonicalize().unwrap()), "{path:?}");
+                assert!(
+                    seen.insert(real),
+                    "case {case}: {path:?} twice in {parts:?}"
+                );
+            }
+            assert_eq!(seen.len(), files.len(), "case {case}");
+            assert!(
+                split.test.len() >= 2 && !split.validation.is_empty() && !split.train.is_empty()
+            );
+        }
+        let _ = std::fs::remove_dir_all(&base);
+    }
+
     #[test]
     fn a_configuration_without_game_or_generator_is_from_before_them_and_means_ours() {
         let old: MarioConfig = toml::from_str("iterations = 3\n").unwrap();
