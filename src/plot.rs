@@ -164,7 +164,7 @@ pub fn learning_curves(
         let root = BitMapBackend::new(&partial, (960, 640)).into_drawing_area();
         root.fill(&WHITE)?;
         let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 24))
+            .caption(title, ("sans-serif", caption_size(title)))
             .margin(16)
             .margin_right(40)
             .x_label_area_size(48)
@@ -277,4 +277,10 @@ pub fn finish_png(
         return Err(anyhow!("cannot draw {}: {e}", path.display()));
     }
     Ok(())
+}
+
+/// The caption's font size: 24 px, smaller for a title that would not fit the 960 px figure
+/// (about 0.5 em a character).
+fn caption_size(title: &str) -> f64 {
+    (1800.0 / title.chars().count().max(1) as f64).clamp(12.0, 24.0)
 }
