@@ -508,7 +508,7 @@ impl Experiment<'_> {
             {
                 // A checkpoint that does not read back (a write cut short by an older version,
                 // a file edited by hand) is unfinished work: the algorithm trains again.
-                match kept(&name, &checkpoint, &policy) {
+                match kept(self.out, &name, &checkpoint, &policy) {
                     Ok(done) => {
                         finished.push(done);
                         up_to_date = false;
@@ -659,12 +659,9 @@ impl Experiment<'_> {
     }
 }
 
-/// An algorithm finished before, read back from its checkpoint and policy.
-fn kept(name: &str, checkpoint: &Path, policy: &Path) -> Result<Finished> {
-    let out = checkpoint
-        .parent()
-        .and_then(Path::parent)
-        .expect("a checkpoint lies in DIR/checkpoints");
+/// An algorithm finished before in the run folder `out`, read back from its checkpoint and
+/// policy.
+fn kept(out: &Path, name: &str, checkpoint: &Path, policy: &Path) -> Result<Finished> {
     check_whole(out, name)?;
     let rows = read_checkpoint(checkpoint)?;
     let selected = model_file::load_policy(policy)?;
@@ -748,13 +745,14 @@ pub fn check_whole(out: &Path, algo: &str) -> Result<()> {
     let selected = selected_path(&checkpoint_path(out, algo));
     let text = std::fs::read_to_string(&selected)
         .with_context(|| format!("cannot read {}", selected.display()))?;
+    let files = checkpoint_files(out, algo);
     for (k, line) in text.lines().enumerate().skip(1) {
         let at = || format!("{}: line {}", selected.display(), k + 1);
         let fields: Vec<&str> = line.split(' ').collect();
         let [file, size, hash] = fields[..] else {
             bail!("{}: not `file size hash`", at());
         };
-        if !checkpoint_files(out, algo).iter().any(|f| f == file) {
+        if !files.iter().any(|f| f == file) {
             bail!("{}: `{file}` is not a file of {algo}'s checkpoint", at());
         }
         let size: usize = size

@@ -755,11 +755,11 @@ fn framework_env(c: &MarioConfig) -> Result<FrameworkEnv> {
     })
 }
 
-/// Splits the level files of `c.levels` by a shuffle seeded by `c.seed`: a fifth (at least one
-/// file) for validation, a fifth for test, the rest for training; paths made absolute.
 /// The fewest level files `--levels` splits: 2 to test, 1 to validate, 1 to train on.
 pub const MIN_LEVEL_FILES: usize = 4;
 
+/// Splits the level files of `c.levels` by a shuffle seeded by `c.seed` (the rule below), by
+/// real paths, with the fingerprint of their contents.
 fn split_levels(c: &MarioConfig) -> Result<LevelSplit> {
     use rand::seq::SliceRandom;
     let dir = c.levels.as_ref().expect("called for a folder of levels");
@@ -798,10 +798,9 @@ fn split_levels(c: &MarioConfig) -> Result<LevelSplit> {
 /// one; refused if a file has changed since it was recorded, or if one file (by real path)
 /// is in two places of it.
 fn checked_split(c: &MarioConfig) -> Result<LevelSplit> {
-    let split = match &c.level_split {
-        Some(split) => split.clone(),
-        None => split_levels(c)?,
-    };
+    // The folder's split now; a recorded one must be it, file for file and byte for byte.
+    let derived = split_levels(c)?;
+    let split = c.level_split.as_ref().unwrap_or(&derived);
     let mut seen = std::collections::HashMap::new();
     for (part, files) in [
         ("train", &split.train),
@@ -819,30 +818,29 @@ fn checked_split(c: &MarioConfig) -> Result<LevelSplit> {
             }
         }
     }
-    if c.level_split.is_some() {
-        let derived = split_levels(c)?;
-        if (&derived.train, &derived.validation, &derived.test)
+    if c.level_split.is_some()
+        && (&derived.train, &derived.validation, &derived.test)
             != (&split.train, &split.validation, &split.test)
-        {
-            anyhow::bail!(
-                "level_split: not the split of `levels` ({}) with `seed` {}: the folder, its \
+    {
+        anyhow::bail!(
+            "level_split: not the split of `levels` ({}) with `seed` {}: the folder, its \
                  files or the seed changed since the run started, or the split was edited; \
                  start a new run",
-                c.levels
-                    .as_deref()
-                    .unwrap_or(std::path::Path::new(""))
-                    .display(),
-                c.seed
-            );
-        }
+            c.levels
+                .as_deref()
+                .unwrap_or(std::path::Path::new(""))
+                .display(),
+            c.seed
+        );
     }
-    if files_hash(&split)? != split.hash {
+    // Same files, so the derived fingerprint is theirs as they are now.
+    if derived.hash != split.hash {
         anyhow::bail!(
             "a level file of the split recorded in the configuration has changed \
              since the run started (level_split.hash); start a new run"
         );
     }
-    Ok(split)
+    Ok(split.clone())
 }
 
 /// A fingerprint of the contents of a split's files, in order.
@@ -854,8 +852,8 @@ fn files_hash(split: &LevelSplit) -> Result<String> {
         .chain(&split.validation)
         .chain(&split.test)
     {
-        let bytes = imitation::files::read_bounded(path, platformer::framework::MAX_LEVEL_BYTES)
-            .map_err(anyhow::Error::msg)?;
+        let bytes = imitation::files::read_bounded(path, platformer::level::MAX_LEVEL_BYTES)
+            .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
         all.extend_from_slice(imitation::files::content_hash(&bytes).as_bytes());
     }
     Ok(imitation::files::content_hash(&all))

@@ -9,43 +9,42 @@ use std::path::{Path, PathBuf};
 /// wrong path (a disk image, `/dev/zero`) can neither exhaust memory nor hang.
 pub const MAX_INPUT_BYTES: u64 = 192 << 20;
 
-/// The content of the regular file at `path`, refused (naming the file) if it is not a
-/// regular file (a folder, a device, a FIFO that would block) or holds more than `limit`
-/// bytes.
-pub fn read_bounded(path: &Path, limit: u64) -> Result<Vec<u8>, String> {
-    use std::io::Read as _;
-    let fail = |problem: String| format!("{}: {problem}", path.display());
-    let meta = std::fs::metadata(path).map_err(|e| fail(format!("cannot read: {e}")))?;
+/// Checks that `path` is a regular file (not a folder, a device or a FIFO that would block)
+/// of at most `limit` bytes, for a reader that takes it in a stream; returns its size. The
+/// error says what is wrong, without the path, which the caller's error names.
+pub fn check_regular(path: &Path, limit: u64) -> Result<u64, String> {
+    let meta = std::fs::metadata(path).map_err(|e| format!("cannot read: {e}"))?;
     if !meta.is_file() {
-        return Err(fail("not a regular file".into()));
+        return Err("not a regular file".into());
     }
     if meta.len() > limit {
-        return Err(fail(format!(
+        return Err(format!(
             "{} bytes, more than the {limit} this reader takes",
             meta.len()
-        )));
+        ));
     }
+    Ok(meta.len())
+}
+
+/// The content of the regular file at `path` (see [`check_regular`]), at most `limit` bytes
+/// even if it grows while read; the error says what is wrong, without the path.
+pub fn read_bounded(path: &Path, limit: u64) -> Result<Vec<u8>, String> {
+    use std::io::Read as _;
+    check_regular(path, limit)?;
     let mut bytes = Vec::new();
     std::fs::File::open(path)
         .and_then(|f| f.take(limit + 1).read_to_end(&mut bytes))
-        .map_err(|e| fail(format!("cannot read: {e}")))?;
+        .map_err(|e| format!("cannot read: {e}"))?;
     if bytes.len() as u64 > limit {
-        return Err(fail(format!(
-            "more than the {limit} bytes this reader takes"
-        )));
+        return Err(format!("more than the {limit} bytes this reader takes"));
     }
     Ok(bytes)
 }
 
 /// [`read_bounded`] as UTF-8 text.
 pub fn read_text_bounded(path: &Path, limit: u64) -> Result<String, String> {
-    String::from_utf8(read_bounded(path, limit)?).map_err(|e| {
-        format!(
-            "{}: not UTF-8 text (byte {})",
-            path.display(),
-            e.utf8_error().valid_up_to() + 1
-        )
-    })
+    String::from_utf8(read_bounded(path, limit)?)
+        .map_err(|e| format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to() + 1))
 }
 
 /// The temporary file beside `path` that [`write_atomically`] writes first.
@@ -79,7 +78,8 @@ pub fn content_hash(bytes: &[u8]) -> String {
 /// Reads an input file that a run recorded by its [`content_hash`], refusing it if `expected`
 /// is given and the content is no longer the same.
 pub fn read_pinned(path: &Path, expected: Option<&str>) -> Result<Vec<u8>, String> {
-    let bytes = read_bounded(path, MAX_INPUT_BYTES)?;
+    let bytes =
+        read_bounded(path, MAX_INPUT_BYTES).map_err(|e| format!("{}: {e}", path.display()))?;
     match expected {
         Some(hash) if content_hash(&bytes) != hash => Err(format!(
             "{} has changed since the run recorded it (content hash {hash}, now {}): resume \

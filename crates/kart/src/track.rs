@@ -294,9 +294,7 @@ impl Track {
             .map_err(|problem| TrackError {
                 source_name: name.clone(),
                 line: 0,
-                problem: problem
-                    .strip_prefix(&format!("{name}: "))
-                    .map_or(problem.clone(), str::to_string),
+                problem,
             })?;
         Track::parse(&text, &name)
     }

@@ -102,12 +102,8 @@ fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<(), ModelFileError
 
 /// The text of a model or policy file, bounded by [`imitation::files::MAX_INPUT_BYTES`].
 fn read_model_text(path: &Path) -> Result<String, ModelFileError> {
-    imitation::files::read_text_bounded(path, imitation::files::MAX_INPUT_BYTES).map_err(|p| {
-        let p = p
-            .strip_prefix(&format!("{}: ", path.display()))
-            .map_or(p.clone(), str::to_string);
-        problem(path, p)
-    })
+    imitation::files::read_text_bounded(path, imitation::files::MAX_INPUT_BYTES)
+        .map_err(|p| problem(path, p))
 }
 
 /// Reads a model written by [`save`], checking its shapes.

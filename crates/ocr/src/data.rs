@@ -147,21 +147,12 @@ pub fn load(path: &Path) -> Result<Letters, OcrDataError> {
         path: path.to_path_buf(),
         source,
     };
-    let meta = std::fs::metadata(path).map_err(io)?;
-    let refused = |problem: String| OcrDataError::Refused {
-        path: path.to_path_buf(),
-        problem,
-    };
-    if !meta.is_file() {
-        return Err(refused("not a regular file".into()));
-    }
-    if meta.len() > imitation::files::MAX_INPUT_BYTES {
-        return Err(refused(format!(
-            "{} bytes, more than the {} this reader takes",
-            meta.len(),
-            imitation::files::MAX_INPUT_BYTES
-        )));
-    }
+    imitation::files::check_regular(path, imitation::files::MAX_INPUT_BYTES).map_err(
+        |problem| OcrDataError::Refused {
+            path: path.to_path_buf(),
+            problem,
+        },
+    )?;
     let mut file = std::fs::File::open(path).map_err(io)?;
     let mut magic = [0u8; 2];
     let gz = file.read(&mut magic).map_err(io)? == 2 && magic == [0x1f, 0x8b];

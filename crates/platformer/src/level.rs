@@ -353,12 +353,6 @@ pub const MAX_LEVEL_BYTES: u64 = 4 << 20;
 
 /// The text of a regular file of at most `limit` bytes; errors name the file.
 pub fn read_text(path: &std::path::Path, name: &str, limit: u64) -> Result<String, LevelError> {
-    imitation::files::read_text_bounded(path, limit).map_err(|problem| {
-        // The message names the path already; the error names it once, as `name`.
-        let problem = problem
-            .strip_prefix(&format!("{}: ", path.display()))
-            .map(str::to_string)
-            .unwrap_or(problem);
-        LevelError::at(name, 0, 0, problem)
-    })
+    imitation::files::read_text_bounded(path, limit)
+        .map_err(|problem| LevelError::at(name, 0, 0, problem))
 }
