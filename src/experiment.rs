@@ -9,10 +9,14 @@
 //!   episode by episode on the same test episodes (mean difference and its 95% interval);
 //! - `DIR/results.csv` and `DIR/curves.png`: rewritten after every algorithm;
 //! - `DIR/outcomes.csv`, `DIR/outcomes.png` and `DIR/disagreement.csv`, for tasks that name
-//!   how episodes end and runs that measure disagreement (see [`crate::diagnostics`]).
+//!   how episodes end and runs that measure disagreement (see [`crate::diagnostics`]);
+//! - `DIR/timings.csv` and `DIR/report.html`: where the time went, and the page of the run
+//!   (these two hold times, so they differ from one run to the next).
 //!
-//! Resuming an interrupted run skips the algorithms with a checkpoint and reruns the others
-//! from their start. Every algorithm is a deterministic function of the configuration, so the
+//! Every finished part (the expert's reference, each algorithm) ends with a sealed record of
+//! its files' sizes and fingerprints (`checkpoints/expert.record`, `checkpoints/<algo>.selected`),
+//! written last. Resuming an interrupted run keeps the parts whose records check out whole and
+//! reruns the others from their start. Every algorithm is a deterministic function of the configuration, so the
 //! resumed run's files are the uninterrupted run's, byte for byte.
 
 use std::path::{Path, PathBuf};
@@ -37,8 +41,9 @@ pub const CONFIG_FILE: &str = "config.toml";
 
 /// What a run writes in its folder (names, or `prefix*suffix` patterns): what `--overwrite`
 /// removes.
-pub const RUN_FILES: [&str; 14] = [
+pub const RUN_FILES: [&str; 15] = [
     crate::report::REPORT_FILE,
+    TIMINGS_FILE,
     crate::report::GIF_FOLDER,
     CONFIG_FILE,
     "checkpoints",
@@ -104,9 +109,25 @@ pub fn run_plan<T: Task>(
         plan.train(),
     )?;
     let time = time_rows(&finished, started.elapsed());
+    write_timings(out, &time)?;
     crate::report::write_report(plan, out, &experiment.config_toml, &finished, &time)?;
     Ok(finished)
 }
+
+/// `DIR/timings.csv`: where the time went, the table the run prints at its end.
+pub const TIMINGS_FILE: &str = "timings.csv";
+
+/// Writes [`TIMINGS_FILE`] from [`time_rows`] (only its header when every algorithm came from a
+/// checkpoint). Like `report.html` it is outside the byte-identical promise.
+fn write_timings(out: &Path, rows: &[Vec<String>]) -> Result<()> {
+    crate::results::write_csv_with(&out.join(TIMINGS_FILE), csv::WriterBuilder::new(), |w| {
+        w.write_record(TIMINGS_HEADER)?;
+        rows.iter().try_for_each(|row| w.write_record(row))
+    })
+}
+
+/// The columns of the time table, printed and in [`TIMINGS_FILE`].
+const TIMINGS_HEADER: [&str; 2] = ["phase", "seconds"];
 
 const EXPERT_FILE: &str = "expert.csv";
 
@@ -189,6 +210,7 @@ pub fn expert_reference(out: &Path) -> Result<Option<ResultRow>> {
         }
         return Ok(None);
     }
+    check_record(out, &expert_record_path(out), &expert_files(out))?;
     let rows: Vec<ResultRow> = read_rows(&path)?;
     match &rows[..] {
         [row] => Ok(Some(row.clone())),
@@ -225,7 +247,7 @@ pub fn run_and_report<T: Task>(resolved: crate::config::Resolved<T::Config>) -> 
     if !time.is_empty() {
         let trained = finished.iter().filter(|f| f.time.is_some()).count();
         println!("where the time went ({trained} algorithms trained in this run):");
-        crate::results::print_table(&["phase", "seconds"], &time);
+        crate::results::print_table(&TIMINGS_HEADER, &time);
     }
     println!("wrote {}", out.join("results.csv").display());
     println!("report: {}", out.join(crate::report::REPORT_FILE).display());
@@ -304,6 +326,22 @@ fn settings_path(out: &Path, name: &str) -> PathBuf {
         .join(format!("{}{SETTINGS_SUFFIX}", file_stem(name)))
 }
 
+/// `checkpoints/expert.record`: the sealed record of the expert's reference
+/// ([`write_record`]).
+fn expert_record_path(out: &Path) -> PathBuf {
+    out.join("checkpoints").join("expert.record")
+}
+
+/// The files of the expert's reference, relative to the run folder `out`.
+fn expert_files(out: &Path) -> Vec<String> {
+    let settings = settings_path(out, "expert");
+    let settings = settings.strip_prefix(out).expect("inside the run folder");
+    vec![
+        settings.to_string_lossy().into_owned(),
+        EXPERT_FILE.to_string(),
+    ]
+}
+
 /// A checkpoint's companion file: `checkpoints/<algo>.<what>.csv`.
 fn companion(checkpoint: &Path, what: &str) -> PathBuf {
     checkpoint.with_extension(format!("{what}.csv"))
@@ -348,14 +386,11 @@ pub fn read_test_values(out: &Path, algo: &str) -> Result<Option<Vec<f64>>> {
 
 /// A finished algorithm's rows in the run folder `out`, and the row of the iteration it returns.
 pub fn read_returned(out: &Path, algo: &str) -> Result<(Vec<ResultRow>, ResultRow)> {
-    check_whole(out, algo)?;
-    let checkpoint = checkpoint_path(out, algo);
-    let rows = read_checkpoint(&checkpoint)?;
-    let iteration = selected_iteration_of(&rows, &checkpoint)?;
+    let (rows, iteration) = check_whole(out, algo)?;
     let returned = rows
         .iter()
         .find(|r| r.iteration == iteration)
-        .expect("selected_iteration_of checks it is there")
+        .expect("check_whole checks it is there")
         .clone();
     Ok((rows, returned))
 }
@@ -411,12 +446,18 @@ impl Experiment<'_> {
         let Ok(entries) = std::fs::read_dir(&dir) else {
             return Ok(());
         };
-        // Only the parts that finished count: an algorithm cut short trains again anyway.
+        // Only the parts that finished whole count: one cut short or damaged is made again
+        // anyway (and its recorded settings may be the damage).
         let finished = |stem: &str| {
             if stem == "expert" {
-                self.out.join(EXPERT_FILE).exists()
+                check_record(
+                    self.out,
+                    &expert_record_path(self.out),
+                    &expert_files(self.out),
+                )
+                .is_ok()
             } else {
-                dir.join(format!("{stem}.selected")).exists()
+                check_whole(self.out, stem).is_ok()
             }
         };
         let mut recorded: Vec<PathBuf> = entries
@@ -473,7 +514,16 @@ impl Experiment<'_> {
         self.prepare()?;
         let metric = env.metric_name();
         let expert_file = self.out.join(EXPERT_FILE);
-        if self.expert_episodes > 0 && !(self.resume && expert_file.exists()) {
+        let expert_kept = self.resume
+            && expert_file.exists()
+            && check_record(
+                self.out,
+                &expert_record_path(self.out),
+                &expert_files(self.out),
+            )
+            .map_err(|e| eprintln!("expert: {e:#}; playing it again"))
+            .is_ok();
+        if self.expert_episodes > 0 && !expert_kept {
             let played = imitation::play::<_, _, L::Model>(
                 env,
                 expert,
@@ -489,6 +539,12 @@ impl Experiment<'_> {
                 &[ResultRow::new("expert", 0, 0, metric, &summary)],
             )?;
             self.record_settings("expert")?;
+            write_record(
+                self.out,
+                &expert_record_path(self.out),
+                "expert",
+                &expert_files(self.out),
+            )?;
         }
         let mut finished: Vec<Finished> = Vec::new();
         // Whether results.csv and curves.png show every algorithm in `finished`.
@@ -662,8 +718,7 @@ impl Experiment<'_> {
 /// An algorithm finished before in the run folder `out`, read back from its checkpoint and
 /// policy.
 fn kept(out: &Path, name: &str, checkpoint: &Path, policy: &Path) -> Result<Finished> {
-    check_whole(out, name)?;
-    let rows = read_checkpoint(checkpoint)?;
+    let (rows, selected_iteration) = check_whole(out, name)?;
     let selected = model_file::load_policy(policy)?;
     if selected.algorithm != name {
         bail!(
@@ -672,7 +727,6 @@ fn kept(out: &Path, name: &str, checkpoint: &Path, policy: &Path) -> Result<Fini
             selected.algorithm
         );
     }
-    let selected_iteration = selected_iteration_of(&rows, checkpoint)?;
     let episodes = companion(checkpoint, "episodes");
     let test_values = if episodes.exists() {
         read_rows::<EpisodeValue>(&episodes)?
@@ -721,81 +775,119 @@ fn checkpoint_files(out: &Path, algo: &str) -> Vec<String> {
 }
 
 /// Writes `checkpoints/<algo>.selected`, last of a checkpoint's files: the returned
-/// iteration, then every other file of the checkpoint with its size in bytes and its
-/// [`imitation::files::content_hash`], so that a resume can tell a whole checkpoint from one
-/// cut short or edited ([`check_whole`]).
+/// iteration, then every other file of the checkpoint with its size and fingerprint
+/// ([`write_record`]), so that a resume can tell a whole checkpoint from one cut short or
+/// edited ([`check_whole`]).
 fn write_selected(out: &Path, algo: &str, iteration: u32) -> Result<()> {
-    let mut text = format!("{iteration}\n");
-    for file in checkpoint_files(out, algo) {
-        let path = out.join(&file);
-        let bytes =
-            std::fs::read(&path).with_context(|| format!("cannot read {}", path.display()))?;
-        let hash = imitation::files::content_hash(&bytes);
-        text += &format!("{file} {} {hash}\n", bytes.len());
-    }
     let path = selected_path(&checkpoint_path(out, algo));
-    imitation::files::write_atomically(&path, text.as_bytes())
-        .with_context(|| format!("cannot write {}", path.display()))
+    write_record(
+        out,
+        &path,
+        &iteration.to_string(),
+        &checkpoint_files(out, algo),
+    )
 }
 
 /// Checks that every file of `algo`'s checkpoint in `out` is the one its `.selected` file
-/// recorded, size and content (a checkpoint written before the sizes were recorded has only
-/// the iteration, and is read as it is).
-pub fn check_whole(out: &Path, algo: &str) -> Result<()> {
-    let selected = selected_path(&checkpoint_path(out, algo));
-    let text = std::fs::read_to_string(&selected)
-        .with_context(|| format!("cannot read {}", selected.display()))?;
-    let files = checkpoint_files(out, algo);
-    for (k, line) in text.lines().enumerate().skip(1) {
-        let at = || format!("{}: line {}", selected.display(), k + 1);
+/// recorded ([`check_record`]); returns the checkpoint's rows and the iteration it returns.
+pub fn check_whole(out: &Path, algo: &str) -> Result<(Vec<ResultRow>, u32)> {
+    let checkpoint = checkpoint_path(out, algo);
+    let selected = selected_path(&checkpoint);
+    let head = check_record(out, &selected, &checkpoint_files(out, algo))?;
+    let rows = read_checkpoint(&checkpoint)?;
+    let iteration: u32 = head
+        .parse()
+        .with_context(|| format!("{}: line 1: not an iteration number", selected.display()))?;
+    if !rows.iter().any(|r| r.iteration == iteration) {
+        bail!(
+            "{}: iteration {iteration} is not in the checkpoint",
+            selected.display()
+        );
+    }
+    Ok((rows, iteration))
+}
+
+/// How a record's last line starts: the fingerprint of the lines above it.
+const RECORD_SEAL: &str = "whole ";
+
+/// Writes the record `path` of a finished part of the run in `out`: `head` (what it holds, as
+/// the part's readers want it), then each of `files` (relative to `out`) with its size in bytes
+/// and its [`imitation::files::content_hash`], then a seal, the fingerprint of all of that, so
+/// that an edit of the record itself shows too.
+fn write_record(out: &Path, path: &Path, head: &str, files: &[String]) -> Result<()> {
+    let mut text = format!("{head}\n");
+    for file in files {
+        let at = out.join(file);
+        let bytes = std::fs::read(&at).with_context(|| format!("cannot read {}", at.display()))?;
+        let hash = imitation::files::content_hash(&bytes);
+        text += &format!("{file} {} {hash}\n", bytes.len());
+    }
+    text += &format!(
+        "{RECORD_SEAL}{}\n",
+        imitation::files::content_hash(text.as_bytes())
+    );
+    imitation::files::write_atomically(path, text.as_bytes())
+        .with_context(|| format!("cannot write {}", path.display()))
+}
+
+/// Checks the record `path` ([`write_record`]): sealed, listing each of `files` once, each
+/// with the size and content it records. Returns the record's head.
+fn check_record(out: &Path, path: &Path, files: &[String]) -> Result<String> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let body_end = text.trim_end_matches('\n').rfind('\n').map_or(0, |k| k + 1);
+    let (body, seal) = text.split_at(body_end);
+    if seal.strip_prefix(RECORD_SEAL).map(str::trim_end)
+        != Some(imitation::files::content_hash(body.as_bytes()).as_str())
+    {
+        bail!(
+            "{}: not sealed as this version writes it (cut short, edited, or written by an \
+             older version)",
+            path.display()
+        );
+    }
+    let mut lines = body.lines();
+    let head = lines.next().unwrap_or("").to_string();
+    let mut listed: Vec<&str> = Vec::new();
+    for (k, line) in lines.enumerate() {
+        let at = || format!("{}: line {}", path.display(), k + 2);
         let fields: Vec<&str> = line.split(' ').collect();
         let [file, size, hash] = fields[..] else {
             bail!("{}: not `file size hash`", at());
         };
-        if !files.iter().any(|f| f == file) {
-            bail!("{}: `{file}` is not a file of {algo}'s checkpoint", at());
+        if !files.iter().any(|f| f == file) || listed.contains(&file) {
+            bail!(
+                "{}: `{file}` is not one of the files it records, once",
+                at()
+            );
         }
+        listed.push(file);
         let size: usize = size
             .parse()
             .with_context(|| format!("{}: `{size}` is not a size", at()))?;
-        let path = out.join(file);
-        let bytes =
-            std::fs::read(&path).with_context(|| format!("cannot read {}", path.display()))?;
+        let file_path = out.join(file);
+        let bytes = std::fs::read(&file_path)
+            .with_context(|| format!("cannot read {}", file_path.display()))?;
         if bytes.len() != size {
             bail!(
-                "{}: {} bytes where the checkpoint recorded {size} (cut short or edited)",
-                path.display(),
-                bytes.len()
+                "{}: {} bytes where {} recorded {size} (cut short or edited)",
+                file_path.display(),
+                bytes.len(),
+                path.display()
             );
         }
         if imitation::files::content_hash(&bytes) != hash {
             bail!(
-                "{}: not the content the checkpoint recorded (edited since)",
+                "{}: not the content {} recorded (edited since)",
+                file_path.display(),
                 path.display()
             );
         }
     }
-    Ok(())
-}
-
-fn selected_iteration_of(rows: &[ResultRow], checkpoint: &Path) -> Result<u32> {
-    let path = selected_path(checkpoint);
-    let text = std::fs::read_to_string(&path)
-        .with_context(|| format!("cannot read {}", path.display()))?;
-    let iteration: u32 = text
-        .lines()
-        .next()
-        .unwrap_or("")
-        .trim()
-        .parse()
-        .with_context(|| format!("{}: line 1: not an iteration number", path.display()))?;
-    if !rows.iter().any(|r| r.iteration == iteration) {
-        bail!(
-            "{}: iteration {iteration} is not in the checkpoint",
-            path.display()
-        );
+    if let Some(missing) = files.iter().find(|f| !listed.contains(&f.as_str())) {
+        bail!("{}: does not record `{missing}`", path.display());
     }
-    Ok(iteration)
+    Ok(head)
 }
 
 /// The summary table every experiment prints: first, last and returned iteration's metric.

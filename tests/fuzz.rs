@@ -2,6 +2,9 @@
 //! parser of the lab's inputs (levels, tracks, Taskar's OCR letters, policy files, and the TOML
 //! configurations through the command line). Each case must never panic, never ask for more
 //! than [`MAX_ALLOCATION`] at once, and either parse or fail with an error that says where.
+//! Runs and sweeps are fuzzed the same way through their files: random edits of a finished
+//! run's checkpoints and of a sweep's plan must give the clean results or an error, never a
+//! mixed result.
 //!
 //! The suite runs a bounded number of cases; `cargo test --release --test fuzz -- --ignored`
 //! runs many more.
@@ -368,6 +371,350 @@ fn configurations(cases: usize) {
     );
 }
 
+/// One random edit of a JSON document's structure, the kind a hand editing a file makes: a
+/// value replaced (by a nasty number, a string, another of the document's values), a number
+/// moved by one, a key dropped, an array's element dropped, repeated or swapped.
+fn edit_json(doc: &mut serde_json::Value, rng: &mut Rng) {
+    use serde_json::{json, Value};
+    fn paths(value: &Value, at: String, all: &mut Vec<String>) {
+        let escape = |key: &str| key.replace('~', "~0").replace('/', "~1");
+        match value {
+            Value::Object(map) => {
+                for (key, child) in map {
+                    paths(child, format!("{at}/{}", escape(key)), all);
+                }
+            }
+            Value::Array(items) => {
+                for (k, child) in items.iter().enumerate() {
+                    paths(child, format!("{at}/{k}"), all);
+                }
+            }
+            _ => {}
+        }
+        all.push(at);
+    }
+    let mut all = Vec::new();
+    paths(doc, String::new(), &mut all);
+    // A depth first, then a node at that depth: the few top-level fields are edited as often
+    // as the many deep ones.
+    let depth = |p: &String| p.matches('/').count();
+    let deepest = all.iter().map(depth).max().unwrap_or(0);
+    let at_depth: Vec<&String> = {
+        let d = rng.below(deepest + 1);
+        all.iter().filter(|p| depth(p) == d).collect()
+    };
+    let path = at_depth[rng.below(at_depth.len())].clone();
+    let other = doc.pointer(&all[rng.below(all.len())]).cloned();
+    let (parent, last) = path.rsplit_once('/').unwrap_or(("", ""));
+    match rng.below(6) {
+        0 => {
+            let nasty = [
+                json!(0),
+                json!(-1),
+                json!(1e308),
+                json!(u64::MAX),
+                json!(0.5),
+                json!(""),
+                json!("x"),
+                json!(null),
+                json!(true),
+                json!([]),
+            ];
+            *doc.pointer_mut(&path).unwrap() = nasty[rng.below(nasty.len())].clone();
+        }
+        1 => {
+            let value = doc.pointer_mut(&path).unwrap();
+            let moved = match (value.as_u64(), value.as_i64(), value.as_f64()) {
+                (Some(u), _, _) => json!(if rng.below(2) == 0 {
+                    u.saturating_add(1)
+                } else {
+                    u.saturating_sub(1)
+                }),
+                (_, Some(i), _) => json!(i.saturating_add(1)),
+                (_, _, Some(f)) => json!(f * 1.5),
+                _ => json!(format!("{value}x")),
+            };
+            *value = moved;
+        }
+        2 => {
+            if let Some(other) = other {
+                *doc.pointer_mut(&path).unwrap() = other;
+            }
+        }
+        _ if path.is_empty() => {}
+        3 => {
+            if let Some(Value::Object(map)) = doc.pointer_mut(parent) {
+                map.remove(&last.replace("~1", "/").replace("~0", "~"));
+            }
+        }
+        _ => {
+            if let Some(Value::Array(items)) = doc.pointer_mut(parent) {
+                let k: usize = last.parse().unwrap();
+                match rng.below(3) {
+                    0 => {
+                        items.remove(k);
+                    }
+                    1 => {
+                        let copy = items[k].clone();
+                        items.insert(rng.below(items.len() + 1), copy);
+                    }
+                    _ => {
+                        let j = rng.below(items.len());
+                        items.swap(k, j);
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Every file under `dir`, by its path relative to it, with its bytes.
+fn files_under(dir: &Path) -> std::collections::BTreeMap<String, Vec<u8>> {
+    fn walk(root: &Path, dir: &Path, all: &mut std::collections::BTreeMap<String, Vec<u8>>) {
+        for entry in std::fs::read_dir(dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                walk(root, &path, all);
+            } else {
+                let name = path
+                    .strip_prefix(root)
+                    .unwrap()
+                    .to_string_lossy()
+                    .into_owned();
+                all.insert(name, std::fs::read(&path).unwrap());
+            }
+        }
+    }
+    let mut all = std::collections::BTreeMap::new();
+    walk(dir, dir, &mut all);
+    all
+}
+
+/// Writes `files` (as [`files_under`] gives them) into a fresh `dir`.
+fn write_files(dir: &Path, files: &std::collections::BTreeMap<String, Vec<u8>>) {
+    let _ = std::fs::remove_dir_all(dir);
+    for (name, bytes) in files {
+        let path = dir.join(name);
+        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+        std::fs::write(path, bytes).unwrap();
+    }
+}
+
+/// What a run or a sweep gives as its results: everything but its records of how it was made
+/// (the configuration, the settings each part recorded, the checkpoints' seals, a sweep's plan
+/// and its cells' marks) and the reports (which hold times).
+fn results_of(dir: &Path) -> std::collections::BTreeMap<String, Vec<u8>> {
+    let mut files = files_under(dir);
+    files.retain(|name, _| {
+        let records = [
+            ".settings.toml",
+            ".selected",
+            ".record",
+            "config.toml",
+            "report.html",
+            "timings.csv",
+            "plan.json",
+            ".finished",
+            ".lock",
+            "sweep.sbatch",
+        ];
+        !records.iter().any(|end| name.ends_with(end))
+    });
+    files
+}
+
+/// Asserts that a failed command said what went wrong without panicking, naming `what`.
+fn refused_naming(output: &std::process::Output, what: &str, case: usize, edit: &str) {
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        !stderr.contains("panicked") && stderr.contains(what),
+        "case {case} ({edit}): failed without naming {what}: {stderr}"
+    );
+}
+
+/// Random edits of a finished run's checkpoints (its configuration, the expert's reference,
+/// each algorithm's rows, companions, policy and seal: bytes changed, files cut short or
+/// removed), then `--resume`: the resumed run either has the clean run's results, byte for
+/// byte (the damaged parts made again), or fails saying why, never a mixed result.
+fn checkpoints(cases: usize) {
+    let clean = out_dir("fuzz-checkpoints");
+    common::ok(&common::small_mario(&clean, &[]));
+    let pristine = files_under(&clean);
+    let expected = results_of(&clean);
+    let editable: Vec<&String> = pristine
+        .keys()
+        .filter(|name| {
+            name.starts_with("checkpoints/")
+                || name.starts_with("policy-")
+                || ["config.toml", "expert.csv"].contains(&name.as_str())
+        })
+        .collect();
+    let dir = out_dir("fuzz-checkpoints-edited");
+    let mut rng = Rng(0xc4ec ^ cases as u64);
+    let (mut kept, mut remade) = (0, 0);
+    for case in 0..cases {
+        let mut files = pristine.clone();
+        let mut edits = Vec::new();
+        for _ in 0..1 + rng.below(2) {
+            let name = editable[rng.below(editable.len())].clone();
+            match rng.below(6) {
+                0 => {
+                    files.remove(&name);
+                    edits.push(format!("removed {name}"));
+                }
+                1 => {
+                    if let Some(bytes) = files.get_mut(&name) {
+                        let at = rng.below(bytes.len() + 1);
+                        bytes.truncate(at);
+                    }
+                    edits.push(format!("{name} cut short"));
+                }
+                2 => {
+                    // A digit changed, the edit that still reads back: a number in a row, the
+                    // returned iteration, a size.
+                    if let Some(bytes) = files.get_mut(&name) {
+                        let digits: Vec<usize> = (0..bytes.len())
+                            .filter(|&k| bytes[k].is_ascii_digit())
+                            .collect();
+                        if !digits.is_empty() {
+                            let k = digits[rng.below(digits.len())];
+                            bytes[k] = b'0' + (bytes[k] - b'0' + 1 + rng.below(9) as u8) % 10;
+                        }
+                    }
+                    edits.push(format!("a digit of {name} changed"));
+                }
+                _ => {
+                    if let Some(bytes) = files.get_mut(&name) {
+                        for _ in 0..1 + rng.below(3) {
+                            mutate(bytes, &mut rng);
+                        }
+                    }
+                    edits.push(format!("{name} mutated"));
+                }
+            }
+        }
+        let edit = edits.join(", ");
+        write_files(&dir, &files);
+        let resumed = dagger_lab(&["mario", "--resume", dir.to_str().unwrap()]);
+        if resumed.status.success() {
+            let got = results_of(&dir);
+            for (name, bytes) in &expected {
+                assert!(
+                    got.get(name) == Some(bytes),
+                    "case {case} ({edit}): the resumed run's {name} is not the clean run's"
+                );
+            }
+            let stderr = String::from_utf8_lossy(&resumed.stderr);
+            if stderr.contains("again") {
+                remade += 1;
+            } else {
+                kept += 1;
+            }
+        } else {
+            refused_naming(&resumed, dir.to_str().unwrap(), case, &edit);
+        }
+    }
+    eprintln!("checkpoints: of {cases} edits, {remade} resumed by making parts again, {kept} kept everything, the others refused");
+}
+
+/// Random edits of a finished sweep's plan (structural ones, as a hand makes, and bytes) and of
+/// its cells' finished marks, then `sweep merge`: it either merges the clean sweep's results,
+/// byte for byte, or fails saying why, never merging a mixed or relabelled result.
+fn sweep_plans(cases: usize) {
+    let dir = out_dir("fuzz-sweep");
+    let d = dir.to_str().unwrap();
+    let mut args = vec![
+        "sweep",
+        "mario",
+        "--difficulties",
+        "0,2",
+        "--seeds",
+        "2",
+        "--plan",
+        d,
+    ];
+    args.extend(common::SMALL_MARIO);
+    common::ok(&dagger_lab(&args));
+    for cell in ["0", "1", "2", "3"] {
+        common::ok(&dagger_lab(&["sweep", "run-cell", d, cell]));
+    }
+    common::ok(&dagger_lab(&["sweep", "merge", d]));
+    let expected = results_of(&dir);
+    let merged: Vec<String> = ["results.csv", "final.png", "paired.csv", "report.html"]
+        .iter()
+        .map(|f| f.to_string())
+        .filter(|f| dir.join(f).exists())
+        .collect();
+    let plan_path = dir.join("plan.json");
+    let plan = std::fs::read(&plan_path).unwrap();
+    let marks: Vec<(std::path::PathBuf, Vec<u8>)> = (0..4)
+        .map(|k| {
+            let path = dir.join(format!("cells/{k}.finished"));
+            let bytes = std::fs::read(&path).unwrap();
+            (path, bytes)
+        })
+        .collect();
+    let mut rng = Rng(0x5ee9 ^ cases as u64);
+    let (mut merges, mut unchanged) = (0, 0);
+    for case in 0..cases {
+        for (path, bytes) in &marks {
+            std::fs::write(path, bytes).unwrap();
+        }
+        for file in &merged {
+            let _ = std::fs::remove_file(dir.join(file));
+        }
+        let (edited, edit) = match rng.below(5) {
+            0 | 1 => {
+                let mut doc: serde_json::Value = serde_json::from_slice(&plan).unwrap();
+                for _ in 0..1 + rng.below(2) {
+                    edit_json(&mut doc, &mut rng);
+                }
+                let pretty = rng.below(2) == 0;
+                let text = if pretty {
+                    serde_json::to_vec_pretty(&doc)
+                } else {
+                    serde_json::to_vec(&doc)
+                };
+                (text.unwrap(), "plan.json edited as JSON".to_string())
+            }
+            2 | 3 => {
+                let mut bytes = plan.clone();
+                for _ in 0..1 + rng.below(3) {
+                    mutate(&mut bytes, &mut rng);
+                }
+                (bytes, "plan.json's bytes mutated".to_string())
+            }
+            _ => {
+                let (path, bytes) = &marks[rng.below(marks.len())];
+                let mut bytes = bytes.clone();
+                mutate(&mut bytes, &mut rng);
+                std::fs::write(path, bytes).unwrap();
+                (plan.clone(), format!("{} mutated", path.display()))
+            }
+        };
+        if edited == plan && !edit.contains(".finished") {
+            unchanged += 1;
+        }
+        std::fs::write(&plan_path, &edited).unwrap();
+        let output = dagger_lab(&["sweep", "merge", d]);
+        if output.status.success() {
+            merges += 1;
+            let got = results_of(&dir);
+            for (name, bytes) in &expected {
+                assert!(
+                    got.get(name) == Some(bytes),
+                    "case {case} ({edit}): the merged {name} is not the clean sweep's\n{}",
+                    String::from_utf8_lossy(&edited)
+                );
+            }
+        } else {
+            refused_naming(&output, d, case, &edit);
+        }
+    }
+    std::fs::write(&plan_path, &plan).unwrap();
+    eprintln!("sweep plans: {merges} of {cases} edits merged the clean results ({unchanged} left the plan as it was), the others were refused");
+}
+
 #[test]
 fn parsers_survive_random_and_mutated_input() {
     levels(400);
@@ -382,6 +729,16 @@ fn configurations_survive_random_and_mutated_input() {
 }
 
 #[test]
+fn resumes_from_edited_checkpoints_are_clean_runs_or_refused() {
+    checkpoints(40);
+}
+
+#[test]
+fn merges_of_edited_plans_are_the_clean_sweep_or_refused() {
+    sweep_plans(150);
+}
+
+#[test]
 #[ignore = "the long run: cargo test --release --test fuzz -- --ignored"]
 fn parsers_survive_many_more_cases() {
     levels(20_000);
@@ -389,4 +746,6 @@ fn parsers_survive_many_more_cases() {
     ocr_letters(20_000);
     policies(20_000);
     configurations(1_000);
+    checkpoints(1_000);
+    sweep_plans(3_000);
 }

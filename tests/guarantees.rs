@@ -121,8 +121,10 @@ fn a_checkpoint_cut_short_is_trained_again_not_an_error() {
     ok(&resumed);
     let stderr = String::from_utf8_lossy(&resumed.stderr);
     assert!(
-        stderr.contains("sup.outcomes.csv: 30 bytes where the checkpoint recorded")
-            && stderr.contains("dagger.episodes.csv: not the content the checkpoint recorded")
+        stderr.contains("sup.outcomes.csv: 30 bytes where")
+            && stderr.contains("sup.selected recorded")
+            && stderr.contains("dagger.episodes.csv: not the content")
+            && stderr.contains("dagger.selected recorded (edited since)")
             && stderr.matches("training it again").count() == 2,
         "{stderr}"
     );
@@ -143,6 +145,67 @@ fn a_checkpoint_cut_short_is_trained_again_not_an_error() {
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .find(|name| name.contains("partial"));
     assert_eq!(partial, None);
+}
+
+#[test]
+fn a_record_edited_by_hand_or_a_reference_edited_under_it_is_made_again() {
+    let whole = out_dir("mario-records-whole");
+    ok(&mario(&whole, &[]));
+    let edited = out_dir("mario-records-edited");
+    ok(&mario(&edited, &[]));
+    // The returned iteration changed in the record: once kept as it was, with the other
+    // iteration ringed on the curves.
+    let sup = edited.join("checkpoints/sup.selected");
+    let text = read(&sup);
+    let first = if text.starts_with('1') { "2" } else { "1" };
+    std::fs::write(&sup, format!("{first}{}", &text[1..])).unwrap();
+    // A file's line dropped from the record and that file edited: once unchecked.
+    let dagger = edited.join("checkpoints/dagger.selected");
+    let text = read(&dagger);
+    let kept: Vec<&str> = text
+        .lines()
+        .filter(|l| !l.starts_with("checkpoints/dagger.csv "))
+        .collect();
+    std::fs::write(&dagger, format!("{}\n", kept.join("\n"))).unwrap();
+    let rows = edited.join("checkpoints/dagger.csv");
+    std::fs::write(&rows, read(&rows).replacen(",2,", ",3,", 1)).unwrap();
+    // The expert's reference edited in place: once kept, and drawn.
+    let expert = edited.join("expert.csv");
+    let text = read(&expert);
+    let digit = text.rfind(|c: char| c.is_ascii_digit()).unwrap();
+    let other = if &text[digit..=digit] == "7" {
+        "8"
+    } else {
+        "7"
+    };
+    std::fs::write(
+        &expert,
+        format!("{}{other}{}", &text[..digit], &text[digit + 1..]),
+    )
+    .unwrap();
+    let resumed = dagger_lab(&["mario", "--resume", edited.to_str().unwrap()]);
+    ok(&resumed);
+    let stderr = String::from_utf8_lossy(&resumed.stderr);
+    assert!(
+        stderr.contains("sup.selected: not sealed")
+            && stderr.contains("dagger.selected: not sealed")
+            && stderr.contains("expert.csv: not the content")
+            && stderr.contains("playing it again")
+            && stderr.matches("training it again").count() == 2,
+        "{stderr}"
+    );
+    for file in [
+        "results.csv",
+        "curves.png",
+        "expert.csv",
+        "checkpoints/sup.selected",
+        "checkpoints/dagger.selected",
+        "checkpoints/dagger.csv",
+        "checkpoints/expert.record",
+    ] {
+        let bytes = |dir: &Path| std::fs::read(dir.join(file)).unwrap();
+        assert!(bytes(&whole) == bytes(&edited), "{file}");
+    }
 }
 
 #[test]
@@ -430,7 +493,7 @@ fn an_ocr_fold_without_letters_is_refused_before_it_scores_nan() {
     assert!(!out.exists(), "a refused run created its folder");
 }
 
-/// Every file under `dir` but partial ones and `report.html` (it says where the time went),
+/// Every file under `dir` but partial ones, `report.html` and `timings.csv` (they say where the time went),
 /// as bytes, by path relative to `dir`.
 fn tree(dir: &Path) -> Vec<(String, Vec<u8>)> {
     let mut files = Vec::new();
@@ -443,7 +506,10 @@ fn tree(dir: &Path) -> Vec<(String, Vec<u8>)> {
                 continue;
             }
             let name = path.strip_prefix(dir).unwrap().display().to_string();
-            if !name.contains(".partial") && name != "report.html" {
+            if !name.contains(".partial")
+                && !name.ends_with("report.html")
+                && !name.ends_with("timings.csv")
+            {
                 files.push((name, std::fs::read(&path).unwrap()));
             }
         }

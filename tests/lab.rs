@@ -335,7 +335,7 @@ fn sweep_adds_the_difficulty_column_and_plots_the_final_metric() {
     std::fs::write(&expert, kept.lines().next().unwrap().to_string() + "\n").unwrap();
     let err = refused(&["sweep", "merge", dir.to_str().unwrap()]);
     assert!(
-        err.contains("expert.csv: 0 rows where the run wrote one"),
+        err.contains("expert.csv: 56 bytes where") && err.contains("expert.record recorded"),
         "{err}"
     );
     std::fs::remove_file(&expert).unwrap();
@@ -579,13 +579,13 @@ fn sweep_kart_adds_the_track_column() {
     assert!(err.contains("--resume takes every setting"), "{err}");
 }
 
-/// Every file a run writes but its timings (`report.html` says where the time went), as
+/// Every file a run writes but its timings (`report.html` and `timings.csv` say where the time went), as
 /// bytes, by name.
 fn run_files(dir: &Path) -> Vec<(String, Vec<u8>)> {
     let mut files: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
         .unwrap()
         .map(|e| e.unwrap().path())
-        .filter(|p| p.is_file() && !p.ends_with("report.html"))
+        .filter(|p| p.is_file() && !p.ends_with("report.html") && !p.ends_with("timings.csv"))
         .map(|p| {
             let name = p.file_name().unwrap().to_string_lossy().into_owned();
             (name, std::fs::read(&p).unwrap())
@@ -754,11 +754,19 @@ fn a_planned_sweep_names_its_unfinished_cells_and_refuses_bad_plans() {
                 p["cells"][1] = first;
                 p["cells"][1]["folder"] = serde_json::json!("other");
             }),
-            "cell 1: a second cell for point \"0\" and seed 1",
+            "cell 1: a cell for point \"0\" and seed 1, where cell 1 is for point \"2\" and seed 1",
         ),
         (
             Box::new(|p| p["cells"][1]["config"]["difficulty"] = serde_json::json!(5)),
             "cell 1: its config's difficulty is not its point, \"2\"",
+        ),
+        (
+            Box::new(|p| p["column"] = serde_json::json!("seed")),
+            "column is \"seed\", where a mario sweep's is \"difficulty\"",
+        ),
+        (
+            Box::new(|p| p["cells"].as_array_mut().unwrap().swap(0, 1)),
+            "cell 0: a cell for point \"2\" and seed 1, where cell 0 is for point \"0\"",
         ),
     ];
     for (edit, expected) in cases {
@@ -775,6 +783,17 @@ fn a_planned_sweep_names_its_unfinished_cells_and_refuses_bad_plans() {
         err.contains("cell 0 (difficulty-00-0): finished with other settings"),
         "{err}"
     );
+    // So does one whose mark lost its fingerprint.
+    std::fs::write(&plan_path, &good).unwrap();
+    let mark = dir.join("cells/0.finished");
+    let full = read(&mark);
+    std::fs::write(&mark, format!("{}\n", full.lines().next().unwrap())).unwrap();
+    let err = refused(&["sweep", "merge", d]);
+    assert!(
+        err.contains("cell 0 (difficulty-00-0): finished with other settings"),
+        "{err}"
+    );
+    std::fs::write(&mark, full).unwrap();
     // Malformed plans name the file and the place.
     std::fs::write(
         &plan_path,

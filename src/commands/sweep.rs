@@ -289,10 +289,16 @@ fn check_plan<T: Task>(plan: &SweepPlan<T::Config>) -> Result<(), String> {
         ));
     }
     let axis = T::axis();
-    let (mut folders, mut pairs) = (
-        std::collections::HashSet::new(),
-        std::collections::HashSet::new(),
-    );
+    if plan.column != axis.column {
+        return Err(format!(
+            "column is {:?}, where a {} sweep's is {:?}",
+            plan.column,
+            T::NAME,
+            axis.column
+        ));
+    }
+    let first_seed = T::protocol(&plan.base).seed;
+    let mut folders = std::collections::HashSet::new();
     for (k, cell) in plan.cells.iter().enumerate() {
         let bad = |problem: String| Err(format!("cell {k}: {problem}"));
         let plain = !cell.folder.is_empty()
@@ -317,10 +323,15 @@ fn check_plan<T: Task>(plan: &SweepPlan<T::Config>) -> Result<(), String> {
                 cell.point, cell.point_index
             ));
         }
-        if !pairs.insert((cell.point_index, cell.seed)) {
+        // Cells go value by value, each value's seeds in order, so that the merged rows
+        // (and a cell's number, which names its marks) mean one thing.
+        let (place, replicate) = (k / plan.seeds as usize, k % plan.seeds as usize);
+        let seed = first_seed.wrapping_add(replicate as u64);
+        if cell.point_index != place || cell.seed != seed {
             return bad(format!(
-                "a second cell for point {:?} and seed {}",
-                cell.point, cell.seed
+                "a cell for point {:?} and seed {}, where cell {k} is for point {:?} and seed \
+                 {seed} (cells go value by value, each value's seeds in order)",
+                cell.point, cell.seed, plan.points[place]
             ));
         }
         if T::protocol(&cell.config).seed != cell.seed {
@@ -357,18 +368,17 @@ fn finished_mark<C: Serialize>(cell: &Cell<C>) -> String {
     )
 }
 
-/// Whether cell `k` finished, with the settings it has now (a mark from before the
-/// fingerprint, the folder alone, counts).
+/// Whether cell `k` finished, with the settings it has now.
 fn finished_as_planned<C: Serialize>(dir: &Path, k: usize, cell: &Cell<C>) -> Result<bool, String> {
     let Ok(mark) = std::fs::read_to_string(cell_mark(dir, k, "finished")) else {
         return Ok(false);
     };
-    if mark.lines().count() < 2 || mark == finished_mark(cell) {
+    if mark == finished_mark(cell) {
         Ok(true)
     } else {
         Err(format!(
-            "finished with other settings (its config in {PLAN_FILE} was edited since): run \
-             it again"
+            "finished with other settings (its config in {PLAN_FILE} was edited since, or its \
+             mark): run it again"
         ))
     }
 }
