@@ -30,7 +30,7 @@ fn main() -> anyhow::Result<()> {
     const BACK: usize = 5;
     let (mut deaths, mut planner_disagreed, mut savable_at) = (0, 0, [0usize; BACK]);
     for index in 0..stages {
-        let spec = imitation::rollout::episode_spec(run_seed, Split::Test, 0, index);
+        let spec = imitation::EpisodeSpec::new(run_seed, Split::Test, 0, index);
         let mut state = task.reset(&spec);
         let mut features = task.feature_space().buffer();
         let mut rng = seed::rng(spec.seed, &[1]);

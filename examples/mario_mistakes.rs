@@ -27,7 +27,7 @@ fn main() -> anyhow::Result<()> {
     // Errors per button [left, right, jump, speed], in the air and on the ground.
     let mut per_button = [[0usize; 4]; 2];
     for index in 0..stages {
-        let spec = imitation::rollout::episode_spec(run_seed, Split::Test, 0, index);
+        let spec = imitation::EpisodeSpec::new(run_seed, Split::Test, 0, index);
         let mut state = task.reset(&spec);
         let mut features = task.feature_space().buffer();
         loop {

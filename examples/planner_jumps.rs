@@ -23,7 +23,7 @@ fn main() -> anyhow::Result<()> {
         // Per bin: decisions without a jump, with one.
         let mut bins = [[0usize; 2]; BINS];
         for index in 0..stages {
-            let spec = imitation::rollout::episode_spec(1, Split::Test, 0, index);
+            let spec = imitation::EpisodeSpec::new(1, Split::Test, 0, index);
             let mut state = task.reset(&spec);
             loop {
                 let action = planner.act(&task, &state, &mut rng);

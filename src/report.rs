@@ -109,7 +109,7 @@ pub fn write_report<T: Task>(
     let seed = plan.train().seed;
     let gifs = out.join(GIF_FOLDER);
     std::fs::create_dir_all(&gifs).with_context(|| format!("cannot create {}", gifs.display()))?;
-    let episode = imitation::rollout::episode_spec(seed, Split::Test, 0, 0);
+    let episode = imitation::EpisodeSpec::new(seed, Split::Test, 0, 0);
     let mut players: Vec<(String, Option<PathBuf>)> = vec![("expert".into(), None)];
     players.extend(
         finished

@@ -108,7 +108,7 @@ fn platformer_task(
             let text = std::fs::read_to_string(&path).map_err(|e| {
                 PyValueError::new_err(format!("level: cannot read {}: {e}", path.display()))
             })?;
-            let level = platformer::marioai::parse_level(&text, &path.display().to_string(), None)
+            let level = platformer::level_file::parse_level(&text, &path.display().to_string(), None)
                 .map_err(|e| PyValueError::new_err(format!("level: {e}")))?;
             MarioTask::fixed(level).map_err(|e| PyValueError::new_err(format!("level: {e}")))?
         }

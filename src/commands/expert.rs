@@ -9,7 +9,7 @@ use std::time::Instant;
 use anyhow::Result;
 use clap::{Args, Subcommand};
 use platformer::framework::{Map, Play, Status};
-use platformer::marioai::load_level;
+use platformer::level_file::load_level;
 use platformer::planner::Planner;
 use platformer::task::MarioState;
 use platformer::{Outcome, Stage};

@@ -136,8 +136,8 @@ pub enum LevelFormatChoice {
 
 impl LevelFormatChoice {
     /// The format to read, `None` to detect it.
-    pub fn format(self) -> Option<platformer::marioai::LevelFormat> {
-        use platformer::marioai::LevelFormat;
+    pub fn format(self) -> Option<platformer::level_file::LevelFormat> {
+        use platformer::level_file::LevelFormat;
         match self {
             LevelFormatChoice::Auto => None,
             LevelFormatChoice::Ours => Some(LevelFormat::Ours),
@@ -679,7 +679,7 @@ fn our_env(c: &MarioConfig) -> Result<MarioTask> {
                 files
                     .iter()
                     .map(|path| {
-                        Ok(platformer::marioai::load_level(
+                        Ok(platformer::level_file::load_level(
                             path,
                             c.level_format.format(),
                         )?)
@@ -697,7 +697,7 @@ fn our_env(c: &MarioConfig) -> Result<MarioTask> {
                 .map_err(anyhow::Error::msg)?;
             let text = String::from_utf8_lossy(&bytes);
             let name = path.display().to_string();
-            MarioTask::fixed(platformer::marioai::parse_level(
+            MarioTask::fixed(platformer::level_file::parse_level(
                 &text,
                 &name,
                 c.level_format.format(),

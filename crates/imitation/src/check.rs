@@ -14,7 +14,6 @@
 //! - splits of a fixed size say so consistently.
 
 use crate::env::{Env, EpisodeSpec, Expert, Progress, Split};
-use crate::rollout::episode_spec;
 use crate::seed;
 use crate::space::{Action, ActionSpace, FeatureSpace, Features};
 
@@ -66,7 +65,7 @@ pub fn check_env<E: Env, X: Expert<E>>(
         };
         for index in 0..episodes {
             let iteration = u32::from(split == Split::Train);
-            let spec = episode_spec(0x0c4e_c4e0, split, iteration, index);
+            let spec = EpisodeSpec::new(0x0c4e_c4e0, split, iteration, index);
             let fail = |step: u32, problem: String| EnvCheckError {
                 split,
                 index,
@@ -125,7 +124,7 @@ fn play_checked<E: Env, X: Expert<E>>(
         env.observe(&state, &mut buffer);
         check_row(&buffer, features).map_err(|p| fail(step, p))?;
         trace.rows.push(buffer.clone());
-        let mut rng = seed::rng(spec.seed, &[seed::salt::EXPERT, u64::from(step)]);
+        let mut rng = seed::expert_rng(spec.seed, step);
         let action = expert.act(env, &state, &mut rng);
         if !action.fits(actions) {
             return Err(fail(
@@ -198,12 +197,4 @@ fn check_row(row: &Features, space: FeatureSpace) -> Result<(), String> {
         }
         _ => Err(format!("a row of the wrong kind for {space:?}")),
     }
-}
-
-/// The message for an action that does not fit its space, as the roll-outs report it.
-pub(crate) fn action_outside(who: &str, action: Action, space: ActionSpace) -> String {
-    format!(
-        "{who} chose {action:?}, outside the environment's action space {space:?} \
-         (imitation::check_env finds this before training)"
-    )
 }

@@ -41,6 +41,21 @@ pub struct EpisodeSpec {
     pub seed: u64,
 }
 
+impl EpisodeSpec {
+    /// The episode a run with `run_seed` plays as episode `index` of `split` (and `iteration`,
+    /// for training episodes): its seed is derived from all four, so any tool can replay the very
+    /// stages, tracks or words a run trained, validated or tested on.
+    pub fn new(run_seed: u64, split: Split, iteration: u32, index: u64) -> EpisodeSpec {
+        let iteration = if split == Split::Train { iteration } else { 0 };
+        EpisodeSpec {
+            split,
+            iteration,
+            index,
+            seed: crate::seed::derive(run_seed, &[split.code(), u64::from(iteration), index]),
+        }
+    }
+}
+
 /// Whether an episode goes on after a step.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Progress {

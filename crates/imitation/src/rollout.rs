@@ -102,19 +102,6 @@ struct Unlabelled<S> {
     pending: Vec<(usize, S, u32)>,
 }
 
-/// The episode a run with `run_seed` plays as episode `index` of `split` (and `iteration`, for
-/// training episodes): its seed is derived from all four, so any tool can replay the very
-/// stages, tracks or words a run trained, validated or tested on.
-pub fn episode_spec(run_seed: u64, split: Split, iteration: u32, index: u64) -> EpisodeSpec {
-    let iteration = if split == Split::Train { iteration } else { 0 };
-    EpisodeSpec {
-        split,
-        iteration,
-        index,
-        seed: seed::derive(run_seed, &[split.code(), u64::from(iteration), index]),
-    }
-}
-
 /// The expert's answer at `step` of the episode seeded `episode_seed`: its randomness depends
 /// on the episode and step alone, so a label asked for later is the label asked for at once.
 fn ask<E: Env, X: Expert<E>>(
@@ -125,7 +112,7 @@ fn ask<E: Env, X: Expert<E>>(
     step: u32,
     clock: Option<&Clock>,
 ) -> Action {
-    let mut rng = seed::rng(episode_seed, &[seed::salt::EXPERT, u64::from(step)]);
+    let mut rng = seed::expert_rng(episode_seed, step);
     let action = match clock {
         Some(clock) => Clock::time(&clock.expert_ns, || expert.act(env, state, &mut rng)),
         None => expert.act(env, state, &mut rng),
@@ -135,7 +122,7 @@ fn ask<E: Env, X: Expert<E>>(
     assert!(
         action.fits(space),
         "{}",
-        crate::check::action_outside("the expert", action, space)
+        action_outside("the expert", action, space)
     );
     action
 }
@@ -205,7 +192,7 @@ where
                 assert!(
                     action.fits(space),
                     "{}",
-                    crate::check::action_outside("the learned policy", action, space)
+                    action_outside("the learned policy", action, space)
                 );
                 action
             }
@@ -358,7 +345,7 @@ where
     let batch =
         |range: std::ops::Range<usize>, cap: usize, keep: &dyn Fn(&[usize]) -> Vec<usize>| {
             let specs: Vec<EpisodeSpec> = range
-                .map(|i| episode_spec(run_seed, split, iteration, i as u64))
+                .map(|i| EpisodeSpec::new(run_seed, split, iteration, i as u64))
                 .collect();
             let played: Vec<Unlabelled<E::State>> = specs
                 .par_iter()
@@ -417,4 +404,13 @@ where
             episodes
         }
     }
+}
+
+/// The message for an action that does not fit its space (`imitation::check_env` finds such
+/// an action before training; the roll-outs stop on one anyway).
+fn action_outside(who: &str, action: Action, space: crate::space::ActionSpace) -> String {
+    format!(
+        "{who} chose {action:?}, outside the environment's action space {space:?} \
+         (imitation::check_env finds this before training)"
+    )
 }

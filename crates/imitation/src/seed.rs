@@ -26,6 +26,13 @@ pub fn rng(base: u64, path: &[u64]) -> Rng {
     Rng::seed_from_u64(derive(base, path))
 }
 
+/// The generator the expert draws from at `step` of the episode seeded `episode_seed`: it
+/// depends on the episode and step alone, so a label asked for later (a DAgger query, an
+/// environment check) is the label asked for at once.
+pub fn expert_rng(episode_seed: u64, step: u32) -> Rng {
+    rng(episode_seed, &[salt::EXPERT, u64::from(step)])
+}
+
 /// The salts that keep the lab's random streams apart: each is the first part of a
 /// [`derive()`] path (or mixed into a seed) for one purpose, named here so that no two purposes
 /// share one by accident. Changing a value changes every result that uses it.

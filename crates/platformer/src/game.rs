@@ -25,8 +25,7 @@ use crate::tile::{EnemyKind, Item, Tile};
 
 /// Most moving things (enemies, items, fireballs, bullets) alive at once.
 pub const MAX_ENTITIES: usize = 24;
-/// Most bricks, question blocks and coins a stage may hold (their state is a bit each).
-pub const MAX_BLOCKS: usize = 512;
+pub use crate::level::MAX_BLOCKS;
 /// How far ahead of the player enemies wake up, and behind it they are dropped (a screen).
 const WAKE_DISTANCE: f32 = 17.0 * TILE;
 const DROP_DISTANCE: f32 = 12.0 * TILE;

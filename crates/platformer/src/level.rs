@@ -144,7 +144,8 @@ impl Level {
 
     /// Reads a level file in our format.
     pub fn load(path: &Path) -> Result<Level, LevelError> {
-        crate::marioai::load_level(path, Some(crate::marioai::LevelFormat::Ours))
+        let name = path.display().to_string();
+        Level::parse(&read_text(path, &name, MAX_LEVEL_BYTES)?, &name)
     }
 
     /// Parses the level format; `source_name` names the text in errors.
@@ -265,13 +266,13 @@ impl Level {
                 if let Some(tile) = Tile::from_char(ch) {
                     if tile.has_state() {
                         blocks += 1;
-                        if blocks > crate::game::MAX_BLOCKS {
+                        if blocks > MAX_BLOCKS {
                             return Err(err(
                                 line,
                                 c + 1,
                                 format!(
                                     "more than {} bricks, question blocks, hidden blocks and coins",
-                                    crate::game::MAX_BLOCKS
+                                    MAX_BLOCKS
                                 ),
                             ));
                         }
@@ -347,6 +348,10 @@ impl Level {
         out
     }
 }
+
+/// Most bricks, question blocks and coins a stage may hold (the game keeps their state a bit
+/// each).
+pub const MAX_BLOCKS: usize = 512;
 
 /// The largest level file read (a 4,096-column level of 32 rows is about 130 KB).
 pub const MAX_LEVEL_BYTES: u64 = 4 << 20;

@@ -16,6 +16,7 @@ pub mod game;
 pub mod games;
 pub mod generator;
 pub mod level;
+pub mod level_file;
 pub mod marioai;
 pub mod physics;
 pub mod planner;

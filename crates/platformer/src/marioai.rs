@@ -4,53 +4,8 @@
 //! (`M`) and exit (`F`) default as the framework's do: column 0 and the last column, standing
 //! on the column's first floor; the exit is a flag pole from that row up to row 1.
 
-use crate::level::{Level, LevelError, Spawn, HEADER, MAX_HEIGHT, MAX_WIDTH, MIN_HEIGHT};
+use crate::level::{Level, LevelError, Spawn, MAX_BLOCKS, MAX_HEIGHT, MAX_WIDTH, MIN_HEIGHT};
 use crate::tile::{EnemyKind, Item, Tile};
-
-/// Which format a level file is written in.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum LevelFormat {
-    /// The lab's own (`dagger-lab level 1`, see `levels/README.md`).
-    Ours,
-    /// The Mario AI Framework's.
-    MarioAi,
-}
-
-impl LevelFormat {
-    /// The format of a level's text: ours starts with our header line, anything else is read
-    /// as the framework's.
-    pub fn detect(text: &str) -> LevelFormat {
-        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-        if text.lines().next().map(str::trim) == Some(HEADER) {
-            LevelFormat::Ours
-        } else {
-            LevelFormat::MarioAi
-        }
-    }
-}
-
-/// Parses `text` in `format` (detected from the content when `None`); `source_name` names it
-/// in errors.
-pub fn parse_level(
-    text: &str,
-    source_name: &str,
-    format: Option<LevelFormat>,
-) -> Result<Level, LevelError> {
-    match format.unwrap_or_else(|| LevelFormat::detect(text)) {
-        LevelFormat::Ours => Level::parse(text, source_name),
-        LevelFormat::MarioAi => parse(text, source_name),
-    }
-}
-
-/// Reads the level file at `path` in `format` (detected from the content when `None`).
-pub fn load_level(
-    path: &std::path::Path,
-    format: Option<LevelFormat>,
-) -> Result<Level, LevelError> {
-    let name = path.display().to_string();
-    let text = crate::level::read_text(path, &name, crate::level::MAX_LEVEL_BYTES)?;
-    parse_level(&text, &name, format)
-}
 
 /// Cells the framework's parser counts as floor when it looks for a start or exit row.
 pub(crate) fn is_floor(c: char) -> bool {
@@ -258,14 +213,14 @@ pub fn parse(text: &str, source_name: &str) -> Result<Level, LevelError> {
         .flat_map(|r| (0..width).map(move |c| (c, r)))
         .filter(|&(c, r)| level.tile(c as i64, r as i64).has_state())
         .count();
-    if blocks > crate::game::MAX_BLOCKS {
+    if blocks > MAX_BLOCKS {
         return Err(err(
             1,
             1,
             format!(
                 "{blocks} bricks, question blocks, hidden blocks and coins, more than the \
                  game's {}",
-                crate::game::MAX_BLOCKS
+                MAX_BLOCKS
             ),
         ));
     }
@@ -320,8 +275,6 @@ XXXXXXXXX-XXXX
         assert!((1..=6).all(|r| level.tile(13, r) == Tile::Pole));
         // Our format writes it and reads it back unchanged.
         assert_eq!(Level::parse(&level.to_text(), "again").unwrap(), level);
-        assert_eq!(LevelFormat::detect(SMALL), LevelFormat::MarioAi);
-        assert_eq!(LevelFormat::detect(&level.to_text()), LevelFormat::Ours);
     }
 
     #[test]

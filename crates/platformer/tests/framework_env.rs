@@ -33,7 +33,7 @@ fn the_env_passes_the_conformance_check() {
 #[test]
 fn features_are_the_paper_s_layout_and_see_the_level() {
     let env = FrameworkEnv::generated(5);
-    let spec = imitation::rollout::episode_spec(7, Split::Test, 0, 0);
+    let spec = imitation::EpisodeSpec::new(7, Split::Test, 0, 0);
     let mut state = env.reset(&spec);
     let mut features = env.feature_space().buffer();
     let mut rng = imitation::seed::rng(7, &[]);

@@ -3,7 +3,7 @@
 //! winged spikies; and the framework's five sample levels read and played by the planner.
 
 use platformer::game::{Entity, EntityKind, Outcome, Power, Stage};
-use platformer::marioai::{parse_level, LevelFormat};
+use platformer::level_file::{parse_level, LevelFormat};
 use platformer::planner::Planner;
 use platformer::{Buttons, GameState, Item, Tile, TILE};
 

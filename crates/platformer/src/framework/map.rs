@@ -456,7 +456,7 @@ impl Map {
     /// framework's read as its parser reads it, ours converted to it.
     pub fn load(
         path: &std::path::Path,
-        format: Option<crate::marioai::LevelFormat>,
+        format: Option<crate::level_file::LevelFormat>,
     ) -> Result<Map, LevelError> {
         let name = path.display().to_string();
         Map::parse_as(&read_text(path, &name, MAX_LEVEL_BYTES)?, &name, format)
@@ -466,9 +466,9 @@ impl Map {
     pub fn parse_as(
         text: &str,
         source_name: &str,
-        format: Option<crate::marioai::LevelFormat>,
+        format: Option<crate::level_file::LevelFormat>,
     ) -> Result<Map, LevelError> {
-        use crate::marioai::LevelFormat;
+        use crate::level_file::LevelFormat;
         match format.unwrap_or_else(|| LevelFormat::detect(text)) {
             LevelFormat::Ours => Map::from_level(&Level::parse(text, source_name)?),
             LevelFormat::MarioAi => Map::parse(text, source_name),

@@ -1,0 +1,70 @@
+//! Level files in either format: which one a text is in, and reading it into a [`Level`] (our
+//! format by [`Level::parse`], the Mario AI Framework's by [`crate::marioai::parse`]). The one
+//! place that knows both, so that neither parser imports the other.
+
+use crate::level::{read_text, Level, LevelError, HEADER, MAX_LEVEL_BYTES};
+
+/// Which format a level file is written in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LevelFormat {
+    /// The lab's own (`dagger-lab level 1`, see `levels/README.md`).
+    Ours,
+    /// The Mario AI Framework's.
+    MarioAi,
+}
+
+impl LevelFormat {
+    /// The format of a level's text: ours starts with our header line, anything else is read
+    /// as the framework's.
+    pub fn detect(text: &str) -> LevelFormat {
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+        if text.lines().next().map(str::trim) == Some(HEADER) {
+            LevelFormat::Ours
+        } else {
+            LevelFormat::MarioAi
+        }
+    }
+}
+
+/// Parses `text` in `format` (detected from the content when `None`); `source_name` names it
+/// in errors.
+pub fn parse_level(
+    text: &str,
+    source_name: &str,
+    format: Option<LevelFormat>,
+) -> Result<Level, LevelError> {
+    match format.unwrap_or_else(|| LevelFormat::detect(text)) {
+        LevelFormat::Ours => Level::parse(text, source_name),
+        LevelFormat::MarioAi => crate::marioai::parse(text, source_name),
+    }
+}
+
+/// Reads the level file at `path` in `format` (detected from the content when `None`).
+pub fn load_level(
+    path: &std::path::Path,
+    format: Option<LevelFormat>,
+) -> Result<Level, LevelError> {
+    let name = path.display().to_string();
+    let text = read_text(path, &name, MAX_LEVEL_BYTES)?;
+    parse_level(&text, &name, format)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_format_is_told_by_our_header() {
+        let framework = format!("{}XXXXXX\nXXXXXX\n", "------\n".repeat(14));
+        let framework = framework.as_str();
+        assert_eq!(LevelFormat::detect(framework), LevelFormat::MarioAi);
+        let level = parse_level(framework, "small", None).unwrap();
+        let ours = level.to_text();
+        assert_eq!(LevelFormat::detect(&ours), LevelFormat::Ours);
+        assert_eq!(
+            LevelFormat::detect(&format!("\u{feff}{ours}")),
+            LevelFormat::Ours
+        );
+        assert_eq!(parse_level(&ours, "again", None).unwrap(), level);
+    }
+}
