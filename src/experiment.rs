@@ -129,7 +129,7 @@ fn write_timings(out: &Path, rows: &[Vec<String>]) -> Result<()> {
 /// The columns of the time table, printed and in [`TIMINGS_FILE`].
 const TIMINGS_HEADER: [&str; 2] = ["phase", "seconds"];
 
-const EXPERT_FILE: &str = "expert.csv";
+pub const EXPERT_FILE: &str = "expert.csv";
 
 /// The paired comparisons with supervised learning.
 pub const PAIRED_FILE: &str = "paired.csv";
@@ -204,13 +204,17 @@ pub const REFERENCE_EPISODES: usize = 16;
 /// The expert's score on the first test episodes of a run in `out`, if it played them.
 pub fn expert_reference(out: &Path) -> Result<Option<ResultRow>> {
     let path = out.join(EXPERT_FILE);
+    let record = expert_record_path(out);
     if !path.exists() {
-        if settings_path(out, "expert").exists() {
+        if settings_path(out, "expert").exists() || record.exists() {
             bail!("{}: missing, though the run wrote it", path.display());
         }
         return Ok(None);
     }
-    check_record(out, &expert_record_path(out), &expert_files(out))?;
+    let head = check_record(out, &record, &expert_files(out))?;
+    if head != "expert" {
+        bail!("{}: line 1: not the expert's record", record.display());
+    }
     let rows: Vec<ResultRow> = read_rows(&path)?;
     match &rows[..] {
         [row] => Ok(Some(row.clone())),
@@ -727,15 +731,11 @@ fn kept(out: &Path, name: &str, checkpoint: &Path, policy: &Path) -> Result<Fini
             selected.algorithm
         );
     }
-    let episodes = companion(checkpoint, "episodes");
-    let test_values = if episodes.exists() {
-        read_rows::<EpisodeValue>(&episodes)?
-            .into_iter()
-            .map(|e| e.value)
-            .collect()
-    } else {
-        Vec::new()
-    };
+    // The record holds the test episodes' file, so it is there.
+    let test_values = read_rows::<EpisodeValue>(&companion(checkpoint, "episodes"))?
+        .into_iter()
+        .map(|e| e.value)
+        .collect();
     Ok(Finished {
         algo: name.to_string(),
         rows,
@@ -833,13 +833,17 @@ fn write_record(out: &Path, path: &Path, head: &str, files: &[String]) -> Result
 /// Checks the record `path` ([`write_record`]): sealed, listing each of `files` once, each
 /// with the size and content it records. Returns the record's head.
 fn check_record(out: &Path, path: &Path, files: &[String]) -> Result<String> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let body_end = text.trim_end_matches('\n').rfind('\n').map_or(0, |k| k + 1);
+    let limit = imitation::files::MAX_INPUT_BYTES;
+    let text = imitation::files::read_text_bounded(path, limit)
+        .map_err(|e| anyhow::anyhow!("cannot read {}: {e}", path.display()))?;
+    // The seal is the last line, exactly as written: nothing after it, not even a space.
+    let body_end = text
+        .strip_suffix('\n')
+        .and_then(|t| t.rfind('\n'))
+        .map_or(0, |k| k + 1);
     let (body, seal) = text.split_at(body_end);
-    if seal.strip_prefix(RECORD_SEAL).map(str::trim_end)
-        != Some(imitation::files::content_hash(body.as_bytes()).as_str())
-    {
+    let hash = imitation::files::content_hash(body.as_bytes());
+    if seal != format!("{RECORD_SEAL}{hash}\n") {
         bail!(
             "{}: not sealed as this version writes it (cut short, edited, or written by an \
              older version)",
@@ -866,8 +870,8 @@ fn check_record(out: &Path, path: &Path, files: &[String]) -> Result<String> {
             .parse()
             .with_context(|| format!("{}: `{size}` is not a size", at()))?;
         let file_path = out.join(file);
-        let bytes = std::fs::read(&file_path)
-            .with_context(|| format!("cannot read {}", file_path.display()))?;
+        let bytes = imitation::files::read_bounded(&file_path, limit)
+            .map_err(|e| anyhow::anyhow!("cannot read {}: {e}", file_path.display()))?;
         if bytes.len() != size {
             bail!(
                 "{}: {} bytes where {} recorded {size} (cut short or edited)",

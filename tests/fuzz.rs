@@ -594,6 +594,7 @@ fn checkpoints(cases: usize) {
             }
         }
         let edit = edits.join(", ");
+        let untouched = files == pristine;
         write_files(&dir, &files);
         let resumed = dagger_lab(&["mario", "--resume", dir.to_str().unwrap()]);
         if resumed.status.success() {
@@ -611,9 +612,18 @@ fn checkpoints(cases: usize) {
                 kept += 1;
             }
         } else {
+            assert!(
+                !untouched,
+                "case {case} ({edit}): an untouched run does not resume"
+            );
             refused_naming(&resumed, dir.to_str().unwrap(), case, &edit);
         }
     }
+    assert!(
+        remade > 0 && kept > 0,
+        "checkpoints: {remade} resumes made parts again and {kept} kept every part: the cases \
+         should give both"
+    );
     eprintln!("checkpoints: of {cases} edits, {remade} resumed by making parts again, {kept} kept everything, the others refused");
 }
 
@@ -692,7 +702,8 @@ fn sweep_plans(cases: usize) {
                 (plan.clone(), format!("{} mutated", path.display()))
             }
         };
-        if edited == plan && !edit.contains(".finished") {
+        let untouched = edited == plan && !edit.contains(".finished");
+        if untouched {
             unchanged += 1;
         }
         std::fs::write(&plan_path, &edited).unwrap();
@@ -708,9 +719,14 @@ fn sweep_plans(cases: usize) {
                 );
             }
         } else {
+            assert!(!untouched, "case {case}: the untouched plan does not merge");
             refused_naming(&output, d, case, &edit);
         }
     }
+    assert!(
+        merges > unchanged,
+        "sweep plans: only {merges} merges, {unchanged} of them of an untouched plan"
+    );
     std::fs::write(&plan_path, &plan).unwrap();
     eprintln!("sweep plans: {merges} of {cases} edits merged the clean results ({unchanged} left the plan as it was), the others were refused");
 }

@@ -699,6 +699,21 @@ fn a_planned_sweep_names_its_unfinished_cells_and_refuses_bad_plans() {
     plan["cells"][1]["config"]["eval_stages"] = serde_json::json!(0);
     std::fs::write(&plan_path, serde_json::to_string(&plan).unwrap()).unwrap();
     ok(&dagger_lab(&["sweep", "run-cell", d, "0"]));
+    // A finished cell whose folder was damaged since runs again rather than being skipped (the
+    // merge would refuse it), and comes out as it was.
+    let rows = dir.join("difficulty-00-0/checkpoints/sup.csv");
+    let whole = read(&rows);
+    std::fs::write(&rows, &whole[..whole.len() / 2]).unwrap();
+    let again = dagger_lab(&["sweep", "run-cell", d, "0"]);
+    ok(&again);
+    let stderr = String::from_utf8_lossy(&again.stderr);
+    assert!(
+        stderr.contains("sup.csv") && stderr.contains("running it again"),
+        "{stderr}"
+    );
+    assert_eq!(read(&rows), whole);
+    let again = dagger_lab(&["sweep", "run-cell", d, "0"]);
+    assert!(String::from_utf8_lossy(&again.stderr).contains("finished before"));
     let err = refused(&["sweep", "run-cell", d, "1"]);
     assert!(err.contains("cell 1 (difficulty 2) failed"), "{err}");
     let err = refused(&["sweep", "merge", d]);

@@ -575,20 +575,25 @@ fn run_cell<T: Task>(dir: &Path, k: usize, local: bool) -> Result<()> {
     };
     let folder = dir.join(&cell.folder);
     let finished = cell_mark(dir, k, "finished");
-    match finished_as_planned(dir, k, cell) {
-        Ok(true) => {
-            eprintln!(
-                "cell {k} ({what}): finished before, in {}",
-                folder.display()
-            );
-            return Ok(());
-        }
-        Ok(false) => {}
-        Err(stale) => {
-            eprintln!("cell {k} ({what}): {stale}");
-            std::fs::remove_file(&finished)
-                .with_context(|| format!("cannot remove {}", finished.display()))?;
-        }
+    let stale = match finished_as_planned(dir, k, cell) {
+        // A finished cell's folder must still read back whole, as the merge will read it.
+        Ok(true) => match cell_whole::<T>(&folder, cell) {
+            Ok(()) => {
+                eprintln!(
+                    "cell {k} ({what}): finished before, in {}",
+                    folder.display()
+                );
+                return Ok(());
+            }
+            Err(e) => Some(format!("{e:#}: running it again")),
+        },
+        Ok(false) => None,
+        Err(stale) => Some(stale),
+    };
+    if let Some(stale) = stale {
+        eprintln!("cell {k} ({what}): {stale}");
+        std::fs::remove_file(&finished)
+            .with_context(|| format!("cannot remove {}", finished.display()))?;
     }
     eprintln!("cell {k} ({what}): {}", folder.display());
     let failed = cell_mark(dir, k, "failed");
@@ -609,6 +614,28 @@ fn run_cell<T: Task>(dir: &Path, k: usize, local: bool) -> Result<()> {
             Err(e.context(format!("cell {k} ({what}) failed")))
         }
     }
+}
+
+/// Checks that a finished cell's folder reads back as the merge reads it: each algorithm's
+/// checkpoint whole, and the expert's reference wherever the cell has test episodes.
+fn cell_whole<T: Task>(folder: &Path, cell: &Cell<T::Config>) -> Result<()> {
+    for algo in T::protocol(&cell.config).algos {
+        read_returned(folder, algo)?;
+    }
+    cell_expert::<T>(folder, cell).map(|_| ())
+}
+
+/// A cell's expert reference: required wherever the cell has test episodes (every cell plays
+/// the expert on the first of them), so that a missing one is named, not left out.
+fn cell_expert<T: Task>(folder: &Path, cell: &Cell<T::Config>) -> Result<Option<ResultRow>> {
+    let expert = expert_reference(folder)?;
+    if expert.is_none() && T::protocol(&cell.config).test.value > 0 {
+        bail!(
+            "{}: missing, though the cell's run writes it",
+            folder.join(crate::experiment::EXPERT_FILE).display()
+        );
+    }
+    Ok(expert)
 }
 
 /// Gathers the sweep in `dir` (see [`merge`]), after finding its task.
@@ -668,7 +695,7 @@ fn merge<T: Task>(dir: &Path) -> Result<()> {
                 },
             ));
         }
-        if let Some(expert) = expert_reference(&folder)? {
+        if let Some(expert) = cell_expert::<T>(&folder, cell)? {
             finals.push((
                 cell,
                 ResultRow {
