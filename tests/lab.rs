@@ -776,6 +776,13 @@ fn a_planned_sweep_names_its_unfinished_cells_and_refuses_bad_plans() {
             "cell 1: its config's difficulty is not its point, \"2\"",
         ),
         (
+            Box::new(|p| {
+                p["points"][1] = serde_json::json!("02");
+                p["cells"][1]["point"] = serde_json::json!("02");
+            }),
+            "points: \"02\" is not one value as --difficulties writes it (2)",
+        ),
+        (
             Box::new(|p| p["column"] = serde_json::json!("seed")),
             "column is \"seed\", where a mario sweep's is \"difficulty\"",
         ),

@@ -297,6 +297,23 @@ fn check_plan<T: Task>(plan: &SweepPlan<T::Config>) -> Result<(), String> {
             axis.column
         ));
     }
+    // Each value as the sweep's flag writes it ("2", not "02" or "+2"), so that a label cannot
+    // be changed under a cell that finished with the same settings.
+    for point in &plan.points {
+        match (axis.parse)(point) {
+            Ok(values) if values == [point.clone()] => {}
+            written => {
+                return Err(format!(
+                    "points: {point:?} is not one value as --{} writes it{}",
+                    axis.flag,
+                    written
+                        .ok()
+                        .map(|v| format!(" ({})", v.join(",")))
+                        .unwrap_or_default()
+                ))
+            }
+        }
+    }
     let first_seed = T::protocol(&plan.base).seed;
     let mut folders = std::collections::HashSet::new();
     for (k, cell) in plan.cells.iter().enumerate() {
