@@ -388,6 +388,23 @@ pub fn read_test_values(out: &Path, algo: &str) -> Result<Option<Vec<f64>>> {
     ))
 }
 
+/// Checks that the part `name` (an algorithm, or `expert`) of the run in `out` was made with
+/// `settings` (a configuration as [`crate::config::write`] writes it): a sweep's cell folder
+/// moved or replaced by hand holds another cell's run.
+pub fn check_made_with(out: &Path, name: &str, settings: &str) -> Result<()> {
+    let path = settings_path(out, name);
+    let recorded = imitation::files::read_text_bounded(&path, imitation::files::MAX_INPUT_BYTES)
+        .map_err(|e| anyhow::anyhow!("cannot read {}: {e}", path.display()))?;
+    if recorded != settings {
+        bail!(
+            "{}: {name} was made with other settings than its cell's in the plan (was the \
+             folder moved or replaced?)",
+            path.display()
+        );
+    }
+    Ok(())
+}
+
 /// A finished algorithm's rows in the run folder `out`, and the row of the iteration it returns.
 pub fn read_returned(out: &Path, algo: &str) -> Result<(Vec<ResultRow>, ResultRow)> {
     let (rows, iteration) = check_whole(out, algo)?;

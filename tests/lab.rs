@@ -347,6 +347,21 @@ fn sweep_adds_the_difficulty_column_and_plots_the_final_metric() {
     std::fs::write(&expert, &kept).unwrap();
     ok(&dagger_lab(&["sweep", "merge", dir.to_str().unwrap()]));
     assert_eq!(read(&dir.join("results.csv")), results);
+    // Two cells' folders swapped by hand: each holds the other's run, and the merge says so.
+    let (zero, three) = (dir.join("difficulty-00-0"), dir.join("difficulty-01-3"));
+    let aside = dir.join("aside");
+    std::fs::rename(&zero, &aside).unwrap();
+    std::fs::rename(&three, &zero).unwrap();
+    std::fs::rename(&aside, &three).unwrap();
+    let err = refused(&["sweep", "merge", dir.to_str().unwrap()]);
+    assert!(
+        err.contains("made with other settings than its cell's in the plan"),
+        "{err}"
+    );
+    std::fs::rename(&zero, &aside).unwrap();
+    std::fs::rename(&three, &zero).unwrap();
+    std::fs::rename(&aside, &three).unwrap();
+    ok(&dagger_lab(&["sweep", "merge", dir.to_str().unwrap()]));
     let plan: serde_json::Value = serde_json::from_str(&read(&dir.join("plan.json"))).unwrap();
     assert_eq!(plan["points"], serde_json::json!(["0", "3"]));
     assert_eq!(plan["cells"][1]["config"]["difficulty"], 3);

@@ -634,12 +634,18 @@ fn run_cell<T: Task>(dir: &Path, k: usize, local: bool) -> Result<()> {
 }
 
 /// Checks that a finished cell's folder reads back as the merge reads it: each algorithm's
-/// checkpoint whole, and the expert's reference wherever the cell has test episodes.
+/// checkpoint whole, the expert's reference wherever the cell has test episodes, and every
+/// part made with the cell's own settings.
 fn cell_whole<T: Task>(folder: &Path, cell: &Cell<T::Config>) -> Result<()> {
+    let settings = config::write(&cell.config);
     for algo in T::protocol(&cell.config).algos {
         read_returned(folder, algo)?;
+        crate::experiment::check_made_with(folder, algo, &settings)?;
     }
-    cell_expert::<T>(folder, cell).map(|_| ())
+    if cell_expert::<T>(folder, cell)?.is_some() {
+        crate::experiment::check_made_with(folder, "expert", &settings)?;
+    }
+    Ok(())
 }
 
 /// A cell's expert reference: required wherever the cell has test episodes (every cell plays
@@ -699,6 +705,7 @@ fn merge<T: Task>(dir: &Path) -> Result<()> {
     let mut finals: Vec<(&Cell<T::Config>, ResultRow)> = Vec::new();
     for cell in &plan.cells {
         let folder = dir.join(&cell.folder);
+        cell_whole::<T>(&folder, cell)?;
         // The plot's x rides in `iteration`: the difficulty, or the value's place (from 1).
         let x = (axis.x)(&cell.point).unwrap_or(cell.point_index as u32 + 1);
         for algo in T::protocol(&cell.config).algos {
