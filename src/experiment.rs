@@ -211,10 +211,7 @@ pub fn expert_reference(out: &Path) -> Result<Option<ResultRow>> {
         }
         return Ok(None);
     }
-    let head = check_record(out, &record, &expert_files(out))?;
-    if head != "expert" {
-        bail!("{}: line 1: not the expert's record", record.display());
-    }
+    check_expert_whole(out)?;
     let rows: Vec<ResultRow> = read_rows(&path)?;
     match &rows[..] {
         [row] => Ok(Some(row.clone())),
@@ -346,6 +343,29 @@ fn expert_files(out: &Path) -> Vec<String> {
     ]
 }
 
+/// The head of the expert's record.
+const EXPERT_HEAD: &str = "expert";
+
+/// Writes `checkpoints/expert.record`, last of the expert's reference ([`write_record`]).
+fn write_expert_record(out: &Path) -> Result<()> {
+    write_record(
+        out,
+        &expert_record_path(out),
+        EXPERT_HEAD,
+        &expert_files(out),
+    )
+}
+
+/// Checks that the expert's reference in `out` is the one its record recorded
+/// ([`check_record`]), the expert's record and not another's.
+fn check_expert_whole(out: &Path) -> Result<()> {
+    let record = expert_record_path(out);
+    if check_record(out, &record, &expert_files(out))? != EXPERT_HEAD {
+        bail!("{}: line 1: not the expert's record", record.display());
+    }
+    Ok(())
+}
+
 /// A checkpoint's companion file: `checkpoints/<algo>.<what>.csv`.
 fn companion(checkpoint: &Path, what: &str) -> PathBuf {
     checkpoint.with_extension(format!("{what}.csv"))
@@ -471,12 +491,7 @@ impl Experiment<'_> {
         // anyway (and its recorded settings may be the damage).
         let finished = |stem: &str| {
             if stem == "expert" {
-                check_record(
-                    self.out,
-                    &expert_record_path(self.out),
-                    &expert_files(self.out),
-                )
-                .is_ok()
+                check_expert_whole(self.out).is_ok()
             } else {
                 check_whole(self.out, stem).is_ok()
             }
@@ -537,13 +552,9 @@ impl Experiment<'_> {
         let expert_file = self.out.join(EXPERT_FILE);
         let expert_kept = self.resume
             && expert_file.exists()
-            && check_record(
-                self.out,
-                &expert_record_path(self.out),
-                &expert_files(self.out),
-            )
-            .map_err(|e| eprintln!("expert: {e:#}; playing it again"))
-            .is_ok();
+            && check_expert_whole(self.out)
+                .map_err(|e| eprintln!("expert: {e:#}; playing it again"))
+                .is_ok();
         if self.expert_episodes > 0 && !expert_kept {
             let played = imitation::play::<_, _, L::Model>(
                 env,
@@ -560,12 +571,7 @@ impl Experiment<'_> {
                 &[ResultRow::new("expert", 0, 0, metric, &summary)],
             )?;
             self.record_settings("expert")?;
-            write_record(
-                self.out,
-                &expert_record_path(self.out),
-                "expert",
-                &expert_files(self.out),
-            )?;
+            write_expert_record(self.out)?;
         }
         let mut finished: Vec<Finished> = Vec::new();
         // Whether results.csv and curves.png show every algorithm in `finished`.

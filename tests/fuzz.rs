@@ -19,7 +19,7 @@ use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 mod common;
-use common::{dagger_lab, out_dir};
+use common::{dagger_lab, files_under, out_dir, write_files};
 
 /// The largest single allocation a parser may ask for while reading a small file.
 const MAX_ALLOCATION: usize = 256 << 20;
@@ -465,38 +465,6 @@ fn edit_json(doc: &mut serde_json::Value, rng: &mut Rng) {
                 }
             }
         }
-    }
-}
-
-/// Every file under `dir`, by its path relative to it, with its bytes.
-fn files_under(dir: &Path) -> std::collections::BTreeMap<String, Vec<u8>> {
-    fn walk(root: &Path, dir: &Path, all: &mut std::collections::BTreeMap<String, Vec<u8>>) {
-        for entry in std::fs::read_dir(dir).unwrap() {
-            let path = entry.unwrap().path();
-            if path.is_dir() {
-                walk(root, &path, all);
-            } else {
-                let name = path
-                    .strip_prefix(root)
-                    .unwrap()
-                    .to_string_lossy()
-                    .into_owned();
-                all.insert(name, std::fs::read(&path).unwrap());
-            }
-        }
-    }
-    let mut all = std::collections::BTreeMap::new();
-    walk(dir, dir, &mut all);
-    all
-}
-
-/// Writes `files` (as [`files_under`] gives them) into a fresh `dir`.
-fn write_files(dir: &Path, files: &std::collections::BTreeMap<String, Vec<u8>>) {
-    let _ = std::fs::remove_dir_all(dir);
-    for (name, bytes) in files {
-        let path = dir.join(name);
-        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
-        std::fs::write(path, bytes).unwrap();
     }
 }
 

@@ -75,6 +75,19 @@ fn resuming_refuses_a_track_that_changed_and_works_from_another_folder() {
     );
 }
 
+/// Edits a file in place, keeping its size: the digit at the place `at` finds becomes another.
+fn change_digit(path: &Path, at: impl Fn(&str) -> usize) {
+    let mut bytes = std::fs::read(path).unwrap();
+    let k = at(std::str::from_utf8(&bytes).unwrap());
+    assert!(
+        bytes[k].is_ascii_digit(),
+        "{}: no digit at {k}",
+        path.display()
+    );
+    bytes[k] = if bytes[k] == b'9' { b'8' } else { b'9' };
+    std::fs::write(path, bytes).unwrap();
+}
+
 #[test]
 fn a_checkpoint_cut_short_is_trained_again_not_an_error() {
     let whole = out_dir("mario-uncut");
@@ -105,18 +118,7 @@ fn a_checkpoint_cut_short_is_trained_again_not_an_error() {
     let bytes = std::fs::read(&outcomes).unwrap();
     std::fs::write(&outcomes, &bytes[..30]).unwrap();
     let episodes = broken.join("checkpoints/dagger.episodes.csv");
-    let text = read(&episodes);
-    let last = text.trim_end().rfind(',').unwrap() + 1;
-    let digit = if text.as_bytes()[last] == b'9' {
-        "8"
-    } else {
-        "9"
-    };
-    std::fs::write(
-        &episodes,
-        format!("{}{digit}{}", &text[..last], &text[last + 1..]),
-    )
-    .unwrap();
+    change_digit(&episodes, |text| text.trim_end().rfind(',').unwrap() + 1);
     let resumed = dagger_lab(&["mario", "--resume", broken.to_str().unwrap()]);
     ok(&resumed);
     let stderr = String::from_utf8_lossy(&resumed.stderr);
@@ -170,19 +172,9 @@ fn a_record_edited_by_hand_or_a_reference_edited_under_it_is_made_again() {
     let rows = edited.join("checkpoints/dagger.csv");
     std::fs::write(&rows, read(&rows).replacen(",2,", ",3,", 1)).unwrap();
     // The expert's reference edited in place: once kept, and drawn.
-    let expert = edited.join("expert.csv");
-    let text = read(&expert);
-    let digit = text.rfind(|c: char| c.is_ascii_digit()).unwrap();
-    let other = if &text[digit..=digit] == "7" {
-        "8"
-    } else {
-        "7"
-    };
-    std::fs::write(
-        &expert,
-        format!("{}{other}{}", &text[..digit], &text[digit + 1..]),
-    )
-    .unwrap();
+    change_digit(&edited.join("expert.csv"), |text| {
+        text.rfind(|c: char| c.is_ascii_digit()).unwrap()
+    });
     let resumed = dagger_lab(&["mario", "--resume", edited.to_str().unwrap()]);
     ok(&resumed);
     let stderr = String::from_utf8_lossy(&resumed.stderr);
@@ -496,26 +488,14 @@ fn an_ocr_fold_without_letters_is_refused_before_it_scores_nan() {
 /// Every file under `dir` but partial ones, `report.html` and `timings.csv` (they say where the time went),
 /// as bytes, by path relative to `dir`.
 fn tree(dir: &Path) -> Vec<(String, Vec<u8>)> {
-    let mut files = Vec::new();
-    let mut folders = vec![dir.to_path_buf()];
-    while let Some(folder) = folders.pop() {
-        for entry in std::fs::read_dir(&folder).unwrap() {
-            let path = entry.unwrap().path();
-            if path.is_dir() {
-                folders.push(path);
-                continue;
-            }
-            let name = path.strip_prefix(dir).unwrap().display().to_string();
-            if !name.contains(".partial")
+    common::files_under(dir)
+        .into_iter()
+        .filter(|(name, _)| {
+            !name.contains(".partial")
                 && !name.ends_with("report.html")
                 && !name.ends_with("timings.csv")
-            {
-                files.push((name, std::fs::read(&path).unwrap()));
-            }
-        }
-    }
-    files.sort();
-    files
+        })
+        .collect()
 }
 
 /// The crash test: a run killed with SIGKILL at random moments, many times over (the resumes

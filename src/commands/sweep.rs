@@ -594,8 +594,8 @@ fn run_cell<T: Task>(dir: &Path, k: usize, local: bool) -> Result<()> {
     let finished = cell_mark(dir, k, "finished");
     let stale = match finished_as_planned(dir, k, cell) {
         // A finished cell's folder must still read back whole, as the merge will read it.
-        Ok(true) => match cell_whole::<T>(&folder, cell) {
-            Ok(()) => {
+        Ok(true) => match read_cell::<T>(&folder, cell) {
+            Ok(_) => {
                 eprintln!(
                     "cell {k} ({what}): finished before, in {}",
                     folder.display()
@@ -633,32 +633,34 @@ fn run_cell<T: Task>(dir: &Path, k: usize, local: bool) -> Result<()> {
     }
 }
 
-/// Checks that a finished cell's folder reads back as the merge reads it: each algorithm's
-/// checkpoint whole, the expert's reference wherever the cell has test episodes, and every
-/// part made with the cell's own settings.
-fn cell_whole<T: Task>(folder: &Path, cell: &Cell<T::Config>) -> Result<()> {
-    let settings = config::write(&cell.config);
-    for algo in T::protocol(&cell.config).algos {
-        read_returned(folder, algo)?;
-        crate::experiment::check_made_with(folder, algo, &settings)?;
-    }
-    if cell_expert::<T>(folder, cell)?.is_some() {
-        crate::experiment::check_made_with(folder, "expert", &settings)?;
-    }
-    Ok(())
+/// What a finished cell's folder holds for the merge: each algorithm's rows with its returned
+/// one, and the expert's reference.
+struct CellRows {
+    algos: Vec<(Vec<ResultRow>, ResultRow)>,
+    expert: Option<ResultRow>,
 }
 
-/// A cell's expert reference: required wherever the cell has test episodes (every cell plays
-/// the expert on the first of them), so that a missing one is named, not left out.
-fn cell_expert<T: Task>(folder: &Path, cell: &Cell<T::Config>) -> Result<Option<ResultRow>> {
+/// Reads a finished cell's folder back, as the merge needs it and as `run-cell` checks it:
+/// each algorithm's checkpoint whole, the expert's reference wherever the cell has test
+/// episodes (every cell plays the expert on the first of them, so a missing one is named, not
+/// left out), and every part made with the cell's own settings.
+fn read_cell<T: Task>(folder: &Path, cell: &Cell<T::Config>) -> Result<CellRows> {
+    let settings = config::write(&cell.config);
+    let mut algos = Vec::new();
+    for algo in T::protocol(&cell.config).algos {
+        algos.push(read_returned(folder, algo)?);
+        crate::experiment::check_made_with(folder, algo, &settings)?;
+    }
     let expert = expert_reference(folder)?;
-    if expert.is_none() && T::protocol(&cell.config).test.value > 0 {
-        bail!(
+    match expert {
+        Some(_) => crate::experiment::check_made_with(folder, "expert", &settings)?,
+        None if T::protocol(&cell.config).test.value > 0 => bail!(
             "{}: missing, though the cell's run writes it",
             folder.join(crate::experiment::EXPERT_FILE).display()
-        );
+        ),
+        None => {}
     }
-    Ok(expert)
+    Ok(CellRows { algos, expert })
 }
 
 /// Gathers the sweep in `dir` (see [`merge`]), after finding its task.
@@ -705,11 +707,10 @@ fn merge<T: Task>(dir: &Path) -> Result<()> {
     let mut finals: Vec<(&Cell<T::Config>, ResultRow)> = Vec::new();
     for cell in &plan.cells {
         let folder = dir.join(&cell.folder);
-        cell_whole::<T>(&folder, cell)?;
+        let read = read_cell::<T>(&folder, cell)?;
         // The plot's x rides in `iteration`: the difficulty, or the value's place (from 1).
         let x = (axis.x)(&cell.point).unwrap_or(cell.point_index as u32 + 1);
-        for algo in T::protocol(&cell.config).algos {
-            let (rows, returned) = read_returned(&folder, algo)?;
+        for (rows, returned) in read.algos {
             all.extend(rows.into_iter().map(|r| (cell, r)));
             finals.push((
                 cell,
@@ -719,7 +720,7 @@ fn merge<T: Task>(dir: &Path) -> Result<()> {
                 },
             ));
         }
-        if let Some(expert) = cell_expert::<T>(&folder, cell)? {
+        if let Some(expert) = read.expert {
             finals.push((
                 cell,
                 ResultRow {

@@ -1,4 +1,5 @@
-//! Helpers for the end-to-end tests: run the binary, fresh output folders, checked outcomes.
+//! Helpers for the end-to-end tests: run the binary, fresh output folders, checked outcomes,
+//! a folder read whole and written back.
 #![allow(dead_code)]
 
 use std::path::{Path, PathBuf};
@@ -86,4 +87,36 @@ pub fn small_mario(dir: &Path, extra: &[&str]) -> Output {
         .args(small_mario_args(dir, extra))
         .output()
         .expect("the binary runs")
+}
+
+/// Every file under `dir`, by its path relative to it, with its bytes.
+pub fn files_under(dir: &Path) -> std::collections::BTreeMap<String, Vec<u8>> {
+    fn walk(root: &Path, dir: &Path, all: &mut std::collections::BTreeMap<String, Vec<u8>>) {
+        for entry in std::fs::read_dir(dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                walk(root, &path, all);
+            } else {
+                let name = path
+                    .strip_prefix(root)
+                    .unwrap()
+                    .to_string_lossy()
+                    .into_owned();
+                all.insert(name, std::fs::read(&path).unwrap());
+            }
+        }
+    }
+    let mut all = std::collections::BTreeMap::new();
+    walk(dir, dir, &mut all);
+    all
+}
+
+/// Writes `files` (as [`files_under`] gives them) into a fresh `dir`.
+pub fn write_files(dir: &Path, files: &std::collections::BTreeMap<String, Vec<u8>>) {
+    let _ = std::fs::remove_dir_all(dir);
+    for (name, bytes) in files {
+        let path = dir.join(name);
+        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+        std::fs::write(path, bytes).unwrap();
+    }
 }
