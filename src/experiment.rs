@@ -78,6 +78,13 @@ pub struct Experiment<'a> {
     pub expert_episodes: usize,
 }
 
+/// A run of a plan: its algorithms, and where the time went ([`time_rows`], what
+/// `timings.csv` and the report hold).
+pub struct Ran {
+    pub finished: Vec<Finished>,
+    pub time: Vec<Vec<String>>,
+}
+
 /// Runs a checked plan into `out`; `resume` keeps the checkpoints there. With
 /// `expert_episodes`, the expert also plays that many of the first test episodes, for
 /// [`expert_reference`].
@@ -88,7 +95,7 @@ pub fn run_plan<T: Task>(
     overwrite: bool,
     progress: bool,
     expert_episodes: usize,
-) -> Result<Vec<Finished>> {
+) -> Result<Ran> {
     let experiment = Experiment {
         out,
         resume,
@@ -111,7 +118,7 @@ pub fn run_plan<T: Task>(
     let time = time_rows(&finished, started.elapsed());
     write_timings(out, &time)?;
     crate::report::write_report(plan, out, &experiment.config_toml, &finished, &time)?;
-    Ok(finished)
+    Ok(Ran { finished, time })
 }
 
 /// `DIR/timings.csv`: where the time went, the table the run prints at its end.
@@ -233,7 +240,6 @@ pub fn run_and_report<T: Task>(resolved: crate::config::Resolved<T::Config>) -> 
         resume,
         overwrite,
     } = resolved;
-    let started = Instant::now();
     let plan = if resume {
         Plan::<T>::new(config, &source)?
     } else {
@@ -241,10 +247,10 @@ pub fn run_and_report<T: Task>(resolved: crate::config::Resolved<T::Config>) -> 
     };
     // The expert's level on a few of the test episodes, for the plot's reference line.
     let expert_episodes = (T::protocol(plan.config()).test.value as usize).min(REFERENCE_EPISODES);
-    let finished = run_plan(&plan, &out, resume, overwrite, true, expert_episodes)?;
+    let Ran { finished, time } = run_plan(&plan, &out, resume, overwrite, true, expert_episodes)?;
     println!("{}", plan.headline());
     crate::results::print_table(&SUMMARY_HEADER, &summary_table(&finished));
-    let time = time_rows(&finished, started.elapsed());
+    // The table timings.csv and the report hold, measured once.
     if !time.is_empty() {
         let trained = finished.iter().filter(|f| f.time.is_some()).count();
         println!("where the time went ({trained} algorithms trained in this run):");

@@ -170,7 +170,8 @@ pub fn run_seeds<T: Task>(resolved: Resolved<T::Config>, seeds: u32) -> Result<(
             true,
             expert_episodes,
         )
-        .with_context(|| format!("training seed {seed}"))?;
+        .with_context(|| format!("training seed {seed}"))?
+        .finished;
         runs.push((seed, finished));
     }
     let title = format!(
