@@ -42,6 +42,7 @@ fn main() -> anyhow::Result<()> {
         seed,
         eval_seed: None,
         mixture: Default::default(),
+        update: imitation::Update::Refit,
     };
     println!("algorithm  iteration  points  distance  95% interval  outcomes");
     for algorithm in [

@@ -3,7 +3,7 @@
 //! iteration, falls per lap of each iteration's policy.
 //! `cargo run --release --example kart_preview -- tracks/star.txt 8`
 use imitation::{Algorithm, Budget, TrainConfig};
-use kart::{KartTask, PurePursuit, Track};
+use kart::{KartEnv, PurePursuit, Track};
 use learners::Ridge;
 
 fn main() {
@@ -14,7 +14,7 @@ fn main() {
     .unwrap_or_else(|e| panic!("{e}"));
     let iterations: u32 = args.get(1).map_or(8, |a| a.parse().expect("iterations"));
     let name = track.name.clone();
-    let task = KartTask::new(track, 1).unwrap_or_else(|e| panic!("{e}"));
+    let task = KartEnv::new(track, 1).unwrap_or_else(|e| panic!("{e}"));
     let config = TrainConfig {
         iterations,
         budget: Budget::Episodes(1),
@@ -24,6 +24,7 @@ fn main() {
         seed: 1,
         eval_seed: None,
         mixture: Default::default(),
+        update: imitation::Update::Refit,
     };
     for algo in ["sup", "dagger", "smile:0.1"] {
         let algorithm: Algorithm = algo.parse().expect("a known name");

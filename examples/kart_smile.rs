@@ -9,7 +9,7 @@
 use std::sync::Arc;
 
 use imitation::{Budget, FeatureRow, LearnedPolicy, Policy, Split};
-use kart::{KartTask, PurePursuit, Track};
+use kart::{KartEnv, PurePursuit, Track};
 use learners::model_file::SavedModel;
 
 /// The mixture's weighted mean steering.
@@ -38,7 +38,7 @@ fn main() -> anyhow::Result<()> {
     let track = Track::named_or_file(args.get(1).map_or("star", String::as_str))?;
     let laps: usize = args.get(2).map_or(Ok(6), |s| s.parse())?;
     let seed: u64 = args.get(3).map_or(Ok(1), |s| s.parse())?;
-    let mut task = KartTask::new(track, 1)?;
+    let mut task = KartEnv::new(track, 1)?;
     task.random_starts = true;
     let expert = PurePursuit::default();
     let falls = |policy: &LearnedPolicy<SavedModel>| -> Vec<f64> {

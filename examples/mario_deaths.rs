@@ -5,8 +5,8 @@
 //!     cargo run --release --example mario_deaths -- results/mario/policy-dagger.json [stages] [difficulty] [seed]
 
 use imitation::{seed, Action, Env, Progress, Split};
+use platformer::env::PlatformerEnv;
 use platformer::planner::Planner;
-use platformer::task::MarioTask;
 use platformer::Buttons;
 
 fn show(b: Buttons) -> String {
@@ -25,7 +25,7 @@ fn main() -> anyhow::Result<()> {
     let difficulty: u32 = args.get(2).map_or(Ok(1), |s| s.parse())?;
     let run_seed: u64 = args.get(3).map_or(Ok(1), |s| s.parse())?;
     let policy = learners::model_file::load_policy(std::path::Path::new(policy_path))?.to_policy();
-    let task = MarioTask::generated(difficulty);
+    let task = PlatformerEnv::generated(difficulty);
     let planner = Planner::default();
     const BACK: usize = 5;
     let (mut deaths, mut planner_disagreed, mut savable_at) = (0, 0, [0usize; BACK]);

@@ -9,8 +9,8 @@
 use std::collections::BTreeMap;
 
 use imitation::{seed, Action, Env, Expert, Progress, Split};
+use platformer::env::PlatformerEnv;
 use platformer::planner::Planner;
-use platformer::task::MarioTask;
 
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -20,7 +20,7 @@ fn main() -> anyhow::Result<()> {
     let policy = learners::model_file::load_policy(std::path::Path::new(path))?.to_policy();
     let stages: u64 = args.get(1).map_or(Ok(60), |s| s.parse())?;
     let run_seed: u64 = args.get(2).map_or(Ok(1), |s| s.parse())?;
-    let task = MarioTask::generated(1);
+    let task = PlatformerEnv::generated(1);
     let planner = Planner::default();
     let mut rng = seed::rng(run_seed, &[]);
     let mut table: BTreeMap<String, [usize; 2]> = BTreeMap::new();

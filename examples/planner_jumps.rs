@@ -6,14 +6,14 @@
 //!     cargo run --release --example planner_jumps -- [stages]
 
 use imitation::{seed, Action, Env, Expert, Progress, Split};
+use platformer::env::PlatformerEnv;
 use platformer::planner::Planner;
-use platformer::task::MarioTask;
 
 const BINS: usize = 20;
 
 fn main() -> anyhow::Result<()> {
     let stages: u64 = std::env::args().nth(1).map_or(Ok(60), |s| s.parse())?;
-    let task = MarioTask::generated(1);
+    let task = PlatformerEnv::generated(1);
     let mut rng = seed::rng(1, &[]);
     for early_jumps in [false, true] {
         let planner = Planner {

@@ -101,20 +101,6 @@ pub struct RunFlags {
     pub overwrite: bool,
 }
 
-/// Copies each `Option` field of `$flags` that is set into the same field of `$config`;
-/// says whether any was set.
-macro_rules! overlay {
-    ($flags:expr, $config:expr, [$($field:ident),* $(,)?]) => {{
-        let mut any = false;
-        $(if let Some(v) = &$flags.$field {
-            $config.$field = v.clone();
-            any = true;
-        })*
-        any
-    }};
-}
-pub(crate) use overlay;
-
 impl RunFlags {
     /// The settings these flags ask for: `--resume DIR` takes DIR's saved configuration (and
     /// no other settings; with `read_saved` false the caller reads its own file there and
@@ -143,7 +129,7 @@ impl RunFlags {
                     overwrite: false,
                 });
             }
-            let (path, text) = crate::experiment::saved_config(dir)?;
+            let (path, text) = crate::run_folder::saved_config(dir)?;
             let source = path.display().to_string();
             return Ok(Resolved {
                 config: parse(&text, &source)?,

@@ -5,66 +5,10 @@
 use std::path::Path;
 
 use anyhow::{anyhow, Result};
-use imitation::{IterationRecord, TimeSpent};
+use imitation::TimeSpent;
 use plotters::prelude::*;
-use serde::{Deserialize, Serialize};
 
-/// One row of `outcomes.csv`: how many test episodes of an iteration's policy ended this way.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct OutcomeRow {
-    pub algo: String,
-    pub iteration: u32,
-    pub outcome: String,
-    pub episodes: usize,
-}
-
-/// One row of `disagreement.csv`: the share of states where an action component (a button, by
-/// its index in the action) differs from the expert's label, on the policy's own states
-/// (`states = own`) or the expert's (`states = expert`); for a real action, the mean absolute
-/// difference.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct DisagreementRow {
-    pub algo: String,
-    pub iteration: u32,
-    pub states: String,
-    pub component: usize,
-    pub rate: f64,
-}
-
-pub fn outcome_rows(algo: &str, record: &IterationRecord) -> Vec<OutcomeRow> {
-    record
-        .outcomes
-        .iter()
-        .map(|&(outcome, episodes)| OutcomeRow {
-            algo: algo.to_string(),
-            iteration: record.iteration,
-            outcome: outcome.to_string(),
-            episodes,
-        })
-        .collect()
-}
-
-pub fn disagreement_rows(algo: &str, record: &IterationRecord) -> Vec<DisagreementRow> {
-    let Some(d) = &record.disagreement else {
-        return Vec::new();
-    };
-    let side = |states: &str, rates: &[f64]| {
-        rates
-            .iter()
-            .enumerate()
-            .map(|(component, &rate)| DisagreementRow {
-                algo: algo.to_string(),
-                iteration: record.iteration,
-                states: states.to_string(),
-                component,
-                rate,
-            })
-            .collect::<Vec<_>>()
-    };
-    let mut rows = side("own", &d.own);
-    rows.extend(side("expert", &d.expert));
-    rows
-}
+use crate::results::OutcomeRow;
 
 /// The table a run prints at its end: wall-clock seconds per phase, and the thread seconds
 /// spent in the expert and the features.

@@ -27,55 +27,43 @@ use imitation::{Algorithm, Env, Expert, Learner, TrainConfig};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use learners::{model_file, SavedModel, SavedPolicy};
 
-use crate::diagnostics::{
-    disagreement_rows, outcome_bars, outcome_rows, time_table, DisagreementRow, OutcomeRow,
-};
+use crate::diagnostics::{outcome_bars, time_table};
 use crate::plot::{learning_curves, Marks, XAxis};
 use crate::results::{
-    claim_out_dir, create_out_dir, remove_partials, write_csv, write_results, ResultRow,
+    disagreement_rows, outcome_rows, summary_table, write_csv, write_results, DisagreementRow,
+    Finished, OutcomeRow, ResultRow, SUMMARY_HEADER,
+};
+use crate::run_folder::{
+    claim_out_dir, create_out_dir, file_stem, policy_path, remove_partials, saved_config,
+    CONFIG_FILE, EXPERT_FILE, PAIRED_FILE, RUN_FILES, TIMINGS_FILE,
 };
 use crate::tasks::{Plan, Task};
 
-/// The file name of the resolved configuration in an output folder.
-pub const CONFIG_FILE: &str = "config.toml";
-
-/// What a run writes in its folder (names, or `prefix*suffix` patterns): what `--overwrite`
-/// removes.
-pub const RUN_FILES: [&str; 15] = [
-    crate::report::REPORT_FILE,
-    TIMINGS_FILE,
-    crate::report::GIF_FOLDER,
-    CONFIG_FILE,
-    "checkpoints",
-    "results.csv",
-    "curves.png",
-    "outcomes.csv",
-    "outcomes.png",
-    "disagreement.csv",
-    PAIRED_FILE,
-    EXPERT_FILE,
-    "policy-*.json",
-    "*.partial",
-    "*.partial.png",
-];
-
-/// Where an experiment writes and how it names things.
-pub struct Experiment<'a> {
-    pub out: &'a Path,
-    /// Keep the checkpoints found in `out` (a resumed run) rather than starting afresh.
+/// How a run treats its folder and what it shows.
+#[derive(Clone, Copy, Debug)]
+pub struct RunOptions {
+    /// Keep the checkpoints found in the folder (a resumed run) rather than starting afresh.
     pub resume: bool,
     /// Starting afresh in a folder that is not empty, remove what the lab wrote there
     /// (otherwise such a folder is refused).
     pub overwrite: bool,
+    /// Whether to show progress bars (off in quiet sub-runs).
+    pub progress: bool,
+    /// Test episodes the expert plays for a reference score (`DIR/expert.csv`,
+    /// [`expert_reference`]); 0 for none.
+    pub expert_episodes: usize,
+}
+
+/// Where an experiment writes and how it names things.
+pub struct Experiment<'a> {
+    pub out: &'a Path,
+    /// How it treats `out` and what it shows.
+    pub options: RunOptions,
     /// The resolved configuration, as TOML.
     pub config_toml: String,
     /// The plot's title and vertical axis.
     pub title: String,
     pub y_label: &'static str,
-    /// Whether to show progress bars (off in quiet sub-runs).
-    pub progress: bool,
-    /// Test episodes the expert plays for a reference score (`DIR/expert.csv`); 0 for none.
-    pub expert_episodes: usize,
 }
 
 /// A run of a plan: its algorithms, and where the time went ([`time_rows`], what
@@ -85,26 +73,14 @@ pub struct Ran {
     pub time: Vec<Vec<String>>,
 }
 
-/// Runs a checked plan into `out`; `resume` keeps the checkpoints there. With
-/// `expert_episodes`, the expert also plays that many of the first test episodes, for
-/// [`expert_reference`].
-pub fn run_plan<T: Task>(
-    plan: &Plan<T>,
-    out: &Path,
-    resume: bool,
-    overwrite: bool,
-    progress: bool,
-    expert_episodes: usize,
-) -> Result<Ran> {
+/// Runs a checked plan into `out`, as `options` say.
+pub fn run_plan<T: Task>(plan: &Plan<T>, out: &Path, options: RunOptions) -> Result<Ran> {
     let experiment = Experiment {
         out,
-        resume,
-        overwrite,
+        options,
         config_toml: crate::config::write(plan.config()),
         title: T::title(plan.config()),
         y_label: T::Y_LABEL,
-        progress,
-        expert_episodes,
     };
     let started = Instant::now();
     let parts = plan.parts();
@@ -121,9 +97,6 @@ pub fn run_plan<T: Task>(
     Ok(Ran { finished, time })
 }
 
-/// `DIR/timings.csv`: where the time went, the table the run prints at its end.
-pub const TIMINGS_FILE: &str = "timings.csv";
-
 /// Writes [`TIMINGS_FILE`] from [`time_rows`] (only its header when every algorithm came from a
 /// checkpoint). Like `report.html` it is outside the byte-identical promise.
 fn write_timings(out: &Path, rows: &[Vec<String>]) -> Result<()> {
@@ -135,11 +108,6 @@ fn write_timings(out: &Path, rows: &[Vec<String>]) -> Result<()> {
 
 /// The columns of the time table, printed and in [`TIMINGS_FILE`].
 const TIMINGS_HEADER: [&str; 2] = ["phase", "seconds"];
-
-pub const EXPERT_FILE: &str = "expert.csv";
-
-/// The paired comparisons with supervised learning.
-pub const PAIRED_FILE: &str = "paired.csv";
 
 /// The algorithm the paired comparisons are against.
 pub const BASELINE: &str = "sup";
@@ -247,7 +215,13 @@ pub fn run_and_report<T: Task>(resolved: crate::config::Resolved<T::Config>) -> 
     };
     // The expert's level on a few of the test episodes, for the plot's reference line.
     let expert_episodes = (T::protocol(plan.config()).test.value as usize).min(REFERENCE_EPISODES);
-    let Ran { finished, time } = run_plan(&plan, &out, resume, overwrite, true, expert_episodes)?;
+    let options = RunOptions {
+        resume,
+        overwrite,
+        progress: true,
+        expert_episodes,
+    };
+    let Ran { finished, time } = run_plan(&plan, &out, options)?;
     println!("{}", plan.headline());
     crate::results::print_table(&SUMMARY_HEADER, &summary_table(&finished));
     // The table timings.csv and the report hold, measured once.
@@ -257,7 +231,10 @@ pub fn run_and_report<T: Task>(resolved: crate::config::Resolved<T::Config>) -> 
         crate::results::print_table(&TIMINGS_HEADER, &time);
     }
     println!("wrote {}", out.join("results.csv").display());
-    println!("report: {}", out.join(crate::report::REPORT_FILE).display());
+    println!(
+        "report: {}",
+        out.join(crate::run_folder::REPORT_FILE).display()
+    );
     Ok(())
 }
 
@@ -274,49 +251,6 @@ pub fn time_rows(finished: &[Finished], total: std::time::Duration) -> Vec<Vec<S
         return Vec::new();
     }
     time_table(&time, total)
-}
-
-/// One algorithm's finished run.
-pub struct Finished {
-    pub algo: String,
-    pub rows: Vec<ResultRow>,
-    pub outcomes: Vec<OutcomeRow>,
-    pub disagreement: Vec<DisagreementRow>,
-    /// Where its time went, when it was trained in this run (not kept from a checkpoint).
-    pub time: Option<imitation::TimeSpent>,
-    /// The iteration whose policy the algorithm returns (DAgger: its best on validation).
-    pub selected_iteration: u32,
-    /// The returned policy's metric on each test episode (empty when a checkpoint from before
-    /// they were kept does not have them).
-    pub test_values: Vec<f64>,
-}
-
-impl Finished {
-    /// The row of the iteration whose policy the algorithm returns (the last if it is missing).
-    pub fn returned(&self) -> &ResultRow {
-        self.rows
-            .iter()
-            .find(|r| r.iteration == self.selected_iteration)
-            .or(self.rows.last())
-            .expect("a finished algorithm has rows")
-    }
-}
-
-/// A file-name-safe form of an algorithm's name (`smile:0.1` -> `smile-0.1`).
-pub fn file_stem(algo: &str) -> String {
-    algo.chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '.' || c == '_' {
-                c
-            } else {
-                '-'
-            }
-        })
-        .collect()
-}
-
-pub fn policy_path(out: &Path, algo: &str) -> PathBuf {
-    out.join(format!("policy-{}.json", file_stem(algo)))
 }
 
 fn checkpoint_path(out: &Path, algo: &str) -> PathBuf {
@@ -375,18 +309,6 @@ fn check_expert_whole(out: &Path) -> Result<()> {
 /// A checkpoint's companion file: `checkpoints/<algo>.<what>.csv`.
 fn companion(checkpoint: &Path, what: &str) -> PathBuf {
     checkpoint.with_extension(format!("{what}.csv"))
-}
-
-/// Reads the configuration a run left in `dir`, for `--resume`.
-pub fn saved_config(dir: &Path) -> Result<(PathBuf, String)> {
-    let path = dir.join(CONFIG_FILE);
-    let text = std::fs::read_to_string(&path).with_context(|| {
-        format!(
-            "cannot resume from {}: no readable {CONFIG_FILE} (was it written by this command?)",
-            dir.display()
-        )
-    })?;
-    Ok((path, text))
 }
 
 fn read_rows<T: serde::de::DeserializeOwned>(path: &Path) -> Result<Vec<T>> {
@@ -455,15 +377,15 @@ impl Experiment<'_> {
     /// resumed one checks that the configuration is the one saved there.
     fn prepare(&self) -> Result<()> {
         let config = self.out.join(CONFIG_FILE);
-        if !self.resume {
+        if !self.options.resume {
             let again = format!(
                 "give --resume {} to go on with the run there",
                 self.out.display()
             );
-            claim_out_dir(self.out, &RUN_FILES, self.overwrite, &again)?;
+            claim_out_dir(self.out, &RUN_FILES, self.options.overwrite, &again)?;
         }
         create_out_dir(self.out)?;
-        if self.resume {
+        if self.options.resume {
             // What a write cut short left beside its file: never read, rewritten as needed.
             for dir in [self.out.to_path_buf(), self.out.join("checkpoints")] {
                 remove_partials(&dir)?;
@@ -556,18 +478,18 @@ impl Experiment<'_> {
         self.prepare()?;
         let metric = env.metric_name();
         let expert_file = self.out.join(EXPERT_FILE);
-        let expert_kept = self.resume
+        let expert_kept = self.options.resume
             && expert_file.exists()
             && check_expert_whole(self.out)
                 .map_err(|e| eprintln!("expert: {e:#}; playing it again"))
                 .is_ok();
-        if self.expert_episodes > 0 && !expert_kept {
+        if self.options.expert_episodes > 0 && !expert_kept {
             let played = imitation::play::<_, _, L::Model>(
                 env,
                 expert,
                 None,
                 imitation::Split::Test,
-                imitation::Budget::Episodes(self.expert_episodes),
+                imitation::Budget::Episodes(self.options.expert_episodes),
                 config.eval_seed(),
             );
             let metrics: Vec<imitation::EpisodeMetric> = played.iter().map(|e| e.metric).collect();
@@ -588,7 +510,7 @@ impl Experiment<'_> {
                 checkpoint_path(self.out, &name),
                 policy_path(self.out, &name),
             );
-            if self.resume
+            if self.options.resume
                 && checkpoint.exists()
                 && policy.exists()
                 && selected_path(&checkpoint).exists()
@@ -601,7 +523,7 @@ impl Experiment<'_> {
                     Ok(done) => {
                         finished.push(done);
                         up_to_date = false;
-                        if self.progress {
+                        if self.options.progress {
                             eprintln!(
                                 "{name}: finished before, kept from {}",
                                 checkpoint.display()
@@ -656,7 +578,7 @@ impl Experiment<'_> {
             write_csv(&companion(&checkpoint, "disagreement"), &disagreement)?;
             write_csv(&checkpoint, &rows)?;
             write_selected(self.out, &name, trained.selected_iteration)?;
-            if self.progress {
+            if self.options.progress {
                 eprintln!(
                     "{name}: {} iterations in {:.0} s",
                     config.iterations,
@@ -683,7 +605,7 @@ impl Experiment<'_> {
     }
 
     fn bar(&self, name: &str, iterations: u32) -> ProgressBar {
-        if !self.progress {
+        if !self.options.progress {
             return ProgressBar::hidden();
         }
         let bar = ProgressBar::with_draw_target(
@@ -922,35 +844,3 @@ fn check_record(out: &Path, path: &Path, files: &[String]) -> Result<String> {
     }
     Ok(head)
 }
-
-/// The summary table every experiment prints: first, last and returned iteration's metric.
-pub fn summary_table(finished: &[Finished]) -> Vec<Vec<String>> {
-    finished
-        .iter()
-        .map(|f| {
-            let first = &f.rows[0];
-            let last = f.rows.last().expect("rows");
-            let returned = f.returned();
-            vec![
-                f.algo.clone(),
-                format!("{:.2}", first.mean),
-                format!("{:.2} [{:.2}, {:.2}]", last.mean, last.ci_low, last.ci_high),
-                format!(
-                    "{:.2} [{:.2}, {:.2}]",
-                    returned.mean, returned.ci_low, returned.ci_high
-                ),
-                f.selected_iteration.to_string(),
-                last.data_points.to_string(),
-            ]
-        })
-        .collect()
-}
-
-pub const SUMMARY_HEADER: [&str; 6] = [
-    "algo",
-    "iteration 1",
-    "last (95% CI)",
-    "returned (95% CI)",
-    "returned iteration",
-    "data points",
-];

@@ -9,6 +9,7 @@ mod pictures;
 mod plot;
 mod report;
 mod results;
+mod run_folder;
 mod seeds;
 mod tasks;
 
@@ -46,13 +47,13 @@ enum Command {
     Ocr(commands::ocr::OcrArgs),
     /// The experiments of the registered tasks (`mario`, `kart`).
     #[command(flatten)]
-    Task(tasks::registry::TaskCommand),
+    Task(commands::registry::TaskCommand),
     /// The Mario experiment over difficulties, or the kart one over tracks.
-    Sweep(commands::sweep::SweepCommand),
+    Sweep(commands::registry::SweepCommand),
     /// An expert playing on its own (`expert mario`: the planner on generated stages).
     Expert(commands::expert::ExpertArgs),
     /// PNG frames of an episode, rendered headless (`frames kart`).
-    Frames(commands::frames::FramesCommand),
+    Frames(commands::registry::FramesCommand),
     /// A generated stage written as a level file (`level mario --format ours|marioai`).
     Level(commands::level::LevelCommand),
     /// A level played under recorded buttons, the player's position after every tick
@@ -75,7 +76,7 @@ fn main() -> std::process::ExitCode {
 
 /// The command line, with the defaults of every task's settings in its help.
 fn command() -> clap::Command {
-    tasks::registry::with_defaults(Cli::command())
+    commands::registry::with_defaults(Cli::command())
 }
 
 fn run() -> Result<()> {

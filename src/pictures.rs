@@ -159,10 +159,10 @@ impl FrameWriter<'_> {
     /// Writes `sheet.png`: up to 16 of the frames, evenly spaced, 4 a row, quartered when large.
     pub fn finish(self) -> Result<usize> {
         let path = self.out.join("sheet.png");
-        let Some((_, (w, h, _))) = self.kept.first() else {
+        let Some((_, first)) = self.kept.first() else {
             return Ok(0);
         };
-        let (w, h) = (*w, *h);
+        let (w, h) = first.dimensions();
         let shrink = if w > 400 { 4 } else { 1 };
         let picked: Vec<&Frame> = self
             .kept
@@ -179,42 +179,34 @@ impl FrameWriter<'_> {
             image::Rgba([0, 0, 0, 255]),
         );
         for (k, frame) in picked.iter().enumerate() {
-            let small = image::imageops::resize(
-                &as_image(frame)?,
-                fw,
-                fh,
-                image::imageops::FilterType::Triangle,
-            );
+            let small =
+                image::imageops::resize(*frame, fw, fh, image::imageops::FilterType::Triangle);
             let (x0, y0) = (
                 k as u32 % columns * (fw + 2) + 1,
                 k as u32 / columns * (fh + 2) + 1,
             );
             image::imageops::replace(&mut sheet, &small, i64::from(x0), i64::from(y0));
         }
-        write_png(&path, &(sheet.width(), sheet.height(), sheet.into_raw()))?;
+        write_png(&path, &sheet)?;
         Ok(self.written)
     }
-}
-
-/// A frame as an `image` buffer.
-fn as_image(frame: &Frame) -> Result<image::RgbaImage> {
-    image::RgbaImage::from_raw(frame.0, frame.1, frame.2.clone())
-        .context("a frame's pixels do not fill its size")
 }
 
 /// Writes a frame as a PNG file, atomically.
 pub fn write_png(path: &Path, frame: &Frame) -> Result<()> {
     let mut bytes = Vec::new();
     image::codecs::png::PngEncoder::new(&mut bytes)
-        .write_image(&frame.2, frame.0, frame.1, image::ColorType::Rgba8)
+        .write_image(
+            frame.as_raw(),
+            frame.width(),
+            frame.height(),
+            image::ColorType::Rgba8,
+        )
         .and_then(|()| {
             imitation::files::write_atomically(path, &bytes).map_err(image::ImageError::IoError)
         })
         .with_context(|| format!("cannot write {}", path.display()))
 }
-
-/// Decisions a second in the lab's games.
-pub const DECISIONS_PER_SECOND: u32 = 5;
 
 /// An animated GIF of an episode at real game speed (a frame a decision), built as the frames
 /// come: the `image` crate's encoder quantises each frame to its own palette (NeuQuant), and
@@ -225,7 +217,7 @@ pub struct GifWriter {
     bytes: SharedBytes,
     frames: usize,
     /// Frames a second it shows.
-    rate: u32,
+    rate: f64,
 }
 
 /// A byte buffer the GIF encoder writes into and [`GifWriter::finish`] reads back (the
@@ -248,13 +240,13 @@ impl std::io::Write for SharedBytes {
 pub const GIF_MAX_WIDTH: u32 = 400;
 
 impl GifWriter {
-    /// An empty animation at one frame a decision that loops forever.
-    pub fn new() -> Result<GifWriter> {
-        GifWriter::at_rate(DECISIONS_PER_SECOND)
-    }
-
-    /// An empty animation of `rate` frames a second that loops forever.
-    pub fn at_rate(rate: u32) -> Result<GifWriter> {
+    /// An empty animation of `rate` frames a second (a game's
+    /// [`decisions_per_second`](imitation::Env::decisions_per_second) for one a decision) that
+    /// loops forever.
+    pub fn at_rate(rate: f64) -> Result<GifWriter> {
+        if !(rate.is_finite() && rate > 0.0) {
+            anyhow::bail!("a GIF of {rate} frames a second cannot be played");
+        }
         // Speed 10 of 1..=30: NeuQuant samples every 10th pixel, the `gif` crate's default.
         let bytes = SharedBytes::default();
         let mut encoder = GifEncoder::new_with_speed(bytes.clone(), 10);
@@ -265,20 +257,23 @@ impl GifWriter {
             encoder,
             bytes,
             frames: 0,
-            rate: rate.max(1),
+            rate,
         })
     }
 
-    /// Adds a frame shown for one decision.
+    /// Adds a frame, shown for one frame of the GIF's rate.
     pub fn push(&mut self, frame: &Frame) -> Result<()> {
-        let mut buffer = as_image(frame)?;
+        let mut buffer = frame.clone();
         while buffer.width() > GIF_MAX_WIDTH {
             let (w, h) = (buffer.width() / 2, buffer.height() / 2);
             buffer = image::imageops::resize(&buffer, w, h, image::imageops::FilterType::Triangle);
         }
         // GIF delays count hundredths of a second: frame k ends at round(100 (k+1) / rate),
-        // so that 30 frames a second alternate 3, 3 and 4 and keep time.
-        let end = |k: usize| (100 * k as u64 + u64::from(self.rate) / 2) / u64::from(self.rate);
+        // so that 30 frames a second alternate 3, 3 and 4 and keep time (and the framework's
+        // 6 a 210 ms decision 4 and 3).
+        // (A hair above: a half that the rate's own rounding put just below rounds up, as it
+        // would in exact arithmetic.)
+        let end = |k: usize| (100.0 * k as f64 / self.rate + 1e-9).round() as u64;
         let hundredths = end(self.frames + 1) - end(self.frames);
         let delay = image::Delay::from_numer_denom_ms(10 * hundredths as u32, 1);
         self.encoder

@@ -12,14 +12,11 @@ use anyhow::{Context, Result};
 use imitation::{Env, Split};
 use rayon::prelude::*;
 
-use crate::experiment::{file_stem, policy_path, summary_table, Finished, SUMMARY_HEADER};
 use crate::pictures::{play, GifWriter, Player};
+use crate::results::{summary_table, Finished, SUMMARY_HEADER};
+use crate::run_folder::{file_stem, policy_path, GIF_FOLDER, REPORT_FILE};
 use crate::tasks::{Plan, Task};
 
-/// The report's file name in a run's folder.
-pub const REPORT_FILE: &str = "report.html";
-/// The folder of the report's animations.
-pub const GIF_FOLDER: &str = "gifs";
 /// Decisions each animation shows at most: 60 s of play.
 const REPORT_DECISIONS: u32 = 300;
 
@@ -121,7 +118,7 @@ pub fn write_report<T: Task>(
         .par_iter()
         .map(|(name, policy)| -> Result<String> {
             let mut player = Player::new(&parts.env, policy.as_deref(), &parts.expert, seed)?;
-            let mut gif = GifWriter::new()?;
+            let mut gif = GifWriter::at_rate(crate::tasks::decision_rate::<T>(&parts.env)?)?;
             let start = parts.env.reset(&episode);
             let end = play::<T>(
                 &parts.env,

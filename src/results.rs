@@ -1,5 +1,6 @@
-//! The results format shared by every experiment command: `DIR/results.csv` with one row per
-//! algorithm and iteration.
+//! The results every experiment command keeps: the rows of `results.csv` (one per algorithm
+//! and iteration), of `outcomes.csv` and `disagreement.csv`, a finished algorithm with the
+//! summary table printed at a run's end, and the atomic CSV writer they share.
 
 use std::path::{Path, PathBuf};
 
@@ -51,83 +52,6 @@ impl ResultRow {
             &record.test,
         )
     }
-}
-
-/// Creates `dir` (and its parents) for a command's outputs.
-pub fn create_out_dir(dir: &Path) -> Result<()> {
-    std::fs::create_dir_all(dir)
-        .with_context(|| format!("cannot create the output folder {}", dir.display()))
-}
-
-/// Whether a file name matches a pattern of [`claim_out_dir`]: a name, or `prefix*suffix`.
-fn matches(name: &str, pattern: &str) -> bool {
-    match pattern.split_once('*') {
-        Some((prefix, suffix)) => {
-            name.len() >= prefix.len() + suffix.len()
-                && name.starts_with(prefix)
-                && name.ends_with(suffix)
-        }
-        None => name == pattern,
-    }
-}
-
-/// Makes `dir` the output folder of a fresh run, so that no file of an earlier run stays
-/// beside the new ones: a missing or empty folder is created; a folder with anything in it is
-/// refused (`again` says how to go on with the run there) unless `overwrite`, which removes
-/// what the lab writes there (`ours`: names or `prefix*suffix` patterns) and keeps the rest.
-pub fn claim_out_dir(dir: &Path, ours: &[&str], overwrite: bool, again: &str) -> Result<()> {
-    let entries: Vec<std::fs::DirEntry> = match std::fs::read_dir(dir) {
-        Ok(entries) => entries
-            .collect::<std::io::Result<_>>()
-            .with_context(|| format!("cannot read {}", dir.display()))?,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Vec::new(),
-        Err(e) => return Err(e).with_context(|| format!("cannot read {}", dir.display())),
-    };
-    if !entries.is_empty() && !overwrite {
-        let mut names: Vec<String> = entries
-            .iter()
-            .map(|e| e.file_name().to_string_lossy().into_owned())
-            .collect();
-        names.sort();
-        let shown = names.iter().take(3).cloned().collect::<Vec<_>>().join(", ");
-        let more = if names.len() > 3 { ", ..." } else { "" };
-        anyhow::bail!(
-            "{} is not empty ({shown}{more}): {again}, or give --overwrite to replace what the \
-             lab wrote there",
-            dir.display()
-        );
-    }
-    remove_ours(entries, ours)?;
-    create_out_dir(dir)
-}
-
-/// Removes the entries whose names match `ours` (names or `prefix*suffix` patterns).
-fn remove_ours(entries: Vec<std::fs::DirEntry>, ours: &[&str]) -> Result<()> {
-    for entry in entries {
-        let name = entry.file_name().to_string_lossy().into_owned();
-        if !ours.iter().any(|p| matches(&name, p)) {
-            continue;
-        }
-        let path = entry.path();
-        let removed = if path.is_dir() {
-            std::fs::remove_dir_all(&path)
-        } else {
-            std::fs::remove_file(&path)
-        };
-        removed.with_context(|| format!("cannot remove {}", path.display()))?;
-    }
-    Ok(())
-}
-
-/// Removes what writes cut short left in `dir` (`*.partial`, `*.partial.png`), if it exists.
-pub fn remove_partials(dir: &Path) -> Result<()> {
-    let Ok(entries) = std::fs::read_dir(dir) else {
-        return Ok(());
-    };
-    let entries = entries
-        .collect::<std::io::Result<_>>()
-        .with_context(|| format!("cannot read {}", dir.display()))?;
-    remove_ours(entries, &["*.partial", "*.partial.png"])
 }
 
 /// Writes serialisable rows as CSV with a header line to `path`, through a file beside it that
@@ -198,3 +122,118 @@ pub fn median(values: &mut [f64]) -> f64 {
         (values[m - 1] + values[m]) / 2.0
     }
 }
+
+/// One row of `outcomes.csv`: how many test episodes of an iteration's policy ended this way.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct OutcomeRow {
+    pub algo: String,
+    pub iteration: u32,
+    pub outcome: String,
+    pub episodes: usize,
+}
+
+/// One row of `disagreement.csv`: the share of states where an action component (a button, by
+/// its index in the action) differs from the expert's label, on the policy's own states
+/// (`states = own`) or the expert's (`states = expert`); for a real action, the mean absolute
+/// difference.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DisagreementRow {
+    pub algo: String,
+    pub iteration: u32,
+    pub states: String,
+    pub component: usize,
+    pub rate: f64,
+}
+
+pub fn outcome_rows(algo: &str, record: &IterationRecord) -> Vec<OutcomeRow> {
+    record
+        .outcomes
+        .iter()
+        .map(|&(outcome, episodes)| OutcomeRow {
+            algo: algo.to_string(),
+            iteration: record.iteration,
+            outcome: outcome.to_string(),
+            episodes,
+        })
+        .collect()
+}
+
+pub fn disagreement_rows(algo: &str, record: &IterationRecord) -> Vec<DisagreementRow> {
+    let Some(d) = &record.disagreement else {
+        return Vec::new();
+    };
+    let side = |states: &str, rates: &[f64]| {
+        rates
+            .iter()
+            .enumerate()
+            .map(|(component, &rate)| DisagreementRow {
+                algo: algo.to_string(),
+                iteration: record.iteration,
+                states: states.to_string(),
+                component,
+                rate,
+            })
+            .collect::<Vec<_>>()
+    };
+    let mut rows = side("own", &d.own);
+    rows.extend(side("expert", &d.expert));
+    rows
+}
+
+/// One algorithm's finished run.
+pub struct Finished {
+    pub algo: String,
+    pub rows: Vec<ResultRow>,
+    pub outcomes: Vec<OutcomeRow>,
+    pub disagreement: Vec<DisagreementRow>,
+    /// Where its time went, when it was trained in this run (not kept from a checkpoint).
+    pub time: Option<imitation::TimeSpent>,
+    /// The iteration whose policy the algorithm returns (DAgger: its best on validation).
+    pub selected_iteration: u32,
+    /// The returned policy's metric on each test episode (empty when a checkpoint from before
+    /// they were kept does not have them).
+    pub test_values: Vec<f64>,
+}
+
+impl Finished {
+    /// The row of the iteration whose policy the algorithm returns (the last if it is missing).
+    pub fn returned(&self) -> &ResultRow {
+        self.rows
+            .iter()
+            .find(|r| r.iteration == self.selected_iteration)
+            .or(self.rows.last())
+            .expect("a finished algorithm has rows")
+    }
+}
+
+/// The summary table every experiment prints: first, last and returned iteration's metric.
+pub fn summary_table(finished: &[Finished]) -> Vec<Vec<String>> {
+    finished
+        .iter()
+        .map(|f| {
+            let first = &f.rows[0];
+            let last = f.rows.last().expect("rows");
+            let returned = f.returned();
+            vec![
+                f.algo.clone(),
+                format!("{:.2}", first.mean),
+                format!("{:.2} [{:.2}, {:.2}]", last.mean, last.ci_low, last.ci_high),
+                format!(
+                    "{:.2} [{:.2}, {:.2}]",
+                    returned.mean, returned.ci_low, returned.ci_high
+                ),
+                f.selected_iteration.to_string(),
+                last.data_points.to_string(),
+            ]
+        })
+        .collect()
+}
+
+pub const SUMMARY_HEADER: [&str; 6] = [
+    "algo",
+    "iteration 1",
+    "last (95% CI)",
+    "returned (95% CI)",
+    "returned iteration",
+    "data points",
+];

@@ -23,11 +23,11 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::Resolved;
 use crate::experiment::{
-    expert_reference, paired_differences, paired_row, paired_rows, run_plan, Finished, PairedRow,
-    CONFIG_FILE, PAIRED_FILE,
+    expert_reference, paired_differences, paired_row, paired_rows, run_plan, PairedRow, RunOptions,
 };
 use crate::plot::{learning_curves, Marks, XAxis};
-use crate::results::{claim_out_dir, create_out_dir, print_table, write_csv, ResultRow};
+use crate::results::{print_table, write_csv, Finished, ResultRow};
+use crate::run_folder::{claim_out_dir, create_out_dir, CONFIG_FILE, PAIRED_FILE};
 use crate::tasks::{Plan, Task};
 
 /// The file that makes a folder a run over seeds, and says how many.
@@ -162,16 +162,15 @@ pub fn run_seeds<T: Task>(resolved: Resolved<T::Config>, seeds: u32) -> Result<(
             k + 1,
             dir.display()
         );
-        let finished = run_plan(
-            &plan,
-            &dir,
-            resume_seed,
-            !resume_seed,
-            true,
+        let options = RunOptions {
+            resume: resume_seed,
+            overwrite: !resume_seed,
+            progress: true,
             expert_episodes,
-        )
-        .with_context(|| format!("training seed {seed}"))?
-        .finished;
+        };
+        let finished = run_plan(&plan, &dir, options)
+            .with_context(|| format!("training seed {seed}"))?
+            .finished;
         runs.push((seed, finished));
     }
     let title = format!(
@@ -348,7 +347,7 @@ fn returned_table(runs: &[(u64, Vec<Finished>)], means: &[ResultRow]) -> Vec<Vec
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::experiment::RUN_FILES;
+    use crate::run_folder::RUN_FILES;
 
     #[test]
     fn a_folder_of_seeds_and_a_single_run_share_only_the_files_both_write() {

@@ -248,7 +248,7 @@ fn ocr_refuses_bad_input_clearly() {
 fn kart_frames_and_bench_run_headless() {
     let dir = out_dir("kart-frames");
     let root = env!("CARGO_MANIFEST_DIR");
-    let track = format!("{root}/crates/kart/tracks/oval.txt");
+    let track = format!("{root}/tracks/oval.txt");
     let stdout = ok(&dagger_lab(&[
         "frames",
         "kart",

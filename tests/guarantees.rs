@@ -34,7 +34,7 @@ fn cut(dir: &Path, algo: &str) {
 fn resuming_refuses_a_track_that_changed_and_works_from_another_folder() {
     let work = out_dir("changing-track");
     std::fs::create_dir_all(&work).unwrap();
-    let oval = read(&Path::new(ROOT).join("crates/kart/tracks/oval.txt"));
+    let oval = read(&Path::new(ROOT).join("tracks/oval.txt"));
     std::fs::write(work.join("mine.txt"), &oval).unwrap();
     // Started with a relative path, from `work`.
     let run = work.join("run");
@@ -362,7 +362,7 @@ fn nonsense_is_refused_clearly() {
     std::fs::create_dir_all(&boms).unwrap();
     let level = read(&Path::new(ROOT).join("levels/flat-run.txt"));
     std::fs::write(boms.join("level.txt"), format!("\u{feff}{level}")).unwrap();
-    let track = read(&Path::new(ROOT).join("crates/kart/tracks/oval.txt"));
+    let track = read(&Path::new(ROOT).join("tracks/oval.txt"));
     std::fs::write(boms.join("track.txt"), format!("\u{feff}{track}")).unwrap();
     ok(&dagger_lab(&[
         "frames",
@@ -740,4 +740,43 @@ fn readers_take_only_regular_files_of_bounded_size_and_lines() {
         assert!(err.contains("not a regular file"), "{path}: {err}");
     }
     assert!(!out.exists(), "a refused run created its folder");
+}
+
+#[test]
+fn an_online_run_is_recorded_deterministic_and_not_the_refit() {
+    let read = |p: &Path| std::fs::read_to_string(p).unwrap();
+    let run = |name: &str, threads: &str, update: &str| {
+        let dir = out_dir(name);
+        let mut args = vec!["--threads".to_string(), threads.to_string()];
+        args.extend(small_mario_args(
+            &dir,
+            &["--diagnostic-stages", "0", "--update", update],
+        ));
+        ok(&dagger_lab(
+            &args.iter().map(String::as_str).collect::<Vec<_>>(),
+        ));
+        dir
+    };
+    let one = run("online-1", "1", "online");
+    let three = run("online-3", "3", "online");
+    assert!(read(&one.join("config.toml")).contains("\nupdate = \"online\"\n"));
+    assert_eq!(
+        read(&one.join("results.csv")),
+        read(&three.join("results.csv"))
+    );
+    assert_eq!(
+        read(&one.join("policy-dagger.json")),
+        read(&three.join("policy-dagger.json"))
+    );
+    let refit = run("online-refit", "2", "refit");
+    assert_ne!(
+        read(&one.join("policy-dagger.json")),
+        read(&refit.join("policy-dagger.json")),
+        "an online update is not the refit"
+    );
+    let err = refused(&["mario", "--update", "sometimes", "--out", "x"]);
+    assert!(
+        err.contains("--update") && err.contains("refit, online"),
+        "{err}"
+    );
 }

@@ -541,6 +541,61 @@ fn the_expert_writes_its_csv_and_the_platformer_bench_prints_json() {
 }
 
 #[test]
+fn bench_planner_times_generated_stages_and_level_files() {
+    let samples = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data/marioai");
+    let stdout = ok(&dagger_lab(&[
+        "bench",
+        "planner",
+        "--difficulty",
+        "0,10",
+        "--stages",
+        "1",
+        "--levels",
+        samples,
+        "--time-limit",
+        "5",
+    ]));
+    for row in [
+        "ours, difficulty 0 (2009 stages)",
+        "ours, difficulty 10 (2009 stages)",
+    ] {
+        let line = stdout
+            .lines()
+            .find(|l| l.contains(row))
+            .unwrap_or_else(|| panic!("{stdout}"));
+        // From the right: children a decision, ms a game second, largest and median ms a
+        // decision, mean distance, wins.
+        let cells: Vec<&str> = line.split_whitespace().rev().take(6).collect();
+        assert_eq!(cells[5], "1/1", "{line}");
+        for number in &cells[..5] {
+            assert!(number.parse::<f64>().unwrap() > 0.0, "{line}");
+        }
+    }
+    let files = stdout
+        .lines()
+        .find(|l| l.contains("shared/data/marioai"))
+        .unwrap_or_else(|| panic!("{stdout}"));
+    assert!(files.contains("/5 "), "the five sample files: {files}");
+    // The Java side needs a checkout of the framework; a wrong folder is named.
+    let err = refused(&[
+        "bench",
+        "planner",
+        "--stages",
+        "1",
+        "--difficulty",
+        "0",
+        "--levels",
+        samples,
+        "--java",
+        samples,
+    ]);
+    assert!(
+        err.contains("src/engine not found: --java takes a checkout of amidos2006"),
+        "{err}"
+    );
+}
+
+#[test]
 fn sweep_kart_adds_the_track_column() {
     let dir = out_dir("sweep-kart");
     let stdout = ok(&dagger_lab(&[

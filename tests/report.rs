@@ -88,36 +88,48 @@ fn the_report_page_loads_every_image_in_a_browser() {
 }
 
 #[test]
-fn every_step_draws_the_platformer_at_30_frames_a_second() {
-    let dir = out_dir("frames-every-step");
-    let stdout = ok(&common::dagger_lab(&[
-        "frames",
-        "mario",
-        "--every-step",
-        "--decisions",
-        "3",
-        "--planner-budget",
-        "300",
-        "--out",
-        dir.to_str().unwrap(),
-    ]));
-    // A picture at each of the 3 decisions, 5 of the steps inside each, and the last state.
-    assert!(
-        stdout.contains("wrote 19 frames and episode.gif"),
-        "{stdout}"
-    );
-    let gif = std::fs::read(dir.join("episode.gif")).unwrap();
-    // Each frame's delay (hundredths of a second) follows its graphic control extension.
-    let delays: Vec<u16> = gif
-        .windows(6)
-        .filter(|w| w[..3] == [0x21, 0xf9, 0x04])
-        .map(|w| u16::from_le_bytes([w[4], w[5]]))
-        .collect();
-    assert_eq!(delays.len(), 19);
+fn every_step_draws_the_platformer_in_real_time() {
+    let delays = |game: &str| {
+        let dir = out_dir(&format!("frames-every-step-{game}"));
+        let stdout = ok(&common::dagger_lab(&[
+            "frames",
+            "mario",
+            "--game",
+            game,
+            "--every-step",
+            "--decisions",
+            "3",
+            "--planner-budget",
+            "300",
+            "--out",
+            dir.to_str().unwrap(),
+        ]));
+        // A picture at each of the 3 decisions, 5 of the steps inside each, and the last state.
+        assert!(
+            stdout.contains("wrote 19 frames and episode.gif"),
+            "{stdout}"
+        );
+        let gif = std::fs::read(dir.join("episode.gif")).unwrap();
+        // Each frame's delay (hundredths of a second) follows its graphic control extension.
+        let delays: Vec<u16> = gif
+            .windows(6)
+            .filter(|w| w[..3] == [0x21, 0xf9, 0x04])
+            .map(|w| u16::from_le_bytes([w[4], w[5]]))
+            .collect();
+        assert_eq!(delays.len(), 19);
+        delays
+    };
+    // Ours: 12 steps of 1/60 s a decision, every other drawn: 30 frames a second.
     assert_eq!(
-        delays[..6],
+        delays("ours")[..6],
         [3, 4, 3, 3, 4, 3],
         "30 frames a second, kept in time"
+    );
+    // The framework's: 7 ticks of 30 ms a decision, 6 drawn: 210 ms in 6 frames.
+    assert_eq!(
+        delays("framework")[..6],
+        [4, 3, 4, 3, 4, 3],
+        "6 frames a 210 ms decision, kept in time"
     );
     let err = common::refused(&[
         "frames",

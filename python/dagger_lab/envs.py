@@ -59,7 +59,8 @@ class PlatformerEnv(gym.Env):
     runs out. ``info`` holds ``distance`` and, at the end, ``outcome``.
     """
 
-    metadata = {"render_modes": _RENDER_MODES, "render_fps": 5}
+    # "render_fps" is set on each env from its game (the decision rate is declared once, in Rust).
+    metadata = {"render_modes": _RENDER_MODES}
 
     def __init__(
         self,
@@ -85,6 +86,7 @@ class PlatformerEnv(gym.Env):
             start_power=_check_start_power(start_power),
             game=_check_game(game),
         )
+        self.metadata = {**type(self).metadata, "render_fps": self._game.decisions_per_second}
         self._sparse = observation == "sparse"
         n = _core.Platformer.FEATURES
         if self._sparse:
@@ -146,7 +148,8 @@ class KartEnv(gym.Env):
     after three times a clean drive's decisions. ``info`` holds ``falls`` and ``progress``.
     """
 
-    metadata = {"render_modes": _RENDER_MODES, "render_fps": 5}
+    # "render_fps" is set on each env from its game (the decision rate is declared once, in Rust).
+    metadata = {"render_modes": _RENDER_MODES}
 
     def __init__(
         self,
@@ -163,6 +166,7 @@ class KartEnv(gym.Env):
         self._game = _core.Kart(
             track=os.fspath(track), laps=_check_int("laps", laps), random_start=bool(random_start)
         )
+        self.metadata = {**type(self).metadata, "render_fps": self._game.decisions_per_second}
         n = _core.Kart.FEATURES
         # CIELAB of sRGB colours: L in [0, 100], a and b within [-128, 128].
         self.observation_space = spaces.Box(-128.0, 128.0, shape=(n,), dtype=np.float32)

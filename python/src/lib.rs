@@ -7,7 +7,7 @@
 use std::path::PathBuf;
 
 use imitation::{Action, Env, EpisodeSpec, Expert, Features, Progress, Split};
-use kart::{KartState, KartTask, PurePursuit, Track};
+use kart::{KartState, KartEnv, PurePursuit, Track};
 use numpy::{
     PyArray1, PyArray3, PyArrayMethods, PyReadonlyArray2, PyReadwriteArray1, PyReadwriteArray2,
     PyUntypedArrayMethods,
@@ -16,7 +16,7 @@ use platformer::framework::{FrameworkEnv, Map, Maps};
 use platformer::games::{MarioEnv, MarioEpisode};
 use platformer::generator::TOP_DIFFICULTY;
 use platformer::planner::Planner;
-use platformer::task::MarioTask;
+use platformer::env::PlatformerEnv;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use rayon::prelude::*;
@@ -110,9 +110,9 @@ fn platformer_task(
             })?;
             let level = platformer::level_file::parse_level(&text, &path.display().to_string(), None)
                 .map_err(|e| PyValueError::new_err(format!("level: {e}")))?;
-            MarioTask::fixed(level).map_err(|e| PyValueError::new_err(format!("level: {e}")))?
+            PlatformerEnv::fixed(level).map_err(|e| PyValueError::new_err(format!("level: {e}")))?
         }
-        None => MarioTask::generated(difficulty as u32),
+        None => PlatformerEnv::generated(difficulty as u32),
     };
     task.set_time_limit(time_limit as u32)
         .map_err(|e| PyValueError::new_err(format!("time_limit: {e}")))?;
@@ -249,6 +249,12 @@ impl Platformer {
     #[getter]
     fn stage_length(&self) -> PyResult<f64> {
         Ok(f64::from(self.state()?.stage_length()))
+    }
+
+    /// Decisions a second of game time, the game's own (Gymnasium's `render_fps`).
+    #[getter]
+    fn decisions_per_second(&self) -> Option<f64> {
+        self.task.decisions_per_second()
     }
 }
 
@@ -443,7 +449,7 @@ fn write_dense(task: &MarioEnv, state: &MarioEpisode, row: &mut [u8]) {
 /// rendered view's 1,425 LAB features, falls counted; pure pursuit as expert.
 #[pyclass(module = "dagger_lab._core")]
 struct Kart {
-    task: KartTask,
+    task: KartEnv,
     expert: PurePursuit,
     state: Option<KartState>,
 }
@@ -469,7 +475,7 @@ impl Kart {
         let track = Track::named_or_file(&track)
             .map_err(|e| PyValueError::new_err(format!("track: {e}")))?;
         let mut task = py
-            .detach(|| KartTask::new(track, laps as u32))
+            .detach(|| KartEnv::new(track, laps as u32))
             .map_err(|e| {
                 PyRuntimeError::new_err(format!("cannot start the kart's renderer: {e}"))
             })?;
@@ -484,7 +490,7 @@ impl Kart {
     /// Starts an episode: on the start line, or (with `random_start`) at a point of the track
     /// drawn from `seed`.
     fn reset(&mut self, seed: u64) {
-        // Only validation and test episodes start off the line (see KartTask::random_starts).
+        // Only validation and test episodes start off the line (see KartEnv::random_starts).
         self.state = Some(self.task.reset(&episode(seed, Split::Test)));
     }
 
@@ -560,6 +566,12 @@ impl Kart {
     #[getter]
     fn adapter(&self) -> String {
         self.task.renderer().adapter.clone()
+    }
+
+    /// Decisions a second of game time, the game's own (Gymnasium's `render_fps`).
+    #[getter]
+    fn decisions_per_second(&self) -> Option<f64> {
+        self.task.decisions_per_second()
     }
 }
 

@@ -52,6 +52,14 @@ def test_the_kart_passes_gymnasiums_checker():
     assert env.render().shape == (600, 800, 3)
 
 
+def test_each_env_renders_at_its_games_decision_rate():
+    # Declared once, by the game in Rust: 5 Hz ours and the kart's, 7 ticks of 30 ms the framework's.
+    fps = lambda name, **kw: gym.make(name, **kw).unwrapped.metadata["render_fps"]
+    assert fps("dagger_lab/Platformer-v0") == 5.0
+    assert fps("dagger_lab/Platformer-v0", game="framework") == pytest.approx(1000 / 210)
+    assert fps("dagger_lab/Kart-v0", track="oval") == 5.0
+
+
 def test_the_same_seed_gives_the_same_episode():
     def random_buttons(env):
         return env.action_space.sample()

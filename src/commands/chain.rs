@@ -9,7 +9,8 @@ use imitation::theory::{Chain, ChainExpert, MajorityLearner};
 use imitation::{Algorithm, Budget, Env, TrainConfig};
 
 use crate::plot::{learning_curves, XAxis};
-use crate::results::{claim_out_dir, print_table, write_results, ResultRow};
+use crate::results::{print_table, write_results, ResultRow};
+use crate::run_folder::claim_out_dir;
 
 #[derive(Args, Debug)]
 pub struct ChainArgs {
@@ -63,6 +64,7 @@ pub fn run(args: &ChainArgs) -> Result<()> {
         seed: args.seed,
         eval_seed: None,
         mixture: Default::default(),
+        update: imitation::Update::Refit,
     };
     let mut rows = Vec::new();
     let mut table = Vec::new();

@@ -8,16 +8,17 @@ use std::time::Instant;
 
 use anyhow::Result;
 use clap::{Args, Subcommand};
+use platformer::env::MarioState;
 use platformer::framework::{Map, Play, Status};
 use platformer::level_file::load_level;
 use platformer::planner::Planner;
-use platformer::task::MarioState;
 use platformer::{Outcome, Stage};
 
 use crate::tasks::mario::{Game, GeneratorChoice};
 use rayon::prelude::*;
 
-use crate::results::{claim_out_dir, median, print_table};
+use crate::results::{median, print_table};
+use crate::run_folder::claim_out_dir;
 
 #[derive(Args, Debug)]
 pub struct ExpertArgs {
@@ -34,8 +35,8 @@ pub enum ExpertGame {
 #[derive(Args, Debug)]
 pub struct MarioExpertArgs {
     /// Difficulties of the generated stages: one (5), a list (0,5,10) or a range (0-10).
-    #[arg(long, default_value = "1", value_parser = super::parse_difficulties)]
-    pub difficulty: super::Difficulties,
+    #[arg(long, default_value = "1", value_parser = crate::tasks::stages::parse_difficulties)]
+    pub difficulty: crate::tasks::stages::Difficulties,
     /// Stages per difficulty (seeds S, S+1, ...).
     #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..=100_000))]
     pub stages: u64,
@@ -88,27 +89,65 @@ pub fn run(args: &ExpertArgs) -> Result<()> {
 }
 
 /// One stage played by the planner.
-struct Played {
+pub(crate) struct Played {
     /// What the table groups it under: `difficulty 1`, or the file's folder.
-    group: String,
+    pub(crate) group: String,
     /// The level file, relative to the folder given (empty for generated stages).
-    level: String,
-    seed: u64,
-    difficulty: u32,
-    outcome: Outcome,
-    distance: f32,
-    length: f32,
-    frames: u32,
+    pub(crate) level: String,
+    pub(crate) seed: u64,
+    pub(crate) difficulty: u32,
+    pub(crate) outcome: Outcome,
+    pub(crate) distance: f32,
+    pub(crate) length: f32,
+    pub(crate) frames: u32,
     /// Game seconds played (ours: 60 steps a second; the framework's: 30 ms a tick).
-    game_seconds: f64,
-    decision_ms: Vec<f64>,
-    nodes: usize,
+    pub(crate) game_seconds: f64,
+    pub(crate) decision_ms: Vec<f64>,
+    pub(crate) nodes: usize,
     /// How it ended, as the outcome tables name it (`win`, `pit`, `walker`, ...).
-    ending: &'static str,
+    pub(crate) ending: &'static str,
+}
+
+/// The columns of [`summary_row`].
+pub(crate) const SUMMARY_COLUMNS: [&str; 7] = [
+    "stages",
+    "wins",
+    "mean distance",
+    "median ms/decision",
+    "max ms",
+    "ms/game second",
+    "nodes/decision",
+];
+
+/// A group of stages in a row of the summary: wins, mean distance, the median and largest
+/// milliseconds a decision (the planner's search, on one thread), the milliseconds of search a
+/// game second played, and the children simulated a decision.
+pub(crate) fn summary_row(name: String, group: &[&Played]) -> Vec<String> {
+    let wins = group.iter().filter(|p| p.outcome == Outcome::Win).count();
+    let mut ms: Vec<f64> = group.iter().flat_map(|p| p.decision_ms.clone()).collect();
+    let decisions = ms.len();
+    let nodes: usize = group.iter().map(|p| p.nodes).sum();
+    let mean_distance =
+        group.iter().map(|p| f64::from(p.distance)).sum::<f64>() / group.len().max(1) as f64;
+    let game_seconds: f64 = group.iter().map(|p| p.game_seconds).sum();
+    let median_ms = if decisions == 0 {
+        "-".to_string()
+    } else {
+        format!("{:.2}", median(&mut ms))
+    };
+    vec![
+        name,
+        format!("{wins}/{}", group.len()),
+        format!("{:.0}", mean_distance),
+        median_ms,
+        format!("{:.2}", ms.iter().copied().fold(0.0, f64::max)),
+        format!("{:.1}", ms.iter().sum::<f64>() / game_seconds.max(1e-9)),
+        format!("{}", nodes / decisions.max(1)),
+    ]
 }
 
 /// A stage to play: the stage, its seed and difficulty, its group and file.
-type Job = (Stage, u64, u32, String, String);
+pub(crate) type Job = (Stage, u64, u32, String, String);
 
 fn play(
     planner: &Planner,
@@ -144,7 +183,7 @@ fn play(
 
 /// A stage of the framework's game to play: the level, its seed and difficulty, its group and
 /// file, its time limit.
-type FrameworkJob = (Map, u64, u32, String, String, u32);
+pub(crate) type FrameworkJob = (Map, u64, u32, String, String, u32);
 
 fn play_framework(
     planner: &Planner,
@@ -189,13 +228,55 @@ fn play_framework(
 }
 
 fn mario(args: &MarioExpertArgs) -> Result<()> {
-    if args.game == Game::Framework {
-        return mario_framework(args);
+    let jobs = jobs(args)?;
+    claim_expert_out(args)?;
+    let played = jobs.play(args, false)?;
+    report(args, &played)
+}
+
+/// The stages the flags name, ready to play on their game.
+pub(crate) enum Jobs {
+    /// On the lab's own game.
+    Ours(Vec<Job>),
+    /// On the framework's.
+    Framework(Vec<FrameworkJob>),
+}
+
+impl Jobs {
+    /// Plays every stage with the planner, on the worker threads or (`one_thread`, for
+    /// timings) one after another on a pool of one.
+    pub(crate) fn play(self, args: &MarioExpertArgs, one_thread: bool) -> Result<Vec<Played>> {
+        let planner = Planner {
+            budget: args.budget as usize,
+            ..Planner::default()
+        };
+        let power = args.start_power.power();
+        let play_all = || match self {
+            Jobs::Ours(jobs) => jobs
+                .into_par_iter()
+                .map(|j| play(&planner, power, j))
+                .collect(),
+            Jobs::Framework(jobs) => jobs
+                .into_par_iter()
+                .map(|j| play_framework(&planner, power, j))
+                .collect(),
+        };
+        Ok(if one_thread {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(1)
+                .build()?
+                .install(play_all)
+        } else {
+            play_all()
+        })
     }
-    let planner = Planner {
-        budget: args.budget as usize,
-        ..Planner::default()
-    };
+}
+
+/// The stages `args` name: generated ones or level files, on the game it names.
+pub(crate) fn jobs(args: &MarioExpertArgs) -> Result<Jobs> {
+    if args.game == Game::Framework {
+        return framework_jobs(args).map(Jobs::Framework);
+    }
     let jobs: Vec<Job> = match load_files(args, |path| {
         load_level(path, args.level_format.format()).and_then(|mut level| {
             if let Some(t) = args.time_limit {
@@ -220,21 +301,12 @@ fn mario(args: &MarioExpertArgs) -> Result<()> {
             jobs
         }
     };
-    claim_expert_out(args)?;
-    let played: Vec<Played> = jobs
-        .into_par_iter()
-        .map(|job| play(&planner, args.start_power.power(), job))
-        .collect();
-    report(args, &played)
+    Ok(Jobs::Ours(jobs))
 }
 
 /// The planner on the framework's game: level files read as the framework reads them (ours
 /// converted to its format), generated stages likewise.
-fn mario_framework(args: &MarioExpertArgs) -> Result<()> {
-    let planner = Planner {
-        budget: args.budget as usize,
-        ..Planner::default()
-    };
+fn framework_jobs(args: &MarioExpertArgs) -> Result<Vec<FrameworkJob>> {
     let mut jobs: Vec<FrameworkJob> = Vec::new();
     match load_files(args, |path| Map::load(path, args.level_format.format()))? {
         Some(files) => {
@@ -262,12 +334,7 @@ fn mario_framework(args: &MarioExpertArgs) -> Result<()> {
             }
         }
     }
-    claim_expert_out(args)?;
-    let played: Vec<Played> = jobs
-        .into_par_iter()
-        .map(|job| play_framework(&planner, args.start_power.power(), job))
-        .collect();
-    report(args, &played)
+    Ok(jobs)
 }
 
 /// Claims `--out` for `expert.csv`: a folder with other files in it (a run's, whose
@@ -321,35 +388,9 @@ fn report(args: &MarioExpertArgs, played: &[Played]) -> Result<()> {
     groups.dedup();
     for name in groups {
         let group: Vec<&Played> = played.iter().filter(|p| p.group == name).collect();
-        let wins = group.iter().filter(|p| p.outcome == Outcome::Win).count();
-        let mut ms: Vec<f64> = group.iter().flat_map(|p| p.decision_ms.clone()).collect();
-        let decisions = ms.len();
-        let nodes: usize = group.iter().map(|p| p.nodes).sum();
-        let mean_distance =
-            group.iter().map(|p| f64::from(p.distance)).sum::<f64>() / group.len() as f64;
-        let game_seconds: f64 = group.iter().map(|p| p.game_seconds).sum();
-        table.push(vec![
-            name.to_string(),
-            format!("{wins}/{}", group.len()),
-            format!("{:.0}", mean_distance),
-            format!("{:.2}", median(&mut ms)),
-            format!("{:.2}", ms.iter().copied().fold(0.0, f64::max)),
-            format!("{:.1}", ms.iter().sum::<f64>() / game_seconds.max(1e-9)),
-            format!("{}", nodes / decisions.max(1)),
-        ]);
+        table.push(summary_row(name.to_string(), &group));
     }
-    print_table(
-        &[
-            "stages",
-            "wins",
-            "mean distance",
-            "median ms/decision",
-            "max ms",
-            "ms/game second",
-            "nodes/decision",
-        ],
-        &table,
-    );
+    print_table(&SUMMARY_COLUMNS, &table);
     let wins = played.iter().filter(|p| p.outcome == Outcome::Win).count();
     let mut all_ms: Vec<f64> = played.iter().flat_map(|p| p.decision_ms.clone()).collect();
     println!(
@@ -412,7 +453,10 @@ fn level_files(args: &MarioExpertArgs) -> Result<Option<(PathBuf, Vec<PathBuf>)>
         return Ok(Some((root, vec![path.clone()])));
     }
     if let Some(dir) = &args.levels {
-        return Ok(Some((dir.clone(), super::level_files_under(dir)?)));
+        return Ok(Some((
+            dir.clone(),
+            crate::tasks::stages::level_files_under(dir)?,
+        )));
     }
     let Some(pattern) = &args.levels_glob else {
         return Ok(None);

@@ -1,5 +1,5 @@
 //! `dagger-lab frames <task>`: PNG frames of an episode, drawn headless, one before each
-//! decision (5 a second) and one where it ended, played by a saved policy (`--policy`) or by
+//! decision (at the env's decision rate) and one where it ended, played by a saved policy (`--policy`) or by
 //! the task's expert; a contact sheet of them, and `episode.gif`, the episode at real speed.
 //! Every setting of the task's experiment is a flag here too (`--difficulty`, `--level`,
 //! `--track`), or comes from a run's `config.toml`.
@@ -10,20 +10,12 @@ use anyhow::Result;
 use clap::Args;
 
 use crate::config::COMMAND_LINE;
-use crate::pictures::{play, FrameWriter, GifWriter, Player, DECISIONS_PER_SECOND};
-use crate::results::claim_out_dir;
-use crate::tasks::{Flags, Plan, Task};
+use crate::pictures::{play, FrameWriter, GifWriter, Player};
+use crate::run_folder::claim_out_dir;
+use crate::tasks::{decision_rate, Flags, Plan, Task};
 
 /// The animation `frames` writes beside the PNG frames.
 pub const GIF_FILE: &str = "episode.gif";
-
-/// `dagger-lab frames`: which task to play.
-#[derive(clap::Args, Debug)]
-pub struct FramesCommand {
-    /// The task.
-    #[command(subcommand)]
-    pub task: crate::tasks::registry::FramesTask,
-}
 
 /// The frames of one episode of task `T`.
 #[derive(Args, Debug)]
@@ -42,8 +34,8 @@ pub struct FramesArgs<T: Task> {
     /// Write into a folder that is not empty, removing the frames written there before.
     #[arg(long)]
     pub overwrite: bool,
-    /// Draw the game steps inside each decision too (the platformer: every other of its 60
-    /// steps a second, for a GIF at 30 frames a second).
+    /// Draw the game steps inside each decision too (the platformer: 6 pictures a decision, a
+    /// GIF at 30 frames a second on ours, 28.6 on the framework's game).
     #[arg(long)]
     pub every_step: bool,
     /// Read the settings from this TOML file, a run's `config.toml` (flags given as well
@@ -80,16 +72,17 @@ pub fn run<T: Task>(args: &FramesArgs<T>) -> Result<()> {
         "choose another folder",
     )?;
     let start = player.start(seed);
-    if args.every_step && T::STEPS_PER_DECISION == 1 {
+    if args.every_step && T::FRAMES_PER_DECISION == 1 {
         anyhow::bail!(
             "--every-step: the {} task draws only at its decisions",
             T::NAME
         );
     }
+    let per_decision = decision_rate::<T>(&parts.env)?;
     let rate = if args.every_step {
-        DECISIONS_PER_SECOND * T::STEPS_PER_DECISION / T::STEP_STRIDE
+        per_decision * f64::from(T::FRAMES_PER_DECISION)
     } else {
-        DECISIONS_PER_SECOND
+        per_decision
     };
     let (mut frames, mut gif) = (FrameWriter::new(&args.out), GifWriter::at_rate(rate)?);
     let decisions = args.decisions.unwrap_or(T::FRAMES_DECISIONS);

@@ -8,11 +8,13 @@ use anyhow::{Context, Result};
 use clap::Args;
 use imitation::{Algorithm, Budget, Split, Summary, TrainConfig};
 use learners::{Multiclass, Reduction, Solver, SvmParams};
-use ocr::{OcrTask, TrueLabel};
+use ocr::{OcrEnv, TrueLabel};
 use rayon::prelude::*;
 
 use crate::plot::{learning_curves, XAxis};
-use crate::results::{claim_out_dir, print_table, write_results, ResultRow};
+use crate::results::{print_table, write_results, ResultRow};
+use crate::run_folder::claim_out_dir;
+use crate::tasks::UpdateChoice;
 
 /// An OCR algorithm: `none` (no structure: each letter alone) or one of the imitation algorithms.
 #[derive(Clone, Debug)]
@@ -73,6 +75,14 @@ pub struct OcrArgs {
     pub eps: f64,
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// How supervised learning and DAgger fit each iteration: refit (on all the data so far)
+    /// or online (the last models updated with the new iteration's data alone).
+    #[arg(long, value_enum, default_value_t = UpdateChoice::Refit)]
+    pub update: UpdateChoice,
+    /// Old rows the dual solver revisits per new row when it updates online (0: only the new
+    /// rows).
+    #[arg(long, default_value_t = SvmParams::default().online_replay)]
+    pub online_replay: u32,
     /// Output folder: results.csv, curves.png.
     #[arg(long)]
     pub out: PathBuf,
@@ -100,11 +110,12 @@ fn run_fold(
         OcrAlgorithm::NoStructure => (Algorithm::Supervised, false),
         OcrAlgorithm::Imitation(a) => (a.clone(), true),
     };
-    let task = OcrTask::fold(Arc::clone(letters), fold, structured);
+    let task = OcrEnv::fold(Arc::clone(letters), fold, structured);
     let learner = Multiclass {
         reduction: Reduction::OneVsOne,
         params: SvmParams {
             lambda: args.lambda,
+            online_replay: args.online_replay,
             ..SvmParams::default()
         },
         solver: Solver::Dual {
@@ -121,6 +132,7 @@ fn run_fold(
         seed: imitation::seed::derive(args.seed, &[u64::from(fold)]),
         eval_seed: None,
         mixture: Default::default(),
+        update: args.update.update(),
     };
     let trained = imitation::train(&task, &TrueLabel, &learner, &algorithm, &config)
         .with_context(|| format!("{algo} on fold {fold}"))?;
@@ -143,7 +155,7 @@ pub fn run(args: &OcrArgs) -> Result<()> {
     );
     // A fold with no test words (or nothing left to train on) would score NaN.
     for fold in 0..args.folds {
-        let task = OcrTask::fold(Arc::clone(&letters), fold, true);
+        let task = OcrEnv::fold(Arc::clone(&letters), fold, true);
         for (split, what) in [(Split::Test, "test"), (Split::Train, "training")] {
             if task.letters_in(split) == 0 {
                 anyhow::bail!(
@@ -160,7 +172,7 @@ pub fn run(args: &OcrArgs) -> Result<()> {
         &[
             "results.csv",
             "curves.png",
-            crate::report::REPORT_FILE,
+            crate::run_folder::REPORT_FILE,
             "*.partial",
             "*.partial.png",
         ],
@@ -228,7 +240,7 @@ pub fn run(args: &OcrArgs) -> Result<()> {
         letters.letter_count(),
         started.elapsed().as_secs_f64()
     );
-    let report = args.out.join(crate::report::REPORT_FILE);
+    let report = args.out.join(crate::run_folder::REPORT_FILE);
     imitation::files::write_atomically(&report, crate::report::page(&title, &body).as_bytes())
         .with_context(|| format!("cannot write {}", report.display()))?;
     println!(

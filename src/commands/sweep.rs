@@ -22,9 +22,10 @@ use serde::{Deserialize, Serialize};
 
 use super::experiment::ExperimentArgs;
 use crate::config;
-use crate::experiment::{expert_reference, read_returned, run_plan};
+use crate::experiment::{expert_reference, read_returned, run_plan, RunOptions};
 use crate::plot::{learning_curves, XAxis};
-use crate::results::{claim_out_dir, print_table, ResultRow};
+use crate::results::{print_table, ResultRow};
+use crate::run_folder::claim_out_dir;
 use crate::tasks::{Axis, Flags, Plan, Task};
 pub use slurm::SlurmFlags;
 
@@ -169,28 +170,6 @@ struct PlanHeader {
     task: String,
 }
 
-/// `dagger-lab sweep`: which task to sweep, or a planned sweep's cell or merge.
-#[derive(clap::Args, Debug)]
-pub struct SweepCommand {
-    /// What to do.
-    #[command(subcommand)]
-    pub action: SweepAction,
-}
-
-/// A sweep of a task, or one step of a planned sweep.
-#[derive(clap::Subcommand, Debug)]
-pub enum SweepAction {
-    /// Sweeps a task.
-    #[command(flatten)]
-    Task(Box<crate::tasks::registry::SweepTask>),
-    /// Runs one cell of a planned sweep (what each task of `sweep.sbatch` does): skips it if
-    /// it finished, resumes it if it was interrupted.
-    RunCell(RunCellArgs),
-    /// Gathers a planned sweep's finished cells into results.csv, final.png and report.html;
-    /// fails, naming them, while any cell has not finished.
-    Merge(MergeArgs),
-}
-
 /// `sweep run-cell DIR K`.
 #[derive(clap::Args, Debug)]
 pub struct RunCellArgs {
@@ -207,25 +186,8 @@ pub struct MergeArgs {
     pub dir: PathBuf,
 }
 
-impl SweepCommand {
-    /// Runs what was asked.
-    pub fn run(&self) -> Result<()> {
-        match &self.action {
-            SweepAction::Task(task) => task.run(),
-            SweepAction::RunCell(args) => {
-                let task = read_header(&args.dir)?;
-                crate::tasks::registry::run_cell(&task, &args.dir, args.cell)
-            }
-            SweepAction::Merge(args) => {
-                let task = read_header(&args.dir)?;
-                crate::tasks::registry::merge(&task, &args.dir)
-            }
-        }
-    }
-}
-
 /// The task of the plan in `dir`, checked to be from this version of the lab.
-fn read_header(dir: &Path) -> Result<String> {
+pub fn read_header(dir: &Path) -> Result<String> {
     let path = dir.join(PLAN_FILE);
     let text = read_plan_text(&path)?;
     let header: PlanHeader = serde_json::from_str(&text)
@@ -441,7 +403,7 @@ pub fn run<T: Task>(args: &SweepArgs<T>) -> Result<()> {
         CELLS_FOLDER,
         "results.csv",
         "final.png",
-        crate::report::REPORT_FILE,
+        crate::run_folder::REPORT_FILE,
         "*.partial",
         "*.partial.png",
     ];
@@ -617,11 +579,17 @@ fn run_cell<T: Task>(dir: &Path, k: usize, local: bool) -> Result<()> {
     let _ = std::fs::remove_file(&failed);
     let ran = (|| {
         let checked = Plan::<T>::new(cell.config.clone(), &source)?;
-        let resume = folder.join(crate::experiment::CONFIG_FILE).exists();
+        let resume = folder.join(crate::run_folder::CONFIG_FILE).exists();
         let expert_episodes =
             (T::protocol(checked.config()).test.value as usize).min(EXPERT_EPISODES);
         // The sweep owns its sub-folders: one without a configuration starts afresh.
-        run_plan(&checked, &folder, resume, true, local, expert_episodes).map(|_| ())
+        let options = RunOptions {
+            resume,
+            overwrite: true,
+            progress: local,
+            expert_episodes,
+        };
+        run_plan(&checked, &folder, options).map(|_| ())
     })();
     match ran {
         Ok(()) => imitation::files::write_atomically(&finished, finished_mark(cell).as_bytes())
@@ -656,7 +624,7 @@ fn read_cell<T: Task>(folder: &Path, cell: &Cell<T::Config>) -> Result<CellRows>
         Some(_) => crate::experiment::check_made_with(folder, "expert", &settings)?,
         None if T::protocol(&cell.config).test.value > 0 => bail!(
             "{}: missing, though the cell's run writes it",
-            folder.join(crate::experiment::EXPERT_FILE).display()
+            folder.join(crate::run_folder::EXPERT_FILE).display()
         ),
         None => {}
     }
@@ -685,7 +653,7 @@ fn merge<T: Task>(dir: &Path) -> Result<()> {
             format!("failed: {}", error.lines().next().unwrap_or(""))
         } else if dir
             .join(&cell.folder)
-            .join(crate::experiment::CONFIG_FILE)
+            .join(crate::run_folder::CONFIG_FILE)
             .exists()
         {
             "started, not finished (still running, or interrupted: run it again)".to_string()
@@ -761,7 +729,7 @@ fn merge<T: Task>(dir: &Path) -> Result<()> {
     })?;
     let paired = sweep_paired::<T>(&plan, dir)?;
     if !paired.is_empty() {
-        let path = dir.join(crate::experiment::PAIRED_FILE);
+        let path = dir.join(crate::run_folder::PAIRED_FILE);
         let mut builder = csv::WriterBuilder::new();
         builder.has_headers(false);
         crate::results::write_csv_with(&path, builder, |writer| {
@@ -845,13 +813,13 @@ fn merge<T: Task>(dir: &Path) -> Result<()> {
         body += &format!(
             "<li><a href=\"{}/{}\">{column} {}{}</a></li>\n",
             crate::report::escape(&cell.folder),
-            crate::report::REPORT_FILE,
+            crate::run_folder::REPORT_FILE,
             crate::report::escape(&cell.point),
             seed,
         );
     }
     body += "</ul>\n";
-    let report = dir.join(crate::report::REPORT_FILE);
+    let report = dir.join(crate::run_folder::REPORT_FILE);
     let page = crate::report::page(&format!("{} sweep: {}", T::NAME, title), &body);
     imitation::files::write_atomically(&report, page.as_bytes())
         .with_context(|| format!("cannot write {}", report.display()))?;

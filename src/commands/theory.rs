@@ -8,7 +8,8 @@ use imitation::theory::{self, TheoryConfig};
 use imitation::Algorithm;
 use serde::Serialize;
 
-use crate::results::{claim_out_dir, print_table, write_csv};
+use crate::results::{print_table, write_csv};
+use crate::run_folder::claim_out_dir;
 
 #[derive(Args, Debug)]
 pub struct TheoryArgs {

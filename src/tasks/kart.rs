@@ -4,13 +4,12 @@
 //! start at seeded points of the track.
 
 use anyhow::Result;
-use clap::Args;
 use kart::sim::MAX_HUMAN_DELAY;
-use kart::{render, Demonstrator, HumanLike, KartState, KartTask, PurePursuit, Track};
+use kart::{render, Demonstrator, HumanLike, KartEnv, KartState, PurePursuit, Track};
 use learners::Ridge;
 use serde::{Deserialize, Serialize};
 
-use super::{Axis, Count, Flags, Frame, FramesReport, Parts, Protocol, Task};
+use super::{Axis, Count, Frame, FramesReport, Parts, Protocol, Task, UpdateChoice};
 use crate::config;
 
 /// Who labels the kart's states.
@@ -23,122 +22,58 @@ pub enum KartExpert {
     Human,
 }
 
-/// The experiment's settings, as written to `config.toml`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+/// The experiment's settings, as written to `config.toml`, and (but the recorded hash) its
+/// flags: each declared once, with its default and the one sentence that is both its doc and
+/// its help ([`settings_derive`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, settings_derive::Settings)]
+#[settings(flags = KartFlags)]
 #[serde(deny_unknown_fields, default)]
 pub struct KartConfig {
+    /// Algorithms, comma-separated.
+    #[setting(default = ["sup", "smile:0.1", "dagger"].map(String::from).to_vec(), arg(value_delimiter = ','))]
     pub algos: Vec<String>,
+    /// Training iterations.
+    #[setting(default = 20)]
     pub iterations: u32,
     /// A built-in track (oval, kidney, star) or a track file.
+    #[setting(default = "star".into(), clears(track_hash))]
     pub track: String,
     /// A track file's content hash, recorded when the run started (resuming refuses a track
     /// that has changed since).
+    #[setting(default = None, no_flag)]
     pub track_hash: Option<String>,
     /// Laps of training data per iteration.
+    #[setting(default = 1)]
     pub train_laps: u64,
     /// Test laps for every iteration's policy, each from a seeded start.
+    #[setting(default = 6)]
     pub eval_laps: u64,
     /// Validation laps on which DAgger picks its best iteration.
+    #[setting(default = 2)]
     pub validation_laps: u64,
+    /// The run's seed.
+    #[setting(default = 1)]
     pub seed: u64,
     /// The seed of the validation and test laps' starts, when not `seed` (`--seeds` runs
     /// share them).
-    pub eval_seed: Option<u64>,
-    pub ridge_lambda: f64,
-    /// Who labels the states: `pursuit` or `human`.
-    pub expert: KartExpert,
-    /// The human-like driver's steering noise (standard deviation, steering in [-1, 1]).
-    pub human_noise: f64,
-    /// The human-like driver's reaction time, in decisions of 0.2 s.
-    pub human_delay: u32,
-}
-
-impl Default for KartConfig {
-    fn default() -> KartConfig {
-        KartConfig {
-            algos: ["sup", "smile:0.1", "dagger"].map(String::from).to_vec(),
-            iterations: 20,
-            track: "star".into(),
-            track_hash: None,
-            train_laps: 1,
-            eval_laps: 6,
-            validation_laps: 2,
-            seed: 1,
-            eval_seed: None,
-            ridge_lambda: 1e-3,
-            expert: KartExpert::Pursuit,
-            human_noise: 0.3,
-            human_delay: 0,
-        }
-    }
-}
-
-#[derive(Args, Debug, Default)]
-pub struct KartFlags {
-    /// Algorithms, comma-separated.
-    #[arg(long, value_delimiter = ',')]
-    pub algos: Option<Vec<String>>,
-    /// Training iterations.
-    #[arg(long)]
-    pub iterations: Option<u32>,
-    /// A built-in track (oval, kidney, star) or a track file.
-    #[arg(long)]
-    pub track: Option<String>,
-    /// Laps of training data per iteration.
-    #[arg(long)]
-    pub train_laps: Option<u64>,
-    /// Test laps for each iteration's policy.
-    #[arg(long)]
-    pub eval_laps: Option<u64>,
-    /// Validation laps for DAgger's choice of iteration.
-    #[arg(long)]
-    pub validation_laps: Option<u64>,
-    #[arg(long)]
-    pub seed: Option<u64>,
-    /// The validation and test laps' seed, when not `--seed`'s.
-    #[arg(long)]
+    #[setting(default = None, optional)]
     pub eval_seed: Option<u64>,
     /// Ridge regularisation.
-    #[arg(long)]
-    pub ridge_lambda: Option<f64>,
+    #[setting(default = 1e-3)]
+    pub ridge_lambda: f64,
     /// Who labels the states: pursuit (noise-free) or human (noisy, like a person).
-    #[arg(long, value_enum)]
-    pub expert: Option<KartExpert>,
-    /// The human-like driver's steering noise (standard deviation).
-    #[arg(long)]
-    pub human_noise: Option<f64>,
-    /// The human-like driver's reaction time, in decisions (0.2 s each).
-    #[arg(long)]
-    pub human_delay: Option<u32>,
-}
-
-impl Flags<KartConfig> for KartFlags {
-    fn apply(&self, c: &mut KartConfig) -> bool {
-        if self.track.is_some() {
-            // Another track than a configuration's: its recorded hash no longer applies.
-            c.track_hash = None;
-        }
-        if let Some(seed) = self.eval_seed {
-            c.eval_seed = Some(seed);
-        }
-        config::overlay!(
-            self,
-            c,
-            [
-                algos,
-                iterations,
-                track,
-                train_laps,
-                eval_laps,
-                validation_laps,
-                seed,
-                ridge_lambda,
-                expert,
-                human_noise,
-                human_delay
-            ]
-        ) || self.eval_seed.is_some()
-    }
+    #[setting(default = KartExpert::Pursuit, arg(value_enum))]
+    pub expert: KartExpert,
+    /// The human-like driver's steering noise (standard deviation, steering in [-1, 1]).
+    #[setting(default = 0.3)]
+    pub human_noise: f64,
+    /// The human-like driver's reaction time, in decisions of 0.2 s.
+    #[setting(default = 0)]
+    pub human_delay: u32,
+    /// How supervised learning and DAgger fit each iteration: refit (on all the data so far)
+    /// or online (the last model updated with the new iteration's data alone).
+    #[setting(default = UpdateChoice::default(), arg(value_enum))]
+    pub update: UpdateChoice,
 }
 
 /// The paper's kart experiment.
@@ -156,7 +91,7 @@ impl Task for Kart {
     const TEST_EPISODES: &'static str = "test laps";
     type Config = KartConfig;
     type Flags = KartFlags;
-    type Env = KartTask;
+    type Env = KartEnv;
     type Expert = Demonstrator;
     type Learner = Ridge;
 
@@ -173,6 +108,7 @@ impl Task for Kart {
             seed: c.seed,
             eval_seed: c.eval_seed,
             mixture: imitation::MixtureRule::default(),
+            update: c.update.update(),
         }
     }
 
@@ -222,7 +158,7 @@ impl Task for Kart {
                 .map_err(anyhow::Error::msg)?;
         }
         let track = Track::named_or_file(&c.track)?;
-        let mut env = KartTask::new(track, 1)?;
+        let mut env = KartEnv::new(track, 1)?;
         env.random_starts = true;
         Ok(Parts {
             env,
@@ -257,15 +193,15 @@ impl Task for Kart {
     const EXPERT_NAME: &'static str = "the expert";
     const FRAMES_DECISIONS: u32 = 50;
 
-    fn picture(env: &KartTask, state: &KartState) -> Result<Frame> {
+    fn picture(env: &KartEnv, state: &KartState) -> Result<Frame> {
         let (w, h) = render::FRAME;
         let pixels = env
             .renderer()
             .render(&env.track, &state.kart, render::FRAME)?;
-        Ok((w, h, pixels))
+        super::frame(w, h, pixels)
     }
 
-    fn frames_report(env: &KartTask, state: &KartState) -> FramesReport {
+    fn frames_report(env: &KartEnv, state: &KartState) -> FramesReport {
         FramesReport {
             subject: env.track.name.clone(),
             verb: "driven",

@@ -6,13 +6,12 @@
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
-use clap::Args;
 use learners::{LinearSvm, Solver, SvmParams};
 use platformer::draw;
+use platformer::env::PlatformerEnv;
 use platformer::framework::{FrameworkEnv, Map, Maps};
 use platformer::generator::TOP_DIFFICULTY;
 use platformer::planner::Planner;
-use platformer::task::MarioTask;
 
 use platformer::games::{MarioEnv, MarioEpisode};
 
@@ -82,8 +81,8 @@ fn generator_before_comp2009() -> GeneratorChoice {
 }
 use serde::{Deserialize, Serialize};
 
-use super::{Axis, Count, Flags, Frame, FramesReport, Parts, Protocol, Task};
-use crate::commands::parse_difficulties;
+use super::stages::parse_difficulties;
+use super::{Axis, Count, Frame, FramesReport, Parts, Protocol, Task, UpdateChoice};
 use crate::config;
 
 /// How the 4 button SVMs are trained.
@@ -160,227 +159,121 @@ pub struct LevelSplit {
     pub hash: String,
 }
 
-/// The experiment's settings, as written to `config.toml`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+/// The experiment's settings, as written to `config.toml`, and (but the recorded hashes and
+/// split) its flags: each declared once, with its default and the one sentence that is both its
+/// doc and its help ([`settings_derive`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, settings_derive::Settings)]
+#[settings(flags = MarioFlags)]
 #[serde(deny_unknown_fields, default)]
 pub struct MarioConfig {
+    /// Algorithms, comma-separated: sup, dagger, dagger:P, smile:A, searn:A, forward
+    #[setting(
+        default = "sup,smile:0.1,searn:0.4,searn:1.0,dagger,dagger:0.5,dagger:0.9"
+            .split(',')
+            .map(String::from)
+            .collect(),
+        arg(value_delimiter = ',')
+    )]
     pub algos: Vec<String>,
+    /// Training iterations.
+    #[setting(default = 20)]
     pub iterations: u32,
     /// Labelled decisions collected per iteration.
+    #[setting(default = 5_000)]
     pub points: u64,
+    /// Difficulty of the generated stages, 0 to 10.
+    #[setting(default = 1, arg(value_parser = clap::value_parser!(u32).range(0..=i64::from(TOP_DIFFICULTY))))]
     pub difficulty: u32,
     /// Test stages scored for every iteration's policy (the same stages for every algorithm).
+    #[setting(default = 400)]
     pub eval_stages: u64,
     /// Validation stages on which DAgger picks its best iteration.
+    #[setting(default = 100)]
     pub validation_stages: u64,
     /// Test stages replayed with the planner labelling every state, by each iteration's policy
     /// and by the planner, to measure the policy's disagreement with it (0: not measured; at
     /// most `eval_stages` are used).
+    #[setting(default = 8)]
     pub diagnostic_stages: u64,
     /// Game seconds a stage lasts.
+    #[setting(default = 60)]
     pub time_limit: u32,
-    /// The player's power state when a stage starts.
+    /// The player's power state when a stage starts: small, big or fire.
+    #[setting(default = StartPower::default(), arg(value_enum))]
     pub start_power: StartPower,
-    /// The game: the Mario AI Framework's (the default), or ours (a configuration without
-    /// it is from before the framework's game: ours).
+    /// The game: framework (the Mario AI Framework's, tick for tick; decisions of 7 ticks, the
+    /// time limit on its timer) or ours.
+    // A configuration without it is from before the framework's game: ours.
     #[serde(default = "game_before_framework")]
+    #[setting(default = Game::default(), arg(value_enum))]
     pub game: Game,
-    /// The generator of the stages: the 2009 competition's (the default), or ours (a
-    /// configuration without it is from before the 2009 generator: ours).
+    /// The stages' generator: comp2009 (the 2009 Mario AI competition's, the paper's) or ours.
+    // A configuration without it is from before the 2009 generator: ours.
     #[serde(default = "generator_before_comp2009")]
+    #[setting(default = GeneratorChoice::default(), arg(value_enum))]
     pub generator: GeneratorChoice,
+    /// The run's seed.
+    #[setting(default = 1)]
     pub seed: u64,
     /// The seed of the validation and test stages, when not `seed` (`--seeds` runs share
     /// them).
+    #[setting(default = None, optional)]
     pub eval_seed: Option<u64>,
-    /// A level file to play instead of generated stages.
+    /// A level file to play in every episode instead of generated stages.
+    #[setting(default = None, optional, clears(level_hash))]
     pub level: Option<PathBuf>,
     /// The level file's content hash, recorded when the run started (resuming refuses a
     /// level that has changed since).
+    #[setting(default = None, no_flag)]
     pub level_hash: Option<String>,
-    /// A folder of level files to train, validate and test on instead of generated stages
-    /// (split by a shuffle seeded by `seed`: a fifth each for validation and test, at least
-    /// one file each).
-    pub levels: Option<PathBuf>,
-    /// The level file's format: auto, ours or marioai.
-    pub level_format: LevelFormatChoice,
-    pub svm_lambda: f64,
-    /// Start each SVM fit on a grown aggregate from the last fit's weights (SGD only).
-    pub svm_warm_start: bool,
-    pub svm_solver: SvmSolver,
-    /// The dual solver's stopping tolerance: the spread of its projected gradients.
-    pub svm_dual_tolerance: f64,
-    /// How much a pressed jump counts against a released one in the jump button's SVM (4: a
-    /// missed take-off costs more than a needless hop; 1: the paper's plain SVM).
-    pub svm_jump_weight: f64,
-    /// The planner's children simulated per decision.
-    pub planner_budget: u64,
-    /// When SMILe's and SEARN's mixtures draw who acts: decision (their definitions) or
-    /// episode.
-    pub mixture_draw: MixtureDrawChoice,
-    /// What their new members are fitted on: iteration (their definitions) or aggregate.
-    pub mixture_fit: MixtureFitChoice,
-    /// How `levels` was split (recorded when the run starts).
-    pub level_split: Option<LevelSplit>,
-}
-
-impl Default for MarioConfig {
-    fn default() -> MarioConfig {
-        MarioConfig {
-            algos: "sup,smile:0.1,searn:0.4,searn:1.0,dagger,dagger:0.5,dagger:0.9"
-                .split(',')
-                .map(String::from)
-                .collect(),
-            iterations: 20,
-            points: 5_000,
-            difficulty: 1,
-            eval_stages: 400,
-            validation_stages: 100,
-            diagnostic_stages: 8,
-            time_limit: 60,
-            start_power: StartPower::default(),
-            game: Game::default(),
-            generator: GeneratorChoice::default(),
-            seed: 1,
-            eval_seed: None,
-            level: None,
-            level_hash: None,
-            levels: None,
-            level_format: LevelFormatChoice::Auto,
-            svm_lambda: 1e-4,
-            svm_warm_start: false,
-            svm_solver: SvmSolver::Dual,
-            svm_dual_tolerance: 1.0,
-            svm_jump_weight: 4.0,
-            planner_budget: Planner::default().budget as u64,
-            mixture_draw: MixtureDrawChoice::default(),
-            mixture_fit: MixtureFitChoice::default(),
-            level_split: None,
-        }
-    }
-}
-
-#[derive(Args, Debug, Default)]
-pub struct MarioFlags {
-    /// Algorithms, comma-separated: sup, dagger, dagger:P, smile:A, searn:A, forward
-    #[arg(long, value_delimiter = ',')]
-    pub algos: Option<Vec<String>>,
-    /// Training iterations.
-    #[arg(long)]
-    pub iterations: Option<u32>,
-    /// Labelled decisions collected per iteration.
-    #[arg(long)]
-    pub points: Option<u64>,
-    /// Difficulty of the generated stages, 0 to 10.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(0..=i64::from(TOP_DIFFICULTY)))]
-    pub difficulty: Option<u32>,
-    /// Test stages for each iteration's policy.
-    #[arg(long)]
-    pub eval_stages: Option<u64>,
-    /// Validation stages for DAgger's choice of iteration.
-    #[arg(long)]
-    pub validation_stages: Option<u64>,
-    /// Test stages replayed with planner labels to measure disagreement, 0 for none.
-    #[arg(long)]
-    pub diagnostic_stages: Option<u64>,
-    /// Game seconds per stage.
-    #[arg(long)]
-    pub time_limit: Option<u32>,
-    /// The player's power state when a stage starts: small, big or fire.
-    #[arg(long, value_enum)]
-    pub start_power: Option<StartPower>,
-    /// The game: framework (the Mario AI Framework's, tick for tick; decisions of 7 ticks, the
-    /// time limit on its timer) or ours.
-    #[arg(long, value_enum)]
-    pub game: Option<Game>,
-    /// The stages' generator: comp2009 (the 2009 Mario AI competition's, the paper's) or ours.
-    #[arg(long, value_enum)]
-    pub generator: Option<GeneratorChoice>,
-    #[arg(long)]
-    pub seed: Option<u64>,
-    /// The validation and test stages' seed, when not `--seed`'s.
-    #[arg(long)]
-    pub eval_seed: Option<u64>,
-    /// Play this level file in every episode instead of generated stages.
-    #[arg(long)]
-    pub level: Option<PathBuf>,
-    /// Train, validate and test on the level files (.txt) in this folder and its sub-folders.
-    #[arg(long, conflicts_with = "level")]
+    /// A folder of level files (.txt, in it and its sub-folders) to train, validate and test
+    /// on instead of generated stages (split by a shuffle seeded by `seed`: a fifth each for
+    /// validation and test, at least one file each).
+    #[setting(default = None, optional, clears(level_split), arg(conflicts_with = "level"))]
     pub levels: Option<PathBuf>,
     /// The level file's format: auto (from its content), ours or marioai (the Mario AI
     /// Framework's).
-    #[arg(long, value_enum)]
-    pub level_format: Option<LevelFormatChoice>,
+    #[setting(default = LevelFormatChoice::Auto, arg(value_enum))]
+    pub level_format: LevelFormatChoice,
     /// The SVMs' regularisation.
-    #[arg(long)]
-    pub svm_lambda: Option<f64>,
-    /// Start each SVM fit from the last fit's weights (true or false).
-    #[arg(long)]
-    pub svm_warm_start: Option<bool>,
+    #[setting(default = 1e-4)]
+    pub svm_lambda: f64,
+    /// Start each SVM fit on a grown aggregate from the last fit's weights (SGD only; true or
+    /// false).
+    #[setting(default = false)]
+    pub svm_warm_start: bool,
     /// How the SVMs are trained: dual (exact) or sgd (as the paper).
-    #[arg(long, value_enum)]
-    pub svm_solver: Option<SvmSolver>,
-    /// The dual solver's stopping tolerance.
-    #[arg(long)]
-    pub svm_dual_tolerance: Option<f64>,
-    /// Weight of a pressed jump in the jump SVM (1: the paper's unweighted SVM).
-    #[arg(long)]
-    pub svm_jump_weight: Option<f64>,
+    #[setting(default = SvmSolver::Dual, arg(value_enum))]
+    pub svm_solver: SvmSolver,
+    /// The dual solver's stopping tolerance: the spread of its projected gradients.
+    #[setting(default = 1.0)]
+    pub svm_dual_tolerance: f64,
+    /// Old rows the dual solver revisits per new row when it updates online (`--update
+    /// online`; 0: only the new rows).
+    #[setting(default = SvmParams::default().online_replay)]
+    pub svm_online_replay: u32,
+    /// How much a pressed jump counts against a released one in the jump button's SVM (4: a
+    /// missed take-off costs more than a needless hop; 1: the paper's plain SVM).
+    #[setting(default = 4.0)]
+    pub svm_jump_weight: f64,
     /// The planner's children simulated per decision.
-    #[arg(long)]
-    pub planner_budget: Option<u64>,
+    #[setting(default = Planner::default().budget as u64)]
+    pub planner_budget: u64,
     /// When SMILe's and SEARN's mixtures draw who acts: decision (their definitions) or
     /// episode (an experiment).
-    #[arg(long, value_enum)]
-    pub mixture_draw: Option<MixtureDrawChoice>,
+    #[setting(default = MixtureDrawChoice::default(), arg(value_enum))]
+    pub mixture_draw: MixtureDrawChoice,
     /// What their new members are fitted on: iteration (their definitions) or aggregate (an
     /// experiment).
-    #[arg(long, value_enum)]
-    pub mixture_fit: Option<MixtureFitChoice>,
-}
-
-impl Flags<MarioConfig> for MarioFlags {
-    fn apply(&self, c: &mut MarioConfig) -> bool {
-        let level = self.level.as_ref().inspect(|level| {
-            // Another level than a configuration's: its recorded hash no longer applies.
-            (c.level, c.level_hash) = (Some((*level).clone()), None);
-        });
-        let levels = self.levels.as_ref().inspect(|levels| {
-            (c.levels, c.level_split) = (Some((*levels).clone()), None);
-        });
-        if let Some(seed) = self.eval_seed {
-            c.eval_seed = Some(seed);
-        }
-        config::overlay!(
-            self,
-            c,
-            [
-                algos,
-                iterations,
-                points,
-                difficulty,
-                eval_stages,
-                validation_stages,
-                diagnostic_stages,
-                time_limit,
-                start_power,
-                game,
-                generator,
-                seed,
-                level_format,
-                svm_lambda,
-                svm_warm_start,
-                svm_solver,
-                svm_dual_tolerance,
-                svm_jump_weight,
-                planner_budget,
-                mixture_draw,
-                mixture_fit
-            ]
-        ) || level.is_some()
-            || levels.is_some()
-            || self.eval_seed.is_some()
-    }
+    #[setting(default = MixtureFitChoice::default(), arg(value_enum))]
+    pub mixture_fit: MixtureFitChoice,
+    /// How supervised learning and DAgger fit each iteration: refit (on all the data so far)
+    /// or online (the last model updated with the new iteration's data alone).
+    #[setting(default = UpdateChoice::default(), arg(value_enum))]
+    pub update: UpdateChoice,
+    /// How `levels` was split (recorded when the run starts).
+    #[setting(default = None, no_flag)]
+    pub level_split: Option<LevelSplit>,
 }
 
 /// The paper's Mario experiment.
@@ -422,6 +315,7 @@ impl Task for Mario {
                 },
                 fit_on_aggregate: c.mixture_fit == MixtureFitChoice::Aggregate,
             },
+            update: c.update.update(),
         }
     }
 
@@ -489,6 +383,7 @@ impl Task for Mario {
             params: SvmParams {
                 lambda: c.svm_lambda,
                 warm_start: c.svm_warm_start,
+                online_replay: c.svm_online_replay,
                 ..SvmParams::default()
             },
             solver: match c.svm_solver {
@@ -555,12 +450,12 @@ impl Task for Mario {
             MarioEpisode::Ours(s) => draw::draw(&s.stage, &s.game),
             MarioEpisode::Framework(s) => platformer::framework::draw::draw(&s.map, &s.play.world),
         };
-        Ok((image.width as u32, image.height as u32, image.pixels))
+        super::frame(image.width as u32, image.height as u32, image.pixels)
     }
 
-    const STEPS_PER_DECISION: u32 = platformer::game::STEPS_PER_DECISION;
-    // Every other step: 30 frames a second, the fastest rate browsers show a GIF at evenly.
-    const STEP_STRIDE: u32 = 2;
+    // Ours: every other of a decision's 12 steps, 30 frames a second (the fastest rate
+    // browsers show a GIF at evenly); the framework's: 6 of its 7 ticks, 28.6 a second.
+    const FRAMES_PER_DECISION: u32 = 6;
 
     fn pictures_between(
         _: &MarioEnv,
@@ -572,25 +467,32 @@ impl Task for Mario {
         };
         let buttons = platformer::Buttons::from_bits(bits);
         let mut pictures = Vec::new();
-        let mut keep = |image: draw::Image| {
-            pictures.push((image.width as u32, image.height as u32, image.pixels));
+        let mut keep = |image: draw::Image| -> Result<()> {
+            pictures.push(super::frame(
+                image.width as u32,
+                image.height as u32,
+                image.pixels,
+            )?);
+            Ok(())
         };
         match state {
             MarioEpisode::Ours(s) => {
                 let mut game = s.game;
-                for step in 1..Self::STEPS_PER_DECISION {
+                let steps = platformer::game::STEPS_PER_DECISION;
+                let stride = steps / Self::FRAMES_PER_DECISION;
+                for step in 1..steps {
                     game.step(&s.stage, buttons);
                     if game.is_over() {
                         break;
                     }
-                    if step % Self::STEP_STRIDE == 0 {
-                        keep(draw::draw(&s.stage, &game));
+                    if step % stride == 0 {
+                        keep(draw::draw(&s.stage, &game))?;
                     }
                 }
             }
             MarioEpisode::Framework(s) => {
-                // 5 of the decision's 6 later ticks, so that a decision is 6 frames as ours
-                // and the GIF's 30 a second stays real time (7 ticks are 210 ms).
+                // 5 of the decision's 6 later ticks, so that a decision is
+                // FRAMES_PER_DECISION frames as ours (in its 210 ms, 28.6 a second).
                 let mut world = s.play.world;
                 let keys = platformer::framework::keys(buttons);
                 for tick in 1..platformer::framework::TICKS_PER_DECISION {
@@ -599,7 +501,7 @@ impl Task for Mario {
                         break;
                     }
                     if tick != 3 {
-                        keep(platformer::framework::draw::draw(&s.map, &world));
+                        keep(platformer::framework::draw::draw(&s.map, &world))?;
                     }
                 }
             }
@@ -671,7 +573,7 @@ impl Task for Mario {
 }
 
 /// The lab's platformer for `c`: generated stages, one level file or a split folder of them.
-fn our_env(c: &MarioConfig) -> Result<MarioTask> {
+fn our_env(c: &MarioConfig) -> Result<PlatformerEnv> {
     let mut env = match &c.level {
         None if c.levels.is_some() => {
             let split = checked_split(c)?;
@@ -686,7 +588,7 @@ fn our_env(c: &MarioConfig) -> Result<MarioTask> {
                     })
                     .collect()
             };
-            MarioTask::files(
+            PlatformerEnv::files(
                 read(&split.train)?,
                 read(&split.validation)?,
                 read(&split.test)?,
@@ -697,13 +599,13 @@ fn our_env(c: &MarioConfig) -> Result<MarioTask> {
                 .map_err(anyhow::Error::msg)?;
             let text = String::from_utf8_lossy(&bytes);
             let name = path.display().to_string();
-            MarioTask::fixed(platformer::level_file::parse_level(
+            PlatformerEnv::fixed(platformer::level_file::parse_level(
                 &text,
                 &name,
                 c.level_format.format(),
             )?)?
         }
-        None => MarioTask::generated_by(c.generator.generator(), c.difficulty),
+        None => PlatformerEnv::generated_by(c.generator.generator(), c.difficulty),
     };
     env.set_time_limit(c.time_limit)?;
     env.set_start_power(c.start_power.power());
@@ -763,7 +665,7 @@ pub const MIN_LEVEL_FILES: usize = 4;
 fn split_levels(c: &MarioConfig) -> Result<LevelSplit> {
     use rand::seq::SliceRandom;
     let dir = c.levels.as_ref().expect("called for a folder of levels");
-    let mut files: Vec<PathBuf> = crate::commands::level_files_under(dir)?
+    let mut files: Vec<PathBuf> = super::stages::level_files_under(dir)?
         .into_iter()
         .map(|p| p.canonicalize().unwrap_or(p))
         .collect();

@@ -1,16 +1,38 @@
 //! The lab's experiments as one shape: a [`Task`] is a game (its env and expert), a learner and
 //! the settings that make them. Each task is one file here (`mario.rs`, `kart.rs`) and one line
-//! in [`registry`]; the experiment runner, `sweep`, `frames` and the help text are written
-//! once over the trait.
+//! of the task list below, which declares its module and which the command line's
+//! [`registry`](crate::commands::registry) reads; the experiment runner, `sweep`, `frames` and
+//! the help text are written once over the trait.
 //!
 //! Settings become work in two steps, as linfa's params do: a task's `Config` (what
 //! `config.toml` holds, every field defaulted in its `Default`, the one place defaults live) is
 //! checked once into a [`Plan`] that holds the typed algorithms, the train configuration, the
 //! env, the expert and the learner; a plan cannot exist unchecked.
 
-pub mod kart;
-pub mod mario;
-pub mod registry;
+pub mod stages;
+
+/// Declares each task's module and [`for_each_task`], which hands the list to a macro. (The
+/// leading `$` lets the inner macro take arguments of its own.)
+macro_rules! task_list {
+    ($d:tt $($module:ident::$task:ident as $variant:ident),+ $(,)?) => {
+        $(pub mod $module;)+
+
+        /// Calls the macro `$callback!` with every task, as `Variant => path::to::Task`: the
+        /// subcommand's name and the type.
+        macro_rules! for_each_task {
+            ($d callback:ident) => {
+                $d callback! { $($variant => crate::tasks::$module::$task),+ }
+            };
+        }
+        pub(crate) use for_each_task;
+    };
+}
+
+// The lab's tasks: `dagger-lab mario`, `dagger-lab sweep mario`, `dagger-lab frames mario`, ...
+task_list! {$
+    mario::Mario as Mario,
+    kart::Kart as Kart,
+}
 
 use std::fmt::Debug;
 
@@ -75,14 +97,13 @@ pub trait Task: 'static {
     fn picture(env: &Self::Env, state: &State<Self>) -> Result<Frame>;
     /// How a `frames` episode stands at its end.
     fn frames_report(env: &Self::Env, state: &State<Self>) -> FramesReport;
-    /// Game steps a decision lasts, for `frames --every-step`: it draws every
-    /// [`Task::STEP_STRIDE`]-th of them. 1: the task draws only at decisions.
-    const STEPS_PER_DECISION: u32 = 1;
-    /// Of the steps inside a decision, `--every-step` draws every this many.
-    const STEP_STRIDE: u32 = 1;
-    /// The pictures of the game steps inside the decision `action` takes from `state`,
-    /// every [`Task::STEP_STRIDE`]-th, the decision's own start excluded; none unless the task
-    /// has steps inside a decision.
+    /// Pictures a whole decision shows with `frames --every-step`: its start and the
+    /// [`Task::pictures_between`] it (so the GIF plays this many times the env's decision rate).
+    /// 1: the task draws only at decisions.
+    const FRAMES_PER_DECISION: u32 = 1;
+    /// The pictures of the game steps inside the decision `action` takes from `state`, the
+    /// decision's own start excluded: [`Task::FRAMES_PER_DECISION`] less one of them (fewer
+    /// where the game ends inside the decision); none unless the task draws between decisions.
     fn pictures_between(
         _env: &Self::Env,
         _state: &State<Self>,
@@ -95,8 +116,27 @@ pub trait Task: 'static {
 /// A task's live episode state.
 pub type State<T> = <<T as Task>::Env as Env>::State;
 
-/// A picture: width, height and RGBA pixels, row by row.
-pub type Frame = (u32, u32, Vec<u8>);
+/// The task's env's decisions a second, the rate its recordings play at.
+pub fn decision_rate<T: Task>(env: &T::Env) -> Result<f64> {
+    match env.decisions_per_second() {
+        Some(rate) if rate.is_finite() && rate > 0.0 => Ok(rate),
+        other => anyhow::bail!(
+            "the {} task's env declares {} decisions a second (imitation::Env::\
+             decisions_per_second), which its frames and report need to play at",
+            T::NAME,
+            other.map_or("no".to_string(), |r| r.to_string())
+        ),
+    }
+}
+
+/// A picture, RGBA.
+pub type Frame = image::RgbaImage;
+
+/// A picture of `width` x `height` RGBA `pixels`, row by row (what the games draw).
+pub fn frame(width: u32, height: u32, pixels: Vec<u8>) -> anyhow::Result<Frame> {
+    image::RgbaImage::from_raw(width, height, pixels)
+        .ok_or_else(|| anyhow::anyhow!("a {width} x {height} picture without as many pixels"))
+}
 
 /// What `frames` says of its episode: "wrote N frames of SUBJECT VERB by WHO to DIR ENDING".
 pub struct FramesReport {
@@ -141,6 +181,40 @@ pub struct Protocol<'a> {
     pub eval_seed: Option<u64>,
     /// How SMILe's and SEARN's mixtures are drawn and fitted.
     pub mixture: imitation::MixtureRule,
+    /// How supervised learning and DAgger fit each iteration.
+    pub update: imitation::Update,
+}
+
+/// How supervised learning and DAgger fit each iteration (`--update`).
+#[derive(
+    Clone,
+    Copy,
+    Debug,
+    Default,
+    PartialEq,
+    Eq,
+    serde::Serialize,
+    serde::Deserialize,
+    clap::ValueEnum,
+)]
+#[serde(rename_all = "lowercase")]
+pub enum UpdateChoice {
+    /// On every iteration's data so far (warm-started where the learner can).
+    #[default]
+    Refit,
+    /// The last model updated with the new iteration's data alone: the no-regret online
+    /// learner of the paper's reduction, each iteration costing what is new.
+    Online,
+}
+
+impl UpdateChoice {
+    /// The trainer's setting.
+    pub fn update(self) -> imitation::Update {
+        match self {
+            UpdateChoice::Refit => imitation::Update::Refit,
+            UpdateChoice::Online => imitation::Update::Online,
+        }
+    }
 }
 
 /// A size setting: its field, its value and its largest allowed value.
@@ -211,6 +285,9 @@ impl<T: Task> Plan<T> {
             .learner
             .check()
             .map_err(|e| anyhow::anyhow!("{source}: {e}"))?;
+        // The report's animations play at the env's rate: a task's env must have one, and
+        // a run should not learn that only once it has trained.
+        decision_rate::<T>(&parts.env)?;
         Ok(Plan {
             config,
             algos,
@@ -328,6 +405,7 @@ fn train_config(p: &Protocol) -> TrainConfig {
         seed: p.seed,
         eval_seed: p.eval_seed,
         mixture: p.mixture,
+        update: p.update,
     }
 }
 
@@ -472,9 +550,13 @@ mod tests {
     }
 
     #[test]
-    fn every_mario_and_kart_flag_shows_the_default_of_its_field() {
-        every_flag_shows_its_default::<mario::Mario>();
-        every_flag_shows_its_default::<kart::Kart>();
+    fn every_flag_of_every_task_shows_the_default_of_its_field() {
+        macro_rules! check_each {
+            ($($variant:ident => $task:ty),+) => {
+                $(every_flag_shows_its_default::<$task>();)+
+            };
+        }
+        for_each_task!(check_each);
     }
 
     #[test]

@@ -91,6 +91,12 @@ pub trait Env: Sync {
     fn metric_name(&self) -> &'static str;
     /// Whether a higher metric is better (distance) or worse (falls).
     fn higher_is_better(&self) -> bool;
+    /// Decisions a second of game time, where the env has a game clock (Gymnasium's
+    /// `render_fps`): the rate a recorded episode plays back at. The one place a game's decision
+    /// rate is declared; `None` (the default) for an env without a clock (a chain, OCR's words).
+    fn decisions_per_second(&self) -> Option<f64> {
+        None
+    }
     /// The number of episodes a split holds, for tasks with a fixed set (OCR words); `None` when
     /// episodes are generated from seeds without end.
     fn split_size(&self, _split: Split) -> Option<usize> {
@@ -152,6 +158,22 @@ pub trait Learner: Sync {
         warm: &mut Self::Warm,
         seed: u64,
     ) -> Result<Self::Model, LearnError>;
+
+    /// Updates the last model with `batch` alone: the rows appended to the aggregate since the
+    /// last fit or update (DAgger over an online learner, as the paper's reduction assumes:
+    /// [`crate::Update::Online`]). The trainer passes each row once; a learner may keep what it
+    /// needs of them in `state`, but its cost should follow the batch, not the aggregate. A
+    /// fresh `Warm::default()` means "nothing seen yet". A learner without an online form
+    /// answers an error (the default).
+    fn update(
+        &self,
+        batch: &Dataset,
+        state: &mut Self::Warm,
+        seed: u64,
+    ) -> Result<Self::Model, LearnError> {
+        let _ = (batch, state, seed);
+        Err("this learner has no online update: fit it on the aggregate (Update::Refit)".into())
+    }
 
     /// Fits a model to `data` alone, not grown from the last fit's data (SMILe, SEARN and
     /// forward training fit each new policy on one iteration's data). `hint` is carried from one

@@ -19,7 +19,9 @@ pub mod stats;
 pub mod theory;
 pub mod train;
 
-pub use algo::{parse_list, Algorithm, AlgorithmError, BetaSchedule};
+pub use algo::{
+    mixture_weights, parse_list, Algorithm, AlgorithmError, BetaSchedule, MixtureRule, Update,
+};
 pub use check::{check_env, CheckSize, EnvCheckError};
 pub use dataset::{Actor, Dataset, Provenance};
 pub use env::{
@@ -30,7 +32,7 @@ pub use rollout::{Budget, Clock, Controller, Episode, Labels, MixtureDraw};
 pub use space::{Action, ActionSpace, FeatureRow, FeatureSpace, Features};
 pub use stats::Summary;
 pub use train::{
-    action_components, best_index, disagreement, evaluate, mixture_weights, play, summarise,
-    tally_outcomes, train, train_with, ConfigError, Disagreement, IterationRecord, MixtureRule,
-    TimeSpent, TrainConfig, TrainError, Trained,
+    action_components, best_index, disagreement, evaluate, play, summarise, tally_outcomes, train,
+    train_with, ConfigError, Disagreement, IterationRecord, TimeSpent, TrainConfig, TrainError,
+    Trained,
 };

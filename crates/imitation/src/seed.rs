@@ -61,6 +61,8 @@ pub mod salt {
     pub const FRAMES: u64 = 0xf4a3e;
     /// The learners' synthetic data sets, one each.
     pub const SYNTHETIC: [u64; 3] = [1, 2, 3];
+    /// The old rows an online SVM update revisits (drawn from the fit's own seed).
+    pub const REPLAY: u64 = 1;
 }
 
 /// A standard normal number (Box-Muller), drawing two uniforms from `rng`.

@@ -310,6 +310,7 @@ pub fn measure(
         seed: config.seed,
         eval_seed: None,
         mixture: Default::default(),
+        update: crate::Update::Refit,
     };
     let trained = crate::train(
         &chain,

@@ -1,9 +1,8 @@
 //! The training loop shared by every algorithm: roll in, label with the expert, fit, evaluate.
 
-use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use crate::algo::Algorithm;
+use crate::algo::{procedure, Algorithm, MixtureRule, StepError, Update};
 use crate::dataset::Dataset;
 use crate::env::{Env, EpisodeMetric, Expert, LearnError, Learner, Policy, Split};
 use crate::policy::LearnedPolicy;
@@ -38,16 +37,9 @@ pub struct TrainConfig {
     /// How SMILe's and SEARN's mixtures are drawn and fitted: as they are defined (the
     /// default), or otherwise, for experiments on why they lag.
     pub mixture: MixtureRule,
-}
-
-/// How SMILe's and SEARN's mixtures are drawn and their members fitted.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct MixtureRule {
-    /// When the mixture draws who acts: at every decision (the definitions) or per episode.
-    pub draw: MixtureDraw,
-    /// Whether each new member is fitted on every iteration's data so far rather than on its
-    /// own iteration's (the definitions: its own).
-    pub fit_on_aggregate: bool,
+    /// How supervised learning and DAgger fit each iteration: on the whole aggregate, or by an
+    /// online update with the iteration's data alone.
+    pub update: Update,
 }
 
 /// A parameter out of range; the name is the config field's.
@@ -419,31 +411,6 @@ pub fn best_index(scores: &[f64], higher_is_better: bool) -> Option<usize> {
     best
 }
 
-/// Weights of the learned policies and of the expert in a SMILe or SEARN mixture after `n`
-/// iterations with parameter `alpha`: returns `(expert_weight, [weight of pihat_1..pihat_n])`.
-pub fn mixture_weights(algorithm: &Algorithm, n: u32) -> (f64, Vec<f64>) {
-    let mut expert = 1.0;
-    let mut learned: Vec<f64> = Vec::new();
-    for i in 1..=n {
-        match *algorithm {
-            Algorithm::Smile { alpha } => {
-                // pi_i = pi_{i-1} + alpha (1-alpha)^(i-1) (pihat_i - pi_0)
-                let w = alpha * (1.0 - alpha).powi(i as i32 - 1);
-                learned.push(w);
-                expert -= w;
-            }
-            Algorithm::Searn { alpha } => {
-                // pi_i = (1 - alpha) pi_{i-1} + alpha pihat_i
-                learned.iter_mut().for_each(|w| *w *= 1.0 - alpha);
-                learned.push(alpha);
-                expert *= 1.0 - alpha;
-            }
-            _ => panic!("mixture weights are for SMILe and SEARN"),
-        }
-    }
-    (expert.max(0.0), learned)
-}
-
 /// Trains with `algorithm`; see [`train_with`].
 pub fn train<E, X, L>(
     env: &E,
@@ -476,28 +443,34 @@ where
 {
     config.check()?;
     let name = algorithm.to_string();
+    let mut procedure = procedure::<L>(algorithm, config.mixture, config.update);
+    let stopped = |iteration: u32, e: StepError| match e {
+        StepError::NoData => TrainError::NoData {
+            algorithm: name.clone(),
+            iteration,
+        },
+        StepError::Learner(source) => TrainError::Learner {
+            algorithm: name.clone(),
+            iteration,
+            source,
+        },
+        StepError::BetaOutOfRange(beta) => TrainError::BetaOutOfRange {
+            algorithm: name.clone(),
+            iteration,
+            beta,
+        },
+    };
     let mut aggregate = Dataset::new(env.feature_space(), env.action_space());
-    let mut warm = L::Warm::default();
-    let mut hint = L::Warm::default();
-    // The learner's latest policy: pihat_i for DAgger, the mixture without the expert for SMILe
-    // and SEARN, the per-step list for forward training.
+    // The learner's latest policy, which the next iteration rolls in with.
     let mut current: Option<LearnedPolicy<L::Model>> = None;
-    let mut mixture_models: Vec<Arc<L::Model>> = Vec::new();
-    let mut per_step: Vec<Arc<L::Model>> = Vec::new();
     let mut records = Vec::new();
     let mut candidates: Vec<LearnedPolicy<L::Model>> = Vec::new();
     let use_validation =
-        matches!(algorithm, Algorithm::Dagger(_)) && config.validation != Budget::Episodes(0);
+        procedure.picks_on_validation() && config.validation != Budget::Episodes(0);
     let clock = Clock::default();
     let mut time = TimeSpent::default();
     let diagnose = config.diagnostics != Budget::Episodes(0);
-    let is_mixture = matches!(algorithm, Algorithm::Smile { .. } | Algorithm::Searn { .. });
-    // The mixture rule is SMILe's and SEARN's; every other algorithm draws per decision.
-    let (draw, fit_on_aggregate) = if is_mixture {
-        (config.mixture.draw, config.mixture.fit_on_aggregate)
-    } else {
-        (MixtureDraw::Decision, false)
-    };
+    let draw = procedure.draw();
     let started = Instant::now();
     let expert_states = diagnose.then(|| {
         labelled_test_states::<E, X, L::Model>(
@@ -513,25 +486,9 @@ where
     time.diagnostics += started.elapsed();
 
     for iteration in 1..=config.iterations {
-        let (beta, labels) = match algorithm {
-            Algorithm::Supervised => (1.0, Labels::Every),
-            Algorithm::Dagger(schedule) => {
-                let beta = schedule.beta(iteration);
-                if !(0.0..=1.0).contains(&beta) {
-                    return Err(TrainError::BetaOutOfRange {
-                        algorithm: name,
-                        iteration,
-                        beta,
-                    });
-                }
-                // With no learned policy yet the expert acts whatever beta says.
-                (if current.is_none() { 1.0 } else { beta }, Labels::Every)
-            }
-            Algorithm::Smile { .. } | Algorithm::Searn { .. } => {
-                (mixture_weights(algorithm, iteration - 1).0, Labels::Every)
-            }
-            Algorithm::Forward => (0.0, Labels::AtStep(per_step.len() as u32)),
-        };
+        let (beta, labels) = procedure
+            .roll_in(iteration, current.is_some())
+            .map_err(|e| stopped(iteration, e))?;
         let controller = Controller {
             expert_weight: beta,
             learned: current.as_ref(),
@@ -559,52 +516,9 @@ where
         let started = Instant::now();
 
         let fit_seed = seed::derive(config.seed, &[seed::salt::FIT, u64::from(iteration)]);
-        let fail = |source| TrainError::Learner {
-            algorithm: name.clone(),
-            iteration,
-            source,
-        };
-        let no_data = || TrainError::NoData {
-            algorithm: name.clone(),
-            iteration,
-        };
-        let candidate = match algorithm {
-            Algorithm::Supervised | Algorithm::Dagger(_) => {
-                if aggregate.is_empty() {
-                    return Err(no_data());
-                }
-                LearnedPolicy::Single(Arc::new(
-                    learner.fit(&aggregate, &mut warm, fit_seed).map_err(fail)?,
-                ))
-            }
-            Algorithm::Smile { .. } | Algorithm::Searn { .. } => {
-                if batch.is_empty() {
-                    return Err(no_data());
-                }
-                let data = if fit_on_aggregate { &aggregate } else { &batch };
-                let model = learner.fit_fresh(data, &mut hint, fit_seed).map_err(fail)?;
-                mixture_models.push(Arc::new(model));
-                let (_, weights) = mixture_weights(algorithm, iteration);
-                let parts: Vec<(f64, Arc<L::Model>)> = weights
-                    .into_iter()
-                    .zip(mixture_models.iter().cloned())
-                    .collect();
-                LearnedPolicy::mixture(&parts).ok_or_else(no_data)?
-            }
-            Algorithm::Forward => {
-                // Once no episode is long enough to reach the next step, the list is complete.
-                if !batch.is_empty() {
-                    let model = learner
-                        .fit_fresh(&batch, &mut hint, fit_seed)
-                        .map_err(fail)?;
-                    per_step.push(Arc::new(model));
-                }
-                if per_step.is_empty() {
-                    return Err(no_data());
-                }
-                LearnedPolicy::PerStep(per_step.clone())
-            }
-        };
+        let candidate = procedure
+            .fit(learner, &batch, &aggregate, fit_seed)
+            .map_err(|e| stopped(iteration, e))?;
         time.fit += started.elapsed();
         let started = Instant::now();
         let test_episodes = play_drawn(

@@ -21,6 +21,7 @@ fn config(iterations: u32, episodes: usize) -> TrainConfig {
         seed: 42,
         eval_seed: None,
         mixture: Default::default(),
+        update: imitation::Update::Refit,
     }
 }
 
@@ -28,10 +29,12 @@ fn chain() -> Chain {
     Chain::new(20, 0.02).unwrap()
 }
 
-/// A majority learner that records the size of every dataset it is fitted on.
+/// A majority learner that records the size of every dataset it is fitted on, and of every
+/// batch it is updated with.
 #[derive(Default)]
 struct Recording {
     sizes: Mutex<Vec<usize>>,
+    updates: Mutex<Vec<usize>>,
 }
 
 impl Learner for Recording {
@@ -47,6 +50,94 @@ impl Learner for Recording {
         self.sizes.lock().unwrap().push(data.len());
         MajorityLearner.fit(data, warm, seed)
     }
+
+    fn update(
+        &self,
+        batch: &Dataset,
+        warm: &mut Self::Warm,
+        seed: u64,
+    ) -> Result<MajorityTable, LearnError> {
+        self.updates.lock().unwrap().push(batch.len());
+        MajorityLearner.fit(batch, warm, seed)
+    }
+}
+
+#[test]
+fn online_updates_see_each_iteration_once_and_refits_see_the_aggregate() {
+    for algo in ["sup", "dagger"] {
+        let algorithm: Algorithm = algo.parse().unwrap();
+        let online = TrainConfig {
+            update: imitation::Update::Online,
+            ..config(4, 50)
+        };
+        let learner = Recording::default();
+        let trained = train(&chain(), &ChainExpert, &learner, &algorithm, &online).unwrap();
+        let updates = learner.updates.lock().unwrap().clone();
+        assert!(learner.sizes.lock().unwrap().is_empty(), "{algo}: refitted");
+        // One update an iteration, with that iteration's rows alone.
+        let per_iteration: Vec<usize> = (1..=4)
+            .map(|i| {
+                (0..trained.dataset.len())
+                    .filter(|&r| trained.dataset.provenance(r).iteration == i)
+                    .count()
+            })
+            .collect();
+        assert_eq!(updates, per_iteration, "{algo}");
+
+        let learner = Recording::default();
+        train(&chain(), &ChainExpert, &learner, &algorithm, &config(4, 50)).unwrap();
+        assert!(
+            learner.updates.lock().unwrap().is_empty(),
+            "{algo}: updated"
+        );
+        let sizes = learner.sizes.lock().unwrap().clone();
+        let aggregate: Vec<usize> = per_iteration
+            .iter()
+            .scan(0, |sum, n| {
+                *sum += n;
+                Some(*sum)
+            })
+            .collect();
+        assert_eq!(sizes, aggregate, "{algo}");
+    }
+    // The mixtures fit each new member on its iteration's data, as before.
+    let learner = Recording::default();
+    let online = TrainConfig {
+        update: imitation::Update::Online,
+        ..config(3, 50)
+    };
+    train(
+        &chain(),
+        &ChainExpert,
+        &learner,
+        &"smile:0.1".parse().unwrap(),
+        &online,
+    )
+    .unwrap();
+    assert!(learner.updates.lock().unwrap().is_empty());
+    assert_eq!(learner.sizes.lock().unwrap().len(), 3);
+}
+
+#[test]
+fn a_learner_without_an_online_update_is_refused_by_name() {
+    let online = TrainConfig {
+        update: imitation::Update::Online,
+        ..config(2, 50)
+    };
+    let err = train(
+        &chain(),
+        &ChainExpert,
+        &MajorityLearner,
+        &Algorithm::Supervised,
+        &online,
+    )
+    .err()
+    .expect("refused");
+    assert!(
+        matches!(&err, TrainError::Learner { iteration: 1, .. }),
+        "{err:?}"
+    );
+    assert!(err.to_string().contains("no online update"), "{err}");
 }
 
 fn expert_share(data: &Dataset, iteration: u32) -> f64 {
@@ -333,20 +424,24 @@ fn a_mixture_drawn_per_episode_keeps_one_actor_and_one_fitted_on_the_aggregate_s
 fn mixture_weights_follow_the_update_rules() {
     let close = |a: f64, b: f64| (a - b).abs() < 1e-12;
     // SMILe: pihat_k gets alpha (1-alpha)^(k-1), the expert (1-alpha)^n.
-    let (expert, learned) = mixture_weights(&Algorithm::Smile { alpha: 0.1 }, 3);
+    let (expert, learned) = mixture_weights(&Algorithm::Smile { alpha: 0.1 }, 3).unwrap();
     assert!(close(expert, 0.9f64.powi(3)));
     for (k, w) in learned.iter().enumerate() {
         assert!(close(*w, 0.1 * 0.9f64.powi(k as i32)));
     }
     // SEARN: pihat_k gets alpha (1-alpha)^(n-k), the expert (1-alpha)^n.
-    let (expert, learned) = mixture_weights(&Algorithm::Searn { alpha: 0.4 }, 3);
+    let (expert, learned) = mixture_weights(&Algorithm::Searn { alpha: 0.4 }, 3).unwrap();
     assert!(close(expert, 0.6f64.powi(3)));
     assert!(
         close(learned[0], 0.4 * 0.36) && close(learned[1], 0.4 * 0.6) && close(learned[2], 0.4)
     );
     // Alpha 1: only the newest policy.
-    let (expert, learned) = mixture_weights(&Algorithm::Searn { alpha: 1.0 }, 2);
+    let (expert, learned) = mixture_weights(&Algorithm::Searn { alpha: 1.0 }, 2).unwrap();
     assert_eq!((expert, learned), (0.0, vec![0.0, 1.0]));
+    // No mixture, no weights (and no panic).
+    for other in ["sup", "dagger", "dagger:0.5", "forward"] {
+        assert_eq!(mixture_weights(&other.parse().unwrap(), 3), None);
+    }
 }
 
 #[test]

@@ -179,6 +179,7 @@ fn training_refuses_an_expert_action_of_the_wrong_kind() {
         seed: 1,
         eval_seed: None,
         mixture: Default::default(),
+        update: imitation::Update::Refit,
     };
     let trained = std::panic::catch_unwind(|| {
         imitation::train(

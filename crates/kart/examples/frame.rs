@@ -1,12 +1,11 @@
 //! Renders the expert's view 3 s into a lap of a track to `frame.png` (800x600) and prints the
-//! adapter: `cargo run --release -p kart --example frame -- crates/kart/tracks/star.txt OUT.png`.
+//! adapter: `cargo run --release -p kart --example frame -- tracks/star.txt OUT.png`.
 use kart::{render, Dynamics, Kart, PurePursuit, Renderer, Track};
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let track = Track::load(std::path::Path::new(
-        args.first()
-            .map_or("crates/kart/tracks/star.txt", String::as_str),
+        args.first().map_or("tracks/star.txt", String::as_str),
     ))
     .unwrap_or_else(|e| panic!("{e}"));
     let (dynamics, expert) = (Dynamics::default(), PurePursuit::default());

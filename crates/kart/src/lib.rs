@@ -6,13 +6,13 @@
 //! nothing of learners.
 
 pub mod cielab;
+pub mod env;
 pub mod render;
 pub mod sim;
-pub mod task;
 pub mod track;
 
 pub use cielab::{srgb8_to_lab, srgb_to_lab};
+pub use env::{Demonstrator, KartEnv, KartState};
 pub use render::{Camera, RenderError, Renderer};
 pub use sim::{drive, Dynamics, HumanLike, Kart, PurePursuit};
-pub use task::{Demonstrator, KartState, KartTask};
 pub use track::{ControlPoint, Track, TrackError};

@@ -83,7 +83,8 @@ pub struct Track {
     length: f64,
 }
 
-/// The tracks shipped in the crate's `tracks/` folder, by name.
+/// The built-in tracks, by name: the repository's `tracks/` folder, compiled in (through the
+/// crate's `tracks` link to it, which `cargo package` follows).
 pub const BUILT_IN_TRACKS: [(&str, &str); 3] = [
     ("oval", include_str!("../tracks/oval.txt")),
     ("kidney", include_str!("../tracks/kidney.txt")),

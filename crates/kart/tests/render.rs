@@ -171,7 +171,7 @@ fn each_cell_is_the_rounded_mean_of_its_whole_block_and_the_rows_past_the_last_b
 fn the_kart_task_drives_laps_with_the_expert_and_scores_falls_per_lap() {
     use imitation::rollout::{run_episode, Controller, Labels};
     use imitation::{Env, EpisodeSpec, Split};
-    let task = kart::KartTask::new(oval(), 1).unwrap_or_else(|e| panic!("{e}"));
+    let task = kart::KartEnv::new(oval(), 1).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(task.feature_space().dim(), 1_425);
     let size = imitation::CheckSize {
         episodes: 1,

@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{check_rows, LearnerError};
 pub use crate::svm::Solver;
-use crate::svm::{train_binary, train_binary_dual, BinarySvm, SvmParams};
+use crate::svm::{train_binary, train_binary_dual, BinarySvm, OnlineBinary, SvmParams};
 use std::collections::HashMap;
 
 const NAME: &str = "multiclass SVM";
@@ -125,7 +125,8 @@ impl Default for Multiclass {
 }
 
 /// What a dual-solver fit keeps for the next fit on a grown aggregate: the distinct rows with
-/// their counts, and each binary problem's dual variables.
+/// their counts, and each binary problem's dual variables; or, updated online, each binary
+/// problem's model.
 #[derive(Clone, Debug, Default)]
 pub struct MulticlassWarm {
     rows_seen: usize,
@@ -133,6 +134,9 @@ pub struct MulticlassWarm {
     counts: Vec<f64>,
     index: HashMap<Vec<u32>, usize>,
     alphas: Vec<Vec<f64>>,
+    online: Vec<OnlineProblem>,
+    /// Every row the online updates have seen (the dual solver revisits some of them).
+    seen: Option<Dataset>,
 }
 
 /// Bit-exact key of a row and its label.
@@ -224,27 +228,7 @@ impl Multiclass {
         warm: &mut MulticlassWarm,
         seed: u64,
     ) -> Result<MulticlassModel, LearnerError> {
-        self.check()?;
-        let ActionSpace::Classes(classes) = data.action_space() else {
-            return Err(LearnerError::WrongActions {
-                learner: NAME,
-                expected: "class",
-                found: data.action_space(),
-            });
-        };
-        check_rows(NAME, data, 0)?;
-        if let Some((row, _)) = data
-            .labels()
-            .iter()
-            .enumerate()
-            .find(|(_, a)| !a.fits(data.action_space()))
-        {
-            return Err(LearnerError::BadLabel {
-                learner: NAME,
-                row,
-                expected: "a class below the number of classes",
-            });
-        }
+        let classes = self.classes_of(data)?;
         let dim = data.feature_space().dim();
         if warm.rows_seen > data.len()
             || warm
@@ -334,6 +318,38 @@ impl Multiclass {
         if matches!(self.solver, Solver::Dual { .. }) {
             warm.alphas = alphas;
         }
+        Ok(self.assemble(classes, dim, &models))
+    }
+
+    /// Checks the settings and that `data` has class actions within range and usable rows;
+    /// returns the number of classes.
+    fn classes_of(&self, data: &Dataset) -> Result<u32, LearnerError> {
+        self.check()?;
+        let ActionSpace::Classes(classes) = data.action_space() else {
+            return Err(LearnerError::WrongActions {
+                learner: NAME,
+                expected: "class",
+                found: data.action_space(),
+            });
+        };
+        check_rows(NAME, data, 0)?;
+        if let Some((row, _)) = data
+            .labels()
+            .iter()
+            .enumerate()
+            .find(|(_, a)| !a.fits(data.action_space()))
+        {
+            return Err(LearnerError::BadLabel {
+                learner: NAME,
+                row,
+                expected: "a class below the number of classes",
+            });
+        }
+        Ok(classes)
+    }
+
+    /// The multiclass model of the binary ones, weights stored feature-major.
+    fn assemble(&self, classes: u32, dim: usize, models: &[BinarySvm]) -> MulticlassModel {
         let m = models.len();
         let mut weights = vec![0.0; dim * m];
         for (k, model) in models.iter().enumerate() {
@@ -341,14 +357,121 @@ impl Multiclass {
                 weights[j * m + k] = w;
             }
         }
-        Ok(MulticlassModel {
+        MulticlassModel {
             reduction: self.reduction,
             classes,
             dim,
             weights,
             bias: models.iter().map(|s| s.bias).collect(),
-        })
+        }
     }
+
+    /// Updates each binary model with `batch` alone, from what `warm` kept of the updates
+    /// before: by SGD from its last weights and step count, or by the dual solver with
+    /// [`OnlineBinary::update_dual`], over the batch's rows of its problem (each row counted once, not
+    /// merged with equal rows seen before). A problem that has seen rows of one side only
+    /// answers that side, as a refit does.
+    pub fn update_online(
+        &self,
+        batch: &Dataset,
+        warm: &mut MulticlassWarm,
+        seed: u64,
+    ) -> Result<MulticlassModel, LearnerError> {
+        let classes = self.classes_of(batch)?;
+        let dim = batch.feature_space().dim();
+        let labels: Vec<u32> = batch
+            .labels()
+            .iter()
+            .map(|a| a.as_class().expect("checked"))
+            .collect();
+        let problems = problems(self.reduction, classes, &labels);
+        let same_rows = warm.seen.as_ref().is_none_or(|d| {
+            d.feature_space() == batch.feature_space() && d.action_space() == batch.action_space()
+        });
+        if !same_rows
+            || warm.online.len() != problems.len()
+            || warm
+                .online
+                .iter()
+                .any(|p| p.binary.model().weights.len() != dim)
+        {
+            warm.seen = None;
+            warm.online = vec![
+                OnlineProblem {
+                    binary: OnlineBinary::new(dim),
+                    positives: 0,
+                    negatives: 0,
+                };
+                problems.len()
+            ];
+        }
+        // The dual solver revisits old rows: it keeps them.
+        let offset = warm.seen.as_ref().map_or(0, Dataset::len);
+        if matches!(self.solver, Solver::Dual { .. }) {
+            warm.seen
+                .get_or_insert_with(|| Dataset::new(batch.feature_space(), batch.action_space()))
+                .append(batch);
+        }
+        let seen = warm.seen.as_ref();
+        let replay = self.params.online_replay as usize;
+        let models: Vec<BinarySvm> = problems
+            .par_iter()
+            .zip(warm.online.par_iter_mut())
+            .enumerate()
+            .map(|(m, ((rows, targets), state))| {
+                let positives = targets.iter().filter(|&&t| t > 0.0).count();
+                state.positives += positives as u64;
+                state.negatives += (rows.len() - positives) as u64;
+                if !rows.is_empty() {
+                    let s = seed::derive(seed, &[m as u64]);
+                    match self.solver {
+                        Solver::Sgd => {
+                            // The problem's rows together: SGD visits them in random order.
+                            let block = batch.select(rows.iter().copied());
+                            let local: Vec<usize> = (0..rows.len()).collect();
+                            state
+                                .binary
+                                .update_sgd(&block, &local, targets, 1.0, &self.params, s);
+                        }
+                        Solver::Dual { max_passes, eps } => {
+                            let kept: Vec<usize> = rows.iter().map(|&r| offset + r).collect();
+                            state.binary.update_dual(
+                                seen.expect("kept for the dual solver"),
+                                &kept,
+                                targets,
+                                &vec![1.0; rows.len()],
+                                replay * rows.len(),
+                                self.params.lambda,
+                                max_passes,
+                                eps,
+                                s,
+                            );
+                        }
+                    }
+                }
+                let one_side = |bias| BinarySvm {
+                    weights: vec![0.0; dim],
+                    bias,
+                    steps: 0,
+                };
+                match (state.positives, state.negatives) {
+                    (0, 0) => one_side(0.0),
+                    (0, _) => one_side(-ABSENT_CLASS_BIAS),
+                    (_, 0) => one_side(ABSENT_CLASS_BIAS),
+                    _ => state.binary.model().clone(),
+                }
+            })
+            .collect();
+        Ok(self.assemble(classes, dim, &models))
+    }
+}
+
+/// One binary problem's online state: its model and how many rows of each side it has seen.
+#[derive(Clone, Debug)]
+struct OnlineProblem {
+    binary: OnlineBinary,
+    positives: u64,
+    negatives: u64,
 }
 
 impl Multiclass {
@@ -432,5 +555,14 @@ impl Learner for Multiclass {
         seed: u64,
     ) -> Result<MulticlassModel, LearnError> {
         Ok(self.fit_hinted(data, hint, seed)?)
+    }
+
+    fn update(
+        &self,
+        batch: &Dataset,
+        warm: &mut MulticlassWarm,
+        seed: u64,
+    ) -> Result<MulticlassModel, LearnError> {
+        Ok(self.update_online(batch, warm, seed)?)
     }
 }

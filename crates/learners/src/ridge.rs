@@ -122,7 +122,7 @@ impl RidgeStats {
                 faer::linalg::matmul::matmul(below.as_mut(), Accum::Add, lower, rhs, 1.0, Par::Seq);
             });
         }
-        self.rows = n;
+        self.rows += n - from;
     }
 
     /// Solves `(S/n + (lambda/2) I) w = c/n` with `S`, `c` the centred statistics.
@@ -183,6 +183,35 @@ impl Ridge {
         data: &Dataset,
         stats: &mut RidgeStats,
     ) -> Result<RidgeModel, LearnerError> {
+        let other_width = matches!(data.feature_space(),
+            FeatureSpace::Dense { dim } if stats.rows > 0 && stats.dim != dim);
+        if stats.rows > data.len() || other_width {
+            // Not the same growing dataset: start over.
+            *stats = RidgeStats::default();
+        }
+        let from = stats.rows;
+        self.add_and_solve(data, from, stats)
+    }
+
+    /// Adds all of `batch` to `stats` and solves: the same model as [`Ridge::fit_incremental`]
+    /// on the aggregate `batch` was appended to, bit for bit (the statistics are exact sums,
+    /// taken in the same order), so ridge regression's online update is its refit.
+    pub fn update_online(
+        &self,
+        batch: &Dataset,
+        stats: &mut RidgeStats,
+    ) -> Result<RidgeModel, LearnerError> {
+        self.add_and_solve(batch, 0, stats)
+    }
+
+    /// Adds rows `from..` of `data` to `stats` (afresh if they were of another width) and
+    /// solves.
+    fn add_and_solve(
+        &self,
+        data: &Dataset,
+        from: usize,
+        stats: &mut RidgeStats,
+    ) -> Result<RidgeModel, LearnerError> {
         self.check()?;
         let FeatureSpace::Dense { dim } = data.feature_space() else {
             return Err(LearnerError::WrongFeatures {
@@ -198,14 +227,13 @@ impl Ridge {
                 found: data.action_space(),
             });
         }
-        if stats.rows > data.len() || (stats.rows > 0 && stats.dim != dim) {
-            // Not the same growing dataset: start over.
+        if stats.rows > 0 && stats.dim != dim {
+            // Not the same features: start over.
             *stats = RidgeStats::default();
         }
         if stats.rows == 0 {
             *stats = RidgeStats::new(dim);
         }
-        let from = stats.rows;
         check_rows(NAME, data, from)?;
         if let Some((row, label)) = data.labels()[from..]
             .iter()
@@ -245,5 +273,14 @@ impl Learner for Ridge {
         _seed: u64,
     ) -> Result<RidgeModel, LearnError> {
         Ok(self.fit_incremental(data, warm)?)
+    }
+
+    fn update(
+        &self,
+        batch: &Dataset,
+        warm: &mut RidgeStats,
+        _seed: u64,
+    ) -> Result<RidgeModel, LearnError> {
+        Ok(self.update_online(batch, warm)?)
     }
 }

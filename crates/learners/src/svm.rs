@@ -30,6 +30,14 @@ pub struct SvmParams {
     pub patience: u32,
     /// Start each fit on a growing aggregate from the previous fit's weights.
     pub warm_start: bool,
+    /// Old rows the dual solver's online update revisits per new row ([`OnlineBinary::update_dual`];
+    /// 0: the old rows' dual variables stay as they were).
+    #[serde(default = "default_online_replay")]
+    pub online_replay: u32,
+}
+
+fn default_online_replay() -> u32 {
+    SvmParams::default().online_replay
 }
 
 impl Default for SvmParams {
@@ -40,6 +48,7 @@ impl Default for SvmParams {
             tol: 1e-2,
             patience: 5,
             warm_start: false,
+            online_replay: 2,
         }
     }
 }
@@ -60,7 +69,7 @@ impl SvmParams {
 }
 
 /// One binary linear classifier: `sign(w.x + b)`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct BinarySvm {
     /// A weight per feature.
     pub weights: Vec<f64>,
@@ -282,12 +291,16 @@ impl Default for LinearSvm {
 }
 
 /// What a [`LinearSvm`] keeps between fits on a growing aggregate: the last model (SGD warm
-/// starts) and each output's dual variables (the dual solver).
+/// starts) and each output's dual variables (the dual solver); or, updated online, each
+/// output's model and the rows' summed weights.
 #[derive(Clone, Debug, Default)]
 pub struct LinearSvmWarm {
     /// The last model (SGD's warm start).
     pub model: Option<LinearSvmModel>,
     alphas: Vec<Vec<f64>>,
+    online: Vec<OnlineBinary>,
+    /// Every row the online updates have seen (the dual solver revisits some of them).
+    seen: Option<Dataset>,
 }
 
 impl LinearSvm {
@@ -395,6 +408,74 @@ impl LinearSvm {
     }
 }
 
+impl LinearSvm {
+    /// Updates each output with `batch` alone, from what `warm` kept of the updates before:
+    /// by SGD, continuing from the last weights and step count over the new rows; by the dual
+    /// solver, with [`OnlineBinary::update_dual`].
+    pub fn update_online(
+        &self,
+        batch: &Dataset,
+        warm: &mut LinearSvmWarm,
+        seed: u64,
+    ) -> Result<LinearSvmModel, LearnerError> {
+        self.check()?;
+        let n = usize::from(self.buttons_of(batch)?);
+        let rows: Vec<usize> = (0..batch.len()).collect();
+        // The dual solver revisits old rows: it keeps them, the batch's after the earlier ones.
+        let mut kept_rows = rows.clone();
+        if let Solver::Dual { .. } = self.solver {
+            let seen = warm
+                .seen
+                .get_or_insert_with(|| Dataset::new(batch.feature_space(), batch.action_space()));
+            if seen.feature_space() != batch.feature_space()
+                || seen.action_space() != batch.action_space()
+            {
+                *seen = Dataset::new(batch.feature_space(), batch.action_space());
+                warm.online.clear();
+            }
+            kept_rows.iter_mut().for_each(|r| *r += seen.len());
+            seen.append(batch);
+        }
+        warm.online.resize(n, OnlineBinary::default());
+        let seen = warm.seen.as_ref();
+        let outputs = warm
+            .online
+            .par_iter_mut()
+            .enumerate()
+            .map(|(k, state)| {
+                let targets = button_targets(batch, k);
+                let pressed = self.positive_weights.get(k).copied().unwrap_or(1.0);
+                let seed = seed::derive(seed, &[k as u64]);
+                match self.solver {
+                    Solver::Sgd => state
+                        .update_sgd(batch, &rows, &targets, pressed, &self.params, seed)
+                        .clone(),
+                    Solver::Dual { max_passes, eps } => {
+                        let weights: Vec<f64> = targets
+                            .iter()
+                            .map(|&t| if t > 0.0 { pressed } else { 1.0 })
+                            .collect();
+                        state
+                            .update_dual(
+                                seen.expect("kept for the dual solver"),
+                                &kept_rows,
+                                &targets,
+                                &weights,
+                                self.params.online_replay as usize * batch.len(),
+                                self.params.lambda,
+                                max_passes,
+                                eps,
+                                seed,
+                            )
+                            .clone()
+                    }
+                }
+            })
+            .collect();
+        Ok(LinearSvmModel { outputs })
+    }
+}
+
 impl Learner for LinearSvm {
     type Model = LinearSvmModel;
     type Warm = LinearSvmWarm;
@@ -415,6 +496,15 @@ impl Learner for LinearSvm {
                 self.fit_dual(data, &mut warm.alphas, max_passes, eps, seed)?
             }
         })
+    }
+
+    fn update(
+        &self,
+        batch: &Dataset,
+        warm: &mut Self::Warm,
+        seed: u64,
+    ) -> Result<LinearSvmModel, LearnError> {
+        Ok(self.update_online(batch, warm, seed)?)
     }
 }
 
@@ -440,15 +530,6 @@ pub fn train_binary_dual(
     let dim = data.feature_space().dim();
     let total: f64 = weights.iter().sum();
     let upper: Vec<f64> = weights.iter().map(|w| w / (lambda * total)).collect();
-    // Diagonal of the dual Hessian: |x|^2 plus 1 for the bias feature.
-    let diag: Vec<f64> = rows
-        .iter()
-        .map(|&r| {
-            let mut q = 1.0;
-            data.row(r).for_each(|_, v| q += v * v);
-            q
-        })
-        .collect();
     let n = rows.len();
     alpha.resize(n, 0.0);
     let mut w = vec![0.0f64; dim];
@@ -461,6 +542,163 @@ pub fn train_binary_dual(
             bias += step;
         }
     }
+    let steps = dual_descent(
+        data, rows, targets, &upper, max_passes, eps, seed, alpha, &mut w, &mut bias,
+    );
+    BinarySvm {
+        weights: w,
+        bias,
+        steps,
+    }
+}
+
+/// One binary SVM's online state: the model so far, the summed weights of the rows it has
+/// seen, and, for the dual solver, which rows of the kept data are its, with their targets,
+/// weights and dual variables (to be revisited).
+#[derive(Clone, Debug, Default)]
+pub struct OnlineBinary {
+    svm: BinarySvm,
+    total: f64,
+    rows: Vec<usize>,
+    targets: Vec<f64>,
+    weights: Vec<f64>,
+    alphas: Vec<f64>,
+}
+
+impl OnlineBinary {
+    /// The state before any update, for `dim` features.
+    pub fn new(dim: usize) -> OnlineBinary {
+        OnlineBinary {
+            svm: BinarySvm::zeros(dim),
+            ..OnlineBinary::default()
+        }
+    }
+
+    /// The model so far.
+    pub fn model(&self) -> &BinarySvm {
+        &self.svm
+    }
+
+    /// Starts over if the model so far is not of `dim` features.
+    fn fit_width(&mut self, dim: usize) {
+        if self.svm.weights.len() != dim {
+            *self = OnlineBinary::new(dim);
+        }
+    }
+
+    /// Updates by SGD over `rows` of `data` alone (with their `targets`, pressed rows counted
+    /// `positive_weight` times), continuing from the last weights and step count.
+    pub fn update_sgd(
+        &mut self,
+        data: &Dataset,
+        rows: &[usize],
+        targets: &[f64],
+        positive_weight: f64,
+        params: &SvmParams,
+        seed: u64,
+    ) -> &BinarySvm {
+        self.fit_width(data.feature_space().dim());
+        let start = std::mem::take(&mut self.svm);
+        self.svm = train_binary_weighted(data, rows, targets, positive_weight, params, start, seed);
+        &self.svm
+    }
+
+    /// Updates by the dual solver with `new_rows` of `data` (the data kept so far, in which the
+    /// rows of the earlier updates still stand where they were), with their `new_targets` and
+    /// `new_weights`. The rows seen before keep their dual variables, rescaled by `old total /
+    /// new total` so that they stay within their bounds (which rescales the weights they make);
+    /// the new rows' variables start at 0; the solver then visits the new rows and `replay` old
+    /// rows drawn afresh (whose variables move too). The features read are the new and the
+    /// replayed rows' only, so the cost follows the new data; with `replay` 0 the old variables
+    /// stay as they were.
+    #[allow(clippy::too_many_arguments)]
+    pub fn update_dual(
+        &mut self,
+        data: &Dataset,
+        new_rows: &[usize],
+        new_targets: &[f64],
+        new_weights: &[f64],
+        replay: usize,
+        lambda: f64,
+        max_passes: u32,
+        eps: f64,
+        seed: u64,
+    ) -> &BinarySvm {
+        self.fit_width(data.feature_space().dim());
+        let new_from = self.rows.len();
+        self.rows.extend_from_slice(new_rows);
+        self.targets.extend_from_slice(new_targets);
+        self.weights.extend_from_slice(new_weights);
+        let total = self.total + new_weights.iter().sum::<f64>();
+        if total > 0.0 {
+            let ratio = self.total / total;
+            self.svm.weights.iter_mut().for_each(|w| *w *= ratio);
+            self.svm.bias *= ratio;
+            self.alphas.iter_mut().for_each(|a| *a *= ratio);
+        }
+        self.alphas.resize(self.rows.len(), 0.0);
+        let mut rng = seed::rng(seed, &[seed::salt::REPLAY]);
+        let mut visited: Vec<usize> = if replay >= new_from {
+            (0..new_from).collect()
+        } else {
+            rand::seq::index::sample(&mut rng, new_from, replay).into_vec()
+        };
+        visited.sort_unstable();
+        visited.extend(new_from..self.rows.len());
+        let data_rows: Vec<usize> = visited.iter().map(|&p| self.rows[p]).collect();
+        let targets: Vec<f64> = visited.iter().map(|&p| self.targets[p]).collect();
+        let upper: Vec<f64> = visited
+            .iter()
+            .map(|&p| self.weights[p] / (lambda * total))
+            .collect();
+        let mut alpha: Vec<f64> = visited.iter().map(|&p| self.alphas[p]).collect();
+        let steps = dual_descent(
+            data,
+            &data_rows,
+            &targets,
+            &upper,
+            max_passes,
+            eps,
+            seed,
+            &mut alpha,
+            &mut self.svm.weights,
+            &mut self.svm.bias,
+        );
+        for (&p, a) in visited.iter().zip(alpha) {
+            self.alphas[p] = a;
+        }
+        self.svm.steps += steps;
+        self.total = total;
+        &self.svm
+    }
+}
+
+/// Dual coordinate descent over `rows`, whose dual variables `alpha` (within `[0, upper]`)
+/// already make up their share of `w` and `bias` (with whatever else `w` holds); returns the
+/// coordinate steps taken.
+#[allow(clippy::too_many_arguments)]
+fn dual_descent(
+    data: &Dataset,
+    rows: &[usize],
+    targets: &[f64],
+    upper: &[f64],
+    max_passes: u32,
+    eps: f64,
+    seed: u64,
+    alpha: &mut [f64],
+    w: &mut [f64],
+    bias: &mut f64,
+) -> u64 {
+    // Diagonal of the dual Hessian: |x|^2 plus 1 for the bias feature.
+    let diag: Vec<f64> = rows
+        .iter()
+        .map(|&r| {
+            let mut q = 1.0;
+            data.row(r).for_each(|_, v| q += v * v);
+            q
+        })
+        .collect();
+    let n = rows.len();
     let mut index: Vec<usize> = (0..n).collect();
     let mut rng = seed::rng(seed, &[]);
     let mut steps = 0u64;
@@ -478,7 +716,7 @@ pub fn train_binary_dual(
             let k = index[s];
             let x = data.row(rows[k]);
             let y = targets[k];
-            let g = y * (x.dot(&w) + bias) - 1.0;
+            let g = y * (x.dot(w) + *bias) - 1.0;
             steps += 1;
             let pg = if alpha[k] == 0.0 {
                 if g > pg_max_old {
@@ -504,7 +742,7 @@ pub fn train_binary_dual(
                 alpha[k] = (old - g / diag[k]).clamp(0.0, upper[k]);
                 let step = (alpha[k] - old) * y;
                 x.for_each(|j, v| w[j] += step * v);
-                bias += step;
+                *bias += step;
             }
             s += 1;
         }
@@ -523,9 +761,5 @@ pub fn train_binary_dual(
             pg_min
         };
     }
-    BinarySvm {
-        weights: w,
-        bias,
-        steps,
-    }
+    steps
 }

@@ -671,3 +671,146 @@ fn ridge_weights_are_bit_identical_at_1_2_and_3_threads() {
         );
     }
 }
+
+#[test]
+fn ridge_updated_online_is_its_incremental_refit_bit_for_bit() {
+    let (all, _, _) = synthetic::regression(4_000, 200, 0.5, 31);
+    let (mut refit, mut online) = (RidgeStats::default(), RidgeStats::default());
+    let mut growing = Dataset::new(all.feature_space(), all.action_space());
+    for range in [0..900, 900..2_500, 2_500..4_000] {
+        let batch = all.select(range);
+        growing.append(&batch);
+        let a = Ridge::default()
+            .fit_incremental(&growing, &mut refit)
+            .unwrap();
+        let b = Ridge::default().update_online(&batch, &mut online).unwrap();
+        assert_eq!(a, b);
+    }
+}
+
+/// Updates `learner` online with `data` in `batches` equal parts; the last model.
+fn updated_online<L: Learner>(learner: &L, data: &Dataset, batches: usize) -> L::Model {
+    let mut warm = L::Warm::default();
+    let size = data.len().div_ceil(batches);
+    let mut last = None;
+    for start in (0..data.len()).step_by(size) {
+        let batch = data.select(start..(start + size).min(data.len()));
+        last = Some(learner.update(&batch, &mut warm, 3).unwrap());
+    }
+    last.unwrap()
+}
+
+#[test]
+fn svms_updated_online_come_near_the_refit_in_accuracy_and_objective() {
+    let data = synthetic::buttons(12_000, 800, 30, 3, 41);
+    let (fit, held) = (data.select(0..10_000), data.select(10_000..12_000));
+    let lambda = 1e-3;
+    for solver in [Solver::Sgd, DUAL] {
+        for replay in [0, 2] {
+            let learner = LinearSvm {
+                params: SvmParams {
+                    lambda,
+                    online_replay: replay,
+                    ..SvmParams::default()
+                },
+                solver,
+                ..LinearSvm::default()
+            };
+            let refit = learner.fit(&fit, &mut Default::default(), 3).unwrap();
+            let online = updated_online(&learner, &fit, 5);
+            let acc = |m: &learners::LinearSvmModel| {
+                synthetic::bit_accuracy(&held, 3, |x| m.predict_bits(x))
+            };
+            let (a, b) = (acc(&refit), acc(&online));
+            // Measured: SGD 0.894 against 0.944 (its step size has decayed by the later
+            // batches), the dual solver 0.896 without revisiting old rows and 0.933 with.
+            let within = if solver == DUAL && replay > 0 {
+                0.025
+            } else {
+                0.07
+            };
+            assert!(
+                b > a - within,
+                "{solver:?}, replay {replay}: online {b}, refit {a}"
+            );
+            if solver == DUAL {
+                for k in 0..3 {
+                    let (r, o) = (
+                        button_objective(&fit, &refit.outputs[k], k, lambda),
+                        button_objective(&fit, &online.outputs[k], k, lambda),
+                    );
+                    // Revisiting old rows brings the objective closer to the optimum (measured:
+                    // 27-36% above it without, 5% with).
+                    let slack = if replay == 0 { 0.5 } else { 0.1 };
+                    assert!(
+                        o <= r * (1.0 + slack),
+                        "replay {replay}, output {k}: {o} vs {r}"
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn multiclass_updated_online_comes_near_the_refit() {
+    let data = synthetic::classes(12_000, 100, 8, 0.3, 51);
+    let (fit, held) = (data.select(0..10_000), data.select(10_000..12_000));
+    for solver in [Solver::Sgd, DUAL] {
+        let learner = Multiclass {
+            solver,
+            ..Multiclass::default()
+        };
+        let refit = learner.fit(&fit, 3).unwrap();
+        let online = updated_online(&learner, &fit, 5);
+        let acc = |m: &MulticlassModel| synthetic::accuracy(&held, |x| Action::Class(m.predict(x)));
+        let (a, b) = (acc(&refit), acc(&online));
+        // Measured: SGD 0.856 against 0.917, the dual solver 0.896 against 0.916.
+        let within = if solver == DUAL { 0.025 } else { 0.08 };
+        assert!(b > a - within, "{solver:?}: online {b}, refit {a}");
+    }
+    // A class no batch has shown is never predicted over one that was shown.
+    let two: Dataset = {
+        let mut d = Dataset::new(
+            FeatureSpace::SparseBinary { dim: 4 },
+            ActionSpace::Classes(3),
+        );
+        d.push(FeatureRow::Sparse(&[0]), Action::Class(0), P);
+        d.push(FeatureRow::Sparse(&[1]), Action::Class(2), P);
+        d
+    };
+    let model = updated_online(&Multiclass::default(), &two, 2);
+    for x in [&[0u32][..], &[1], &[2, 3]] {
+        assert_ne!(model.predict(FeatureRow::Sparse(x)), 1);
+    }
+}
+
+#[test]
+fn online_updates_are_deterministic_whatever_the_thread_count() {
+    let buttons = synthetic::buttons(3_000, 500, 20, 4, 61);
+    let letters = synthetic::classes(3_000, 60, 6, 0.3, 62);
+    let update_all = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let svm = LinearSvm {
+                solver: DUAL,
+                ..LinearSvm::default()
+            };
+            let multiclass = Multiclass {
+                solver: DUAL,
+                ..Multiclass::default()
+            };
+            (
+                updated_online(&svm, &buttons, 3),
+                updated_online(&multiclass, &letters, 3),
+            )
+        })
+    };
+    let one = update_all(1);
+    for threads in [2, 3] {
+        assert!(one == update_all(threads), "1 vs {threads} threads");
+    }
+}

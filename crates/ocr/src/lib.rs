@@ -3,7 +3,7 @@
 //! right and sees the letter it predicted last.
 
 pub mod data;
-pub mod task;
+pub mod env;
 
 pub use data::{load, Letters, OcrDataError, Word};
-pub use task::{OcrState, OcrTask, TrueLabel};
+pub use env::{OcrEnv, OcrState, TrueLabel};

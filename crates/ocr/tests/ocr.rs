@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use imitation::{Action, Env, EpisodeSpec, Expert, Features, Progress, Split};
-use ocr::{data, OcrTask, TrueLabel};
+use ocr::{data, OcrEnv, TrueLabel};
 
 /// Taskar's letters, beside the checkout (never committed): `../shared/data/ocr/letter.data.gz`.
 fn data_path() -> PathBuf {
@@ -133,7 +133,7 @@ fn a_word_is_read_left_to_right_seeing_the_last_prediction() {
         + &line(3, 't', -1, 1, 3, 0, &[2])
         + &line(4, 'x', -1, 2, 1, 1, &[3]);
     let letters = Arc::new(parse(&text).unwrap());
-    let task = OcrTask::fold(Arc::clone(&letters), 1, true);
+    let task = OcrEnv::fold(Arc::clone(&letters), 1, true);
     assert_eq!(task.split_size(Split::Train), Some(1));
     assert_eq!(task.split_size(Split::Test), Some(1));
     assert_eq!(task.feature_space().dim(), 154);
@@ -161,14 +161,14 @@ fn a_word_is_read_left_to_right_seeing_the_last_prediction() {
     task.observe(&state, &mut features);
     assert_eq!(
         features,
-        Features::Sparse(vec![1, OcrTask::previous_feature(4)]),
+        Features::Sparse(vec![1, OcrEnv::previous_feature(4)]),
         "sees its own `e`"
     );
     task.step(&mut state, Action::Class(0));
     assert_eq!(task.step(&mut state, Action::Class(19)), Progress::Done);
     let m = task.metric(&state);
     assert_eq!((m.value, m.weight), (2.0 / 3.0, 3.0));
-    let flat = OcrTask::fold(letters, 1, false);
+    let flat = OcrEnv::fold(letters, 1, false);
     assert_eq!(
         flat.feature_space().dim(),
         128,
@@ -180,7 +180,7 @@ fn a_word_is_read_left_to_right_seeing_the_last_prediction() {
 fn the_ocr_task_and_its_labels_pass_check_env() {
     let letters = Arc::new(ocr::load(&data_path()).unwrap());
     for structured in [false, true] {
-        let task = OcrTask::fold(Arc::clone(&letters), 0, structured);
+        let task = OcrEnv::fold(Arc::clone(&letters), 0, structured);
         imitation::check_env(&task, &TrueLabel, imitation::CheckSize::default())
             .unwrap_or_else(|e| panic!("{e}"));
     }

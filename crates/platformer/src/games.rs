@@ -1,7 +1,8 @@
-//! Either Mario game behind one env: the lab's platformer ([`crate::task`]) or the Mario AI
+//! Either Mario game behind one env: the lab's platformer ([`crate::env`]) or the Mario AI
 //! Framework's game ([`crate::framework`]), both with the paper's 27,152 features, 4 buttons
-//! at 5 Hz, the planner as expert and the distance as metric; what the lab's `mario` task and
-//! the Python environments play.
+//! held for a decision (5 a second on ours; 7 ticks of 30 ms, 4.76 a second, on the
+//! framework's), the planner as expert and the distance as metric; what the lab's `mario` task
+//! and the Python environments play.
 
 use imitation::{
     Action, ActionSpace, Env, EpisodeMetric, EpisodeSpec, Expert, FeatureSpace, Features, Progress,
@@ -9,14 +10,14 @@ use imitation::{
 };
 
 use crate::draw::Image;
+use crate::env::{MarioState, PlatformerEnv};
 use crate::framework::{FrameworkEnv, FrameworkState};
 use crate::planner::Planner;
-use crate::task::{MarioState, MarioTask};
 
 /// One of the two games.
 pub enum MarioEnv {
     /// The lab's platformer.
-    Ours(MarioTask),
+    Ours(PlatformerEnv),
     /// The framework's game.
     Framework(FrameworkEnv),
 }
@@ -85,6 +86,10 @@ impl Env for MarioEnv {
 
     fn higher_is_better(&self) -> bool {
         either!(self, e => e.higher_is_better())
+    }
+
+    fn decisions_per_second(&self) -> Option<f64> {
+        either!(self, e => e.decisions_per_second())
     }
 
     fn split_size(&self, split: Split) -> Option<usize> {

@@ -10,6 +10,7 @@
 
 pub mod comp2009;
 pub mod draw;
+pub mod env;
 pub mod features;
 pub mod framework;
 pub mod game;
@@ -20,7 +21,6 @@ pub mod level_file;
 pub mod marioai;
 pub mod physics;
 pub mod planner;
-pub mod task;
 pub mod tile;
 
 pub use game::{Entity, EntityKind, GameState, Outcome, Power, Stage};

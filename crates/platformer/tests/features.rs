@@ -4,9 +4,9 @@
 use std::sync::Arc;
 
 use imitation::{Action, Env, EpisodeSpec, Features, Split};
+use platformer::env::PlatformerEnv;
 use platformer::features::{self, CellFeature, History, ACTIONS_OFFSET, DIM, GRID, STATE_OFFSET};
 use platformer::game::{Entity, EntityKind, Stage};
-use platformer::task::MarioTask;
 use platformer::{Buttons, Level, Tile, TILE};
 
 fn flat() -> Stage {
@@ -94,7 +94,7 @@ fn cells_actions_and_state_land_where_documented() {
 #[test]
 fn frames_age_through_the_history() {
     let stage = Arc::new(flat());
-    let task = MarioTask::fixed(stage.level.clone()).unwrap();
+    let task = PlatformerEnv::fixed(stage.level.clone()).unwrap();
     let spec = EpisodeSpec {
         split: Split::Test,
         iteration: 0,
@@ -181,7 +181,7 @@ fn an_enemy_reads_by_its_offset_from_the_player_wherever_the_player_stands_in_it
 #[test]
 fn the_mario_task_and_its_planner_pass_check_env() {
     // Generated stages at the paper's difficulty, one of each split, the planner playing.
-    let task = MarioTask::generated(1);
+    let task = PlatformerEnv::generated(1);
     let size = imitation::CheckSize {
         episodes: 1,
         max_steps: 10_000,

@@ -1,4 +1,4 @@
-//! The framework's game as an imitation-learning environment, as [`crate::task`] makes ours
+//! The framework's game as an imitation-learning environment, as [`crate::env`] makes ours
 //! one: an episode plays one level (generated from the episode's seed, one fixed level, or one
 //! of a split of level files) from its start in the power asked; the observation is the
 //! 27,152 features of [`super::observe`]; an action is the 4 buttons held for a decision of
@@ -13,12 +13,12 @@ use imitation::{
 };
 
 use super::{observe, EnemyType, Map, Play, SpriteKind, Status, TICKS_PER_SECOND};
+use crate::env::split_pick;
 use crate::features::{self, History};
 use crate::game::STUCK_SECONDS;
 use crate::generator::StageGenerator;
 use crate::physics::Buttons;
 use crate::planner::Planner;
-use crate::task::split_pick;
 
 /// Game seconds on the timer when the env is not told otherwise: the paper's 60.
 pub const DEFAULT_SECONDS: i32 = 60;
@@ -35,7 +35,7 @@ pub enum Maps {
     },
     /// The same level every episode.
     Fixed(Arc<Map>),
-    /// Level files, split as [`crate::task::Stages::Files`] splits them.
+    /// Level files, split as [`crate::env::Stages::Files`] splits them.
     Files {
         /// Drawn by training episodes' seeds.
         train: Vec<Arc<Map>>,
@@ -170,6 +170,11 @@ impl Env for FrameworkEnv {
 
     fn higher_is_better(&self) -> bool {
         true
+    }
+
+    fn decisions_per_second(&self) -> Option<f64> {
+        // Ticks of 30 ms, 7 a decision: 210 ms, 4.76 Hz (the nearest to the paper's 5 Hz).
+        Some(1000.0 / f64::from(super::TICK_MS * super::TICKS_PER_DECISION as i32))
     }
 
     fn split_size(&self, split: Split) -> Option<usize> {

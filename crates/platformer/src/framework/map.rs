@@ -618,3 +618,9 @@ pub fn framework_text(level: &Level) -> String {
     }
     text
 }
+
+/// Java's `(int)` of a float: towards zero, saturating.
+#[inline]
+pub(crate) fn int(v: f32) -> i32 {
+    v as i32
+}

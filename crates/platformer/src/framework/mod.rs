@@ -10,6 +10,7 @@
 pub mod draw;
 mod env;
 mod map;
+mod moves;
 pub mod observe;
 mod play;
 mod replay;
@@ -24,5 +25,5 @@ pub use play::{keys, Play, RUN_SPEED, TICKS_PER_DECISION, TICKS_PER_SECOND};
 pub use replay::{
     parse_inputs, parse_trace, replay, trace_csv, TraceRow, MAX_INPUT_TICKS, TRACE_HEADER,
 };
-pub use sprites::{Mario, Sprite, SpriteKind};
-pub use world::{Keys, Status, World, MAX_SPRITES, SCREEN_PX, TICK_MS};
+pub use sprites::{Keys, Mario, Sprite, SpriteKind};
+pub use world::{Status, World, MAX_SPRITES, SCREEN_PX, TICK_MS};

@@ -3,8 +3,8 @@
 //! shells' and fireballs' checks, then the sprites added during the tick put first in the list.
 //! And what sprites do to the level: bumps, broken bricks, taken coins.
 
-use super::map::{feature, features, EnemyType, Map, ScanEvent, MAX_CHANGEABLE, TILE_PX};
-use super::sprites::{Mario, Sprite, SpriteKind};
+use super::map::{feature, features, int, EnemyType, Map, ScanEvent, MAX_CHANGEABLE, TILE_PX};
+use super::sprites::{Keys, Mario, Sprite, SpriteKind};
 
 /// The framework's screen, in pixels (`MarioGame.width`, `height`): the camera's view.
 pub const SCREEN_PX: i32 = 256;
@@ -16,21 +16,6 @@ pub const TICK_MS: i32 = 30;
 pub const MAX_SPRITES: usize = 40;
 /// Shells and fireballs whose hits are checked at the end of a tick.
 const MAX_CHECKS: usize = 16;
-
-/// The buttons of one tick (the framework's five; the lab's players leave `down` up).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
-pub struct Keys {
-    /// Move left.
-    pub left: bool,
-    /// Move right.
-    pub right: bool,
-    /// Duck (a big player).
-    pub down: bool,
-    /// Run; a fire player shoots when it is pressed.
-    pub speed: bool,
-    /// Jump (held for a higher jump).
-    pub jump: bool,
-}
 
 /// How the game stands (`GameStatus`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -101,12 +86,6 @@ pub struct World {
     /// Whether a sprite was ever dropped because the list was full (a game that no longer
     /// matches the framework's).
     pub overflowed: bool,
-}
-
-/// Java's `(int)` of a float: towards zero, saturating.
-#[inline]
-pub(crate) fn int(v: f32) -> i32 {
-    v as i32
 }
 
 impl World {

@@ -14,7 +14,7 @@ use crate::sim::{decision_limit, Dynamics, HumanLike, Kart, PurePursuit, MAX_HUM
 use crate::track::Track;
 
 /// Laps on one track; every episode starts at the start line.
-pub struct KartTask {
+pub struct KartEnv {
     /// The track.
     pub track: Track,
     /// The kart's dynamics.
@@ -53,11 +53,11 @@ impl KartState {
     }
 }
 
-impl KartTask {
+impl KartEnv {
     /// A task of `laps` laps on `track`, with a renderer for its features.
-    pub fn new(track: Track, laps: u32) -> Result<KartTask, RenderError> {
+    pub fn new(track: Track, laps: u32) -> Result<KartEnv, RenderError> {
         let renderer = Mutex::new(Renderer::new(&track)?);
-        Ok(KartTask {
+        Ok(KartEnv {
             track,
             dynamics: Dynamics::default(),
             laps: laps.max(1),
@@ -79,7 +79,7 @@ impl KartTask {
     }
 }
 
-impl Env for KartTask {
+impl Env for KartEnv {
     type State = KartState;
 
     fn feature_space(&self) -> FeatureSpace {
@@ -96,6 +96,10 @@ impl Env for KartTask {
 
     fn higher_is_better(&self) -> bool {
         false
+    }
+
+    fn decisions_per_second(&self) -> Option<f64> {
+        Some(crate::sim::CONTROL_HZ)
     }
 
     fn reset(&self, episode: &EpisodeSpec) -> KartState {
@@ -156,14 +160,14 @@ impl Env for KartTask {
     }
 }
 
-impl Expert<KartTask> for PurePursuit {
-    fn act(&self, env: &KartTask, state: &KartState, _: &mut imitation::seed::Rng) -> Action {
+impl Expert<KartEnv> for PurePursuit {
+    fn act(&self, env: &KartEnv, state: &KartState, _: &mut imitation::seed::Rng) -> Action {
         Action::Continuous(self.steer(&env.track, &env.dynamics, &state.kart) as f32)
     }
 }
 
-impl Expert<KartTask> for HumanLike {
-    fn act(&self, env: &KartTask, state: &KartState, rng: &mut imitation::seed::Rng) -> Action {
+impl Expert<KartEnv> for HumanLike {
+    fn act(&self, env: &KartEnv, state: &KartState, rng: &mut imitation::seed::Rng) -> Action {
         let gauss = imitation::seed::normal(rng);
         let seen = state.seen(self.delay);
         Action::Continuous(self.steer(&env.track, &env.dynamics, seen, gauss) as f32)
@@ -180,8 +184,8 @@ pub enum Demonstrator {
     Human(HumanLike),
 }
 
-impl Expert<KartTask> for Demonstrator {
-    fn act(&self, env: &KartTask, state: &KartState, rng: &mut imitation::seed::Rng) -> Action {
+impl Expert<KartEnv> for Demonstrator {
+    fn act(&self, env: &KartEnv, state: &KartState, rng: &mut imitation::seed::Rng) -> Action {
         match self {
             Demonstrator::Pursuit(pursuit) => pursuit.act(env, state, rng),
             Demonstrator::Human(human) => human.act(env, state, rng),

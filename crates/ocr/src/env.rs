@@ -13,7 +13,7 @@ use crate::data::{Letters, LETTERS, PIXELS};
 
 /// Which words play which part in one fold of the protocol.
 #[derive(Clone, Debug)]
-pub struct OcrTask {
+pub struct OcrEnv {
     data: Arc<Letters>,
     train: Vec<usize>,
     validation: Vec<usize>,
@@ -31,13 +31,13 @@ pub struct OcrState {
     correct: u32,
 }
 
-impl OcrTask {
+impl OcrEnv {
     /// Fold `test_fold` is the test set; the other folds train. Validation (DAgger's choice of
     /// policy) reads every fourth training word again: the protocol has no other held-out data.
-    pub fn fold(data: Arc<Letters>, test_fold: u8, structured: bool) -> OcrTask {
+    pub fn fold(data: Arc<Letters>, test_fold: u8, structured: bool) -> OcrEnv {
         let (test, train): (Vec<usize>, Vec<usize>) =
             (0..data.words.len()).partition(|&w| data.words[w].fold == test_fold);
-        OcrTask {
+        OcrEnv {
             // Every fourth training word: enough to rank DAgger's policies, a quarter of the cost.
             validation: train.iter().copied().step_by(4).collect(),
             data,
@@ -70,7 +70,7 @@ impl OcrTask {
     }
 }
 
-impl Env for OcrTask {
+impl Env for OcrEnv {
     type State = OcrState;
 
     fn feature_space(&self) -> FeatureSpace {
@@ -149,8 +149,8 @@ impl Env for OcrTask {
 /// The expert of sequence labelling: the true letter.
 pub struct TrueLabel;
 
-impl Expert<OcrTask> for TrueLabel {
-    fn act(&self, env: &OcrTask, state: &OcrState, _: &mut imitation::seed::Rng) -> Action {
+impl Expert<OcrEnv> for TrueLabel {
+    fn act(&self, env: &OcrEnv, state: &OcrState, _: &mut imitation::seed::Rng) -> Action {
         Action::Class(u32::from(
             env.data.words[state.word].letters[state.position],
         ))

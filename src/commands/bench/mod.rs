@@ -1,5 +1,7 @@
 //! `dagger-lab bench`: speed benchmarks that print a table or JSON lines.
 
+mod planner;
+
 use std::time::Instant;
 
 use std::path::PathBuf;
@@ -29,6 +31,9 @@ pub enum BenchWhat {
     /// The framework's Mario (our port) on one thread, beside the Java game with `--java`:
     /// ticks a second replaying recorded games, and clone-plus-tick a second.
     Framework(FrameworkBenchArgs),
+    /// The planner's cost on one thread, ms a decision and a game second, on generated stages
+    /// and level files, beside the framework's A* in the Java game with `--java`.
+    Planner(planner::PlannerBenchArgs),
 }
 
 #[derive(Args, Debug)]
@@ -295,6 +300,22 @@ fn framework_bench(args: &FrameworkBenchArgs) -> Result<()> {
     Ok(())
 }
 
+/// Checks, before anything is played, what `--java` needs: a checkout of the framework and the
+/// lab's Java tool beside it (in `tools/marioai/`, found from the repository's root).
+fn check_java_side(framework: &std::path::Path, tool: &std::path::Path) -> Result<()> {
+    anyhow::ensure!(
+        framework.join("src/engine").is_dir(),
+        "{}/src/engine not found: --java takes a checkout of amidos2006/Mario-AI-Framework",
+        framework.display()
+    );
+    anyhow::ensure!(
+        tool.exists(),
+        "{} not found: run from the repository's root",
+        tool.display()
+    );
+    Ok(())
+}
+
 /// Builds the framework with `tools/marioai/BenchGame.java` and times it on `games`: ticks a
 /// pass, game ticks a second, clone-plus-tick a second.
 fn java_bench(
@@ -303,16 +324,7 @@ fn java_bench(
     games: &[(PathBuf, PathBuf)],
 ) -> Result<(usize, f64, f64)> {
     let bench = PathBuf::from("tools/marioai/BenchGame.java");
-    anyhow::ensure!(
-        framework.join("src/engine").is_dir(),
-        "{}/src/engine not found: --java takes a checkout of amidos2006/Mario-AI-Framework",
-        framework.display()
-    );
-    anyhow::ensure!(
-        bench.exists(),
-        "{} not found: run from the repository's root",
-        bench.display()
-    );
+    check_java_side(framework, &bench)?;
     let build = TempDir::new("dagger-lab-benchgame")?;
     let mut sources = vec![bench.display().to_string()];
     // The engine's MarioGame imports the human agent.
@@ -575,6 +587,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         BenchWhat::Kart(a) => kart_bench(a),
         BenchWhat::Platformer(a) => platformer_bench(a),
         BenchWhat::Framework(a) => framework_bench(a),
+        BenchWhat::Planner(a) => planner::run(a),
     }
 }
 

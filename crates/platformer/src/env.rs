@@ -43,8 +43,9 @@ pub enum Stages {
     },
 }
 
-/// The platformer as an imitation-learning task: stages, features, buttons, distance.
-pub struct MarioTask {
+/// The lab's platformer (`--game ours`) as an imitation-learning env: stages, features, buttons,
+/// distance.
+pub struct PlatformerEnv {
     /// Which stages episodes are played on.
     pub stages: Stages,
     /// Game seconds every stage lasts (generated stages are made with 60).
@@ -93,15 +94,15 @@ impl MarioState {
     }
 }
 
-impl MarioTask {
+impl PlatformerEnv {
     /// Episodes on stages of the lab's own generator at `difficulty`, one per episode seed.
-    pub fn generated(difficulty: u32) -> MarioTask {
-        MarioTask::generated_by(StageGenerator::Ours, difficulty)
+    pub fn generated(difficulty: u32) -> PlatformerEnv {
+        PlatformerEnv::generated_by(StageGenerator::Ours, difficulty)
     }
 
     /// Episodes on stages of `generator` at `difficulty`, one per episode seed.
-    pub fn generated_by(generator: StageGenerator, difficulty: u32) -> MarioTask {
-        MarioTask {
+    pub fn generated_by(generator: StageGenerator, difficulty: u32) -> PlatformerEnv {
+        PlatformerEnv {
             stages: Stages::Generated {
                 difficulty,
                 generator,
@@ -112,8 +113,8 @@ impl MarioTask {
     }
 
     /// Every episode on `level`, checked.
-    pub fn fixed(level: Level) -> Result<MarioTask, LevelError> {
-        Ok(MarioTask {
+    pub fn fixed(level: Level) -> Result<PlatformerEnv, LevelError> {
+        Ok(PlatformerEnv {
             stages: Stages::Fixed(Arc::new(Stage::new(level)?)),
             time_limit: None,
             start_power: Power::Fire,
@@ -125,14 +126,14 @@ impl MarioTask {
         train: Vec<Level>,
         validation: Vec<Level>,
         test: Vec<Level>,
-    ) -> Result<MarioTask, LevelError> {
+    ) -> Result<PlatformerEnv, LevelError> {
         let stages = |levels: Vec<Level>| -> Result<Vec<Arc<Stage>>, LevelError> {
             levels
                 .into_iter()
                 .map(|l| Stage::new(l).map(Arc::new))
                 .collect()
         };
-        Ok(MarioTask {
+        Ok(PlatformerEnv {
             stages: Stages::Files {
                 train: stages(train)?,
                 validation: stages(validation)?,
@@ -221,7 +222,7 @@ pub fn split_pick<'a, T>(lists: [&'a [T]; 3], episode: &EpisodeSpec) -> &'a T {
     &list[(pick % list.len() as u64) as usize]
 }
 
-impl Env for MarioTask {
+impl Env for PlatformerEnv {
     type State = MarioState;
 
     fn feature_space(&self) -> FeatureSpace {
@@ -238,6 +239,14 @@ impl Env for MarioTask {
 
     fn higher_is_better(&self) -> bool {
         true
+    }
+
+    fn decisions_per_second(&self) -> Option<f64> {
+        // 60 steps a second, 12 a decision: 5 Hz, the paper's rate.
+        Some(
+            f64::from(crate::physics::STEPS_PER_SECOND)
+                / f64::from(crate::game::STEPS_PER_DECISION),
+        )
     }
 
     fn split_size(&self, split: Split) -> Option<usize> {
@@ -279,8 +288,8 @@ impl Env for MarioTask {
     }
 }
 
-impl Expert<MarioTask> for Planner {
-    fn act(&self, _: &MarioTask, state: &MarioState, _: &mut imitation::seed::Rng) -> Action {
+impl Expert<PlatformerEnv> for Planner {
+    fn act(&self, _: &PlatformerEnv, state: &MarioState, _: &mut imitation::seed::Rng) -> Action {
         Action::Buttons(
             self.decide(state.stage.as_ref(), &state.game)
                 .buttons

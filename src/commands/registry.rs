@@ -1,15 +1,17 @@
-//! The one list of the lab's tasks. Each line makes a task a subcommand of `dagger-lab`, of
-//! `dagger-lab sweep` and of `dagger-lab frames`, with its defaults in their help: adding a
-//! task is a file in `tasks/` and a line here.
+//! The lab's tasks as the command line's subcommands: each task of the task list (in
+//! `src/tasks/mod.rs`) becomes a subcommand of `dagger-lab`, of `dagger-lab sweep` and of
+//! `dagger-lab frames`, with its defaults in their help: adding a task is a file in `tasks/` and
+//! a line of that list. It belongs to the command line: the tasks know
+//! nothing of it, and the commands it dispatches to do not import it back.
 
 use std::path::Path;
 
 use anyhow::Result;
 
-use super::{kart, mario, with_task_defaults, Task};
-use crate::commands::experiment::{self, ExperimentCommand};
-use crate::commands::frames::{self, FramesArgs};
-use crate::commands::sweep::{self, SweepArgs};
+use super::experiment::{self, ExperimentCommand};
+use super::frames::{self, FramesArgs};
+use super::sweep::{self, MergeArgs, RunCellArgs, SweepArgs};
+use crate::tasks::{for_each_task, with_task_defaults, Task};
 
 /// Writes the subcommand enums and their dispatch for the tasks listed.
 macro_rules! register_tasks {
@@ -113,10 +115,54 @@ macro_rules! register_tasks {
     };
 }
 
-register_tasks! {
-    Mario => mario::Mario,
-    Kart => kart::Kart,
+/// `dagger-lab sweep`: which task to sweep, or a planned sweep's cell or merge.
+#[derive(clap::Args, Debug)]
+pub struct SweepCommand {
+    /// What to do.
+    #[command(subcommand)]
+    pub action: SweepAction,
 }
+
+/// A sweep of a task, or one step of a planned sweep.
+#[derive(clap::Subcommand, Debug)]
+pub enum SweepAction {
+    /// Sweeps a task.
+    #[command(flatten)]
+    Task(Box<SweepTask>),
+    /// Runs one cell of a planned sweep (what each task of `sweep.sbatch` does): skips it if
+    /// it finished, resumes it if it was interrupted.
+    RunCell(RunCellArgs),
+    /// Gathers a planned sweep's finished cells into results.csv, final.png and report.html;
+    /// fails, naming them, while any cell has not finished.
+    Merge(MergeArgs),
+}
+
+impl SweepCommand {
+    /// Runs what was asked.
+    pub fn run(&self) -> Result<()> {
+        match &self.action {
+            SweepAction::Task(task) => task.run(),
+            SweepAction::RunCell(args) => {
+                let task = sweep::read_header(&args.dir)?;
+                run_cell(&task, &args.dir, args.cell)
+            }
+            SweepAction::Merge(args) => {
+                let task = sweep::read_header(&args.dir)?;
+                merge(&task, &args.dir)
+            }
+        }
+    }
+}
+
+/// `dagger-lab frames`: which task to play.
+#[derive(clap::Args, Debug)]
+pub struct FramesCommand {
+    /// The task.
+    #[command(subcommand)]
+    pub task: FramesTask,
+}
+
+for_each_task!(register_tasks);
 
 #[cfg(test)]
 mod tests {

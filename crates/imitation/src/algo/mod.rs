@@ -1,9 +1,101 @@
 //! The paper's algorithms, by name (`sup`, `dagger`, `dagger:0.5`, `smile:0.1`, `searn:0.4`,
-//! `forward`), checked when parsed.
+//! `forward`), checked when parsed, and what each does in an iteration: one module each
+//! (`supervised.rs`, `dagger.rs`, `mixture.rs` for SMILe and SEARN, `forward.rs`) behind one
+//! internal trait, `Procedure`, over which [`crate::train_with`] is a plain loop.
+
+mod dagger;
+mod forward;
+mod mixture;
+mod supervised;
+
+pub use mixture::{mixture_weights, MixtureRule};
 
 use std::fmt;
 use std::str::FromStr;
 use std::sync::Arc;
+
+use crate::dataset::Dataset;
+use crate::env::{LearnError, Learner};
+use crate::policy::LearnedPolicy;
+use crate::rollout::{Labels, MixtureDraw};
+
+/// What one algorithm does in an iteration. The training loop is the same for all: roll in
+/// with [`roll_in`](Procedure::roll_in)'s expert share, label, add the batch to the aggregate,
+/// [`fit`](Procedure::fit), evaluate, and at the end return the last policy or, where
+/// [`picks_on_validation`](Procedure::picks_on_validation), the best on validation.
+pub(crate) trait Procedure<L: Learner> {
+    /// The probability that the expert acts in iteration `iteration`'s roll-in (from 1;
+    /// `learned`: whether a learned policy exists yet), and which visited states are labelled.
+    fn roll_in(&self, iteration: u32, learned: bool) -> Result<(f64, Labels), StepError>;
+    /// The iteration's policy, from its new `batch` and the `aggregate` of every batch so far
+    /// (the batch included), fitted with `seed`.
+    fn fit(
+        &mut self,
+        learner: &L,
+        batch: &Dataset,
+        aggregate: &Dataset,
+        seed: u64,
+    ) -> Result<LearnedPolicy<L::Model>, StepError>;
+    /// Whether the returned policy is the best on validation (DAgger's rule), not the last.
+    fn picks_on_validation(&self) -> bool {
+        false
+    }
+    /// When the roll-outs' mixture of expert and learner draws who acts (per decision, but for
+    /// SMILe and SEARN under another [`MixtureRule`]).
+    fn draw(&self) -> MixtureDraw {
+        MixtureDraw::Decision
+    }
+}
+
+/// Why an iteration stopped; the loop adds the algorithm and the iteration.
+pub(crate) enum StepError {
+    /// Nothing was collected to fit on.
+    NoData,
+    /// The learner failed.
+    Learner(LearnError),
+    /// A beta schedule left [0, 1], with this value.
+    BetaOutOfRange(f64),
+}
+
+impl From<LearnError> for StepError {
+    fn from(e: LearnError) -> Self {
+        StepError::Learner(e)
+    }
+}
+
+/// The procedure of `algorithm`, SMILe's and SEARN's under `mixture`.
+pub(crate) fn procedure<'a, L: Learner + 'a>(
+    algorithm: &Algorithm,
+    mixture: MixtureRule,
+    update: Update,
+) -> Box<dyn Procedure<L> + 'a> {
+    match algorithm {
+        Algorithm::Supervised => Box::new(supervised::Supervised::<L>::new(update)),
+        Algorithm::Dagger(schedule) => Box::new(dagger::Dagger::<L>::new(schedule.clone(), update)),
+        Algorithm::Smile { alpha } => Box::new(mixture::Mixture::<L>::new(
+            mixture::Rule::Smile,
+            *alpha,
+            mixture,
+        )),
+        Algorithm::Searn { alpha } => Box::new(mixture::Mixture::<L>::new(
+            mixture::Rule::Searn,
+            *alpha,
+            mixture,
+        )),
+        Algorithm::Forward => Box::new(forward::Forward::<L>::default()),
+    }
+}
+
+/// How supervised learning and DAgger bring their policy up to date with an iteration's data.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Update {
+    /// Fit on the whole aggregate (warm-started where the learner can).
+    #[default]
+    Refit,
+    /// Update the last model with the new iteration's data alone ([`Learner::update`]): the
+    /// no-regret online learner of the paper's reduction, each iteration costing what is new.
+    Online,
+}
 
 /// How much DAgger trusts the expert at iteration `i` (counted from 1).
 #[derive(Clone)]
