@@ -245,8 +245,9 @@ pub struct MarioConfig {
     /// How the SVMs are trained: dual (exact) or sgd (as the paper).
     #[setting(default = SvmSolver::Dual, arg(value_enum))]
     pub svm_solver: SvmSolver,
-    /// The dual solver's stopping tolerance: the spread of its projected gradients.
-    #[setting(default = 1.0)]
+    /// The dual solver's stopping tolerance: the spread of its projected gradients (4: chosen
+    /// by the scores it gives, a third of 1.0's run time; LIBLINEAR's own default is 0.1).
+    #[setting(default = 4.0)]
     pub svm_dual_tolerance: f64,
     /// Old rows the dual solver revisits per new row when it updates online (`--update
     /// online`; 0: only the new rows).
