@@ -2,7 +2,7 @@
 //! features are the rendered view's 1,425 LAB numbers, the action is the steering, and the
 //! metric is falls per lap.
 
-use std::sync::Mutex;
+use std::sync::{Mutex, PoisonError, TryLockError};
 
 use imitation::{
     Action, ActionSpace, Env, EpisodeMetric, EpisodeSpec, Expert, FeatureSpace, Features, Progress,
@@ -25,9 +25,12 @@ pub struct KartEnv {
     /// episode's seed (a little off the centre line and its heading), rather than on the start
     /// line. Training laps always start on the line, as the paper's demonstrations did.
     pub random_starts: bool,
-    /// One renderer for all worker threads: the rasteriser is the bottleneck either way, and
-    /// rendering is a pure function of the state, so the order of use does not change results.
+    /// The renderer, and more for frames wanted while it is busy (one per worker thread at
+    /// most): frames render side by side, 1.4 times the feature vectors a second of one
+    /// renderer on 2 cores (`bench kart`). Rendering is a pure function of the state, so which
+    /// renderer draws a frame does not change it.
     renderer: Mutex<Renderer>,
+    spares: Mutex<Vec<Renderer>>,
 }
 
 /// An episode: the kart, how many decisions it has made, and the karts before it (what a
@@ -63,7 +66,18 @@ impl KartEnv {
             laps: laps.max(1),
             random_starts: false,
             renderer,
+            spares: Mutex::new(Vec::new()),
         })
+    }
+
+    /// How many renderers the env has opened (one, and one more for each frame that was
+    /// wanted while all were busy).
+    pub fn renderers_opened(&self) -> usize {
+        1 + self
+            .spares
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
+            .len()
     }
 
     /// The task's renderer (for full frames of an episode, as `frames kart` draws them).
@@ -128,10 +142,31 @@ impl Env for KartEnv {
         let Features::Dense(values) = features else {
             unreachable!("kart features are dense")
         };
-        let lab = self
-            .renderer()
-            .features(&self.track, &state.kart)
-            .unwrap_or_else(|e| panic!("rendering failed mid-episode: {e}"));
+        let lab = match self.renderer.try_lock() {
+            Ok(mut renderer) => renderer.features(&self.track, &state.kart),
+            Err(TryLockError::Poisoned(poisoned)) => {
+                poisoned.into_inner().features(&self.track, &state.kart)
+            }
+            Err(TryLockError::WouldBlock) => {
+                let spare = self
+                    .spares
+                    .lock()
+                    .unwrap_or_else(PoisonError::into_inner)
+                    .pop();
+                let mut renderer = match spare {
+                    Some(r) => r,
+                    None => Renderer::new(&self.track)
+                        .unwrap_or_else(|e| panic!("opening another renderer failed: {e}")),
+                };
+                let lab = renderer.features(&self.track, &state.kart);
+                self.spares
+                    .lock()
+                    .unwrap_or_else(PoisonError::into_inner)
+                    .push(renderer);
+                lab
+            }
+        }
+        .unwrap_or_else(|e| panic!("rendering failed mid-episode: {e}"));
         values.copy_from_slice(&lab);
     }
 

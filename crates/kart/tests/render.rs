@@ -118,6 +118,60 @@ fn features_are_1425_lab_numbers_and_follow_the_view() {
 }
 
 #[test]
+fn frames_rendered_side_by_side_by_several_renderers_equal_one_renderers() {
+    use imitation::{Env, Features};
+    let track = oval();
+    let karts: Vec<Kart> = (0..24).map(|k| kart_after(&track, 7 * k)).collect();
+    let mut one = renderer(&track);
+    let alone: Vec<Vec<f32>> = karts
+        .iter()
+        .map(|k| one.features(&track, k).unwrap())
+        .collect();
+    // Three threads asking the env for frames at once: it opens renderers beside its first.
+    let env = kart::KartEnv::new(track.clone(), 1).unwrap_or_else(|e| panic!("{e}"));
+    let together = std::sync::Barrier::new(3);
+    let side_by_side: Vec<Vec<f32>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..3)
+            .map(|t| {
+                let (env, karts, together) = (&env, &karts, &together);
+                scope.spawn(move || {
+                    together.wait();
+                    (t..karts.len())
+                        .step_by(3)
+                        .map(|i| {
+                            let mut state = env.reset(&imitation::EpisodeSpec {
+                                split: imitation::Split::Train,
+                                iteration: 1,
+                                index: 0,
+                                seed: 1,
+                            });
+                            state.kart = karts[i];
+                            let mut features = Features::Dense(vec![0.0; render::FEATURES]);
+                            env.observe(&state, &mut features);
+                            let Features::Dense(values) = features else {
+                                unreachable!()
+                            };
+                            (i, values)
+                        })
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        let mut all: Vec<(usize, Vec<f32>)> = handles
+            .into_iter()
+            .flat_map(|h| h.join().unwrap())
+            .collect();
+        all.sort_by_key(|(i, _)| *i);
+        all.into_iter().map(|(_, v)| v).collect()
+    });
+    assert_eq!(side_by_side, alone);
+    assert!(
+        env.renderers_opened() >= 2,
+        "the threads rendered one at a time"
+    );
+}
+
+#[test]
 fn averaging_to_the_grid_is_exact_on_flat_colour() {
     let (w, h) = render::FEATURE_FRAME;
     let pixels: Vec<u8> = (0..w * h).flat_map(|_| [255u8, 0, 0, 255]).collect();

@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use std::path::PathBuf;
 
-use anyhow::{Context, Result};
+use anyhow::{anyhow, Context, Result};
 use clap::{Args, Subcommand};
 use imitation::{Action, Dataset};
 use learners::{synthetic, LinearSvm, Multiclass, Reduction, Ridge, RidgeStats, Solver, SvmParams};
@@ -513,12 +513,15 @@ pub struct KartBenchArgs {
     /// A built-in track (oval, kidney, star) or a track file.
     #[arg(long, default_value = "star")]
     pub track: String,
+    /// Feature vectors rendered side by side, each by its own renderer on its own thread, 1 to
+    /// 64 (a run's roll-outs render on every worker thread at once).
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u32).range(1..=64))]
+    pub renderers: u32,
 }
 
 fn kart_bench(args: &KartBenchArgs) -> Result<()> {
     use kart::{render, Dynamics, Kart, PurePursuit, Renderer, Track};
     let track = Track::named_or_file(&args.track)?;
-    let mut renderer = Renderer::new(&track)?;
     let (dynamics, expert) = (Dynamics::default(), PurePursuit::default());
     // The expert's states along a lap, so that every frame shows something new.
     let mut kart = Kart::at_start(&track);
@@ -528,34 +531,73 @@ fn kart_bench(args: &KartBenchArgs) -> Result<()> {
         kart.decide(&track, &dynamics, u);
         states.push(kart);
     }
-    let per_second = |renderer: &mut Renderer, features: bool| -> Result<f64> {
+    let warm_up = |renderer: &mut Renderer| -> Result<()> {
         for s in &states[..10] {
             renderer.render(&track, s, render::FRAME)?;
         }
-        let start = Instant::now();
-        for s in &states[10..] {
-            if features {
-                std::hint::black_box(renderer.features(&track, s)?);
-            } else {
-                std::hint::black_box(renderer.render(&track, s, render::FRAME)?);
-            }
-        }
-        Ok(f64::from(args.frames) / start.elapsed().as_secs_f64())
+        Ok(())
     };
-    let frames = per_second(&mut renderer, false)?;
-    let features = per_second(&mut renderer, true)?;
+    let mut renderer = Renderer::new(&track)?;
+    warm_up(&mut renderer)?;
+    let start = Instant::now();
+    for s in &states[10..] {
+        std::hint::black_box(renderer.render(&track, s, render::FRAME)?);
+    }
+    let frames = f64::from(args.frames) / start.elapsed().as_secs_f64();
+    let one_features = |renderer: &mut Renderer, share: &[Kart]| -> Result<()> {
+        for s in share {
+            std::hint::black_box(renderer.features(&track, s)?);
+        }
+        Ok(())
+    };
+    let start = Instant::now();
+    one_features(&mut renderer, &states[10..])?;
+    let features = f64::from(args.frames) / start.elapsed().as_secs_f64();
+    // Side by side: each renderer draws every n-th state, all at once.
+    let n = args.renderers as usize;
+    let mut renderers = vec![renderer];
+    while renderers.len() < n {
+        let mut r = Renderer::new(&track)?;
+        warm_up(&mut r)?;
+        renderers.push(r);
+    }
+    let shares: Vec<Vec<Kart>> = (0..n)
+        .map(|k| states[10..].iter().skip(k).step_by(n).copied().collect())
+        .collect();
+    let start = Instant::now();
+    std::thread::scope(|scope| -> Result<()> {
+        let handles: Vec<_> = renderers
+            .iter_mut()
+            .zip(&shares)
+            .map(|(r, share)| scope.spawn(|| one_features(r, share)))
+            .collect();
+        for h in handles {
+            h.join()
+                .map_err(|_| anyhow!("a renderer's thread panicked"))??;
+        }
+        Ok(())
+    })?;
+    let side_by_side = f64::from(args.frames) / start.elapsed().as_secs_f64();
+    let adapter = renderers[0].adapter.clone();
     if args.json {
         println!(
             "{}",
-            json!({"render_800x600_fps": frames, "features_fps": features, "adapter": renderer.adapter})
+            json!({"render_800x600_fps": frames, "features_fps": features,
+                   "renderers": n, "features_fps_side_by_side": side_by_side, "adapter": adapter})
         );
     } else {
         print_table(
-            &["adapter", "800x600 frames/s", "feature vectors/s"],
+            &[
+                "adapter",
+                "800x600 frames/s",
+                "feature vectors/s",
+                &format!("feature vectors/s, {n} renderers"),
+            ],
             &[vec![
-                renderer.adapter.clone(),
+                adapter,
                 format!("{frames:.0}"),
                 format!("{features:.0}"),
+                format!("{side_by_side:.0}"),
             ]],
         );
     }

@@ -244,13 +244,26 @@ impl Renderer {
             pass.set_pipeline(&self.pipeline);
             pass.set_bind_group(0, &self.bind_group, &[]);
             pass.set_vertex_buffer(0, self.vertices.slice(..));
-            // Only the pieces of the scene in view: the rasteriser is on the CPU.
+            // Only the pieces of the scene in view: the rasteriser is on the CPU. Neighbouring
+            // pieces go in one draw (the same triangles in the same order, fewer calls).
+            let mut run: Option<std::ops::Range<u32>> = None;
             for c in self
                 .chunks
                 .iter()
                 .filter(|c| visible(&matrix, glam::Vec3::from_array(c.centre), c.radius))
             {
-                pass.draw(c.first..c.first + c.count, 0..1);
+                let piece = c.first..c.first + c.count;
+                run = match run {
+                    Some(r) if r.end == piece.start => Some(r.start..piece.end),
+                    Some(r) => {
+                        pass.draw(r, 0..1);
+                        Some(piece)
+                    }
+                    None => Some(piece),
+                };
+            }
+            if let Some(r) = run {
+                pass.draw(r, 0..1);
             }
         }
         encoder.copy_texture_to_buffer(
