@@ -750,7 +750,16 @@ fn an_online_run_is_recorded_deterministic_and_not_the_refit() {
         let mut args = vec!["--threads".to_string(), threads.to_string()];
         args.extend(small_mario_args(
             &dir,
-            &["--diagnostic-stages", "0", "--update", update],
+            // No validation: the returned policy is the last iteration's, an update's or a
+            // refit's (validation may return iteration 1, a first fit either way).
+            &[
+                "--diagnostic-stages",
+                "0",
+                "--validation-stages",
+                "0",
+                "--update",
+                update,
+            ],
         ));
         ok(&dagger_lab(
             &args.iter().map(String::as_str).collect::<Vec<_>>(),
