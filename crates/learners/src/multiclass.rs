@@ -420,8 +420,6 @@ impl Multiclass {
             .enumerate()
             .map(|(m, ((rows, targets), state))| {
                 let positives = targets.iter().filter(|&&t| t > 0.0).count();
-                state.positives += positives as u64;
-                state.negatives += (rows.len() - positives) as u64;
                 if !rows.is_empty() {
                     let s = seed::derive(seed, &[m as u64]);
                     match self.solver {
@@ -445,23 +443,25 @@ impl Multiclass {
                                 max_passes,
                                 eps,
                                 s,
-                            );
+                            )?;
                         }
                     }
                 }
+                state.positives += positives as u64;
+                state.negatives += (rows.len() - positives) as u64;
                 let one_side = |bias| BinarySvm {
                     weights: vec![0.0; dim],
                     bias,
                     steps: 0,
                 };
-                match (state.positives, state.negatives) {
+                Ok(match (state.positives, state.negatives) {
                     (0, 0) => one_side(0.0),
                     (0, _) => one_side(-ABSENT_CLASS_BIAS),
                     (_, 0) => one_side(ABSENT_CLASS_BIAS),
                     _ => state.binary.model().clone(),
-                }
+                })
             })
-            .collect();
+            .collect::<Result<_, LearnerError>>()?;
         Ok(self.assemble(classes, dim, &models))
     }
 }

@@ -183,8 +183,9 @@ impl Ridge {
         data: &Dataset,
         stats: &mut RidgeStats,
     ) -> Result<RidgeModel, LearnerError> {
-        let other_width = matches!(data.feature_space(),
-            FeatureSpace::Dense { dim } if stats.rows > 0 && stats.dim != dim);
+        // A dataset this learner cannot fit is refused before the statistics are touched.
+        let dim = self.check_kinds(data)?;
+        let other_width = stats.rows > 0 && stats.dim != dim;
         if stats.rows > data.len() || other_width {
             // Not the same growing dataset: start over.
             *stats = RidgeStats::default();
@@ -212,21 +213,7 @@ impl Ridge {
         from: usize,
         stats: &mut RidgeStats,
     ) -> Result<RidgeModel, LearnerError> {
-        self.check()?;
-        let FeatureSpace::Dense { dim } = data.feature_space() else {
-            return Err(LearnerError::WrongFeatures {
-                learner: NAME,
-                expected: "dense",
-                found: data.feature_space(),
-            });
-        };
-        if data.action_space() != ActionSpace::Continuous {
-            return Err(LearnerError::WrongActions {
-                learner: NAME,
-                expected: "continuous",
-                found: data.action_space(),
-            });
-        }
+        let dim = self.check_kinds(data)?;
         if stats.rows > 0 && stats.dim != dim {
             // Not the same features: start over.
             *stats = RidgeStats::default();
@@ -250,6 +237,27 @@ impl Ridge {
         let values = data.dense_values().expect("dense features");
         stats.add_rows(values, data.labels(), from);
         stats.solve(self.lambda)
+    }
+
+    /// Checks the settings and that `data` has dense features and continuous actions; returns
+    /// the features' width.
+    fn check_kinds(&self, data: &Dataset) -> Result<usize, LearnerError> {
+        self.check()?;
+        let FeatureSpace::Dense { dim } = data.feature_space() else {
+            return Err(LearnerError::WrongFeatures {
+                learner: NAME,
+                expected: "dense",
+                found: data.feature_space(),
+            });
+        };
+        if data.action_space() != ActionSpace::Continuous {
+            return Err(LearnerError::WrongActions {
+                learner: NAME,
+                expected: "continuous",
+                found: data.action_space(),
+            });
+        }
+        Ok(dim)
     }
 
     /// Fits on all of `data` from scratch.

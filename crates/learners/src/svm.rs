@@ -447,9 +447,9 @@ impl LinearSvm {
                 let pressed = self.positive_weights.get(k).copied().unwrap_or(1.0);
                 let seed = seed::derive(seed, &[k as u64]);
                 match self.solver {
-                    Solver::Sgd => state
+                    Solver::Sgd => Ok(state
                         .update_sgd(batch, &rows, &targets, pressed, &self.params, seed)
-                        .clone(),
+                        .clone()),
                     Solver::Dual { max_passes, eps } => {
                         let weights: Vec<f64> = targets
                             .iter()
@@ -467,11 +467,11 @@ impl LinearSvm {
                                 eps,
                                 seed,
                             )
-                            .clone()
+                            .cloned()
                     }
                 }
             })
-            .collect();
+            .collect::<Result<_, _>>()?;
         Ok(LinearSvmModel { outputs })
     }
 }
@@ -610,7 +610,9 @@ impl OnlineBinary {
     /// the new rows' variables start at 0; the solver then visits the new rows and `replay` old
     /// rows drawn afresh (whose variables move too). The features read are the new and the
     /// replayed rows' only, so the cost follows the new data; with `replay` 0 the old variables
-    /// stay as they were.
+    /// stay as they were. Arguments out of range (a row past `data`, a target other than -1
+    /// or +1, a weight that is negative or not finite, lists of different lengths, `lambda`
+    /// or `eps` not above 0, no pass) are refused, the state untouched.
     #[allow(clippy::too_many_arguments)]
     pub fn update_dual(
         &mut self,
@@ -623,7 +625,28 @@ impl OnlineBinary {
         max_passes: u32,
         eps: f64,
         seed: u64,
-    ) -> &BinarySvm {
+    ) -> Result<&BinarySvm, LearnerError> {
+        check_parameter(NAME, "lambda", "> 0", lambda, lambda > 0.0)?;
+        check_parameter(NAME, "eps", "> 0", eps, eps > 0.0)?;
+        let passes = f64::from(max_passes);
+        check_parameter(NAME, "max_passes", ">= 1", passes, max_passes >= 1)?;
+        for (what, n) in [
+            ("new_targets", new_targets.len()),
+            ("new_weights", new_weights.len()),
+        ] {
+            let range = "one for each new row";
+            check_parameter(NAME, what, range, n as f64, n == new_rows.len())?;
+        }
+        let rows = data.len();
+        for &r in self.rows.iter().chain(new_rows) {
+            check_parameter(NAME, "new_rows", "rows of the data", r as f64, r < rows)?;
+        }
+        for &t in new_targets {
+            check_parameter(NAME, "new_targets", "-1 or +1", t, t == 1.0 || t == -1.0)?;
+        }
+        for &w in new_weights {
+            check_parameter(NAME, "new_weights", ">= 0", w, w >= 0.0)?;
+        }
         self.fit_width(data.feature_space().dim());
         let new_from = self.rows.len();
         self.rows.extend_from_slice(new_rows);
@@ -669,7 +692,7 @@ impl OnlineBinary {
         }
         self.svm.steps += steps;
         self.total = total;
-        &self.svm
+        Ok(&self.svm)
     }
 }
 

@@ -814,3 +814,113 @@ fn online_updates_are_deterministic_whatever_the_thread_count() {
         assert!(one == update_all(threads), "1 vs {threads} threads");
     }
 }
+
+#[test]
+fn a_dual_update_with_arguments_out_of_range_is_refused_and_leaves_the_state_as_it_was() {
+    use learners::svm::OnlineBinary;
+    let data = synthetic::buttons(200, 50, 5, 1, 3);
+    let targets: Vec<f64> = (0..100)
+        .map(|k| if k % 3 == 0 { 1.0 } else { -1.0 })
+        .collect();
+    let first: Vec<usize> = (0..100).collect();
+    let ones = vec![1.0; 100];
+    let mut state = OnlineBinary::new(50);
+    state
+        .update_dual(&data, &first, &targets, &ones, 0, 1e-3, 50, 0.1, 1)
+        .unwrap();
+    let before = state.model().clone();
+    let next: Vec<usize> = (100..200).collect();
+    let refused = |state: &mut OnlineBinary, rows: &[usize], t: &[f64], w: &[f64], lambda, eps| {
+        state
+            .update_dual(&data, rows, t, w, 10, lambda, 50, eps, 2)
+            .map(|_| ())
+            .unwrap_err()
+            .to_string()
+    };
+    let mut bad_target = targets.clone();
+    bad_target[7] = 0.5;
+    let mut bad_weight = ones.clone();
+    bad_weight[3] = f64::NAN;
+    let past_the_data: Vec<usize> = (150..250).collect();
+    for (err, what) in [
+        (
+            refused(&mut state, &next, &targets[..99], &ones, 1e-3, 0.1),
+            "new_targets",
+        ),
+        (
+            refused(&mut state, &next, &targets, &ones[..50], 1e-3, 0.1),
+            "new_weights",
+        ),
+        (
+            refused(&mut state, &past_the_data, &targets, &ones, 1e-3, 0.1),
+            "new_rows",
+        ),
+        (
+            refused(&mut state, &next, &bad_target, &ones, 1e-3, 0.1),
+            "new_targets",
+        ),
+        (
+            refused(&mut state, &next, &targets, &bad_weight, 1e-3, 0.1),
+            "new_weights",
+        ),
+        (
+            refused(&mut state, &next, &targets, &ones, 0.0, 0.1),
+            "lambda",
+        ),
+        (
+            refused(&mut state, &next, &targets, &ones, 1e-3, -1.0),
+            "eps",
+        ),
+    ] {
+        assert!(err.contains(what), "{what}: {err}");
+    }
+    assert_eq!(state.model(), &before, "a refused update changed the model");
+    // And the state still takes a good update, as if the refused ones had not been asked.
+    let mut fresh = OnlineBinary::new(50);
+    fresh
+        .update_dual(&data, &first, &targets, &ones, 0, 1e-3, 50, 0.1, 1)
+        .unwrap();
+    let a = state
+        .update_dual(&data, &next, &targets, &ones, 10, 1e-3, 50, 0.1, 2)
+        .unwrap()
+        .clone();
+    let b = fresh
+        .update_dual(&data, &next, &targets, &ones, 10, 1e-3, 50, 0.1, 2)
+        .unwrap()
+        .clone();
+    assert_eq!(a, b);
+}
+
+#[test]
+fn ridge_refuses_a_dataset_it_cannot_fit_without_losing_its_statistics() {
+    let (all, _, _) = synthetic::regression(400, 20, 0.5, 4);
+    let mut stats = RidgeStats::default();
+    let first = all.select(0..400);
+    Ridge::default()
+        .fit_incremental(&first, &mut stats)
+        .unwrap();
+    // Fewer rows than the statistics hold, sparse features and button actions: refused, and
+    // the statistics stay those of the first 400 rows.
+    let buttons = synthetic::buttons(10, 20, 3, 1, 1);
+    let err = Ridge::default()
+        .fit_incremental(&buttons, &mut stats)
+        .unwrap_err();
+    assert!(err.to_string().contains("needs dense features"), "{err}");
+    // Kept statistics show: grown by another dataset's last 200 rows, the model is the fit
+    // on the first 400 rows and those 200 (a reset would give the other dataset's own fit).
+    let (other, _, _) = synthetic::regression(600, 20, 0.5, 5);
+    let grown = Ridge::default()
+        .fit_incremental(&other, &mut stats)
+        .unwrap();
+    let mut kept_then_new = first.clone();
+    kept_then_new.append(&other.select(400..600));
+    let mut never_refused = RidgeStats::default();
+    Ridge::default()
+        .fit_incremental(&first, &mut never_refused)
+        .unwrap();
+    let expected = Ridge::default()
+        .fit_incremental(&kept_then_new, &mut never_refused)
+        .unwrap();
+    assert_eq!(grown, expected);
+    assert_ne!(grown, Ridge::default().fit(&other).unwrap());
+}
