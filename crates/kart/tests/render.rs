@@ -118,6 +118,26 @@ fn features_are_1425_lab_numbers_and_follow_the_view() {
 }
 
 #[test]
+fn frames_rendered_in_one_submission_equal_frames_rendered_one_by_one() {
+    let track = oval();
+    let karts: Vec<Kart> = (0..11).map(|k| kart_after(&track, 9 * k)).collect();
+    let mut r = renderer(&track);
+    let one_by_one: Vec<Vec<f32>> = karts
+        .iter()
+        .map(|k| r.features(&track, k).unwrap())
+        .collect();
+    // Batches of different sizes, so that slots are reused and grown.
+    let mut together = r.features_many(&track, &karts[..4]).unwrap();
+    together.extend(r.features_many(&track, &karts[4..]).unwrap());
+    assert_eq!(together, one_by_one);
+    assert_eq!(
+        r.features_many(&track, &karts[2..3]).unwrap()[0],
+        one_by_one[2]
+    );
+    assert!(r.features_many(&track, &[]).unwrap().is_empty());
+}
+
+#[test]
 fn frames_rendered_side_by_side_by_several_renderers_equal_one_renderers() {
     use imitation::{Env, Features};
     let track = oval();

@@ -517,6 +517,10 @@ pub struct KartBenchArgs {
     /// 64 (a run's roll-outs render on every worker thread at once).
     #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u32).range(1..=64))]
     pub renderers: u32,
+    /// Frames rendered in one submission for the batched figures, 1 to 256 (lock-stepped
+    /// episodes could share the round trip to the device).
+    #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(1..=256))]
+    pub batch: u32,
 }
 
 fn kart_bench(args: &KartBenchArgs) -> Result<()> {
@@ -544,9 +548,16 @@ fn kart_bench(args: &KartBenchArgs) -> Result<()> {
         std::hint::black_box(renderer.render(&track, s, render::FRAME)?);
     }
     let frames = f64::from(args.frames) / start.elapsed().as_secs_f64();
+    let batch = args.batch as usize;
     let one_features = |renderer: &mut Renderer, share: &[Kart]| -> Result<()> {
         for s in share {
             std::hint::black_box(renderer.features(&track, s)?);
+        }
+        Ok(())
+    };
+    let batched_features = |renderer: &mut Renderer, share: &[Kart]| -> Result<()> {
+        for karts in share.chunks(batch) {
+            std::hint::black_box(renderer.features_many(&track, karts)?);
         }
         Ok(())
     };
@@ -564,26 +575,38 @@ fn kart_bench(args: &KartBenchArgs) -> Result<()> {
     let shares: Vec<Vec<Kart>> = (0..n)
         .map(|k| states[10..].iter().skip(k).step_by(n).copied().collect())
         .collect();
+    let side_by_side_rate = |renderers: &mut Vec<Renderer>,
+                             each: &(dyn Fn(&mut Renderer, &[Kart]) -> Result<()> + Sync)|
+     -> Result<f64> {
+        let start = Instant::now();
+        std::thread::scope(|scope| -> Result<()> {
+            let handles: Vec<_> = renderers
+                .iter_mut()
+                .zip(&shares)
+                .map(|(r, share)| scope.spawn(|| each(r, share)))
+                .collect();
+            for h in handles {
+                h.join()
+                    .map_err(|_| anyhow!("a renderer's thread panicked"))??;
+            }
+            Ok(())
+        })?;
+        Ok(f64::from(args.frames) / start.elapsed().as_secs_f64())
+    };
+    let side_by_side = side_by_side_rate(&mut renderers, &one_features)?;
     let start = Instant::now();
-    std::thread::scope(|scope| -> Result<()> {
-        let handles: Vec<_> = renderers
-            .iter_mut()
-            .zip(&shares)
-            .map(|(r, share)| scope.spawn(|| one_features(r, share)))
-            .collect();
-        for h in handles {
-            h.join()
-                .map_err(|_| anyhow!("a renderer's thread panicked"))??;
-        }
-        Ok(())
-    })?;
-    let side_by_side = f64::from(args.frames) / start.elapsed().as_secs_f64();
+    batched_features(&mut renderers[0], &states[10..])?;
+    let batched = f64::from(args.frames) / start.elapsed().as_secs_f64();
+    let batched_side_by_side = side_by_side_rate(&mut renderers, &batched_features)?;
     let adapter = renderers[0].adapter.clone();
     if args.json {
         println!(
             "{}",
             json!({"render_800x600_fps": frames, "features_fps": features,
-                   "renderers": n, "features_fps_side_by_side": side_by_side, "adapter": adapter})
+                   "renderers": n, "features_fps_side_by_side": side_by_side,
+                   "batch": batch, "features_fps_batched": batched,
+                   "features_fps_batched_side_by_side": batched_side_by_side,
+                   "adapter": adapter})
         );
     } else {
         print_table(
@@ -592,12 +615,16 @@ fn kart_bench(args: &KartBenchArgs) -> Result<()> {
                 "800x600 frames/s",
                 "feature vectors/s",
                 &format!("feature vectors/s, {n} renderers"),
+                &format!("{batch} a submission"),
+                &format!("{n} renderers, {batch} a submission"),
             ],
             &[vec![
                 adapter,
                 format!("{frames:.0}"),
                 format!("{features:.0}"),
                 format!("{side_by_side:.0}"),
+                format!("{batched:.0}"),
+                format!("{batched_side_by_side:.0}"),
             ]],
         );
     }

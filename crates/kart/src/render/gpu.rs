@@ -21,6 +21,13 @@ struct Target {
     padded_row: u32,
 }
 
+/// One frame of a batch: its camera's uniform buffer and bind group, and its target.
+struct Slot {
+    uniforms: wgpu::Buffer,
+    bind_group: wgpu::BindGroup,
+    target: Target,
+}
+
 /// A renderer for one track.
 pub struct Renderer {
     device: wgpu::Device,
@@ -30,7 +37,10 @@ pub struct Renderer {
     chunks: Vec<Chunk>,
     uniforms: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
+    bind_layout: wgpu::BindGroupLayout,
     targets: HashMap<(u32, u32), Target>,
+    /// For frames rendered together: each its own camera and feature-sized target.
+    slots: Vec<Slot>,
     background: [u8; 3],
     /// Where the camera sits.
     pub camera: Camera,
@@ -141,7 +151,9 @@ impl Renderer {
             chunks: chunks(&mesh),
             uniforms,
             bind_group,
+            bind_layout,
             targets: HashMap::new(),
+            slots: Vec::new(),
             background: track.colours.space,
             camera: Camera::default(),
             adapter: adapter_name,
@@ -150,48 +162,32 @@ impl Renderer {
 
     fn target(&mut self, size: (u32, u32)) -> &Target {
         let device = &self.device;
-        self.targets.entry(size).or_insert_with(|| {
-            let extent = wgpu::Extent3d {
-                width: size.0,
-                height: size.1,
-                depth_or_array_layers: 1,
-            };
-            let texture = |format, usage| {
-                device.create_texture(&wgpu::TextureDescriptor {
-                    label: None,
-                    size: extent,
-                    mip_level_count: 1,
-                    sample_count: 1,
-                    dimension: wgpu::TextureDimension::D2,
-                    format,
-                    usage,
-                    view_formats: &[],
-                })
-            };
-            let colour = texture(
-                COLOUR_FORMAT,
-                wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-            );
-            let depth = texture(DEPTH_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT)
-                .create_view(&Default::default());
-            // Rows copied to a buffer are padded to 256 bytes.
-            let padded_row = (size.0 * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
-                * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-            let readback = device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("readback"),
-                size: u64::from(padded_row * size.1),
-                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            });
-            let view = colour.create_view(&Default::default());
-            Target {
-                colour,
-                view,
-                depth,
-                readback,
-                padded_row,
-            }
-        })
+        self.targets
+            .entry(size)
+            .or_insert_with(|| new_target(device, size))
+    }
+
+    /// A camera slot for the batch: its uniform buffer and bind group, and a target.
+    fn new_slot(&self) -> Slot {
+        let uniforms = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("camera"),
+            size: 64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: None,
+            layout: &self.bind_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: uniforms.as_entire_binding(),
+            }],
+        });
+        Slot {
+            uniforms,
+            bind_group,
+            target: new_target(&self.device, FEATURE_FRAME),
+        }
     }
 
     /// Renders the chase view of `kart` at `size` and returns its RGBA pixels, row by row from
@@ -208,10 +204,61 @@ impl Renderer {
             0,
             bytemuck::cast_slice(&matrix.to_cols_array()),
         );
-        let background = self.background.map(|v| f64::from(v) / 255.0);
         self.target(size);
         let target = &self.targets[&size];
         let mut encoder = self.device.create_command_encoder(&Default::default());
+        self.encode(&mut encoder, target, &self.bind_group, &matrix, size);
+        self.queue.submit([encoder.finish()]);
+        let mut frames = self.read_back(&[target], size)?;
+        Ok(frames.pop().expect("one frame"))
+    }
+
+    /// The features of the views from each of `karts`, as [`Renderer::features`] gives them
+    /// one by one, rendered in one submission and read back together (the round trip to the
+    /// device is shared).
+    pub fn features_many(
+        &mut self,
+        track: &Track,
+        karts: &[Kart],
+    ) -> Result<Vec<Vec<f32>>, RenderError> {
+        let size = FEATURE_FRAME;
+        while self.slots.len() < karts.len() {
+            let slot = self.new_slot();
+            self.slots.push(slot);
+        }
+        let mut encoder = self.device.create_command_encoder(&Default::default());
+        for (kart, slot) in karts.iter().zip(&self.slots) {
+            let matrix = view_projection(&self.camera, track, kart, size.0 as f32 / size.1 as f32);
+            self.queue.write_buffer(
+                &slot.uniforms,
+                0,
+                bytemuck::cast_slice(&matrix.to_cols_array()),
+            );
+            self.encode(&mut encoder, &slot.target, &slot.bind_group, &matrix, size);
+        }
+        self.queue.submit([encoder.finish()]);
+        let targets: Vec<&Target> = self.slots[..karts.len()]
+            .iter()
+            .map(|s| &s.target)
+            .collect();
+        Ok(self
+            .read_back(&targets, size)?
+            .iter()
+            .map(|pixels| average_to_lab(pixels, size.0, size.1))
+            .collect())
+    }
+
+    /// Records the pass that draws the view `matrix` into `target`, and its copy to the
+    /// target's read-back buffer.
+    fn encode(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        target: &Target,
+        bind_group: &wgpu::BindGroup,
+        matrix: &glam::Mat4,
+        size: (u32, u32),
+    ) {
+        let background = self.background.map(|v| f64::from(v) / 255.0);
         {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: None,
@@ -242,7 +289,7 @@ impl Renderer {
                 multiview_mask: None,
             });
             pass.set_pipeline(&self.pipeline);
-            pass.set_bind_group(0, &self.bind_group, &[]);
+            pass.set_bind_group(0, bind_group, &[]);
             pass.set_vertex_buffer(0, self.vertices.slice(..));
             // Only the pieces of the scene in view: the rasteriser is on the CPU. Neighbouring
             // pieces go in one draw (the same triangles in the same order, fewer calls).
@@ -250,7 +297,7 @@ impl Renderer {
             for c in self
                 .chunks
                 .iter()
-                .filter(|c| visible(&matrix, glam::Vec3::from_array(c.centre), c.radius))
+                .filter(|c| visible(matrix, glam::Vec3::from_array(c.centre), c.radius))
             {
                 let piece = c.first..c.first + c.count;
                 run = match run {
@@ -287,33 +334,50 @@ impl Renderer {
                 depth_or_array_layers: 1,
             },
         );
-        self.queue.submit([encoder.finish()]);
+    }
+
+    /// Waits for the submitted work and reads back each of `targets` (of `size`) as RGBA rows
+    /// from the top.
+    fn read_back(
+        &self,
+        targets: &[&Target],
+        size: (u32, u32),
+    ) -> Result<Vec<Vec<u8>>, RenderError> {
+        let readback = |e: &dyn std::fmt::Display| RenderError::Readback(e.to_string());
         let (sender, receiver) = std::sync::mpsc::channel();
-        target
-            .readback
-            .map_async(wgpu::MapMode::Read, .., move |r| {
-                let _ = sender.send(r);
-            });
+        for (k, target) in targets.iter().enumerate() {
+            let sender = sender.clone();
+            target
+                .readback
+                .map_async(wgpu::MapMode::Read, .., move |r| {
+                    let _ = sender.send((k, r));
+                });
+        }
+        drop(sender);
         self.device
             .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| RenderError::Readback(e.to_string()))?;
-        receiver
-            .recv()
-            .map_err(|e| RenderError::Readback(e.to_string()))?
-            .map_err(|e| RenderError::Readback(e.to_string()))?;
-        let mut pixels = Vec::with_capacity((size.0 * size.1 * 4) as usize);
-        {
-            let mapped = target
-                .readback
-                .get_mapped_range(..)
-                .map_err(|e| RenderError::Readback(e.to_string()))?;
-            for row in 0..size.1 as usize {
-                let start = row * target.padded_row as usize;
-                pixels.extend_from_slice(&mapped[start..start + (size.0 * 4) as usize]);
-            }
+            .map_err(|e| readback(&e))?;
+        for _ in targets {
+            let (_, mapped) = receiver.recv().map_err(|e| readback(&e))?;
+            mapped.map_err(|e| readback(&e))?;
         }
-        target.readback.unmap();
-        Ok(pixels)
+        let mut frames = Vec::with_capacity(targets.len());
+        for target in targets {
+            let mut pixels = Vec::with_capacity((size.0 * size.1 * 4) as usize);
+            {
+                let mapped = target
+                    .readback
+                    .get_mapped_range(..)
+                    .map_err(|e| readback(&e))?;
+                for row in 0..size.1 as usize {
+                    let start = row * target.padded_row as usize;
+                    pixels.extend_from_slice(&mapped[start..start + (size.0 * 4) as usize]);
+                }
+            }
+            target.readback.unmap();
+            frames.push(pixels);
+        }
+        Ok(frames)
     }
 
     /// The paper's features of the view from `kart`: 25 x 19 cells averaged from the frame,
@@ -322,5 +386,49 @@ impl Renderer {
         let (w, h) = FEATURE_FRAME;
         let pixels = self.render(track, kart, FEATURE_FRAME)?;
         Ok(average_to_lab(&pixels, w, h))
+    }
+}
+
+/// A colour target of `size` with its depth buffer and read-back buffer.
+fn new_target(device: &wgpu::Device, size: (u32, u32)) -> Target {
+    let extent = wgpu::Extent3d {
+        width: size.0,
+        height: size.1,
+        depth_or_array_layers: 1,
+    };
+    let texture = |format, usage| {
+        device.create_texture(&wgpu::TextureDescriptor {
+            label: None,
+            size: extent,
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage,
+            view_formats: &[],
+        })
+    };
+    let colour = texture(
+        COLOUR_FORMAT,
+        wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+    );
+    let depth = texture(DEPTH_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT)
+        .create_view(&Default::default());
+    // Rows copied to a buffer are padded to 256 bytes.
+    let padded_row = (size.0 * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
+        * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+    let readback = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("readback"),
+        size: u64::from(padded_row * size.1),
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let view = colour.create_view(&Default::default());
+    Target {
+        colour,
+        view,
+        depth,
+        readback,
+        padded_row,
     }
 }
