@@ -492,16 +492,20 @@ impl Task for Mario {
                 }
             }
             MarioEpisode::Framework(s) => {
-                // 5 of the decision's 6 later ticks, so that a decision is
+                // The decision's later ticks but the middle one, so that a decision is
                 // FRAMES_PER_DECISION frames as ours (in its 210 ms, 28.6 a second).
+                use platformer::framework::TICKS_PER_DECISION;
+                // The decision's own frame and all later ticks but one.
+                debug_assert_eq!(TICKS_PER_DECISION - 1, Self::FRAMES_PER_DECISION);
+                let skipped = TICKS_PER_DECISION / 2;
                 let mut world = s.play.world;
                 let keys = platformer::framework::keys(buttons);
-                for tick in 1..platformer::framework::TICKS_PER_DECISION {
+                for tick in 1..TICKS_PER_DECISION {
                     world.tick(&s.map, keys);
                     if world.status != platformer::framework::Status::Running {
                         break;
                     }
-                    if tick != 3 {
+                    if tick != skipped {
                         keep(platformer::framework::draw::draw(&s.map, &world))?;
                     }
                 }
