@@ -26,7 +26,7 @@ pub struct KartEnv {
     /// line. Training laps always start on the line, as the paper's demonstrations did.
     pub random_starts: bool,
     /// The renderer, and more for frames wanted while it is busy (one per worker thread at
-    /// most): frames render side by side, 1.4 times the feature vectors a second of one
+    /// most): frames render side by side, about 1.5 times the feature vectors a second of one
     /// renderer on 2 cores (`bench kart`). Rendering is a pure function of the state, so which
     /// renderer draws a frame does not change it.
     renderer: Mutex<Renderer>,

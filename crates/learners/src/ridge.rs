@@ -191,7 +191,7 @@ impl Ridge {
             *stats = RidgeStats::default();
         }
         let from = stats.rows;
-        self.add_and_solve(data, from, stats)
+        self.add_and_solve(data, dim, from, stats)
     }
 
     /// Adds all of `batch` to `stats` and solves: the same model as [`Ridge::fit_incremental`]
@@ -202,18 +202,19 @@ impl Ridge {
         batch: &Dataset,
         stats: &mut RidgeStats,
     ) -> Result<RidgeModel, LearnerError> {
-        self.add_and_solve(batch, 0, stats)
+        let dim = self.check_kinds(batch)?;
+        self.add_and_solve(batch, dim, 0, stats)
     }
 
-    /// Adds rows `from..` of `data` to `stats` (afresh if they were of another width) and
-    /// solves.
+    /// Adds rows `from..` of `data` (checked by [`Ridge::check_kinds`], `dim` features wide)
+    /// to `stats` (afresh if they were of another width) and solves.
     fn add_and_solve(
         &self,
         data: &Dataset,
+        dim: usize,
         from: usize,
         stats: &mut RidgeStats,
     ) -> Result<RidgeModel, LearnerError> {
-        let dim = self.check_kinds(data)?;
         if stats.rows > 0 && stats.dim != dim {
             // Not the same features: start over.
             *stats = RidgeStats::default();

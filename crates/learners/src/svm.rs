@@ -627,9 +627,7 @@ impl OnlineBinary {
         seed: u64,
     ) -> Result<&BinarySvm, LearnerError> {
         check_parameter(NAME, "lambda", "> 0", lambda, lambda > 0.0)?;
-        check_parameter(NAME, "eps", "> 0", eps, eps > 0.0)?;
-        let passes = f64::from(max_passes);
-        check_parameter(NAME, "max_passes", ">= 1", passes, max_passes >= 1)?;
+        Solver::Dual { max_passes, eps }.check(NAME)?;
         for (what, n) in [
             ("new_targets", new_targets.len()),
             ("new_weights", new_weights.len()),
@@ -638,7 +636,11 @@ impl OnlineBinary {
             check_parameter(NAME, what, range, n as f64, n == new_rows.len())?;
         }
         let rows = data.len();
-        for &r in self.rows.iter().chain(new_rows) {
+        // The earlier updates' rows too: `data` must be the data they were kept in.
+        if let Some(&r) = self.rows.iter().max() {
+            check_parameter(NAME, "data", "holding the earlier rows", r as f64, r < rows)?;
+        }
+        for &r in new_rows {
             check_parameter(NAME, "new_rows", "rows of the data", r as f64, r < rows)?;
         }
         for &t in new_targets {

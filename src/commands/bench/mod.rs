@@ -517,8 +517,8 @@ pub struct KartBenchArgs {
     /// 64 (a run's roll-outs render on every worker thread at once).
     #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u32).range(1..=64))]
     pub renderers: u32,
-    /// Frames rendered in one submission for the batched figures, 1 to 256 (lock-stepped
-    /// episodes could share the round trip to the device).
+    /// Frames rendered in one submission for the batched figures, 1 to 256 (what sharing the
+    /// round trip to the device would gain; runs render a frame at a time).
     #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(1..=256))]
     pub batch: u32,
 }
@@ -541,13 +541,15 @@ fn kart_bench(args: &KartBenchArgs) -> Result<()> {
         }
         Ok(())
     };
+    // Frames a second since `start`.
+    let rate = |start: Instant| f64::from(args.frames) / start.elapsed().as_secs_f64();
     let mut renderer = Renderer::new(&track)?;
     warm_up(&mut renderer)?;
     let start = Instant::now();
     for s in &states[10..] {
         std::hint::black_box(renderer.render(&track, s, render::FRAME)?);
     }
-    let frames = f64::from(args.frames) / start.elapsed().as_secs_f64();
+    let frames = rate(start);
     let batch = args.batch as usize;
     let one_features = |renderer: &mut Renderer, share: &[Kart]| -> Result<()> {
         for s in share {
@@ -563,7 +565,7 @@ fn kart_bench(args: &KartBenchArgs) -> Result<()> {
     };
     let start = Instant::now();
     one_features(&mut renderer, &states[10..])?;
-    let features = f64::from(args.frames) / start.elapsed().as_secs_f64();
+    let features = rate(start);
     // Side by side: each renderer draws every n-th state, all at once.
     let n = args.renderers as usize;
     let mut renderers = vec![renderer];
@@ -591,12 +593,12 @@ fn kart_bench(args: &KartBenchArgs) -> Result<()> {
             }
             Ok(())
         })?;
-        Ok(f64::from(args.frames) / start.elapsed().as_secs_f64())
+        Ok(rate(start))
     };
     let side_by_side = side_by_side_rate(&mut renderers, &one_features)?;
     let start = Instant::now();
     batched_features(&mut renderers[0], &states[10..])?;
-    let batched = f64::from(args.frames) / start.elapsed().as_secs_f64();
+    let batched = rate(start);
     let batched_side_by_side = side_by_side_rate(&mut renderers, &batched_features)?;
     let adapter = renderers[0].adapter.clone();
     if args.json {

@@ -129,20 +129,7 @@ impl Renderer {
             contents: bytemuck::cast_slice(&mesh),
             usage: wgpu::BufferUsages::VERTEX,
         });
-        let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("camera"),
-            size: 64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: None,
-            layout: &bind_layout,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: uniforms.as_entire_binding(),
-            }],
-        });
+        let (uniforms, bind_group) = camera_binding(&device, &bind_layout);
         Ok(Renderer {
             device,
             queue,
@@ -169,20 +156,7 @@ impl Renderer {
 
     /// A camera slot for the batch: its uniform buffer and bind group, and a target.
     fn new_slot(&self) -> Slot {
-        let uniforms = self.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("camera"),
-            size: 64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: None,
-            layout: &self.bind_layout,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: uniforms.as_entire_binding(),
-            }],
-        });
+        let (uniforms, bind_group) = camera_binding(&self.device, &self.bind_layout);
         Slot {
             uniforms,
             bind_group,
@@ -345,12 +319,12 @@ impl Renderer {
     ) -> Result<Vec<Vec<u8>>, RenderError> {
         let readback = |e: &dyn std::fmt::Display| RenderError::Readback(e.to_string());
         let (sender, receiver) = std::sync::mpsc::channel();
-        for (k, target) in targets.iter().enumerate() {
+        for target in targets {
             let sender = sender.clone();
             target
                 .readback
                 .map_async(wgpu::MapMode::Read, .., move |r| {
-                    let _ = sender.send((k, r));
+                    let _ = sender.send(r);
                 });
         }
         drop(sender);
@@ -358,8 +332,10 @@ impl Renderer {
             .poll(wgpu::PollType::wait_indefinitely())
             .map_err(|e| readback(&e))?;
         for _ in targets {
-            let (_, mapped) = receiver.recv().map_err(|e| readback(&e))?;
-            mapped.map_err(|e| readback(&e))?;
+            receiver
+                .recv()
+                .map_err(|e| readback(&e))?
+                .map_err(|e| readback(&e))?;
         }
         let mut frames = Vec::with_capacity(targets.len());
         for target in targets {
@@ -431,4 +407,26 @@ fn new_target(device: &wgpu::Device, size: (u32, u32)) -> Target {
         readback,
         padded_row,
     }
+}
+
+/// A camera's uniform buffer (its view-projection matrix) and the bind group that binds it.
+fn camera_binding(
+    device: &wgpu::Device,
+    layout: &wgpu::BindGroupLayout,
+) -> (wgpu::Buffer, wgpu::BindGroup) {
+    let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("camera"),
+        size: 64,
+        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: None,
+        layout,
+        entries: &[wgpu::BindGroupEntry {
+            binding: 0,
+            resource: uniforms.as_entire_binding(),
+        }],
+    });
+    (uniforms, bind_group)
 }
