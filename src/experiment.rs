@@ -52,6 +52,9 @@ pub struct RunOptions {
     /// Test episodes the expert plays for a reference score (`DIR/expert.csv`,
     /// [`expert_reference`]); 0 for none.
     pub expert_episodes: usize,
+    /// How to serve a person's page, for a run whose expert is a person (`None`: this run
+    /// cannot have one, as a sweep's cell or one of `--seeds`).
+    pub person: Option<crate::person::PersonOptions>,
 }
 
 /// Where an experiment writes and how it names things.
@@ -73,8 +76,33 @@ pub struct Ran {
     pub time: Vec<Vec<String>>,
 }
 
-/// Runs a checked plan into `out`, as `options` say.
+/// Runs a checked plan into `out`, as `options` say. A person as the expert is served the
+/// page for the run's length, and the run is played on one thread, so that the person sees
+/// one episode at a time, in order (the results do not depend on the thread count).
 pub fn run_plan<T: Task>(plan: &Plan<T>, out: &Path, options: RunOptions) -> Result<Ran> {
+    let Some(person) = T::person(&plan.parts().expert) else {
+        return run_plan_on(plan, out, options, None);
+    };
+    let Some(serving) = options.person else {
+        bail!(
+            "a person labels in `{} --expert person` runs only, one run at a time: not in a \
+             sweep, nor with --seeds",
+            T::NAME
+        );
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .context("cannot start the person's run")?;
+    pool.install(|| run_plan_on(plan, out, options, Some((person, serving))))
+}
+
+fn run_plan_on<T: Task>(
+    plan: &Plan<T>,
+    out: &Path,
+    options: RunOptions,
+    person: Option<(&dyn crate::person::Sitting, crate::person::PersonOptions)>,
+) -> Result<Ran> {
     let experiment = Experiment {
         out,
         options,
@@ -84,16 +112,40 @@ pub fn run_plan<T: Task>(plan: &Plan<T>, out: &Path, options: RunOptions) -> Res
     };
     let started = Instant::now();
     let parts = plan.parts();
+    let opened = || -> Result<()> {
+        if let Some((person, serving)) = person {
+            let rate = crate::tasks::decision_rate::<T>(&parts.env)?;
+            let iterations = plan.train().iterations;
+            let address = person.open(
+                out,
+                &serving,
+                iterations,
+                rate,
+                imitation::Env::action_space(&parts.env),
+            )?;
+            println!(
+                "person: open http://{address}/ in a browser: the run waits for your actions there"
+            );
+        }
+        Ok(())
+    };
     let finished = experiment.run(
         &parts.env,
         &parts.expert,
         &parts.learner,
         plan.algos(),
         plan.train(),
+        opened,
     )?;
     let time = time_rows(&finished, started.elapsed());
     write_timings(out, &time)?;
+    if let Some((person, _)) = person {
+        person.write_summary(out)?;
+    }
     crate::report::write_report(plan, out, &experiment.config_toml, &finished, &time)?;
+    if let Some((person, _)) = person {
+        person.close();
+    }
     Ok(Ran { finished, time })
 }
 
@@ -200,7 +252,11 @@ pub fn expert_reference(out: &Path) -> Result<Option<ResultRow>> {
 
 /// Checks resolved settings, runs them and prints the summary table, as the experiment
 /// commands do.
-pub fn run_and_report<T: Task>(resolved: crate::config::Resolved<T::Config>) -> Result<()> {
+pub fn run_and_report<T: Task>(
+    resolved: crate::config::Resolved<T::Config>,
+    person: crate::person::PersonOptions,
+    person_given: bool,
+) -> Result<()> {
     let crate::config::Resolved {
         config,
         source,
@@ -215,11 +271,15 @@ pub fn run_and_report<T: Task>(resolved: crate::config::Resolved<T::Config>) -> 
     };
     // The expert's level on a few of the test episodes, for the plot's reference line.
     let expert_episodes = (T::protocol(plan.config()).test.value as usize).min(REFERENCE_EPISODES);
+    if person_given && T::person(&plan.parts().expert).is_none() {
+        bail!("--listen, --show-learner and --serve-expert-answers are for a run with --expert person");
+    }
     let options = RunOptions {
         resume,
         overwrite,
         progress: true,
         expert_episodes,
+        person: Some(person),
     };
     let Ran { finished, time } = run_plan(&plan, &out, options)?;
     println!("{}", plan.headline());
@@ -460,7 +520,9 @@ impl Experiment<'_> {
             .with_context(|| format!("cannot write {}", path.display()))
     }
 
-    /// Runs every algorithm not already checkpointed, writing files as it goes.
+    /// Runs every algorithm not already checkpointed, writing files as it goes; calls
+    /// `prepared` once the folder is ready, before any episode is played (a person's desk
+    /// opens there, in the folder the run has claimed).
     pub fn run<E, X, L>(
         &self,
         env: &E,
@@ -468,6 +530,7 @@ impl Experiment<'_> {
         learner: &L,
         algos: &[Algorithm],
         config: &TrainConfig,
+        prepared: impl FnOnce() -> Result<()>,
     ) -> Result<Vec<Finished>>
     where
         E: Env,
@@ -476,6 +539,7 @@ impl Experiment<'_> {
         L::Model: Into<SavedModel>,
     {
         self.prepare()?;
+        prepared()?;
         let metric = env.metric_name();
         let expert_file = self.out.join(EXPERT_FILE);
         let expert_kept = self.options.resume

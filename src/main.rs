@@ -5,6 +5,7 @@ mod commands;
 mod config;
 mod diagnostics;
 mod experiment;
+mod person;
 mod pictures;
 mod plot;
 mod report;

@@ -156,6 +156,7 @@ pub fn write_report<T: Task>(
             "outcomes of the test episodes, by iteration",
         );
     }
+    body += &person_section(out)?;
     let _ = writeln!(
         body,
         "<h2>Behaviour</h2>\n<p>The first test episode, played by each returned policy and by \
@@ -173,4 +174,41 @@ pub fn write_report<T: Task>(
     imitation::files::write_atomically(&path, page(&T::title(plan.config()), &body).as_bytes())
         .with_context(|| format!("cannot write {}", path.display()))?;
     Ok(path)
+}
+
+/// The person against the machine expert, for a run with `--expert person`
+/// ([`crate::person::summary`]); empty for any other run.
+fn person_section(out: &Path) -> Result<String> {
+    use crate::person::summary::{PICTURE_FILE, SUMMARY_FILE};
+    let path = out.join(SUMMARY_FILE);
+    if !path.exists() {
+        return Ok(String::new());
+    }
+    let mut reader =
+        csv::Reader::from_path(&path).with_context(|| format!("cannot read {}", path.display()))?;
+    let header: Vec<String> = reader
+        .headers()
+        .with_context(|| format!("cannot read {}", path.display()))?
+        .iter()
+        .map(String::from)
+        .collect();
+    let rows: Vec<Vec<String>> = reader
+        .records()
+        .map(|r| r.map(|r| r.iter().map(String::from).collect()))
+        .collect::<csv::Result<_>>()
+        .with_context(|| format!("cannot read {}", path.display()))?;
+    let header: Vec<&str> = header.iter().map(String::as_str).collect();
+    let mut section = String::from(
+        "<h2>The person beside the machine expert</h2>\n<p>Every frame the person answered \
+         (driving, or labelling the learner's frames), against what the machine expert \
+         answers on the same frame: the labels are in <code>person/labels-*.csv</code>.</p>\n",
+    );
+    section += &table(&header, &rows);
+    if out.join(PICTURE_FILE).exists() {
+        section += &figure(
+            PICTURE_FILE,
+            "the person's answers against the machine expert's",
+        );
+    }
+    Ok(section)
 }

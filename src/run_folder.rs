@@ -12,8 +12,9 @@ pub const CONFIG_FILE: &str = "config.toml";
 
 /// What a run writes in its folder (names, or `prefix*suffix` patterns): what `--overwrite`
 /// removes.
-pub const RUN_FILES: [&str; 15] = [
+pub const RUN_FILES: [&str; 16] = [
     REPORT_FILE,
+    PERSON_FOLDER,
     TIMINGS_FILE,
     GIF_FOLDER,
     CONFIG_FILE,
@@ -29,6 +30,9 @@ pub const RUN_FILES: [&str; 15] = [
     "*.partial",
     "*.partial.png",
 ];
+
+/// The folder of a run where a person's labels go (`--expert person`).
+pub const PERSON_FOLDER: &str = "person";
 
 /// The report's file name in a run's folder.
 pub const REPORT_FILE: &str = "report.html";

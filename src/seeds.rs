@@ -167,6 +167,7 @@ pub fn run_seeds<T: Task>(resolved: Resolved<T::Config>, seeds: u32) -> Result<(
             overwrite: !resume_seed,
             progress: true,
             expert_episodes,
+            person: None,
         };
         let finished = run_plan(&plan, &dir, options)
             .with_context(|| format!("training seed {seed}"))?

@@ -31,6 +31,9 @@ pub struct ExperimentCommand<T: Task> {
     /// seeds) and DIR/paired.csv (each algorithm against sup on the same test episodes).
     #[arg(long, conflicts_with = "resume", value_parser = clap::value_parser!(u32).range(1..=i64::from(crate::seeds::MAX_SEEDS)))]
     pub seeds: Option<u32>,
+    /// How the page of `--expert person` is served.
+    #[command(flatten)]
+    pub person: crate::person::PersonOptions,
 }
 
 impl<T: Task> ExperimentArgs<T> {
@@ -48,8 +51,14 @@ pub fn run<T: Task>(command: &ExperimentCommand<T>) -> Result<()> {
         Some(dir) => crate::seeds::seeds_of(dir)?,
         None => command.seeds,
     };
+    let person_given = command.person != crate::person::PersonOptions::default();
     match seeds {
+        Some(_) if person_given => {
+            anyhow::bail!("--listen, --show-learner and --serve-expert-answers are for a run with --expert person, which --seeds cannot be (a person labels one run at a time)")
+        }
         Some(seeds) => crate::seeds::run_seeds::<T>(args.resolve()?, seeds),
-        None => crate::experiment::run_and_report::<T>(args.resolve()?),
+        None => {
+            crate::experiment::run_and_report::<T>(args.resolve()?, command.person, person_given)
+        }
     }
 }

@@ -63,6 +63,13 @@ pub fn run<T: Task>(args: &FramesArgs<T>) -> Result<()> {
     args.settings.apply(&mut config);
     let plan = Plan::<T>::new(config, &source)?;
     let parts = plan.parts();
+    if args.policy.is_none() && T::person(&parts.expert).is_some() {
+        anyhow::bail!(
+            "frames plays a saved policy (--policy) or a machine expert; a person labels in \
+             `{} --expert person` runs",
+            T::NAME
+        );
+    }
     let seed = plan.train().seed;
     let mut player = Player::new(&parts.env, args.policy.as_deref(), &parts.expert, seed)?;
     claim_out_dir(

@@ -588,6 +588,7 @@ fn run_cell<T: Task>(dir: &Path, k: usize, local: bool) -> Result<()> {
             overwrite: true,
             progress: local,
             expert_episodes,
+            person: None,
         };
         run_plan(&checked, &folder, options).map(|_| ())
     })();

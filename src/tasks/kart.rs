@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{Axis, Count, Frame, FramesReport, Parts, Protocol, Task, UpdateChoice};
 use crate::config;
+use crate::person::{Person, Sitting, Teacher};
 
 /// Who labels the kart's states.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
@@ -20,6 +21,9 @@ pub enum KartExpert {
     Pursuit,
     /// Pure pursuit with a noisy hand and a reaction time, like the paper's person.
     Human,
+    /// A person at a browser (`--listen`): the paper's own protocol. Pure pursuit answers
+    /// beside them, for the report's comparison.
+    Person,
 }
 
 /// The experiment's settings, as written to `config.toml`, and (but the recorded hash) its
@@ -61,7 +65,8 @@ pub struct KartConfig {
     /// Ridge regularisation.
     #[setting(default = 1e-3)]
     pub ridge_lambda: f64,
-    /// Who labels the states: pursuit (noise-free) or human (noisy, like a person).
+    /// Who labels the states: pursuit (noise-free), human (noisy, like a person) or person
+    /// (you, at the page `--listen` serves).
     #[setting(default = KartExpert::Pursuit, arg(value_enum))]
     pub expert: KartExpert,
     /// The human-like driver's steering noise (standard deviation, steering in [-1, 1]).
@@ -92,7 +97,7 @@ impl Task for Kart {
     type Config = KartConfig;
     type Flags = KartFlags;
     type Env = KartEnv;
-    type Expert = Demonstrator;
+    type Expert = Teacher<KartEnv, Demonstrator>;
     type Learner = Ridge;
 
     fn protocol(c: &KartConfig) -> Protocol<'_> {
@@ -160,15 +165,17 @@ impl Task for Kart {
         let track = Track::named_or_file(&c.track)?;
         let mut env = KartEnv::new(track, 1)?;
         env.random_starts = true;
+        let pursuit = Demonstrator::Pursuit(PurePursuit::default());
         Ok(Parts {
             env,
             expert: match c.expert {
-                KartExpert::Pursuit => Demonstrator::Pursuit(PurePursuit::default()),
-                KartExpert::Human => Demonstrator::Human(HumanLike {
+                KartExpert::Pursuit => Teacher::Machine(pursuit),
+                KartExpert::Human => Teacher::Machine(Demonstrator::Human(HumanLike {
                     expert: PurePursuit::default(),
                     noise: c.human_noise,
                     delay: c.human_delay as usize,
-                }),
+                })),
+                KartExpert::Person => Teacher::Person(Box::new(Person::new(pursuit, Kart::picture))),
             },
             learner: Ridge {
                 lambda: c.ridge_lambda,
@@ -184,6 +191,10 @@ impl Task for Kart {
             c.track_hash = Some(hash);
         }
         Ok(())
+    }
+
+    fn person(expert: &Self::Expert) -> Option<&dyn Sitting> {
+        expert.person().map(|p| p as &dyn Sitting)
     }
 
     fn title(c: &KartConfig) -> String {

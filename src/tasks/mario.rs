@@ -15,6 +15,8 @@ use platformer::planner::Planner;
 
 use platformer::games::{MarioEnv, MarioEpisode};
 
+use crate::person::{Person, Sitting, Teacher};
+
 /// Which game the `mario` task plays.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
@@ -46,6 +48,17 @@ impl GeneratorChoice {
             GeneratorChoice::Ours => StageGenerator::Ours,
         }
     }
+}
+
+/// Who labels the `mario` task's states.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum MarioExpert {
+    /// The search-based planner, with the whole state.
+    #[default]
+    Planner,
+    /// A person at a browser, with the planner beside them for comparison.
+    Person,
 }
 
 /// When SMILe's and SEARN's mixtures draw who acts.
@@ -260,6 +273,11 @@ pub struct MarioConfig {
     /// The planner's children simulated per decision.
     #[setting(default = Planner::default().budget as u64)]
     pub planner_budget: u64,
+    /// Who labels the states: the planner, or a person (you, at the page `--listen`
+    /// serves; the planner answers beside you for the report, and no disagreement
+    /// roll-outs are played).
+    #[setting(default = MarioExpert::Planner, arg(value_enum))]
+    pub expert: MarioExpert,
     /// When SMILe's and SEARN's mixtures draw who acts: decision (their definitions) or
     /// episode (an experiment).
     #[setting(default = MixtureDrawChoice::default(), arg(value_enum))]
@@ -294,7 +312,7 @@ impl Task for Mario {
     type Config = MarioConfig;
     type Flags = MarioFlags;
     type Env = MarioEnv;
-    type Expert = Planner;
+    type Expert = Teacher<MarioEnv, Planner>;
     type Learner = LinearSvm;
 
     fn protocol(c: &MarioConfig) -> Protocol<'_> {
@@ -306,7 +324,9 @@ impl Task for Mario {
             budget_is_points: true,
             test: count("eval_stages", c.eval_stages, 100_000),
             validation: count("validation_stages", c.validation_stages, 100_000),
-            diagnostics: Some(count("diagnostic_stages", c.diagnostic_stages, 100_000)),
+            // A person is not asked to label the test stages' states as well.
+            diagnostics: (c.expert == MarioExpert::Planner)
+                .then(|| count("diagnostic_stages", c.diagnostic_stages, 100_000)),
             seed: c.seed,
             eval_seed: c.eval_seed,
             mixture: imitation::MixtureRule {
@@ -376,9 +396,13 @@ impl Task for Mario {
             Game::Ours => MarioEnv::Ours(our_env(c)?),
             Game::Framework => MarioEnv::Framework(framework_env(c)?),
         };
-        let expert = Planner {
+        let planner = Planner {
             budget: c.planner_budget as usize,
             ..Planner::default()
+        };
+        let expert = match c.expert {
+            MarioExpert::Planner => Teacher::Machine(planner),
+            MarioExpert::Person => Teacher::Person(Box::new(Person::new(planner, Mario::picture))),
         };
         let learner = LinearSvm {
             params: SvmParams {
@@ -445,6 +469,10 @@ impl Task for Mario {
     }
 
     const EXPERT_NAME: &'static str = "the planner";
+
+    fn person(expert: &Self::Expert) -> Option<&dyn Sitting> {
+        expert.person().map(|p| p as &dyn Sitting)
+    }
 
     fn picture(_: &MarioEnv, state: &MarioEpisode) -> Result<Frame> {
         let image = match state {

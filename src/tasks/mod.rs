@@ -59,7 +59,7 @@ pub trait Task: 'static {
     /// What a test episode is called in the headline (`test stages`).
     const TEST_EPISODES: &'static str;
     /// The settings, as written to `config.toml`.
-    type Config: Clone + Debug + Default + PartialEq + Serialize + DeserializeOwned;
+    type Config: Clone + Debug + Default + PartialEq + Serialize + DeserializeOwned + Send + Sync;
     /// The settings as flags: every field an `Option`, `None` when not given.
     type Flags: clap::Args + Debug + Default + Flags<Self::Config>;
     /// The game.
@@ -86,6 +86,10 @@ pub trait Task: 'static {
     }
     /// The plot's title.
     fn title(config: &Self::Config) -> String;
+    /// The person, when the expert is one (`--expert person`): a run serves them the page.
+    fn person(_expert: &Self::Expert) -> Option<&dyn crate::person::Sitting> {
+        None
+    }
     /// What a sweep of this task varies.
     fn axis() -> Axis<Self::Config>;
 

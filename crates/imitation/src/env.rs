@@ -121,10 +121,73 @@ pub trait Env: Sync {
 }
 
 /// The teacher: it may read the environment and the whole state (a planner may clone and search it).
+///
+/// A machine expert implements [`Expert::act`] alone. An expert that is slow to answer and
+/// wants context (a person in a browser, a remote service) may also take [`Expert::act_at`],
+/// which says where in a run it is asked, and answer the learner's visited states in one
+/// batch ([`Expert::labels_in_batches`], [`Expert::label_all`]).
 pub trait Expert<E: Env + ?Sized>: Sync {
     /// The expert's action in `state` (it may draw from `rng`, seeded per episode and step).
     fn act(&self, env: &E, state: &E::State, rng: &mut Rng) -> Action;
+
+    /// [`Expert::act`], told where it is asked: the roll-outs call this one.
+    fn act_at(&self, env: &E, state: &E::State, rng: &mut Rng, _query: &Query) -> Action {
+        self.act(env, state, rng)
+    }
+
+    /// Whether the roll-outs should hand the learner's visited states of a batch of episodes
+    /// to [`Expert::label_all`] at once (in the order visited) rather than ask
+    /// [`Expert::act_at`] for each, in parallel.
+    fn labels_in_batches(&self) -> bool {
+        false
+    }
+
+    /// The labels of `asks`, in their order, each as [`Expert::act_at`] would give it with
+    /// the rng [`crate::seed::expert_rng`] makes for its episode and step.
+    fn label_all(&self, env: &E, asks: &[Ask<'_, E::State>]) -> Vec<Action>
+    where
+        E: Sized,
+    {
+        asks.iter()
+            .map(|ask| {
+                let mut rng = crate::seed::expert_rng(ask.query.episode.seed, ask.query.step);
+                self.act_at(env, ask.state, &mut rng, &ask.query)
+            })
+            .collect()
+    }
 }
+
+/// Where in a run an expert is asked for an action.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Query {
+    /// The episode.
+    pub episode: EpisodeSpec,
+    /// The decision within it, from 0.
+    pub step: u32,
+    /// Whether the expert's action is played (it drives) or only recorded as the label of a
+    /// state the learned policy visited.
+    pub drives: bool,
+}
+
+/// A state the learned policy visited, waiting for the expert's label.
+#[derive(Debug)]
+pub struct Ask<'a, S> {
+    /// The state.
+    pub state: &'a S,
+    /// Where it was visited (`drives` false).
+    pub query: Query,
+    /// What the learned policy did there.
+    pub learner: Action,
+}
+
+// By hand: a derive would ask the state itself to be `Copy`, not just its reference.
+impl<S> Clone for Ask<'_, S> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+
+impl<S> Copy for Ask<'_, S> {}
 
 /// A learned policy: it sees only features.
 pub trait Policy: Send + Sync {

@@ -25,7 +25,8 @@ pub use algo::{
 pub use check::{check_env, CheckSize, EnvCheckError};
 pub use dataset::{Actor, Dataset, Provenance};
 pub use env::{
-    Env, EpisodeMetric, EpisodeSpec, Expert, LearnError, Learner, Policy, Progress, Split,
+    Ask, Env, EpisodeMetric, EpisodeSpec, Expert, LearnError, Learner, Policy, Progress, Query,
+    Split,
 };
 pub use policy::LearnedPolicy;
 pub use rollout::{Budget, Clock, Controller, Episode, Labels, MixtureDraw};

@@ -12,7 +12,7 @@ use rand::Rng as _;
 use rayon::prelude::*;
 
 use crate::dataset::{Actor, Dataset, Provenance};
-use crate::env::{Env, EpisodeMetric, EpisodeSpec, Expert, Policy, Progress, Split};
+use crate::env::{Ask, Env, EpisodeMetric, EpisodeSpec, Expert, Policy, Progress, Query, Split};
 use crate::policy::LearnedPolicy;
 use crate::seed;
 use crate::space::Action;
@@ -98,33 +98,40 @@ pub struct Episode {
 /// An episode whose learner-acted states still wait for the expert's label.
 struct Unlabelled<S> {
     episode: Episode,
-    /// Each state to label: its row in the samples, the state and its step.
-    pending: Vec<(usize, S, u32)>,
+    /// Each state to label: its row in the samples, the state, its step and the learned
+    /// policy's action there.
+    pending: Vec<(usize, S, u32, Action)>,
 }
 
-/// The expert's answer at `step` of the episode seeded `episode_seed`: its randomness depends
-/// on the episode and step alone, so a label asked for later is the label asked for at once.
+/// The expert's answer at `query` (its step of its episode): its randomness depends on the
+/// episode and step alone, so a label asked for later is the label asked for at once.
 fn ask<E: Env, X: Expert<E>>(
     env: &E,
     expert: &X,
     state: &E::State,
-    episode_seed: u64,
-    step: u32,
+    query: &Query,
     clock: Option<&Clock>,
 ) -> Action {
-    let mut rng = seed::expert_rng(episode_seed, step);
+    let mut rng = seed::expert_rng(query.episode.seed, query.step);
     let action = match clock {
-        Some(clock) => Clock::time(&clock.expert_ns, || expert.act(env, state, &mut rng)),
-        None => expert.act(env, state, &mut rng),
+        Some(clock) => Clock::time(&clock.expert_ns, || {
+            expert.act_at(env, state, &mut rng, query)
+        }),
+        None => expert.act_at(env, state, &mut rng, query),
     };
+    check_expert_action(env, action);
+    action
+}
+
+/// Stops on an expert's action outside the env's action space: a broken contract between an
+/// expert and its game, not bad input.
+fn check_expert_action<E: Env>(env: &E, action: Action) {
     let space = env.action_space();
-    // A broken contract between an expert and its game, not bad input: stop loudly.
     assert!(
         action.fits(space),
         "{}",
         action_outside("the expert", action, space)
     );
-    action
 }
 
 /// Plays one episode to its end, or until `cap` states are labelled; the states where the
@@ -196,7 +203,14 @@ where
                 );
                 action
             }
-            _ => ask(env, expert, &state, spec.seed, step, controller.clock),
+            _ => {
+                let query = Query {
+                    episode: *spec,
+                    step,
+                    drives: true,
+                };
+                ask(env, expert, &state, &query, controller.clock)
+            }
         };
         if let (true, Some(samples)) = (label_here, samples.as_mut()) {
             let provenance = Provenance {
@@ -212,7 +226,7 @@ where
             };
             if !expert_acts {
                 // The learner's action holds the row's place until the expert's label comes.
-                pending.push((samples.len(), state.clone(), step));
+                pending.push((samples.len(), state.clone(), step, action));
             }
             samples.push(features.row(), action, provenance);
         }
@@ -235,13 +249,14 @@ where
     }
 }
 
-/// Keeps the first `keep[k]` samples of episode `k` and asks the expert, in parallel, for the
+/// Keeps the first `keep[k]` samples of episode `k` and asks the expert, in parallel (or in
+/// one batch, for an expert that [labels in batches](Expert::labels_in_batches)), for the
 /// labels of the kept states it has not labelled yet.
 fn label<E, X>(
     env: &E,
     expert: &X,
     clock: Option<&Clock>,
-    seeds: &[u64],
+    specs: &[EpisodeSpec],
     episodes: Vec<Unlabelled<E::State>>,
     keep: &[usize],
 ) -> Vec<Episode>
@@ -249,21 +264,51 @@ where
     E: Env,
     X: Expert<E>,
 {
-    let asks: Vec<(usize, usize, &E::State, u32)> = episodes
+    let asks: Vec<(usize, usize, Ask<'_, E::State>)> = episodes
         .iter()
         .enumerate()
         .flat_map(|(k, e)| {
             e.pending
                 .iter()
-                .filter(move |(row, _, _)| *row < keep[k])
-                .map(move |(row, state, step)| (k, *row, state, *step))
+                .filter(move |(row, _, _, _)| *row < keep[k])
+                .map(move |(row, state, step, learner)| {
+                    let query = Query {
+                        episode: specs[k],
+                        step: *step,
+                        drives: false,
+                    };
+                    let ask = Ask {
+                        state,
+                        query,
+                        learner: *learner,
+                    };
+                    (k, *row, ask)
+                })
         })
         .collect();
-    let answers: Vec<Action> = asks
-        .par_iter()
-        .map(|&(k, _, state, step)| ask(env, expert, state, seeds[k], step, clock))
-        .collect();
-    let places: Vec<(usize, usize)> = asks.iter().map(|&(k, row, _, _)| (k, row)).collect();
+    let answers: Vec<Action> = if expert.labels_in_batches() && !asks.is_empty() {
+        let batch: Vec<Ask<'_, E::State>> = asks.iter().map(|(_, _, ask)| *ask).collect();
+        let answers = match clock {
+            Some(clock) => Clock::time(&clock.expert_ns, || expert.label_all(env, &batch)),
+            None => expert.label_all(env, &batch),
+        };
+        assert_eq!(
+            answers.len(),
+            batch.len(),
+            "Expert::label_all answered {} of {} states",
+            answers.len(),
+            batch.len()
+        );
+        for &action in &answers {
+            check_expert_action(env, action);
+        }
+        answers
+    } else {
+        asks.par_iter()
+            .map(|(_, _, a)| ask(env, expert, a.state, &a.query, clock))
+            .collect()
+    };
+    let places: Vec<(usize, usize)> = asks.iter().map(|&(k, row, _)| (k, row)).collect();
     let mut out: Vec<Episode> = episodes.into_iter().map(|e| e.episode).collect();
     for ((k, row), answer) in places.into_iter().zip(answers) {
         out[k]
@@ -299,7 +344,7 @@ where
         env,
         expert,
         controller.clock,
-        &[spec.seed],
+        &[*spec],
         vec![played],
         &[usize::MAX],
     )
@@ -355,8 +400,7 @@ where
                 .iter()
                 .map(|p| p.episode.samples.as_ref().map_or(0, Dataset::len))
                 .collect();
-            let seeds: Vec<u64> = specs.iter().map(|s| s.seed).collect();
-            label(env, expert, controller.clock, &seeds, played, &keep(&sizes))
+            label(env, expert, controller.clock, &specs, played, &keep(&sizes))
         };
     let keep_all = |sizes: &[usize]| sizes.to_vec();
     match budget {
@@ -367,13 +411,17 @@ where
             let (mut have, mut empty_run, mut next) = (0usize, 0usize, 0usize);
             while have < points && empty_run < MAX_EMPTY_EPISODES {
                 // As many episodes as the points per episode so far say are still needed (a
-                // few per thread to start), so that few are played only to be dropped.
+                // few per thread to start), so that few are played only to be dropped; on
+                // one thread, one at a time, so that none is (a person who drives plays no
+                // episode in vain).
+                let threads = rayon::current_num_threads();
                 let wanted = if have == 0 {
-                    2 * rayon::current_num_threads()
+                    2 * threads
                 } else {
                     (points - have).div_ceil(have.div_ceil(episodes.len()))
                 };
-                let end = next + wanted.clamp(1, BATCH);
+                let most = if threads == 1 { 1 } else { BATCH };
+                let end = next + wanted.clamp(1, most);
                 let end = limit.map_or(end, |l| end.min(l));
                 if end <= next {
                     break;

@@ -1,0 +1,175 @@
+//! What the page and the run say to each other, shared by the [`server`](super::server) (which
+//! passes requests on) and the [`desk`](super::desk) (which answers them): the kinds of
+//! actions and how they are written, the label the page posts, the work requests and their
+//! refusals.
+
+use anyhow::Result;
+use imitation::{Action, ActionSpace, Split};
+use serde_json::{json, Value};
+
+/// How long the page waits, at most, for an answer before it hears "busy, ask again".
+pub const PATIENCE: std::time::Duration = std::time::Duration::from_secs(20);
+
+/// What the page answers with: the kart's steering or Mario's buttons.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ActionKind {
+    /// One number in [-1, 1].
+    Steering,
+    /// This many buttons, each held or not.
+    Buttons(u8),
+}
+
+impl ActionKind {
+    /// The kind of actions `space` holds, if a person can give them at the page.
+    pub fn of(space: ActionSpace) -> Result<Self> {
+        match space {
+            ActionSpace::Continuous => Ok(ActionKind::Steering),
+            ActionSpace::Buttons(n) => Ok(ActionKind::Buttons(n)),
+            ActionSpace::Classes(_) => {
+                anyhow::bail!("a person labels steering or buttons at the page, not classes")
+            }
+        }
+    }
+
+    /// An action as the page and the API show it.
+    pub fn to_json(self, action: Action) -> Value {
+        match (self, action) {
+            (ActionKind::Steering, Action::Continuous(x)) => json!({ "steering": x }),
+            (ActionKind::Buttons(n), Action::Buttons(bits)) => {
+                json!({ "buttons": (0..n).map(|k| bits >> k & 1 == 1).collect::<Vec<bool>>() })
+            }
+            (_, other) => json!({ "other": format!("{other:?}") }),
+        }
+    }
+
+    /// An action as the labels' files write it: the steering's shortest exact decimal, or
+    /// one `0`/`1` a button.
+    pub fn to_text(self, action: Action) -> String {
+        match (self, action) {
+            (ActionKind::Steering, Action::Continuous(x)) => x.to_string(),
+            (ActionKind::Buttons(n), Action::Buttons(bits)) => (0..n)
+                .map(|k| if bits >> k & 1 == 1 { '1' } else { '0' })
+                .collect(),
+            (_, other) => format!("{other:?}"),
+        }
+    }
+
+    /// Reads [`ActionKind::to_text`] back; the error says what was expected.
+    pub fn parse_text(self, text: &str) -> Result<Action, String> {
+        match self {
+            ActionKind::Steering => match text.parse::<f32>() {
+                Ok(x) if x.is_finite() && (-1.0..=1.0).contains(&x) => Ok(Action::Continuous(x)),
+                _ => Err(format!("`{text}` is not a steering in [-1, 1]")),
+            },
+            ActionKind::Buttons(n) => {
+                let bits: Option<Vec<u32>> = text
+                    .chars()
+                    .map(|c| match c {
+                        '0' => Some(0),
+                        '1' => Some(1),
+                        _ => None,
+                    })
+                    .collect();
+                match bits {
+                    Some(bits) if bits.len() == usize::from(n) => Ok(Action::Buttons(
+                        bits.iter().enumerate().map(|(k, b)| b << k).sum(),
+                    )),
+                    _ => Err(format!("`{text}` is not {n} buttons written as 0 or 1")),
+                }
+            }
+        }
+    }
+
+    /// The action a posted label gives, checked: the error is the 4xx answer's message.
+    pub fn parse_post(self, post: &LabelPost) -> Result<Action, String> {
+        match (self, post.steering, &post.buttons) {
+            (ActionKind::Steering, Some(x), None) => {
+                if x.is_finite() && (-1.0..=1.0).contains(&x) {
+                    Ok(Action::Continuous(x as f32))
+                } else {
+                    Err(format!("steering {x} is outside [-1, 1]"))
+                }
+            }
+            (ActionKind::Buttons(n), None, Some(buttons)) => {
+                if buttons.len() != usize::from(n) {
+                    return Err(format!(
+                        "{} buttons given; this game has {n}: [left, right, jump, speed]",
+                        buttons.len()
+                    ));
+                }
+                Ok(Action::Buttons(
+                    buttons
+                        .iter()
+                        .enumerate()
+                        .map(|(k, &held)| u32::from(held) << k)
+                        .sum(),
+                ))
+            }
+            (ActionKind::Steering, _, _) => {
+                Err("this run's actions are steering: post {\"id\": N, \"steering\": x}".into())
+            }
+            (ActionKind::Buttons(n), _, _) => Err(format!(
+                "this run's actions are {n} buttons: post {{\"id\": N, \"buttons\": [left, right, jump, speed]}}"
+            )),
+        }
+    }
+}
+
+/// A label as the page posts it (`POST /api/label`).
+#[derive(Debug, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LabelPost {
+    /// The frame's id, from `/api/next`.
+    pub id: u64,
+    /// The kart's steering.
+    pub steering: Option<f64>,
+    /// Mario's buttons: left, right, jump, speed.
+    pub buttons: Option<Vec<bool>>,
+}
+
+/// A request the page's answer cannot meet: its HTTP status and why.
+#[derive(Debug)]
+pub struct Refusal {
+    /// 404, 409, 410, 422, 500.
+    pub status: u16,
+    /// What went wrong, for the page and for a script.
+    pub message: String,
+}
+
+impl Refusal {
+    /// A refusal with `status`, saying `message`.
+    pub fn new(status: u16, message: impl Into<String>) -> Self {
+        Refusal {
+            status,
+            message: message.into(),
+        }
+    }
+}
+
+/// Where a request's answer goes.
+pub type Reply<T> = tokio::sync::oneshot::Sender<T>;
+
+/// What the page asks of the run.
+pub enum Work {
+    /// The frame that needs an action next (or that the run needs none).
+    Next(Reply<Value>),
+    /// Every frame of the open request, with the labels given so far (the scrub bar).
+    Frames(Reply<Value>),
+    /// A frame's picture, as PNG.
+    Image(u64, Reply<Result<Vec<u8>, Refusal>>),
+    /// A label.
+    Label(LabelPost, Reply<Result<Value, Refusal>>),
+    /// Withdraw the last label given in the open request.
+    Undo(Reply<Result<Value, Refusal>>),
+    /// The machine expert's action on a frame (only with `--serve-expert-answers`).
+    MachineAnswer(u64, Reply<Result<Value, Refusal>>),
+}
+
+/// A split's name on the page and in the labels' files.
+pub fn split_name(split: Split) -> &'static str {
+    match split {
+        Split::Train => "train",
+        Split::Validation => "validation",
+        Split::Test => "test",
+    }
+}

@@ -1,0 +1,418 @@
+//! The run's side of the conversation with the person's page. The run's thread, when it needs
+//! actions, opens a request (one frame while the person drives; the learner's visited frames
+//! of a batch of episodes while they label), then answers the page's requests ([`Work`],
+//! passed on by the [`server`](super::server)) until every frame of the request has its
+//! label: it draws frames, checks and records labels, withdraws them on undo. The game is
+//! touched on this thread only.
+
+use std::net::SocketAddr;
+use std::path::Path;
+use std::sync::mpsc::{Receiver, Sender};
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use imitation::{Action, ActionSpace, Ask, Env, Expert, Query};
+use serde_json::{json, Value};
+
+use super::api::{split_name, ActionKind, LabelPost, Refusal, Work};
+use super::store::{Row, Store};
+use super::{fingerprint, Person, PersonOptions};
+
+/// A state the run asks the person about.
+pub struct Asked<'a, S> {
+    /// The state.
+    pub state: &'a S,
+    /// Where in the run (`None`: outside the roll-outs, such as the report's animation).
+    pub query: Option<Query>,
+    /// The learned policy's action there, for a state it visited.
+    pub learner: Option<Action>,
+}
+
+impl<'a, S> Asked<'a, S> {
+    /// A state where the person's action is played.
+    pub fn driving(state: &'a S, query: Option<Query>) -> Self {
+        Asked {
+            state,
+            query,
+            learner: None,
+        }
+    }
+
+    /// A state the learned policy visited.
+    pub fn labelling(ask: &Ask<'a, S>) -> Self {
+        Asked {
+            state: ask.state,
+            query: Some(ask.query),
+            learner: Some(ask.learner),
+        }
+    }
+}
+
+/// The run's end of the page: the work the server passes on, the labels kept, and what the
+/// page shows besides the frame.
+pub struct Desk {
+    work: Receiver<Work>,
+    address: SocketAddr,
+    store: Store,
+    options: PersonOptions,
+    kind: ActionKind,
+    iterations: u32,
+    rate: f64,
+    next_id: u64,
+    opened: Instant,
+}
+
+/// A frame of the open request.
+struct Open {
+    id: u64,
+    /// Its place in the request's `asked`.
+    index: usize,
+    key: u64,
+    label: Option<Action>,
+    machine: Option<Action>,
+}
+
+impl Desk {
+    /// Reads the labels kept in `out` (none on a fresh run) and serves the page.
+    pub fn open(
+        out: &Path,
+        options: &PersonOptions,
+        iterations: u32,
+        rate: f64,
+        space: ActionSpace,
+    ) -> Result<Desk> {
+        let kind = ActionKind::of(space)?;
+        let store = Store::open(&out.join(super::PERSON_FOLDER), kind)?;
+        let listener = std::net::TcpListener::bind(options.listen)
+            .with_context(|| format!("cannot listen at {} (--listen)", options.listen))?;
+        let address = listener.local_addr()?;
+        let (sender, work): (Sender<Work>, Receiver<Work>) = std::sync::mpsc::channel();
+        super::server::serve(listener, sender, options.serve_expert_answers)?;
+        Ok(Desk {
+            work,
+            address,
+            store,
+            options: *options,
+            kind,
+            iterations,
+            rate,
+            // Ids unique across sittings, so that a page left open while the lab was
+            // stopped and resumed cannot take a new frame for an old one (and small enough
+            // for a JavaScript number: about 1.8e15).
+            next_id: std::time::SystemTime::now()
+                .duration_since(std::time::UNIX_EPOCH)
+                .map_or(1, |d| d.as_millis() as u64 * 1000),
+            opened: Instant::now(),
+        })
+    }
+
+    /// Where the page is served.
+    pub fn address(&self) -> SocketAddr {
+        self.address
+    }
+
+    /// The labels kept.
+    pub fn store(&self) -> &Store {
+        &self.store
+    }
+
+    /// The person's answers to `asked`: those kept from before, and the others from the page.
+    pub fn answer<E, X>(
+        &mut self,
+        env: &E,
+        person: &Person<E, X>,
+        asked: &[Asked<'_, E::State>],
+    ) -> Vec<Action>
+    where
+        E: Env,
+        E::State: std::fmt::Debug,
+        X: Expert<E>,
+    {
+        let drives = asked.iter().all(|a| a.query.is_none_or(|q| q.drives));
+        let mut frames: Vec<Open> = Vec::with_capacity(asked.len());
+        for (index, a) in asked.iter().enumerate() {
+            let key = fingerprint(a.state);
+            frames.push(Open {
+                id: self.next_id,
+                index,
+                key,
+                label: self.store.label(key),
+                machine: None,
+            });
+            self.next_id += 1;
+        }
+        let mut given: Vec<u64> = Vec::new();
+        while let Some(waiting) = frames.iter().position(|f| f.label.is_none()) {
+            let work = self
+                .work
+                .recv()
+                .expect("the person's page server stopped: its thread ended");
+            // A reply whose asker has gone (the page waited no longer) is dropped.
+            match work {
+                Work::Next(reply) => {
+                    let _ = reply.send(self.next_json(asked, &frames, waiting, drives));
+                }
+                Work::Frames(reply) => {
+                    let _ = reply.send(self.frames_json(&frames, drives));
+                }
+                Work::Image(id, reply) => {
+                    let picture = find(&frames, id).and_then(|f| {
+                        let frame = (person.picture)(env, asked[f.index].state).map_err(|e| {
+                            Refusal::new(500, format!("cannot draw frame {id}: {e:#}"))
+                        })?;
+                        png(&frame).map_err(|e| Refusal::new(500, e))
+                    });
+                    let _ = reply.send(picture);
+                }
+                Work::Label(post, reply) => {
+                    let answer = self.label(env, person, asked, &mut frames, &post, drives);
+                    if answer.is_ok() {
+                        given.push(post.id);
+                    }
+                    let _ = reply.send(answer);
+                }
+                Work::Undo(reply) => {
+                    let _ = reply.send(self.undo(asked, &mut frames, &mut given, drives));
+                }
+                Work::MachineAnswer(id, reply) => {
+                    let answer = match frames.iter().position(|f| f.id == id) {
+                        Some(k) => {
+                            let action = machine_answer(env, person, &asked[frames[k].index]);
+                            frames[k].machine = Some(action);
+                            Ok(json!({ "id": id, "action": self.kind.to_json(action) }))
+                        }
+                        None => Err(self.not_open(&frames, id)),
+                    };
+                    let _ = reply.send(answer);
+                }
+            }
+        }
+        frames
+            .iter()
+            .map(|f| f.label.expect("every frame is labelled"))
+            .collect()
+    }
+
+    fn next_json<S>(
+        &self,
+        asked: &[Asked<'_, S>],
+        frames: &[Open],
+        k: usize,
+        drives: bool,
+    ) -> Value {
+        let f = &frames[k];
+        let a = &asked[f.index];
+        let (split, iteration, episode, step) = match a.query {
+            Some(q) => (
+                split_name(q.episode.split),
+                q.episode.iteration,
+                Some(q.episode.index),
+                Some(q.step),
+            ),
+            None => ("report", 0, None, None),
+        };
+        let mut next = json!({
+            "done": false,
+            "id": f.id,
+            "mode": if drives { "drive" } else { "label" },
+            "split": split,
+            "iteration": iteration,
+            "iterations": self.iterations,
+            "episode": episode,
+            "step": step,
+            "index": if drives { step.map_or(0, u64::from) } else { k as u64 },
+            "of": if drives { Value::Null } else { json!(frames.len()) },
+            "left": frames.iter().filter(|f| f.label.is_none()).count(),
+            "image": format!("/api/frame/{}.png", f.id),
+            "action": match self.kind { ActionKind::Steering => "steering", ActionKind::Buttons(_) => "buttons" },
+            "rate": self.rate,
+            "labels": self.store.labelled(),
+            "seconds": self.opened.elapsed().as_secs_f64(),
+        });
+        if self.options.show_learner {
+            if let Some(learner) = a.learner {
+                next["learner"] = self.kind.to_json(learner);
+            }
+        }
+        next
+    }
+
+    fn frames_json(&self, frames: &[Open], drives: bool) -> Value {
+        let list: Vec<Value> = frames
+            .iter()
+            .enumerate()
+            .map(|(k, f)| {
+                json!({
+                    "id": f.id,
+                    "index": k,
+                    "label": f.label.map(|a| self.kind.to_json(a)),
+                })
+            })
+            .collect();
+        json!({ "mode": if drives { "drive" } else { "label" }, "frames": list })
+    }
+
+    /// Why `id` is not a frame of the open request.
+    fn not_open(&self, frames: &[Open], id: u64) -> Refusal {
+        let first = frames.first().map_or(self.next_id, |f| f.id);
+        if id < first {
+            Refusal::new(
+                409,
+                format!("frame {id} has been labelled and the run has gone past it"),
+            )
+        } else {
+            Refusal::new(
+                404,
+                format!("no frame {id}: ask /api/next for the frame that needs an action"),
+            )
+        }
+    }
+
+    fn label<E, X>(
+        &mut self,
+        env: &E,
+        person: &Person<E, X>,
+        asked: &[Asked<'_, E::State>],
+        frames: &mut [Open],
+        post: &LabelPost,
+        drives: bool,
+    ) -> Result<Value, Refusal>
+    where
+        E: Env,
+        X: Expert<E>,
+    {
+        let k = frames
+            .iter()
+            .position(|f| f.id == post.id)
+            .ok_or_else(|| self.not_open(frames, post.id))?;
+        if drives && frames[k].label.is_some() {
+            return Err(Refusal::new(
+                409,
+                format!("frame {} was driven past", post.id),
+            ));
+        }
+        let action = self
+            .kind
+            .parse_post(post)
+            .map_err(|message| Refusal::new(422, message))?;
+        let a = &asked[frames[k].index];
+        let machine = match frames[k].machine {
+            Some(m) => m,
+            None => machine_answer(env, person, a),
+        };
+        let row = Row::new(
+            self.store.len() as u64,
+            a.query,
+            drives,
+            frames[k].key,
+            self.kind.to_text(action),
+            self.kind.to_text(machine),
+        );
+        self.store.record(row).map_err(|e| {
+            Refusal::new(
+                500,
+                format!("the label was not kept ({e:#}); post it again"),
+            )
+        })?;
+        let key = frames[k].key;
+        frames[k].machine = Some(machine);
+        // The same state twice in one request is one frame to the person.
+        for f in frames.iter_mut().filter(|f| f.key == key) {
+            f.label = Some(action);
+        }
+        Ok(
+            json!({ "ok": true, "id": post.id, "left": frames.iter().filter(|f| f.label.is_none()).count() }),
+        )
+    }
+
+    fn undo<S>(
+        &mut self,
+        asked: &[Asked<'_, S>],
+        frames: &mut [Open],
+        given: &mut Vec<u64>,
+        drives: bool,
+    ) -> Result<Value, Refusal> {
+        if drives {
+            return Err(Refusal::new(
+                409,
+                "while you drive, the game has gone on from the frame you answered: undo works \
+                 on the learner's frames",
+            ));
+        }
+        let id = given
+            .pop()
+            .ok_or_else(|| Refusal::new(409, "no label given in this batch to undo"))?;
+        let k = frames
+            .iter()
+            .position(|f| f.id == id)
+            .expect("a given label's frame is open");
+        let a = &asked[frames[k].index];
+        let row = Row::new(
+            self.store.len() as u64,
+            a.query,
+            drives,
+            frames[k].key,
+            String::new(),
+            frames[k]
+                .machine
+                .map(|m| self.kind.to_text(m))
+                .unwrap_or_default(),
+        );
+        self.store
+            .record(row)
+            .map_err(|e| Refusal::new(500, format!("the undo was not kept ({e:#}); undo again")))?;
+        let key = frames[k].key;
+        for f in frames.iter_mut().filter(|f| f.key == key) {
+            f.label = None;
+        }
+        Ok(json!({ "ok": true, "id": id }))
+    }
+}
+
+/// The open request's frame `id`, or why there is none.
+fn find(frames: &[Open], id: u64) -> Result<&Open, Refusal> {
+    frames.iter().find(|f| f.id == id).ok_or_else(|| {
+        Refusal::new(
+            if frames.first().is_some_and(|f| id < f.id) {
+                410
+            } else {
+                404
+            },
+            format!("frame {id} is not one the run waits on"),
+        )
+    })
+}
+
+/// The machine expert's action on `a`, with the randomness the roll-outs give it there.
+fn machine_answer<E: Env, X: Expert<E>>(
+    env: &E,
+    person: &Person<E, X>,
+    a: &Asked<'_, E::State>,
+) -> Action {
+    match a.query {
+        Some(q) => {
+            let mut rng = imitation::seed::expert_rng(q.episode.seed, q.step);
+            person.machine.act_at(env, a.state, &mut rng, &q)
+        }
+        None => {
+            let mut rng = imitation::seed::expert_rng(0, 0);
+            person.machine.act(env, a.state, &mut rng)
+        }
+    }
+}
+
+/// A picture as PNG, compressed for speed (it is drawn for one look).
+fn png(frame: &image::RgbaImage) -> Result<Vec<u8>, String> {
+    use image::codecs::png::{CompressionType, FilterType, PngEncoder};
+    use image::ImageEncoder as _;
+    let mut bytes = Vec::new();
+    PngEncoder::new_with_quality(&mut bytes, CompressionType::Fast, FilterType::Sub)
+        .write_image(
+            frame.as_raw(),
+            frame.width(),
+            frame.height(),
+            image::ColorType::Rgba8,
+        )
+        .map_err(|e| format!("cannot encode a frame: {e}"))?;
+    Ok(bytes)
+}

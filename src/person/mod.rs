@@ -1,0 +1,233 @@
+//! A person as the expert (`--expert person`): the lab serves a page in a browser, shows the
+//! person the frames the run needs an action for (driving, when the expert's action is
+//! played; labelling, for the states the learned policy visited, a batch at a time) and
+//! records every answer in `DIR/person/` as it arrives, so that a run stopped and resumed
+//! asks again only for frames it has no label of.
+//!
+//! The parts: [`Teacher`] is a task's expert (a machine one, or a [`Person`] beside that
+//! machine one, whose answers the labels are compared with); [`desk`] is the run's side of a
+//! conversation with the page (everything that touches the game runs on the run's thread);
+//! [`server`] is the HTTP front (axum) that passes the page's requests to it; [`store`]
+//! keeps the labels on disk; [`summary`] writes the table and picture of the person against
+//! the machine expert.
+
+pub mod api;
+pub mod desk;
+pub mod server;
+pub mod store;
+pub mod summary;
+
+use std::net::SocketAddr;
+use std::path::Path;
+use std::sync::Mutex;
+
+use anyhow::Result;
+use imitation::seed::Rng;
+use imitation::{Action, Ask, Env, Expert, Query};
+
+pub use desk::Desk;
+
+pub use crate::run_folder::PERSON_FOLDER;
+
+/// The address the page is served at unless `--listen` says otherwise: loopback only.
+pub const DEFAULT_LISTEN: &str = "127.0.0.1:8765";
+
+/// How the person's page is served (flags of `mario` and `kart`, outside the run's settings:
+/// they change nothing the run computes, so a resumed run may give other values).
+#[derive(clap::Args, Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PersonOptions {
+    /// With `--expert person`: the address to serve the page at. Loopback (the default) is
+    /// reachable from this machine only; 0.0.0.0:PORT lets anyone who can reach the machine
+    /// label for the run. Port 0 picks a free one (printed).
+    #[arg(long, default_value = DEFAULT_LISTEN)]
+    pub listen: SocketAddr,
+    /// With `--expert person`: show the learned policy's own action on the frames it
+    /// visited (off, so that the person is not anchored by it).
+    #[arg(long)]
+    pub show_learner: bool,
+    /// With `--expert person`, for tests and scripts: `GET /api/expert?id=N` answers the
+    /// machine expert's action on frame N (so a script can stand in for the person). Off by
+    /// default: a person should answer for themselves.
+    #[arg(long)]
+    pub serve_expert_answers: bool,
+}
+
+impl Default for PersonOptions {
+    fn default() -> Self {
+        PersonOptions {
+            listen: DEFAULT_LISTEN.parse().expect("a valid address"),
+            show_learner: false,
+            serve_expert_answers: false,
+        }
+    }
+}
+
+/// A task's expert: a machine (a planner, pure pursuit) or a person, who is shown the frames
+/// in a browser ([`Person`]).
+pub enum Teacher<E: Env, X> {
+    /// The machine expert.
+    Machine(X),
+    /// A person, with the machine expert beside them for comparison.
+    Person(Box<Person<E, X>>),
+}
+
+impl<E: Env, X> Teacher<E, X> {
+    /// The person, if it is one.
+    pub fn person(&self) -> Option<&Person<E, X>> {
+        match self {
+            Teacher::Machine(_) => None,
+            Teacher::Person(p) => Some(p),
+        }
+    }
+}
+
+impl<E, X> Expert<E> for Teacher<E, X>
+where
+    E: Env,
+    E::State: std::fmt::Debug,
+    X: Expert<E> + Send,
+{
+    fn act(&self, env: &E, state: &E::State, rng: &mut Rng) -> Action {
+        match self {
+            Teacher::Machine(x) => x.act(env, state, rng),
+            Teacher::Person(p) => p.answer(env, &[desk::Asked::driving(state, None)])[0],
+        }
+    }
+
+    fn act_at(&self, env: &E, state: &E::State, rng: &mut Rng, query: &Query) -> Action {
+        match self {
+            Teacher::Machine(x) => x.act_at(env, state, rng, query),
+            Teacher::Person(p) => p.answer(env, &[desk::Asked::driving(state, Some(*query))])[0],
+        }
+    }
+
+    fn labels_in_batches(&self) -> bool {
+        match self {
+            Teacher::Machine(x) => x.labels_in_batches(),
+            Teacher::Person(_) => true,
+        }
+    }
+
+    fn label_all(&self, env: &E, asks: &[Ask<'_, E::State>]) -> Vec<Action> {
+        match self {
+            Teacher::Machine(x) => x.label_all(env, asks),
+            Teacher::Person(p) => {
+                let asked: Vec<desk::Asked<'_, E::State>> =
+                    asks.iter().map(desk::Asked::labelling).collect();
+                p.answer(env, &asked)
+            }
+        }
+    }
+}
+
+/// A person as the expert: while a run has its [`Desk`] open, every action asked of it is
+/// asked of the person at the page; the machine expert answers beside them, for the
+/// comparison in the report (and, with `--serve-expert-answers`, for a script in their
+/// place).
+pub struct Person<E: Env, X> {
+    /// The machine expert the person's answers are compared with.
+    pub machine: X,
+    /// Draws a state as the page shows it.
+    pub picture: fn(&E, &E::State) -> Result<image::RgbaImage>,
+    desk: Mutex<Option<Desk>>,
+}
+
+impl<E: Env, X> Person<E, X> {
+    /// A person beside `machine`, their frames drawn by `picture`; no desk is open yet.
+    pub fn new(machine: X, picture: fn(&E, &E::State) -> Result<image::RgbaImage>) -> Self {
+        Person {
+            machine,
+            picture,
+            desk: Mutex::new(None),
+        }
+    }
+}
+
+impl<E, X> Person<E, X>
+where
+    E: Env,
+    E::State: std::fmt::Debug,
+    X: Expert<E>,
+{
+    /// The person's answers to `asked`, in order: from the labels kept in the run's folder
+    /// where it has them, from the page for the others (this waits for the person).
+    fn answer(&self, env: &E, asked: &[desk::Asked<'_, E::State>]) -> Vec<Action> {
+        let mut desk = self.desk.lock().unwrap_or_else(|e| e.into_inner());
+        let desk = desk.as_mut().expect(
+            "the person expert was asked for an action without an open desk: only an \
+             experiment run (`kart`, `mario`) opens one",
+        );
+        desk.answer(env, self, asked)
+    }
+}
+
+/// What an experiment run does with a task's person, whatever its game.
+pub trait Sitting: Sync {
+    /// Serves the page and makes the run's folder `out` the home of the labels (read back
+    /// when `resume`); `iterations` and `rate` are shown on the page.
+    fn open(
+        &self,
+        out: &Path,
+        options: &PersonOptions,
+        iterations: u32,
+        rate: f64,
+        action: imitation::ActionSpace,
+    ) -> Result<SocketAddr>;
+    /// Writes the table and picture of the person against the machine expert.
+    fn write_summary(&self, out: &Path) -> Result<()>;
+    /// Tells the page that the run needs no more actions.
+    fn close(&self);
+}
+
+impl<E, X> Sitting for Person<E, X>
+where
+    E: Env,
+    E::State: std::fmt::Debug,
+    X: Expert<E> + Send,
+{
+    fn open(
+        &self,
+        out: &Path,
+        options: &PersonOptions,
+        iterations: u32,
+        rate: f64,
+        action: imitation::ActionSpace,
+    ) -> Result<SocketAddr> {
+        let desk = Desk::open(out, options, iterations, rate, action)?;
+        let address = desk.address();
+        *self.desk.lock().unwrap_or_else(|e| e.into_inner()) = Some(desk);
+        Ok(address)
+    }
+
+    fn write_summary(&self, out: &Path) -> Result<()> {
+        match &*self.desk.lock().unwrap_or_else(|e| e.into_inner()) {
+            Some(desk) => summary::write(out, desk.store()),
+            None => Ok(()),
+        }
+    }
+
+    fn close(&self) {
+        // Dropping the desk drops the end of the page's requests: the server answers
+        // `{"done": true}` from then on.
+        self.desk.lock().unwrap_or_else(|e| e.into_inner()).take();
+    }
+}
+
+/// A fingerprint of a state (FNV-1a over its `Debug` text): what a label is kept under, so
+/// that the same state met again (the same first iteration of two algorithms, a resumed
+/// run's replay) is answered from the label the person gave it.
+pub fn fingerprint<S: std::fmt::Debug>(state: &S) -> u64 {
+    use std::fmt::Write as _;
+    struct Fnv(u64);
+    impl std::fmt::Write for Fnv {
+        fn write_str(&mut self, s: &str) -> std::fmt::Result {
+            for &b in s.as_bytes() {
+                self.0 = (self.0 ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
+            }
+            Ok(())
+        }
+    }
+    let mut hash = Fnv(0xcbf2_9ce4_8422_2325);
+    write!(hash, "{state:?}").expect("hashing does not fail");
+    hash.0
+}
