@@ -136,6 +136,11 @@ fn run_plan_on<T: Task>(
         plan.algos(),
         plan.train(),
         opened,
+        |algo| {
+            if let Some((person, _)) = person {
+                person.starting(algo);
+            }
+        },
     )?;
     let time = time_rows(&finished, started.elapsed());
     write_timings(out, &time)?;
@@ -522,7 +527,8 @@ impl Experiment<'_> {
 
     /// Runs every algorithm not already checkpointed, writing files as it goes; calls
     /// `prepared` once the folder is ready, before any episode is played (a person's desk
-    /// opens there, in the folder the run has claimed).
+    /// opens there, in the folder the run has claimed), and `starting` with each algorithm's
+    /// name before it trains (the person's page shows it).
     pub fn run<E, X, L>(
         &self,
         env: &E,
@@ -531,6 +537,7 @@ impl Experiment<'_> {
         algos: &[Algorithm],
         config: &TrainConfig,
         prepared: impl FnOnce() -> Result<()>,
+        starting: impl Fn(&str),
     ) -> Result<Vec<Finished>>
     where
         E: Env,
@@ -598,6 +605,7 @@ impl Experiment<'_> {
                     Err(e) => eprintln!("{name}: {e:#}; training it again"),
                 }
             }
+            starting(&name);
             let bar = self.bar(&name, config.iterations);
             let started = Instant::now();
             let trained = imitation::train_with(env, expert, learner, algo, config, &mut |r| {

@@ -15,7 +15,7 @@ use imitation::{Action, ActionSpace, Ask, Env, Expert, Query};
 use serde_json::{json, Value};
 
 use super::api::{split_name, ActionKind, LabelPost, Refusal, Work};
-use super::store::{Row, Store};
+use super::store::{Key, Row, Store};
 use super::{fingerprint, Person, PersonOptions};
 
 /// A state the run asks the person about.
@@ -51,6 +51,8 @@ impl<'a, S> Asked<'a, S> {
 /// The run's end of the page: the work the server passes on, the labels kept, and what the
 /// page shows besides the frame.
 pub struct Desk {
+    /// The algorithm the run trains now, for the page.
+    pub algorithm: String,
     work: Receiver<Work>,
     address: SocketAddr,
     store: Store,
@@ -67,7 +69,7 @@ struct Open {
     id: u64,
     /// Its place in the request's `asked`.
     index: usize,
-    key: u64,
+    key: Key,
     label: Option<Action>,
     machine: Option<Action>,
 }
@@ -89,6 +91,7 @@ impl Desk {
         let (sender, work): (Sender<Work>, Receiver<Work>) = std::sync::mpsc::channel();
         super::server::serve(listener, sender, options.serve_expert_answers)?;
         Ok(Desk {
+            algorithm: String::new(),
             work,
             address,
             store,
@@ -131,7 +134,7 @@ impl Desk {
         let drives = asked.iter().all(|a| a.query.is_none_or(|q| q.drives));
         let mut frames: Vec<Open> = Vec::with_capacity(asked.len());
         for (index, a) in asked.iter().enumerate() {
-            let key = fingerprint(a.state);
+            let key = Key::new(fingerprint(a.state), a.query);
             frames.push(Open {
                 id: self.next_id,
                 index,
@@ -215,6 +218,7 @@ impl Desk {
             "done": false,
             "id": f.id,
             "mode": if drives { "drive" } else { "label" },
+            "algorithm": self.algorithm,
             "split": split,
             "iteration": iteration,
             "iterations": self.iterations,
@@ -304,11 +308,11 @@ impl Desk {
             self.store.len() as u64,
             a.query,
             drives,
-            frames[k].key,
+            frames[k].key.state,
             self.kind.to_text(action),
             self.kind.to_text(machine),
         );
-        self.store.record(row).map_err(|e| {
+        self.store.record(frames[k].key, row).map_err(|e| {
             Refusal::new(
                 500,
                 format!("the label was not kept ({e:#}); post it again"),
@@ -351,7 +355,7 @@ impl Desk {
             self.store.len() as u64,
             a.query,
             drives,
-            frames[k].key,
+            frames[k].key.state,
             String::new(),
             frames[k]
                 .machine
@@ -359,7 +363,7 @@ impl Desk {
                 .unwrap_or_default(),
         );
         self.store
-            .record(row)
+            .record(frames[k].key, row)
             .map_err(|e| Refusal::new(500, format!("the undo was not kept ({e:#}); undo again")))?;
         let key = frames[k].key;
         for f in frames.iter_mut().filter(|f| f.key == key) {

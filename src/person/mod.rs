@@ -173,6 +173,8 @@ pub trait Sitting: Sync {
         rate: f64,
         action: imitation::ActionSpace,
     ) -> Result<SocketAddr>;
+    /// Tells the page which algorithm the run trains now.
+    fn starting(&self, algorithm: &str);
     /// Writes the table and picture of the person against the machine expert.
     fn write_summary(&self, out: &Path) -> Result<()>;
     /// Tells the page that the run needs no more actions.
@@ -199,6 +201,12 @@ where
         Ok(address)
     }
 
+    fn starting(&self, algorithm: &str) {
+        if let Some(desk) = self.desk.lock().unwrap_or_else(|e| e.into_inner()).as_mut() {
+            desk.algorithm = algorithm.to_string();
+        }
+    }
+
     fn write_summary(&self, out: &Path) -> Result<()> {
         match &*self.desk.lock().unwrap_or_else(|e| e.into_inner()) {
             Some(desk) => summary::write(out, desk.store()),
@@ -213,9 +221,10 @@ where
     }
 }
 
-/// A fingerprint of a state (FNV-1a over its `Debug` text): what a label is kept under, so
-/// that the same state met again (the same first iteration of two algorithms, a resumed
-/// run's replay) is answered from the label the person gave it.
+/// A fingerprint of a state (FNV-1a over its `Debug` text): what a label is kept under, with
+/// where it was asked, so that the same state met again at the same place (the first
+/// iteration of two algorithms, a resumed run's replay) is answered from the label the person
+/// gave it ([`store`]).
 pub fn fingerprint<S: std::fmt::Debug>(state: &S) -> u64 {
     use std::fmt::Write as _;
     struct Fnv(u64);

@@ -1,7 +1,10 @@
 //! The person's labels on disk, `DIR/person/labels-NNNNN.csv`: one row a label (or an undo)
 //! as it arrives, with its frame (split, iteration, episode, step, the state's fingerprint),
 //! what the machine expert answered there and the time. The rows are a log: the last row of
-//! a state is its label (an empty label: withdrawn). Files of [`CHUNK`] rows each, the last
+//! a state at a place is its label there (an empty label: withdrawn). A label is kept for the
+//! state *and* where it was asked, so that a person who drives the same lap in two iterations
+//! drives it twice (their laps may differ), while the same state at the same place (the first
+//! iteration every algorithm shares, a resumed run's replay) is asked once. Files of [`CHUNK`] rows each, the last
 //! one rewritten whole (atomically) at every row, so that a kill loses nothing written and
 //! a write costs at most a chunk.
 
@@ -75,13 +78,66 @@ impl Row {
     }
 }
 
+/// Where a label belongs: a state, and the place in the run it was asked at (split,
+/// iteration, episode, step; `None` outside the roll-outs).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Key {
+    /// The state's fingerprint.
+    pub state: u64,
+    /// Where.
+    pub at: Option<(u8, u32, u64, u32)>,
+}
+
+impl Key {
+    /// The key of `state` asked at `query`.
+    pub fn new(state: u64, query: Option<Query>) -> Key {
+        Key {
+            state,
+            at: query.map(|q| {
+                let split = match q.episode.split {
+                    imitation::Split::Train => 0,
+                    imitation::Split::Validation => 1,
+                    imitation::Split::Test => 2,
+                };
+                (split, q.episode.iteration, q.episode.index, q.step)
+            }),
+        }
+    }
+
+    /// The key a row was kept under, if the row's place reads back.
+    fn of_row(row: &Row, state: u64) -> Result<Key, String> {
+        let split = match row.split.as_str() {
+            "train" => 0,
+            "validation" => 1,
+            "test" => 2,
+            "report" => return Ok(Key { state, at: None }),
+            other => {
+                return Err(format!(
+                    "field split is `{other}`, not train, validation, test or report"
+                ))
+            }
+        };
+        match (row.episode, row.step) {
+            (Some(episode), Some(step)) => Ok(Key {
+                state,
+                at: Some((split, row.iteration, episode, step)),
+            }),
+            _ => Err("fields episode and step are empty in a row of a roll-out".into()),
+        }
+    }
+}
+
 /// The labels kept in a run's `person` folder.
 pub struct Store {
     dir: PathBuf,
     kind: ActionKind,
     rows: Vec<Row>,
-    /// Each state's label (withdrawn ones left out), from the last row of the state.
-    labels: HashMap<u64, Action>,
+    /// Each label in force (withdrawn ones left out), from the last row of its key.
+    labels: HashMap<Key, Action>,
+    /// The last label given to each state, wherever it was asked: what a state asked outside
+    /// the roll-outs (the report's animation of a test episode the person drove) is answered
+    /// with.
+    by_state: HashMap<u64, Action>,
 }
 
 impl Store {
@@ -93,6 +149,7 @@ impl Store {
             kind,
             rows: Vec::new(),
             labels: HashMap::new(),
+            by_state: HashMap::new(),
         };
         for chunk in 0.. {
             let path = store.chunk_path(chunk);
@@ -134,14 +191,16 @@ impl Store {
                     row.state
                 )
             })?;
-            if row.label.is_empty() {
-                self.labels.remove(&key);
+            let key = Key::of_row(&row, key)
+                .map_err(|e| anyhow::anyhow!("{}: line {line}: {e}", path.display()))?;
+            let action = if row.label.is_empty() {
+                None
             } else {
-                let action = self.kind.parse_text(&row.label).map_err(|e| {
+                Some(self.kind.parse_text(&row.label).map_err(|e| {
                     anyhow::anyhow!("{}: line {line}: field label: {e}", path.display())
-                })?;
-                self.labels.insert(key, action);
-            }
+                })?)
+            };
+            self.keep(key, action);
             self.rows.push(row);
             read += 1;
         }
@@ -157,9 +216,27 @@ impl Store {
         Ok(())
     }
 
-    /// The label of the state `key`, if it has one.
-    pub fn label(&self, key: u64) -> Option<Action> {
-        self.labels.get(&key).copied()
+    /// The label in force for `key`, if it has one (for a state asked outside the
+    /// roll-outs, the last one given to the state anywhere).
+    pub fn label(&self, key: Key) -> Option<Action> {
+        match (self.labels.get(&key), key.at) {
+            (Some(&label), _) => Some(label),
+            (None, Some(_)) => None,
+            (None, None) => self.by_state.get(&key.state).copied(),
+        }
+    }
+
+    fn keep(&mut self, key: Key, action: Option<Action>) {
+        match action {
+            Some(a) => {
+                self.labels.insert(key, a);
+                self.by_state.insert(key.state, a);
+            }
+            None => {
+                self.labels.remove(&key);
+                self.by_state.remove(&key.state);
+            }
+        }
     }
 
     /// Rows in the log.
@@ -187,9 +264,9 @@ impl Store {
         &self.rows
     }
 
-    /// Appends `row` and writes its file; on failure the row is not kept.
-    pub fn record(&mut self, row: Row) -> Result<()> {
-        let key = u64::from_str_radix(&row.state, 16).expect("a row made by Row::new");
+    /// Appends `row`, the label (or withdrawal) of `key`, and writes its file; on failure
+    /// the row is not kept.
+    pub fn record(&mut self, key: Key, row: Row) -> Result<()> {
         let action = if row.label.is_empty() {
             None
         } else {
@@ -205,10 +282,7 @@ impl Store {
             self.rows.pop();
             return Err(e);
         }
-        match action {
-            Some(a) => self.labels.insert(key, a),
-            None => self.labels.remove(&key),
-        };
+        self.keep(key, action);
         Ok(())
     }
 

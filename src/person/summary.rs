@@ -29,14 +29,22 @@ struct Pair<'a> {
     machine: Action,
 }
 
-/// Each state's last row, if it holds a label, in the order the states were first asked.
+/// The last row of each state at each place, if it holds a label, in the order first asked.
 fn pairs(store: &Store) -> Vec<Pair<'_>> {
+    type Place<'a> = (&'a str, &'a str, u32, Option<u64>, Option<u32>);
     let kind = store.kind();
-    let mut last: HashMap<&str, usize> = HashMap::new();
-    let mut order: Vec<&str> = Vec::new();
+    let mut last: HashMap<Place, usize> = HashMap::new();
+    let mut order: Vec<Place> = Vec::new();
     for (k, row) in store.rows().iter().enumerate() {
-        if last.insert(&row.state, k).is_none() {
-            order.push(&row.state);
+        let place = (
+            row.state.as_str(),
+            row.split.as_str(),
+            row.iteration,
+            row.episode,
+            row.step,
+        );
+        if last.insert(place, k).is_none() {
+            order.push(place);
         }
     }
     order

@@ -1,0 +1,383 @@
+//! `--expert person` in a real browser: a kart run serves its page, headless Chromium
+//! (Debian's `chromium`, which `.ci/run` installs) opens it with `?script=expert`, and the
+//! page's scripted person answers every frame with pure pursuit's answer, read from the
+//! test-only endpoint that `--serve-expert-answers` turns on. The run must end with the files
+//! of `kart --expert pursuit` with the same settings; and so must a run whose browser and lab
+//! are stopped mid-iteration and resumed.
+
+use std::io::{Read as _, Write as _};
+use std::net::TcpStream;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::sync::OnceLock;
+use std::time::{Duration, Instant};
+
+mod common;
+use common::{files_under, ok, out_dir, refused};
+
+/// A small kart run: the expert's 2 test laps, then supervised learning and DAgger for 2
+/// iterations each (DAgger's first is supervised learning's, answered from its labels).
+const SMALL_KART: [&str; 9] = [
+    "kart",
+    "--iterations",
+    "2",
+    "--algos",
+    "sup,dagger",
+    "--eval-laps",
+    "2",
+    "--validation-laps",
+    "1",
+];
+
+/// How long a run with the scripted person may take before the test gives up on it.
+const PATIENCE: Duration = Duration::from_secs(600);
+
+/// The same run with pure pursuit as the expert, made once for every test here.
+fn pursuit_run() -> &'static Path {
+    static RUN: OnceLock<PathBuf> = OnceLock::new();
+    RUN.get_or_init(|| {
+        let dir = out_dir("person-pursuit");
+        let mut args: Vec<&str> = SMALL_KART.to_vec();
+        let out = dir.display().to_string();
+        args.extend(["--expert", "pursuit", "--out", &out]);
+        ok(&common::dagger_lab(&args));
+        dir
+    })
+}
+
+/// A lab run in the background, its output in files beside its folder.
+struct Lab {
+    child: Child,
+    address: String,
+    log: PathBuf,
+}
+
+impl Lab {
+    /// Starts `dagger-lab ARGS --listen 127.0.0.1:0 --serve-expert-answers` and waits for the
+    /// address it prints.
+    fn start(name: &str, args: &[&str]) -> Lab {
+        let log = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("{name}.log"));
+        let err = log.with_extension("stderr");
+        let child = Command::new(env!("CARGO_BIN_EXE_dagger-lab"))
+            .args(args)
+            .args(["--listen", "127.0.0.1:0", "--serve-expert-answers"])
+            .stdout(std::fs::File::create(&log).unwrap())
+            .stderr(std::fs::File::create(&err).unwrap())
+            .spawn()
+            .expect("the binary runs");
+        let mut lab = Lab {
+            child,
+            address: String::new(),
+            log,
+        };
+        let started = Instant::now();
+        loop {
+            let text = std::fs::read_to_string(&lab.log).unwrap_or_default();
+            if let Some(rest) = text.split("person: open http://").nth(1) {
+                lab.address = rest.split('/').next().unwrap().to_string();
+                return lab;
+            }
+            if let Ok(Some(status)) = lab.child.try_wait() {
+                panic!("the lab ended ({status}) before serving: {}", lab.stderr());
+            }
+            assert!(
+                started.elapsed() < Duration::from_secs(120),
+                "the lab printed no address: {}",
+                lab.stderr()
+            );
+            std::thread::sleep(Duration::from_millis(50));
+        }
+    }
+
+    fn stderr(&self) -> String {
+        std::fs::read_to_string(self.log.with_extension("stderr")).unwrap_or_default()
+    }
+
+    /// Waits for the run to end; it must succeed.
+    fn finish(mut self, browser: &mut Child) {
+        let started = Instant::now();
+        let status = loop {
+            if let Some(status) = self.child.try_wait().unwrap() {
+                break status;
+            }
+            if started.elapsed() > PATIENCE {
+                let _ = self.child.kill();
+                let _ = browser.kill();
+                panic!(
+                    "the run with the scripted person did not end in {PATIENCE:?}: {}",
+                    self.stderr()
+                );
+            }
+            std::thread::sleep(Duration::from_millis(100));
+        };
+        let _ = browser.kill();
+        let _ = browser.wait();
+        assert!(status.success(), "the run failed: {}", self.stderr());
+    }
+
+    /// Stops the lab at once, as a kill would.
+    fn kill(mut self) {
+        self.child.kill().unwrap();
+        self.child.wait().unwrap();
+    }
+}
+
+/// Headless Chromium on the page of `lab`, with the scripted person; fails saying what to
+/// install when there is no browser.
+fn browser(lab: &Lab, profile: &str) -> Child {
+    let profile = Path::new(env!("CARGO_TARGET_TMPDIR")).join(profile);
+    let _ = std::fs::remove_dir_all(&profile);
+    Command::new("chromium")
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--no-first-run",
+            &format!("--user-data-dir={}", profile.display()),
+            &format!("http://{}/?script=expert", lab.address),
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap_or_else(|e| {
+            panic!(
+                "cannot start `chromium` ({e}): the person test needs a browser; on Debian \
+                 `apt-get install chromium` (.ci/run does)"
+            )
+        })
+}
+
+/// One HTTP request to the lab: its status and body.
+fn http(address: &str, method: &str, path: &str, body: &str) -> (u16, Vec<u8>) {
+    let mut stream = TcpStream::connect(address).expect("the lab listens");
+    stream
+        .set_read_timeout(Some(Duration::from_secs(60)))
+        .unwrap();
+    write!(
+        stream,
+        "{method} {path} HTTP/1.1\r\nHost: {address}\r\nConnection: close\r\n\
+         Content-Type: application/json\r\nContent-Length: {}\r\n\r\n{body}",
+        body.len()
+    )
+    .unwrap();
+    let mut bytes = Vec::new();
+    stream.read_to_end(&mut bytes).unwrap();
+    let at = bytes
+        .windows(4)
+        .position(|w| w == b"\r\n\r\n")
+        .expect("an HTTP answer");
+    let head = String::from_utf8_lossy(&bytes[..at]);
+    let status: u16 = head.split(' ').nth(1).unwrap().parse().unwrap();
+    let body = bytes[at + 4..].to_vec();
+    (status, body)
+}
+
+/// [`http`], its body read as JSON (`null` if it is not).
+fn api(address: &str, method: &str, path: &str, body: &str) -> (u16, serde_json::Value) {
+    let (status, body) = http(address, method, path, body);
+    (
+        status,
+        serde_json::from_slice(&body).unwrap_or(serde_json::Value::Null),
+    )
+}
+
+/// The rows of the person's labels in `dir`, as (split, step) pairs.
+fn labels(dir: &Path) -> Vec<(String, u32)> {
+    let mut rows = Vec::new();
+    let person = dir.join("person");
+    let Ok(entries) = std::fs::read_dir(&person) else {
+        return rows;
+    };
+    let mut files: Vec<PathBuf> = entries
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "csv"))
+        .filter(|p| {
+            p.file_name()
+                .unwrap()
+                .to_string_lossy()
+                .starts_with("labels-")
+        })
+        .collect();
+    files.sort();
+    for file in files {
+        let mut reader = csv::Reader::from_path(&file).unwrap();
+        for record in reader.records() {
+            let record = record.unwrap();
+            rows.push((record[1].to_string(), record[4].parse().unwrap_or(0)));
+        }
+    }
+    rows
+}
+
+/// Asserts that the run in `person` has the files of the pure-pursuit run: byte for byte,
+/// but where they record the settings (`expert = "person"`) and the seals that fingerprint
+/// those records; the report and the timings hold times.
+fn same_as_pursuit(person: &Path) {
+    let ours = files_under(person);
+    let theirs = files_under(pursuit_run());
+    for (name, bytes) in &theirs {
+        if name == "report.html" || name == "timings.csv" {
+            continue;
+        }
+        let mine = ours
+            .get(name)
+            .unwrap_or_else(|| panic!("the person's run has no {name}"));
+        if mine == bytes {
+            continue;
+        }
+        let (a, b) = (
+            String::from_utf8_lossy(mine),
+            String::from_utf8_lossy(bytes),
+        );
+        if name == "config.toml" || name.ends_with(".settings.toml") {
+            assert_eq!(
+                a.replace("expert = \"person\"", "expert = \"pursuit\""),
+                b,
+                "{name} differs beyond the expert"
+            );
+        } else if name.ends_with(".selected") || name.ends_with(".record") {
+            let kept = |text: &str| -> Vec<String> {
+                text.lines()
+                    .filter(|l| !l.contains(".settings.toml") && !l.starts_with("whole "))
+                    .map(String::from)
+                    .collect()
+            };
+            assert_eq!(
+                kept(&a),
+                kept(&b),
+                "{name} seals other files than pursuit's"
+            );
+        } else {
+            panic!("{name} differs from the pure-pursuit run's");
+        }
+    }
+    for name in ours.keys() {
+        assert!(
+            theirs.contains_key(name) || name.starts_with("person/"),
+            "the person's run wrote {name}, which pursuit's did not"
+        );
+    }
+    for file in ["person/summary.csv", "person/agreement.png"] {
+        assert!(ours.contains_key(file), "no {file}");
+    }
+    let summary = String::from_utf8_lossy(&ours["person/summary.csv"]).into_owned();
+    let all = summary.lines().last().unwrap();
+    assert!(
+        all.starts_with("all,,,") && all.ends_with(",0.0000,1.0000"),
+        "the scripted person is pure pursuit: {summary}"
+    );
+    let report = String::from_utf8_lossy(&ours["report.html"]).into_owned();
+    assert!(report.contains("The person beside the machine expert"));
+}
+
+#[test]
+fn a_person_who_answers_as_pure_pursuit_at_the_page_makes_pure_pursuits_run() {
+    let dir = out_dir("person-browser");
+    let out = dir.display().to_string();
+    let mut args = SMALL_KART.to_vec();
+    args.extend(["--expert", "person", "--out", &out]);
+    let lab = Lab::start("person-browser", &args);
+    // The API refuses what it cannot take, each with a message.
+    let (status, next) = api(&lab.address, "GET", "/api/next", "");
+    assert_eq!(status, 200, "{next}");
+    assert_eq!(next["done"], false);
+    assert_eq!(next["mode"], "drive");
+    let id = next["id"].as_u64().expect("an id");
+    for (body, expected) in [
+        (format!("{{\"id\": {}, \"steering\": 0}}", id + 1_000), 404),
+        (format!("{{\"id\": {id}, \"steering\": 1.5}}"), 422),
+        (
+            format!("{{\"id\": {id}, \"buttons\": [true, false, false, false]}}"),
+            422,
+        ),
+        (format!("{{\"id\": {id}, \"steering\": \"left\"}}"), 422),
+        ("{\"steering\": 0}".to_string(), 422),
+    ] {
+        let (status, answer) = api(&lab.address, "POST", "/api/label", &body);
+        assert_eq!(status, expected, "{body}: {answer}");
+        assert!(answer["error"].is_string(), "{body}: {answer}");
+    }
+    let (status, answer) = api(&lab.address, "POST", "/api/undo", "{}");
+    assert_eq!(status, 409, "undo while driving: {answer}");
+    let (status, image) = http(&lab.address, "GET", &format!("/api/frame/{id}.png"), "");
+    assert_eq!(status, 200);
+    assert_eq!(&image[1..4], b"PNG", "the frame is a PNG");
+    let mut chromium = browser(&lab, "person-browser-profile");
+    lab.finish(&mut chromium);
+    same_as_pursuit(&dir);
+}
+
+#[test]
+fn a_person_who_stops_mid_iteration_and_resumes_makes_the_same_run() {
+    let dir = out_dir("person-resume");
+    let out = dir.display().to_string();
+    let mut args = SMALL_KART.to_vec();
+    args.extend(["--expert", "person", "--out", &out]);
+    let lab = Lab::start("person-resume-1", &args);
+    let mut chromium = browser(&lab, "person-resume-profile-1");
+    // Into supervised learning's first lap: past the test laps' frames.
+    let started = Instant::now();
+    while labels(&dir)
+        .iter()
+        .filter(|(split, _)| split == "train")
+        .count()
+        < 60
+    {
+        assert!(
+            started.elapsed() < PATIENCE,
+            "the scripted person gave no training labels: {}",
+            lab.stderr()
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    // Close the tab, then stop the lab.
+    chromium.kill().unwrap();
+    chromium.wait().unwrap();
+    lab.kill();
+    let kept = labels(&dir);
+    let driven = kept.iter().filter(|(split, _)| split == "train").count();
+    // A labels file edited into nonsense is refused, naming its file, line and field.
+    let broken = out_dir("person-resume-broken");
+    common::write_files(&broken, &files_under(&dir));
+    let first = broken.join("person/labels-00000.csv");
+    let text = std::fs::read_to_string(&first).unwrap();
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    let mut fields: Vec<String> = lines[2].split(',').map(String::from).collect();
+    fields[7] = "steer".into();
+    lines[2] = fields.join(",");
+    std::fs::write(&first, lines.join("\n") + "\n").unwrap();
+    let message = refused(&[
+        "kart",
+        "--resume",
+        &broken.display().to_string(),
+        "--listen",
+        "127.0.0.1:0",
+    ]);
+    assert!(
+        message.contains("labels-00000.csv: line 3: field label"),
+        "{message}"
+    );
+    // Resumed, the run goes on at the first frame without a label.
+    let lab = Lab::start("person-resume-2", &["kart", "--resume", &out]);
+    let (status, next) = api(&lab.address, "GET", "/api/next", "");
+    assert_eq!(status, 200, "{next}");
+    assert_eq!(next["split"], "train", "{next}");
+    assert_eq!(next["iteration"], 1, "{next}");
+    assert_eq!(next["step"].as_u64(), Some(driven as u64), "{next}");
+    assert_eq!(next["labels"].as_u64(), Some(kept.len() as u64), "{next}");
+    let mut chromium = browser(&lab, "person-resume-profile-2");
+    lab.finish(&mut chromium);
+    same_as_pursuit(&dir);
+}
+
+#[test]
+fn the_person_flags_are_refused_where_no_person_labels() {
+    let dir = out_dir("person-refused");
+    let out = dir.display().to_string();
+    let message = refused(&["kart", "--listen", "127.0.0.1:0", "--out", &out]);
+    assert!(message.contains("--expert person"), "{message}");
+    let message = refused(&["frames", "kart", "--expert", "person", "--out", &out]);
+    assert!(message.contains("machine expert"), "{message}");
+    let message = refused(&["kart", "--expert", "person", "--seeds", "2", "--out", &out]);
+    assert!(message.contains("one run at a time"), "{message}");
+}
