@@ -67,6 +67,15 @@ pub struct Experiment<'a> {
     /// The plot's title and vertical axis.
     pub title: String,
     pub y_label: &'static str,
+    /// The person, when the expert is one.
+    pub person: Option<PersonRun<'a>>,
+}
+
+/// A person as a run's expert: who, how their page is served, the game's decision rate.
+pub struct PersonRun<'a> {
+    pub sitting: &'a dyn crate::person::Sitting,
+    pub serving: crate::person::PersonOptions,
+    pub rate: f64,
 }
 
 /// A run of a plan: its algorithms, and where the time went ([`time_rows`], what
@@ -103,44 +112,29 @@ fn run_plan_on<T: Task>(
     options: RunOptions,
     person: Option<(&dyn crate::person::Sitting, crate::person::PersonOptions)>,
 ) -> Result<Ran> {
+    let parts = plan.parts();
     let experiment = Experiment {
         out,
         options,
         config_toml: crate::config::write(plan.config()),
         title: T::title(plan.config()),
         y_label: T::Y_LABEL,
+        person: match person {
+            Some((sitting, serving)) => Some(PersonRun {
+                sitting,
+                serving,
+                rate: crate::tasks::decision_rate::<T>(&parts.env)?,
+            }),
+            None => None,
+        },
     };
     let started = Instant::now();
-    let parts = plan.parts();
-    let opened = || -> Result<()> {
-        if let Some((person, serving)) = person {
-            let rate = crate::tasks::decision_rate::<T>(&parts.env)?;
-            let iterations = plan.train().iterations;
-            let address = person.open(
-                out,
-                &serving,
-                iterations,
-                rate,
-                imitation::Env::action_space(&parts.env),
-            )?;
-            println!(
-                "person: open http://{address}/ in a browser: the run waits for your actions there"
-            );
-        }
-        Ok(())
-    };
     let finished = experiment.run(
         &parts.env,
         &parts.expert,
         &parts.learner,
         plan.algos(),
         plan.train(),
-        opened,
-        |algo| {
-            if let Some((person, _)) = person {
-                person.starting(algo);
-            }
-        },
     )?;
     let time = time_rows(&finished, started.elapsed());
     write_timings(out, &time)?;
@@ -525,10 +519,8 @@ impl Experiment<'_> {
             .with_context(|| format!("cannot write {}", path.display()))
     }
 
-    /// Runs every algorithm not already checkpointed, writing files as it goes; calls
-    /// `prepared` once the folder is ready, before any episode is played (a person's desk
-    /// opens there, in the folder the run has claimed), and `starting` with each algorithm's
-    /// name before it trains (the person's page shows it).
+    /// Runs every algorithm not already checkpointed, writing files as it goes (a person's
+    /// page is served once the folder is claimed, before any episode is played).
     pub fn run<E, X, L>(
         &self,
         env: &E,
@@ -536,8 +528,6 @@ impl Experiment<'_> {
         learner: &L,
         algos: &[Algorithm],
         config: &TrainConfig,
-        prepared: impl FnOnce() -> Result<()>,
-        starting: impl Fn(&str),
     ) -> Result<Vec<Finished>>
     where
         E: Env,
@@ -546,7 +536,18 @@ impl Experiment<'_> {
         L::Model: Into<SavedModel>,
     {
         self.prepare()?;
-        prepared()?;
+        if let Some(person) = &self.person {
+            let address = person.sitting.open(
+                self.out,
+                &person.serving,
+                config.iterations,
+                person.rate,
+                env.action_space(),
+            )?;
+            println!(
+                "person: open http://{address}/ in a browser: the run waits for your actions there"
+            );
+        }
         let metric = env.metric_name();
         let expert_file = self.out.join(EXPERT_FILE);
         let expert_kept = self.options.resume
@@ -555,6 +556,9 @@ impl Experiment<'_> {
                 .map_err(|e| eprintln!("expert: {e:#}; playing it again"))
                 .is_ok();
         if self.options.expert_episodes > 0 && !expert_kept {
+            if let Some(person) = &self.person {
+                person.sitting.starting("expert");
+            }
             let played = imitation::play::<_, _, L::Model>(
                 env,
                 expert,
@@ -605,7 +609,9 @@ impl Experiment<'_> {
                     Err(e) => eprintln!("{name}: {e:#}; training it again"),
                 }
             }
-            starting(&name);
+            if let Some(person) = &self.person {
+                person.sitting.starting(&name);
+            }
             let bar = self.bar(&name, config.iterations);
             let started = Instant::now();
             let trained = imitation::train_with(env, expert, learner, algo, config, &mut |r| {

@@ -263,7 +263,7 @@ fn same_as_pursuit(person: &Path) {
     let summary = String::from_utf8_lossy(&ours["person/summary.csv"]).into_owned();
     let all = summary.lines().last().unwrap();
     assert!(
-        all.starts_with("all,,,") && all.ends_with(",0.0000,1.0000"),
+        all.starts_with("all,,,,") && all.ends_with(",0.0000,1.0000"),
         "the scripted person is pure pursuit: {summary}"
     );
     let report = String::from_utf8_lossy(&ours["report.html"]).into_owned();

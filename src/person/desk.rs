@@ -306,6 +306,7 @@ impl Desk {
         };
         let row = Row::new(
             self.store.len() as u64,
+            &self.algorithm,
             a.query,
             drives,
             frames[k].key.state,
@@ -353,6 +354,7 @@ impl Desk {
         let a = &asked[frames[k].index];
         let row = Row::new(
             self.store.len() as u64,
+            &self.algorithm,
             a.query,
             drives,
             frames[k].key.state,

@@ -26,6 +26,9 @@ pub const CHUNK: usize = 256;
 pub struct Row {
     /// Its place in the log, from 0.
     pub n: u64,
+    /// The algorithm the run trained when the label was asked for (a frame it shares with
+    /// a later one, such as the first iteration, is asked once, by the first).
+    pub algorithm: String,
     /// The episode's split (`train`, `validation`, `test`; `report` for the report's
     /// animation, asked outside the roll-outs).
     pub split: String,
@@ -52,6 +55,7 @@ impl Row {
     /// A row for the state `key` at `query`, written now.
     pub fn new(
         n: u64,
+        algorithm: &str,
         query: Option<Query>,
         drives: bool,
         key: u64,
@@ -63,6 +67,7 @@ impl Row {
             .map_or(0.0, |d| (d.as_millis() as f64) / 1e3);
         Row {
             n,
+            algorithm: algorithm.to_string(),
             split: query
                 .map_or("report", |q| split_name(q.episode.split))
                 .to_string(),

@@ -70,8 +70,17 @@ pub fn write(out: &Path, store: &Store) -> Result<()> {
         return Ok(());
     }
     let kind = store.kind();
-    let mut groups: BTreeMap<(u8, u32, &str), Vec<&Pair>> = BTreeMap::new();
+    // In the run's order of algorithms, then by split, iteration and mode.
+    let mut algorithms: Vec<&str> = Vec::new();
+    let mut groups: BTreeMap<(usize, u8, u32, &str), Vec<&Pair>> = BTreeMap::new();
     for p in &pairs {
+        let algorithm = match algorithms.iter().position(|a| *a == p.row.algorithm) {
+            Some(k) => k,
+            None => {
+                algorithms.push(&p.row.algorithm);
+                algorithms.len() - 1
+            }
+        };
         let split = match p.row.split.as_str() {
             "train" => 0,
             "validation" => 1,
@@ -79,7 +88,7 @@ pub fn write(out: &Path, store: &Store) -> Result<()> {
             _ => 3,
         };
         groups
-            .entry((split, p.row.iteration, p.row.mode.as_str()))
+            .entry((algorithm, split, p.row.iteration, p.row.mode.as_str()))
             .or_default()
             .push(p);
     }
@@ -88,10 +97,17 @@ pub fn write(out: &Path, store: &Store) -> Result<()> {
         .values()
         .map(|g| {
             let r = g[0].row;
-            row_of(kind, &r.split, &r.iteration.to_string(), &r.mode, g)
+            row_of(
+                kind,
+                &r.algorithm,
+                &r.split,
+                &r.iteration.to_string(),
+                &r.mode,
+                g,
+            )
         })
         .collect();
-    rows.push(row_of(kind, "all", "", "", &all));
+    rows.push(row_of(kind, "all", "", "", "", &all));
     let header = header(kind);
     crate::results::write_csv_with(&out.join(SUMMARY_FILE), csv::WriterBuilder::new(), |w| {
         w.write_record(&header)?;
@@ -102,7 +118,7 @@ pub fn write(out: &Path, store: &Store) -> Result<()> {
 
 /// The table's columns.
 pub fn header(kind: ActionKind) -> Vec<String> {
-    let mut h: Vec<String> = ["split", "iteration", "mode", "frames"]
+    let mut h: Vec<String> = ["algorithm", "split", "iteration", "mode", "frames"]
         .map(String::from)
         .to_vec();
     match kind {
@@ -131,9 +147,17 @@ pub fn button_name(k: u8) -> &'static str {
         .unwrap_or("button")
 }
 
-fn row_of(kind: ActionKind, split: &str, iteration: &str, mode: &str, g: &[&Pair]) -> Vec<String> {
+fn row_of(
+    kind: ActionKind,
+    algorithm: &str,
+    split: &str,
+    iteration: &str,
+    mode: &str,
+    g: &[&Pair],
+) -> Vec<String> {
     let n = g.len() as f64;
     let mut row = vec![
+        algorithm.to_string(),
         split.to_string(),
         iteration.to_string(),
         mode.to_string(),
