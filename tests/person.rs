@@ -94,15 +94,13 @@ impl Lab {
     }
 
     /// Waits for the run to end; it must succeed.
-    fn finish(mut self, browser: &mut Child) {
+    fn finish(mut self, browser: &mut Browser) {
         let started = Instant::now();
         let status = loop {
             if let Some(status) = self.child.try_wait().unwrap() {
                 break status;
             }
             if started.elapsed() > PATIENCE {
-                let _ = self.child.kill();
-                let _ = browser.kill();
                 panic!(
                     "the run with the scripted person did not end in {PATIENCE:?}: {}",
                     self.stderr()
@@ -110,8 +108,7 @@ impl Lab {
             }
             std::thread::sleep(Duration::from_millis(100));
         };
-        let _ = browser.kill();
-        let _ = browser.wait();
+        browser.close();
         assert!(status.success(), "the run failed: {}", self.stderr());
     }
 
@@ -122,9 +119,34 @@ impl Lab {
     }
 }
 
+// A test that fails stops what it started.
+impl Drop for Lab {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+/// A headless Chromium, stopped when dropped.
+struct Browser(Child);
+
+impl Browser {
+    /// Closes the browser, as a person closing the tab would.
+    fn close(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+impl Drop for Browser {
+    fn drop(&mut self) {
+        self.close();
+    }
+}
+
 /// Headless Chromium on the page of `lab`, with the scripted person; fails saying what to
 /// install when there is no browser.
-fn browser(lab: &Lab, profile: &str) -> Child {
+fn browser(lab: &Lab, profile: &str) -> Browser {
     let profile = Path::new(env!("CARGO_TARGET_TMPDIR")).join(profile);
     let _ = std::fs::remove_dir_all(&profile);
     Command::new("chromium")
@@ -139,6 +161,7 @@ fn browser(lab: &Lab, profile: &str) -> Child {
         .stdout(Stdio::null())
         .stderr(Stdio::null())
         .spawn()
+        .map(Browser)
         .unwrap_or_else(|e| {
             panic!(
                 "cannot start `chromium` ({e}): the person test needs a browser; on Debian \
@@ -331,8 +354,7 @@ fn a_person_who_stops_mid_iteration_and_resumes_makes_the_same_run() {
         std::thread::sleep(Duration::from_millis(20));
     }
     // Close the tab, then stop the lab.
-    chromium.kill().unwrap();
-    chromium.wait().unwrap();
+    chromium.close();
     lab.kill();
     let kept = labels(&dir);
     let driven = kept.iter().filter(|(split, _)| split == "train").count();

@@ -156,10 +156,23 @@ impl Store {
             labels: HashMap::new(),
             by_state: HashMap::new(),
         };
-        for chunk in 0.. {
+        let files = std::fs::read_dir(dir)
+            .with_context(|| format!("cannot read {}", dir.display()))?
+            .filter_map(|e| e.ok())
+            .filter(|e| {
+                let name = e.file_name().to_string_lossy().into_owned();
+                name.starts_with("labels-") && name.ends_with(".csv")
+            })
+            .count();
+        for chunk in 0..files {
             let path = store.chunk_path(chunk);
             if !path.exists() {
-                break;
+                bail!(
+                    "{} holds {files} labels files but not {}: they are the log's parts in \
+                     order, and one is missing",
+                    dir.display(),
+                    path.display()
+                );
             }
             store.read_chunk(&path, chunk)?;
         }
@@ -295,5 +308,117 @@ impl Store {
         let end = self.rows.len().min((chunk + 1) * CHUNK);
         let rows = &self.rows[chunk * CHUNK..end];
         crate::results::write_csv(&self.chunk_path(chunk), rows).map(|_| ())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use imitation::{EpisodeSpec, Split};
+
+    fn query(step: u32) -> Option<Query> {
+        Some(Query {
+            episode: EpisodeSpec::new(1, Split::Train, 2, 0),
+            step,
+            drives: true,
+        })
+    }
+
+    fn folder(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("dagger-lab-store-{name}"));
+        let _ = std::fs::remove_dir_all(&dir);
+        dir
+    }
+
+    /// A store of `n` steering labels, step k labelled k / n, in `dir`.
+    fn filled(dir: &Path, n: usize) -> Store {
+        let mut store = Store::open(dir, ActionKind::Steering).unwrap();
+        for k in 0..n {
+            let q = query(k as u32);
+            let label = (k as f32 / n as f32).to_string();
+            let row = Row::new(k as u64, "sup", q, true, k as u64, label, "0".into());
+            store.record(Key::new(k as u64, q), row).unwrap();
+        }
+        store
+    }
+
+    #[test]
+    fn labels_read_back_as_written_and_an_undo_withdraws_one() {
+        let dir = folder("round-trip");
+        let mut store = filled(&dir, CHUNK + 10);
+        let withdrawn = Key::new(3, query(3));
+        let row = Row::new(store.len() as u64, "sup", query(3), false, 3, String::new(), "0".into());
+        store.record(withdrawn, row).unwrap();
+        let again = Store::open(&dir, ActionKind::Steering).unwrap();
+        assert_eq!(again.len(), CHUNK + 11);
+        assert_eq!(again.labelled(), CHUNK + 9);
+        assert_eq!(again.label(withdrawn), None);
+        let k = CHUNK + 5;
+        assert_eq!(
+            again.label(Key::new(k as u64, query(k as u32))),
+            Some(Action::Continuous(k as f32 / (CHUNK + 10) as f32))
+        );
+        // Elsewhere in the run the same state is another frame; outside the roll-outs it is
+        // answered with its label.
+        assert_eq!(again.label(Key::new(5, query(6))), None);
+        assert!(again.label(Key::new(5, None)).is_some());
+        assert!(dir.join("labels-00001.csv").exists());
+    }
+
+    #[test]
+    fn a_log_with_a_file_cut_or_missing_is_refused_naming_it() {
+        let dir = folder("cut");
+        filled(&dir, 2 * CHUNK + 3);
+        let first = dir.join("labels-00000.csv");
+        let text = std::fs::read_to_string(&first).unwrap();
+        let cut: Vec<&str> = text.lines().take(CHUNK).collect();
+        std::fs::write(&first, cut.join("\n") + "\n").unwrap();
+        let e = Store::open(&dir, ActionKind::Steering).err().unwrap();
+        assert!(
+            format!("{e:#}").contains("labels-00000.csv: 255 rows where 256 belong"),
+            "{e:#}"
+        );
+        std::fs::remove_file(&first).unwrap();
+        let e = Store::open(&dir, ActionKind::Steering).err().unwrap();
+        assert!(
+            format!("{e:#}").contains("not") && format!("{e:#}").contains("labels-00000.csv"),
+            "{e:#}"
+        );
+    }
+
+    #[test]
+    fn mutated_labels_files_are_read_or_refused_never_a_panic() {
+        let dir = folder("mutated");
+        filled(&dir, 40);
+        let path = dir.join("labels-00000.csv");
+        let valid = std::fs::read(&path).unwrap();
+        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        for case in 0..400 {
+            let mut bytes = valid.clone();
+            for _ in 0..1 + next() % 4 {
+                let at = (next() as usize) % bytes.len();
+                match next() % 3 {
+                    0 => bytes[at] = next() as u8,
+                    1 => {
+                        bytes.remove(at);
+                    }
+                    _ => bytes.insert(at, b",0\n-x"[(next() % 5) as usize]),
+                }
+            }
+            std::fs::write(&path, &bytes).unwrap();
+            if let Err(e) = Store::open(&dir, ActionKind::Steering) {
+                let text = format!("{e:#}");
+                assert!(
+                    text.contains("labels-00000.csv"),
+                    "case {case}: the error names no file: {text}"
+                );
+            }
+        }
     }
 }
