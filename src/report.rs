@@ -207,7 +207,8 @@ fn person_section(out: &Path) -> Result<String> {
     if out.join(PICTURE_FILE).exists() {
         section += &figure(
             PICTURE_FILE,
-            "the person's answers against the machine expert's",
+            "the person's answers against the machine expert's (the kart: blue, frames \
+             driven; orange, the learner's frames labelled)",
         );
     }
     Ok(section)

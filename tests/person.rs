@@ -93,8 +93,8 @@ impl Lab {
         std::fs::read_to_string(self.log.with_extension("stderr")).unwrap_or_default()
     }
 
-    /// Waits for the run to end; it must succeed.
-    fn finish(mut self, browser: &mut Browser) {
+    /// Waits for the run to end (closing `browser` then); it must succeed.
+    fn finish(mut self, browser: Option<&mut Browser>) {
         let started = Instant::now();
         let status = loop {
             if let Some(status) = self.child.try_wait().unwrap() {
@@ -108,7 +108,9 @@ impl Lab {
             }
             std::thread::sleep(Duration::from_millis(100));
         };
-        browser.close();
+        if let Some(browser) = browser {
+            browser.close();
+        }
         assert!(status.success(), "the run failed: {}", self.stderr());
     }
 
@@ -232,12 +234,24 @@ fn labels(dir: &Path) -> Vec<(String, u32)> {
     rows
 }
 
-/// Asserts that the run in `person` has the files of the pure-pursuit run: byte for byte,
-/// but where they record the settings (`expert = "person"`) and the seals that fingerprint
-/// those records; the report and the timings hold times.
+/// Asserts that the run in `person` has the files of the pure-pursuit run (see [`same_as`]).
 fn same_as_pursuit(person: &Path) {
+    same_as(person, pursuit_run(), "pursuit");
     let ours = files_under(person);
-    let theirs = files_under(pursuit_run());
+    let summary = String::from_utf8_lossy(&ours["person/summary.csv"]).into_owned();
+    let all = summary.lines().last().unwrap();
+    assert!(
+        all.starts_with("all,,,,") && all.ends_with(",0.0000,1.0000"),
+        "the scripted person is pure pursuit: {summary}"
+    );
+}
+
+/// Asserts that the run in `person` has the files of the run in `machine`, whose expert is
+/// `expert`: byte for byte, but where they record the settings (`expert = "person"`) and the
+/// seals that fingerprint those records; the report and the timings hold times.
+fn same_as(person: &Path, machine: &Path, expert: &str) {
+    let ours = files_under(person);
+    let theirs = files_under(machine);
     for (name, bytes) in &theirs {
         if name == "report.html" || name == "timings.csv" {
             continue;
@@ -254,7 +268,7 @@ fn same_as_pursuit(person: &Path) {
         );
         if name == "config.toml" || name.ends_with(".settings.toml") {
             assert_eq!(
-                a.replace("expert = \"person\"", "expert = \"pursuit\""),
+                a.replace("expert = \"person\"", &format!("expert = \"{expert}\"")),
                 b,
                 "{name} differs beyond the expert"
             );
@@ -271,24 +285,18 @@ fn same_as_pursuit(person: &Path) {
                 "{name} seals other files than pursuit's"
             );
         } else {
-            panic!("{name} differs from the pure-pursuit run's");
+            panic!("{name} differs from the {expert} run's");
         }
     }
     for name in ours.keys() {
         assert!(
             theirs.contains_key(name) || name.starts_with("person/"),
-            "the person's run wrote {name}, which pursuit's did not"
+            "the person's run wrote {name}, which the {expert} run did not"
         );
     }
     for file in ["person/summary.csv", "person/agreement.png"] {
         assert!(ours.contains_key(file), "no {file}");
     }
-    let summary = String::from_utf8_lossy(&ours["person/summary.csv"]).into_owned();
-    let all = summary.lines().last().unwrap();
-    assert!(
-        all.starts_with("all,,,,") && all.ends_with(",0.0000,1.0000"),
-        "the scripted person is pure pursuit: {summary}"
-    );
     let report = String::from_utf8_lossy(&ours["report.html"]).into_owned();
     assert!(report.contains("The person beside the machine expert"));
 }
@@ -326,7 +334,7 @@ fn a_person_who_answers_as_pure_pursuit_at_the_page_makes_pure_pursuits_run() {
     assert_eq!(status, 200);
     assert_eq!(&image[1..4], b"PNG", "the frame is a PNG");
     let mut chromium = browser(&lab, "person-browser-profile");
-    lab.finish(&mut chromium);
+    lab.finish(Some(&mut chromium));
     same_as_pursuit(&dir);
 }
 
@@ -388,7 +396,7 @@ fn a_person_who_stops_mid_iteration_and_resumes_makes_the_same_run() {
     assert_eq!(next["step"].as_u64(), Some(driven as u64), "{next}");
     assert_eq!(next["labels"].as_u64(), Some(kept.len() as u64), "{next}");
     let mut chromium = browser(&lab, "person-resume-profile-2");
-    lab.finish(&mut chromium);
+    lab.finish(Some(&mut chromium));
     same_as_pursuit(&dir);
 }
 
@@ -402,4 +410,74 @@ fn the_person_flags_are_refused_where_no_person_labels() {
     assert!(message.contains("machine expert"), "{message}");
     let message = refused(&["kart", "--expert", "person", "--seeds", "2", "--out", &out]);
     assert!(message.contains("one run at a time"), "{message}");
+}
+
+/// Answers every frame the lab at `address` asks for with the machine expert's action, over
+/// the API (a script as the person, as docs/person.md shows); returns the labels given.
+fn script_person(address: &str) -> usize {
+    let mut given = 0;
+    let started = Instant::now();
+    loop {
+        assert!(started.elapsed() < PATIENCE, "the run asked for too long");
+        let (status, next) = api(address, "GET", "/api/next", "");
+        if status != 200 || next["busy"] == true {
+            std::thread::sleep(Duration::from_millis(20));
+            continue;
+        }
+        if next["done"] == true {
+            return given;
+        }
+        let id = next["id"].as_u64().unwrap();
+        let (status, answer) = api(address, "GET", &format!("/api/expert?id={id}"), "");
+        assert_eq!(status, 200, "{answer}");
+        let mut body = answer["action"].clone();
+        body["id"] = id.into();
+        let (status, answer) = api(address, "POST", "/api/label", &body.to_string());
+        assert_eq!(status, 200, "{body}: {answer}");
+        given += 1;
+    }
+}
+
+#[test]
+fn a_person_who_answers_as_the_planner_at_marios_page_makes_the_planners_run() {
+    let mario = [
+        "mario",
+        "--iterations",
+        "2",
+        "--algos",
+        "sup,dagger",
+        "--points",
+        "100",
+        "--eval-stages",
+        "2",
+        "--validation-stages",
+        "1",
+        "--diagnostic-stages",
+        "0",
+    ];
+    let planner = out_dir("person-mario-planner");
+    let out = planner.display().to_string();
+    let mut args = mario.to_vec();
+    args.extend(["--out", &out]);
+    ok(&common::dagger_lab(&args));
+    let dir = out_dir("person-mario");
+    let out = dir.display().to_string();
+    let mut args = mario.to_vec();
+    args.extend(["--expert", "person", "--out", &out]);
+    let lab = Lab::start("person-mario", &args);
+    let (status, next) = api(&lab.address, "GET", "/api/next", "");
+    assert_eq!(status, 200, "{next}");
+    assert_eq!(next["action"], "buttons", "{next}");
+    let id = next["id"].as_u64().unwrap();
+    for (body, expected) in [
+        (format!("{{\"id\": {id}, \"buttons\": [true, false]}}"), 422),
+        (format!("{{\"id\": {id}, \"steering\": 0.5}}"), 422),
+    ] {
+        let (status, answer) = api(&lab.address, "POST", "/api/label", &body);
+        assert_eq!(status, expected, "{body}: {answer}");
+    }
+    let given = script_person(&lab.address);
+    assert!(given > 200, "{given} labels");
+    lab.finish(None);
+    same_as(&dir, &planner, "planner");
 }

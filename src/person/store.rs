@@ -347,7 +347,15 @@ mod tests {
         let dir = folder("round-trip");
         let mut store = filled(&dir, CHUNK + 10);
         let withdrawn = Key::new(3, query(3));
-        let row = Row::new(store.len() as u64, "sup", query(3), false, 3, String::new(), "0".into());
+        let row = Row::new(
+            store.len() as u64,
+            "sup",
+            query(3),
+            false,
+            3,
+            String::new(),
+            "0".into(),
+        );
         store.record(withdrawn, row).unwrap();
         let again = Store::open(&dir, ActionKind::Steering).unwrap();
         assert_eq!(again.len(), CHUNK + 11);
