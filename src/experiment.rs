@@ -112,6 +112,8 @@ fn run_plan_on<T: Task>(
     options: RunOptions,
     person: Option<(&dyn crate::person::Sitting, crate::person::PersonOptions)>,
 ) -> Result<Ran> {
+    // However the run ends, the page hears that it needs no more.
+    let _closing = person.map(|(sitting, _)| crate::person::Closing(sitting));
     let parts = plan.parts();
     let experiment = Experiment {
         out,
@@ -142,9 +144,6 @@ fn run_plan_on<T: Task>(
         person.write_summary(out)?;
     }
     crate::report::write_report(plan, out, &experiment.config_toml, &finished, &time)?;
-    if let Some((person, _)) = person {
-        person.close();
-    }
     Ok(Ran { finished, time })
 }
 
@@ -271,7 +270,7 @@ pub fn run_and_report<T: Task>(
     // The expert's level on a few of the test episodes, for the plot's reference line.
     let expert_episodes = (T::protocol(plan.config()).test.value as usize).min(REFERENCE_EPISODES);
     if person_given && T::person(&plan.parts().expert).is_none() {
-        bail!("--listen, --show-learner and --serve-expert-answers are for a run with --expert person");
+        bail!("{}", crate::person::FLAGS_NEED_PERSON);
     }
     let options = RunOptions {
         resume,

@@ -172,9 +172,12 @@ fn browser(lab: &Lab, profile: &str) -> Browser {
         })
 }
 
-/// One HTTP request to the lab: its status and body.
+/// One HTTP request to the lab: its status and body; status 0 when the lab closed the
+/// connection without an answer (it ended).
 fn http(address: &str, method: &str, path: &str, body: &str) -> (u16, Vec<u8>) {
-    let mut stream = TcpStream::connect(address).expect("the lab listens");
+    let Ok(mut stream) = TcpStream::connect(address) else {
+        return (0, Vec::new());
+    };
     stream
         .set_read_timeout(Some(Duration::from_secs(60)))
         .unwrap();
@@ -186,11 +189,10 @@ fn http(address: &str, method: &str, path: &str, body: &str) -> (u16, Vec<u8>) {
     )
     .unwrap();
     let mut bytes = Vec::new();
-    stream.read_to_end(&mut bytes).unwrap();
-    let at = bytes
-        .windows(4)
-        .position(|w| w == b"\r\n\r\n")
-        .expect("an HTTP answer");
+    let _ = stream.read_to_end(&mut bytes);
+    let Some(at) = bytes.windows(4).position(|w| w == b"\r\n\r\n") else {
+        return (0, Vec::new());
+    };
     let head = String::from_utf8_lossy(&bytes[..at]);
     let status: u16 = head.split(' ').nth(1).unwrap().parse().unwrap();
     let body = bytes[at + 4..].to_vec();
@@ -226,9 +228,12 @@ fn labels(dir: &Path) -> Vec<(String, u32)> {
     files.sort();
     for file in files {
         let mut reader = csv::Reader::from_path(&file).unwrap();
+        let header = reader.headers().unwrap().clone();
+        let column = |name: &str| header.iter().position(|h| h == name).unwrap();
+        let (split, step) = (column("split"), column("step"));
         for record in reader.records() {
             let record = record.unwrap();
-            rows.push((record[1].to_string(), record[4].parse().unwrap_or(0)));
+            rows.push((record[split].to_string(), record[step].parse().unwrap_or(0)));
         }
     }
     rows
@@ -372,8 +377,9 @@ fn a_person_who_stops_mid_iteration_and_resumes_makes_the_same_run() {
     let first = broken.join("person/labels-00000.csv");
     let text = std::fs::read_to_string(&first).unwrap();
     let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    let label = lines[0].split(',').position(|h| h == "label").unwrap();
     let mut fields: Vec<String> = lines[2].split(',').map(String::from).collect();
-    fields[7] = "steer".into();
+    fields[label] = "steer".into();
     lines[2] = fields.join(",");
     std::fs::write(&first, lines.join("\n") + "\n").unwrap();
     let message = refused(&[
@@ -412,14 +418,19 @@ fn the_person_flags_are_refused_where_no_person_labels() {
     assert!(message.contains("one run at a time"), "{message}");
 }
 
-/// Answers every frame the lab at `address` asks for with the machine expert's action, over
-/// the API (a script as the person, as docs/person.md shows); returns the labels given.
-fn script_person(address: &str) -> usize {
+/// Answers every frame `lab` asks for with the machine expert's action, over the API (a
+/// script as the person, as docs/person.md shows); returns the labels given.
+fn script_person(lab: &mut Lab) -> usize {
+    let address = lab.address.clone();
+    let address = address.as_str();
     let mut given = 0;
     let started = Instant::now();
     loop {
         assert!(started.elapsed() < PATIENCE, "the run asked for too long");
         let (status, next) = api(address, "GET", "/api/next", "");
+        if status == 0 && lab.child.try_wait().unwrap().is_some() {
+            return given;
+        }
         if status != 200 || next["busy"] == true {
             std::thread::sleep(Duration::from_millis(20));
             continue;
@@ -476,7 +487,8 @@ fn a_person_who_answers_as_the_planner_at_marios_page_makes_the_planners_run() {
         let (status, answer) = api(&lab.address, "POST", "/api/label", &body);
         assert_eq!(status, expected, "{body}: {answer}");
     }
-    let given = script_person(&lab.address);
+    let mut lab = lab;
+    let given = script_person(&mut lab);
     assert!(given > 200, "{given} labels");
     lab.finish(None);
     same_as(&dir, &planner, "planner");

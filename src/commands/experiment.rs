@@ -54,7 +54,10 @@ pub fn run<T: Task>(command: &ExperimentCommand<T>) -> Result<()> {
     let person_given = command.person != crate::person::PersonOptions::default();
     match seeds {
         Some(_) if person_given => {
-            anyhow::bail!("--listen, --show-learner and --serve-expert-answers are for a run with --expert person, which --seeds cannot be (a person labels one run at a time)")
+            anyhow::bail!(
+                "{}, which --seeds cannot be (a person labels one run at a time)",
+                crate::person::FLAGS_NEED_PERSON
+            )
         }
         Some(seeds) => crate::seeds::run_seeds::<T>(args.resolve()?, seeds),
         None => {

@@ -105,9 +105,7 @@ impl ActionKind {
                         .sum(),
                 ))
             }
-            (ActionKind::Steering, _, _) => {
-                Err("this run's actions are steering: post {\"id\": N, \"steering\": x}".into())
-            }
+            (ActionKind::Steering, _, _) => Err(format!("this run's actions are steering: {POST_FORMAT}")),
             (ActionKind::Buttons(n), _, _) => Err(format!(
                 "this run's actions are {n} buttons: post {{\"id\": N, \"buttons\": [left, right, jump, speed]}}"
             )),
@@ -163,6 +161,32 @@ pub enum Work {
     Undo(Reply<Result<Value, Refusal>>),
     /// The machine expert's action on a frame (only with `--serve-expert-answers`).
     MachineAnswer(u64, Reply<Result<Value, Refusal>>),
+}
+
+impl Work {
+    /// Whether its asker has stopped waiting for the answer.
+    pub fn abandoned(&self) -> bool {
+        match self {
+            Work::Next(reply) | Work::Frames(reply) => reply.is_closed(),
+            Work::Image(_, reply) => reply.is_closed(),
+            Work::Label(_, reply) | Work::Undo(reply) | Work::MachineAnswer(_, reply) => {
+                reply.is_closed()
+            }
+        }
+    }
+}
+
+/// How a label is posted, for the refusals' messages.
+pub const POST_FORMAT: &str =
+    "post {\"id\": N, \"steering\": x} (the kart) or {\"id\": N, \"buttons\": [left, right, jump, speed]} (Mario)";
+
+/// The splits' names in the labels' files, in the summary's order, and the name of frames
+/// asked outside the roll-outs (the report's animation).
+pub const SPLIT_NAMES: [&str; 4] = ["train", "validation", "test", "report"];
+
+/// A split's place in [`SPLIT_NAMES`], by name.
+pub fn split_rank(name: &str) -> Option<u8> {
+    SPLIT_NAMES.iter().position(|n| *n == name).map(|k| k as u8)
 }
 
 /// A split's name on the page and in the labels' files.

@@ -71,6 +71,9 @@ struct Open {
     index: usize,
     key: Key,
     label: Option<Action>,
+    /// Whether its label was kept from before the request opened (an algorithm before this
+    /// one used it, or a sitting before a resume): it cannot be changed here.
+    before: bool,
     machine: Option<Action>,
 }
 
@@ -135,11 +138,13 @@ impl Desk {
         let mut frames: Vec<Open> = Vec::with_capacity(asked.len());
         for (index, a) in asked.iter().enumerate() {
             let key = Key::new(fingerprint(a.state), a.query);
+            let label = self.store.label(key);
             frames.push(Open {
                 id: self.next_id,
                 index,
                 key,
-                label: self.store.label(key),
+                label,
+                before: label.is_some(),
                 machine: None,
             });
             self.next_id += 1;
@@ -150,7 +155,11 @@ impl Desk {
                 .work
                 .recv()
                 .expect("the person's page server stopped: its thread ended");
-            // A reply whose asker has gone (the page waited no longer) is dropped.
+            // Work whose asker has gone (the page waited no longer, and heard "busy") is not
+            // done: the page asks again, and a label it believes refused is not kept.
+            if work.abandoned() {
+                continue;
+            }
             match work {
                 Work::Next(reply) => {
                     let _ = reply.send(self.next_json(asked, &frames, waiting, drives));
@@ -159,8 +168,9 @@ impl Desk {
                     let _ = reply.send(self.frames_json(&frames, drives));
                 }
                 Work::Image(id, reply) => {
-                    let picture = find(&frames, id).and_then(|f| {
-                        let frame = (person.picture)(env, asked[f.index].state).map_err(|e| {
+                    let picture = self.open_frame(&frames, id).and_then(|k| {
+                        let state = asked[frames[k].index].state;
+                        let frame = (person.picture)(env, state).map_err(|e| {
                             Refusal::new(500, format!("cannot draw frame {id}: {e:#}"))
                         })?;
                         png(&frame).map_err(|e| Refusal::new(500, e))
@@ -178,14 +188,11 @@ impl Desk {
                     let _ = reply.send(self.undo(asked, &mut frames, &mut given, drives));
                 }
                 Work::MachineAnswer(id, reply) => {
-                    let answer = match frames.iter().position(|f| f.id == id) {
-                        Some(k) => {
-                            let action = machine_answer(env, person, &asked[frames[k].index]);
-                            frames[k].machine = Some(action);
-                            Ok(json!({ "id": id, "action": self.kind.to_json(action) }))
-                        }
-                        None => Err(self.not_open(&frames, id)),
-                    };
+                    let answer = self.open_frame(&frames, id).map(|k| {
+                        let action = machine_answer(env, person, &asked[frames[k].index]);
+                        frames[k].machine = Some(action);
+                        json!({ "id": id, "action": self.kind.to_json(action) })
+                    });
                     let _ = reply.send(answer);
                 }
             }
@@ -256,20 +263,45 @@ impl Desk {
         json!({ "mode": if drives { "drive" } else { "label" }, "frames": list })
     }
 
-    /// Why `id` is not a frame of the open request.
-    fn not_open(&self, frames: &[Open], id: u64) -> Refusal {
+    /// The place of frame `id` in the open request, or why it has none: 409 for a frame
+    /// the run has gone past, 404 for an id it never gave.
+    fn open_frame(&self, frames: &[Open], id: u64) -> Result<usize, Refusal> {
+        if let Some(k) = frames.iter().position(|f| f.id == id) {
+            return Ok(k);
+        }
         let first = frames.first().map_or(self.next_id, |f| f.id);
-        if id < first {
+        Err(if id < first {
             Refusal::new(
                 409,
-                format!("frame {id} has been labelled and the run has gone past it"),
+                format!("frame {id} has been answered and the run has gone past it"),
             )
         } else {
             Refusal::new(
                 404,
                 format!("no frame {id}: ask /api/next for the frame that needs an action"),
             )
-        }
+        })
+    }
+
+    /// Writes the label (or, `label` empty, the withdrawal) of frame `k`.
+    fn keep<S>(
+        &mut self,
+        asked: &[Asked<'_, S>],
+        frame: &Open,
+        drives: bool,
+        label: String,
+        machine: Option<Action>,
+    ) -> Result<()> {
+        let row = Row::new(
+            self.store.len() as u64,
+            &self.algorithm,
+            asked[frame.index].query,
+            drives,
+            frame.key.state,
+            label,
+            machine.map(|m| self.kind.to_text(m)).unwrap_or_default(),
+        );
+        self.store.record(frame.key, row)
     }
 
     fn label<E, X>(
@@ -285,14 +317,21 @@ impl Desk {
         E: Env,
         X: Expert<E>,
     {
-        let k = frames
-            .iter()
-            .position(|f| f.id == post.id)
-            .ok_or_else(|| self.not_open(frames, post.id))?;
+        let k = self.open_frame(frames, post.id)?;
         if drives && frames[k].label.is_some() {
             return Err(Refusal::new(
                 409,
                 format!("frame {} was driven past", post.id),
+            ));
+        }
+        if frames[k].before {
+            return Err(Refusal::new(
+                409,
+                format!(
+                    "frame {} was labelled before this batch opened (by you, for an earlier \
+                     algorithm or before the run was resumed): its label stays",
+                    post.id
+                ),
             ));
         }
         let action = self
@@ -304,16 +343,14 @@ impl Desk {
             Some(m) => m,
             None => machine_answer(env, person, a),
         };
-        let row = Row::new(
-            self.store.len() as u64,
-            &self.algorithm,
-            a.query,
+        self.keep(
+            asked,
+            &frames[k],
             drives,
-            frames[k].key.state,
             self.kind.to_text(action),
-            self.kind.to_text(machine),
-        );
-        self.store.record(frames[k].key, row).map_err(|e| {
+            Some(machine),
+        )
+        .map_err(|e| {
             Refusal::new(
                 500,
                 format!("the label was not kept ({e:#}); post it again"),
@@ -344,28 +381,18 @@ impl Desk {
                  on the learner's frames",
             ));
         }
-        let id = given
-            .pop()
-            .ok_or_else(|| Refusal::new(409, "no label given in this batch to undo"))?;
-        let k = frames
-            .iter()
-            .position(|f| f.id == id)
-            .expect("a given label's frame is open");
-        let a = &asked[frames[k].index];
-        let row = Row::new(
-            self.store.len() as u64,
-            &self.algorithm,
-            a.query,
-            drives,
-            frames[k].key.state,
-            String::new(),
-            frames[k]
-                .machine
-                .map(|m| self.kind.to_text(m))
-                .unwrap_or_default(),
-        );
-        self.store
-            .record(frames[k].key, row)
+        // The last label given in this batch that still stands (a frame labelled twice is
+        // in the list twice).
+        let k = loop {
+            let id = given.pop().ok_or_else(|| {
+                Refusal::new(409, "no label you gave in this batch is left to undo")
+            })?;
+            if let Some(k) = frames.iter().position(|f| f.id == id && f.label.is_some()) {
+                break k;
+            }
+        };
+        let id = frames[k].id;
+        self.keep(asked, &frames[k], drives, String::new(), frames[k].machine)
             .map_err(|e| Refusal::new(500, format!("the undo was not kept ({e:#}); undo again")))?;
         let key = frames[k].key;
         for f in frames.iter_mut().filter(|f| f.key == key) {
@@ -373,20 +400,6 @@ impl Desk {
         }
         Ok(json!({ "ok": true, "id": id }))
     }
-}
-
-/// The open request's frame `id`, or why there is none.
-fn find(frames: &[Open], id: u64) -> Result<&Open, Refusal> {
-    frames.iter().find(|f| f.id == id).ok_or_else(|| {
-        Refusal::new(
-            if frames.first().is_some_and(|f| id < f.id) {
-                410
-            } else {
-                404
-            },
-            format!("frame {id} is not one the run waits on"),
-        )
-    })
 }
 
 /// The machine expert's action on `a`, with the randomness the roll-outs give it there.

@@ -29,6 +29,19 @@ pub use desk::Desk;
 
 pub use crate::run_folder::PERSON_FOLDER;
 
+/// Why the person's flags were refused.
+pub const FLAGS_NEED_PERSON: &str =
+    "--listen, --show-learner and --serve-expert-answers are for a run with --expert person";
+
+/// Closes a person's desk when dropped ([`Sitting::close`]), however the run ends.
+pub struct Closing<'a>(pub &'a dyn Sitting);
+
+impl Drop for Closing<'_> {
+    fn drop(&mut self) {
+        self.0.close();
+    }
+}
+
 /// The address the page is served at unless `--listen` says otherwise: loopback only.
 pub const DEFAULT_LISTEN: &str = "127.0.0.1:8765";
 
@@ -71,12 +84,17 @@ pub enum Teacher<E: Env, X> {
     Person(Box<Person<E, X>>),
 }
 
-impl<E: Env, X> Teacher<E, X> {
-    /// The person, if it is one.
-    pub fn person(&self) -> Option<&Person<E, X>> {
+impl<E, X> Teacher<E, X>
+where
+    E: Env,
+    E::State: std::fmt::Debug,
+    X: Expert<E> + Send,
+{
+    /// The person, if it is one, as a run sees it ([`crate::tasks::Task::person`]).
+    pub fn sitting(&self) -> Option<&dyn Sitting> {
         match self {
             Teacher::Machine(_) => None,
-            Teacher::Person(p) => Some(p),
+            Teacher::Person(p) => Some(p.as_ref()),
         }
     }
 }
@@ -216,8 +234,17 @@ where
 
     fn close(&self) {
         // Dropping the desk drops the end of the page's requests: the server answers
-        // `{"done": true}` from then on.
-        self.desk.lock().unwrap_or_else(|e| e.into_inner()).take();
+        // `{"done": true}` from then on. A moment for the page's waiting request to hear it
+        // before the command ends.
+        if self
+            .desk
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .take()
+            .is_some()
+        {
+            std::thread::sleep(std::time::Duration::from_millis(300));
+        }
     }
 }
 

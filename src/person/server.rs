@@ -1,6 +1,6 @@
 //! The person's page and its JSON API, served by axum on a thread of its own. The server
 //! holds no state of the run: each request is passed to the run's thread
-//! ([`Work`](super::desk::Work)) and answered with what it says; once the run has closed its
+//! ([`Work`]) and answered with what it says; once the run has closed its
 //! desk, every request hears `{"done": true}`.
 //!
 //! - `GET /`: the page (from the binary; nothing is fetched from elsewhere).
@@ -10,7 +10,10 @@
 //! - `GET /api/frames`: the open request's frames and their labels so far.
 //! - `GET /api/frame/ID.png`: a frame's picture.
 //! - `POST /api/label`: `{"id", "steering"}` or `{"id", "buttons": [left, right, jump, speed]}`;
-//!   404 for an unknown id, 409 for a frame driven past, 422 for a value out of range.
+//!   404 for an unknown id, 409 for a frame the run has gone past (or one labelled before this
+//!   batch opened), 422 for a value out of range or a body that does not parse, 500 when the
+//!   label could not be written (post it again), 503 when the run was busy for 20 s, 410 once
+//!   the run needs no more.
 //! - `POST /api/undo`: withdraws the last label given in the open batch of the learner's frames.
 //! - `GET /api/expert?id=N`: the machine expert's action, only with `--serve-expert-answers`.
 
@@ -181,10 +184,7 @@ async fn label(
         Ok(Json(post)) => answered(ask(&work, |reply| Work::Label(post, reply)).await),
         Err(rejection) => refused(Refusal {
             status: 422,
-            message: format!(
-                "{}: post {{\"id\": N, \"steering\": x}} or {{\"id\": N, \"buttons\": [left, right, jump, speed]}}",
-                rejection.body_text()
-            ),
+            message: format!("{}: {}", rejection.body_text(), super::api::POST_FORMAT),
         }),
     }
 }

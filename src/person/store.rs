@@ -15,7 +15,7 @@ use anyhow::{bail, Context, Result};
 use imitation::{Action, Query};
 use serde::{Deserialize, Serialize};
 
-use super::api::{split_name, ActionKind};
+use super::api::{split_name, split_rank, ActionKind};
 
 /// Rows a labels file holds.
 pub const CHUNK: usize = 256;
@@ -99,11 +99,7 @@ impl Key {
         Key {
             state,
             at: query.map(|q| {
-                let split = match q.episode.split {
-                    imitation::Split::Train => 0,
-                    imitation::Split::Validation => 1,
-                    imitation::Split::Test => 2,
-                };
+                let split = split_rank(split_name(q.episode.split)).expect("a split's name");
                 (split, q.episode.iteration, q.episode.index, q.step)
             }),
         }
@@ -112,15 +108,10 @@ impl Key {
     /// The key a row was kept under, if the row's place reads back.
     fn of_row(row: &Row, state: u64) -> Result<Key, String> {
         let split = match row.split.as_str() {
-            "train" => 0,
-            "validation" => 1,
-            "test" => 2,
             "report" => return Ok(Key { state, at: None }),
-            other => {
-                return Err(format!(
-                    "field split is `{other}`, not train, validation, test or report"
-                ))
-            }
+            name => split_rank(name).ok_or_else(|| {
+                format!("field split is `{name}`, not train, validation, test or report")
+            })?,
         };
         match (row.episode, row.step) {
             (Some(episode), Some(step)) => Ok(Key {
@@ -252,7 +243,11 @@ impl Store {
             }
             None => {
                 self.labels.remove(&key);
-                self.by_state.remove(&key.state);
+                // The state may still have a label elsewhere in the run.
+                match self.labels.iter().find(|(k, _)| k.state == key.state) {
+                    Some((_, &a)) => self.by_state.insert(key.state, a),
+                    None => self.by_state.remove(&key.state),
+                };
             }
         }
     }

@@ -10,7 +10,7 @@ use anyhow::Result;
 use imitation::Action;
 use plotters::prelude::*;
 
-use super::api::ActionKind;
+use super::api::{split_rank, ActionKind};
 use super::store::{Row, Store};
 use crate::plot::{finish_png, partial_png, register_font};
 
@@ -81,12 +81,7 @@ pub fn write(out: &Path, store: &Store) -> Result<()> {
                 algorithms.len() - 1
             }
         };
-        let split = match p.row.split.as_str() {
-            "train" => 0,
-            "validation" => 1,
-            "test" => 2,
-            _ => 3,
-        };
+        let split = split_rank(&p.row.split).unwrap_or(u8::MAX);
         groups
             .entry((algorithm, split, p.row.iteration, p.row.mode.as_str()))
             .or_default()
@@ -122,15 +117,12 @@ pub fn header(kind: ActionKind) -> Vec<String> {
         .map(String::from)
         .to_vec();
     match kind {
-        ActionKind::Steering => h.extend(
-            [
-                "person_mean",
-                "expert_mean",
-                "mean_abs_difference",
-                "within_0.1",
-            ]
-            .map(String::from),
-        ),
+        ActionKind::Steering => h.extend([
+            "person_mean".into(),
+            "expert_mean".into(),
+            "mean_abs_difference".into(),
+            format!("within_{STEERING_TOLERANCE}"),
+        ]),
         ActionKind::Buttons(n) => {
             h.push("all_agree".into());
             h.extend((0..n).map(|k| format!("{}_agrees", button_name(k))));
@@ -195,25 +187,24 @@ fn row_of(
             ]);
         }
         ActionKind::Buttons(buttons) => {
-            let bits = |a: Action| match a {
-                Action::Buttons(b) => b,
-                _ => 0,
-            };
-            row.push(share(
-                g.iter()
-                    .filter(|x| bits(x.person) == bits(x.machine))
-                    .count(),
-            ));
+            row.push(share(g.iter().filter(|x| x.person == x.machine).count()));
             for k in 0..buttons {
-                row.push(share(
-                    g.iter()
-                        .filter(|x| (bits(x.person) ^ bits(x.machine)) >> k & 1 == 0)
-                        .count(),
-                ));
+                row.push(share(agreeing(g.iter().copied(), k)));
             }
         }
     }
     row
+}
+
+/// How many of `pairs` agree on button `k`.
+fn agreeing<'a, 'b: 'a>(pairs: impl Iterator<Item = &'a Pair<'b>>, k: u8) -> usize {
+    let bits = |a: Action| match a {
+        Action::Buttons(b) => b,
+        _ => 0,
+    };
+    pairs
+        .filter(|p| (bits(p.person) ^ bits(p.machine)) >> k & 1 == 0)
+        .count()
 }
 
 fn picture(path: &Path, kind: ActionKind, pairs: &[Pair]) -> Result<()> {
@@ -256,19 +247,9 @@ fn picture(path: &Path, kind: ActionKind, pairs: &[Pair]) -> Result<()> {
                 }))?;
             }
             ActionKind::Buttons(n) => {
-                let bits = |a: Action| match a {
-                    Action::Buttons(b) => b,
-                    _ => 0,
-                };
                 let total = pairs.len() as f64;
                 let shares: Vec<f64> = (0..n)
-                    .map(|k| {
-                        pairs
-                            .iter()
-                            .filter(|p| (bits(p.person) ^ bits(p.machine)) >> k & 1 == 0)
-                            .count() as f64
-                            / total
-                    })
+                    .map(|k| agreeing(pairs.iter(), k) as f64 / total)
                     .collect();
                 let mut chart = ChartBuilder::on(&root)
                     .caption(

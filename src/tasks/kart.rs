@@ -194,7 +194,7 @@ impl Task for Kart {
     }
 
     fn person(expert: &Self::Expert) -> Option<&dyn Sitting> {
-        expert.person().map(|p| p as &dyn Sitting)
+        expert.sitting()
     }
 
     fn title(c: &KartConfig) -> String {

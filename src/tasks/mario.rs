@@ -471,7 +471,7 @@ impl Task for Mario {
     const EXPERT_NAME: &'static str = "the planner";
 
     fn person(expert: &Self::Expert) -> Option<&dyn Sitting> {
-        expert.person().map(|p| p as &dyn Sitting)
+        expert.sitting()
     }
 
     fn picture(_: &MarioEnv, state: &MarioEpisode) -> Result<Frame> {
