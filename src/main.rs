@@ -65,6 +65,7 @@ enum Command {
 }
 
 fn main() -> std::process::ExitCode {
+    rasterise_on_the_calling_thread();
     match run() {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
@@ -72,6 +73,20 @@ fn main() -> std::process::ExitCode {
             eprintln!("error: {e:#}");
             std::process::ExitCode::FAILURE
         }
+    }
+}
+
+/// Asks Mesa's llvmpipe to rasterise on the thread that submits (`LP_NUM_THREADS=0`), unless
+/// the user set it: the kart's feature frames are 100 x 76, too small for llvmpipe's own
+/// threads to pay for their hand-offs, and the lab's roll-outs already render on every core.
+/// Measured (`bench kart`, medians of 5): 1,803 feature vectors a second against 1,402 on one
+/// renderer, 2,801 against 2,163 side by side; the default `kart` run 65 s against 77 s, the
+/// same files. Full 800x600 frames (`frames kart`, the person's page) are slower: 403 a second
+/// against 527. Set first thing, before any thread starts or any adapter opens (llvmpipe reads
+/// it when it opens).
+fn rasterise_on_the_calling_thread() {
+    if std::env::var_os("LP_NUM_THREADS").is_none() {
+        std::env::set_var("LP_NUM_THREADS", "0");
     }
 }
 
