@@ -267,7 +267,9 @@ pub struct MarioConfig {
     #[setting(default = SvmParams::default().online_replay)]
     pub svm_online_replay: u32,
     /// How much a pressed jump counts against a released one in the jump button's SVM (4: a
-    /// missed take-off costs more than a needless hop; 1: the paper's plain SVM).
+    /// missed take-off costs more than a needless hop; 1: the paper's plain SVM). With the
+    /// dual solver it only bounds a pressed row's dual variable: at the default tolerance 4
+    /// the policies came out the same with 1 (docs/paper-stages.md).
     #[setting(default = 4.0)]
     pub svm_jump_weight: f64,
     /// The planner's children simulated per decision.
