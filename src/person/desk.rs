@@ -11,7 +11,7 @@ use std::sync::mpsc::{Receiver, Sender};
 use std::time::Instant;
 
 use anyhow::{Context, Result};
-use imitation::{Action, ActionSpace, Ask, Env, Expert, Query};
+use imitation::{Action, ActionSpace, Ask, Env, Expert, Query, Split};
 use serde_json::{json, Value};
 
 use super::api::{split_name, ActionKind, LabelPost, Refusal, Work};
@@ -62,6 +62,10 @@ pub struct Desk {
     rate: f64,
     next_id: u64,
     opened: Instant,
+    /// The episode driven now (split, iteration, index) and the decisions seen in it, and
+    /// the length of the last one driven before it: the page's estimate of the frames a lap.
+    driving: Option<((Split, u32, u64), u32)>,
+    last_driven: Option<u32>,
 }
 
 /// A frame of the open request.
@@ -109,6 +113,8 @@ impl Desk {
                 .duration_since(std::time::UNIX_EPOCH)
                 .map_or(1, |d| d.as_millis() as u64 * 1000),
             opened: Instant::now(),
+            driving: None,
+            last_driven: None,
         })
     }
 
@@ -135,6 +141,9 @@ impl Desk {
         X: Expert<E>,
     {
         let drives = asked.iter().all(|a| a.query.is_none_or(|q| q.drives));
+        if drives {
+            self.note_driving(asked.first().and_then(|a| a.query));
+        }
         let mut frames: Vec<Open> = Vec::with_capacity(asked.len());
         for (index, a) in asked.iter().enumerate() {
             let key = Key::new(fingerprint(a.state), a.query);
@@ -232,7 +241,7 @@ impl Desk {
             "episode": episode,
             "step": step,
             "index": if drives { step.map_or(0, u64::from) } else { k as u64 },
-            "of": if drives { Value::Null } else { json!(frames.len()) },
+            "of": if drives { json!(self.last_driven) } else { json!(frames.len()) },
             "left": frames.iter().filter(|f| f.label.is_none()).count(),
             "image": format!("/api/frame/{}.png", f.id),
             "action": match self.kind { ActionKind::Steering => "steering", ActionKind::Buttons(_) => "buttons" },
@@ -261,6 +270,21 @@ impl Desk {
             })
             .collect();
         json!({ "mode": if drives { "drive" } else { "label" }, "frames": list })
+    }
+
+    /// Follows the episodes driven, for the estimate of a lap's frames.
+    fn note_driving(&mut self, query: Option<Query>) {
+        let Some(q) = query else { return };
+        let episode = (q.episode.split, q.episode.iteration, q.episode.index);
+        match &mut self.driving {
+            Some((now, seen)) if *now == episode => *seen = (*seen).max(q.step + 1),
+            _ => {
+                if let Some((_, seen)) = self.driving {
+                    self.last_driven = Some(seen);
+                }
+                self.driving = Some((episode, q.step + 1));
+            }
+        }
     }
 
     /// The place of frame `id` in the open request, or why it has none: 409 for a frame
