@@ -16,9 +16,12 @@ mod common;
 use common::{files_under, ok, out_dir, refused};
 
 /// A small kart run: the expert's 2 test laps, then supervised learning and DAgger for 2
-/// iterations each (DAgger's first is supervised learning's, answered from its labels).
-const SMALL_KART: [&str; 9] = [
+/// iterations each (DAgger's first is supervised learning's, answered from its labels), on
+/// the oval (137 decisions a lap, where the star has 317: the test asks fewer frames).
+const SMALL_KART: [&str; 11] = [
     "kart",
+    "--track",
+    "oval",
     "--iterations",
     "2",
     "--algos",
