@@ -309,13 +309,20 @@ fn same_as(person: &Path, machine: &Path, expert: &str) {
     assert!(report.contains("The person beside the machine expert"));
 }
 
+/// Starts `SETTINGS --expert person --out DIR` into a fresh folder named `name` (its log named
+/// `log`); returns the folder and the lab.
+fn start_person_run(name: &str, log: &str, settings: &[&str]) -> (PathBuf, Lab) {
+    let dir = out_dir(name);
+    let out = dir.display().to_string();
+    let mut args = settings.to_vec();
+    args.extend(["--expert", "person", "--out", &out]);
+    let lab = Lab::start(log, &args);
+    (dir, lab)
+}
+
 #[test]
 fn a_person_who_answers_as_pure_pursuit_at_the_page_makes_pure_pursuits_run() {
-    let dir = out_dir("person-browser");
-    let out = dir.display().to_string();
-    let mut args = SMALL_KART.to_vec();
-    args.extend(["--expert", "person", "--out", &out]);
-    let lab = Lab::start("person-browser", &args);
+    let (dir, lab) = start_person_run("person-browser", "person-browser", &SMALL_KART);
     // The API refuses what it cannot take, each with a message.
     let (status, next) = api(&lab.address, "GET", "/api/next", "");
     assert_eq!(status, 200, "{next}");
@@ -348,11 +355,8 @@ fn a_person_who_answers_as_pure_pursuit_at_the_page_makes_pure_pursuits_run() {
 
 #[test]
 fn a_person_who_stops_mid_iteration_and_resumes_makes_the_same_run() {
-    let dir = out_dir("person-resume");
+    let (dir, lab) = start_person_run("person-resume", "person-resume-1", &SMALL_KART);
     let out = dir.display().to_string();
-    let mut args = SMALL_KART.to_vec();
-    args.extend(["--expert", "person", "--out", &out]);
-    let lab = Lab::start("person-resume-1", &args);
     let mut chromium = browser(&lab, "person-resume-profile-1");
     // Into supervised learning's first lap: past the test laps' frames.
     let started = Instant::now();
@@ -474,11 +478,7 @@ fn a_person_who_answers_as_the_planner_at_marios_page_makes_the_planners_run() {
     let mut args = mario.to_vec();
     args.extend(["--out", &out]);
     ok(&common::dagger_lab(&args));
-    let dir = out_dir("person-mario");
-    let out = dir.display().to_string();
-    let mut args = mario.to_vec();
-    args.extend(["--expert", "person", "--out", &out]);
-    let lab = Lab::start("person-mario", &args);
+    let (dir, lab) = start_person_run("person-mario", "person-mario", &mario);
     let (status, next) = api(&lab.address, "GET", "/api/next", "");
     assert_eq!(status, 200, "{next}");
     assert_eq!(next["action"], "buttons", "{next}");

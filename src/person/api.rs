@@ -189,6 +189,16 @@ pub fn split_rank(name: &str) -> Option<u8> {
     SPLIT_NAMES.iter().position(|n| *n == name).map(|k| k as u8)
 }
 
+/// A frame's mode on the page and in the labels' files: `drive` (the answer is played) or
+/// `label` (a state the learned policy visited).
+pub fn mode_name(drives: bool) -> &'static str {
+    if drives {
+        "drive"
+    } else {
+        "label"
+    }
+}
+
 /// A split's name on the page and in the labels' files.
 pub fn split_name(split: Split) -> &'static str {
     match split {

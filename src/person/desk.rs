@@ -14,7 +14,7 @@ use anyhow::{Context, Result};
 use imitation::{Action, ActionSpace, Ask, Env, Expert, Query, Split};
 use serde_json::{json, Value};
 
-use super::api::{split_name, ActionKind, LabelPost, Refusal, Work};
+use super::api::{mode_name, split_name, ActionKind, LabelPost, Refusal, Work};
 use super::store::{Key, Row, Store};
 use super::{fingerprint, Person, PersonOptions};
 
@@ -233,7 +233,7 @@ impl Desk {
         let mut next = json!({
             "done": false,
             "id": f.id,
-            "mode": if drives { "drive" } else { "label" },
+            "mode": mode_name(drives),
             "algorithm": self.algorithm,
             "split": split,
             "iteration": iteration,
@@ -269,7 +269,7 @@ impl Desk {
                 })
             })
             .collect();
-        json!({ "mode": if drives { "drive" } else { "label" }, "frames": list })
+        json!({ "mode": mode_name(drives), "frames": list })
     }
 
     /// Follows the episodes driven, for the estimate of a lap's frames.

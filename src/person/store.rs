@@ -15,7 +15,7 @@ use anyhow::{bail, Context, Result};
 use imitation::{Action, Query};
 use serde::{Deserialize, Serialize};
 
-use super::api::{split_name, split_rank, ActionKind};
+use super::api::{mode_name, split_name, split_rank, ActionKind};
 
 /// Rows a labels file holds.
 pub const CHUNK: usize = 256;
@@ -74,7 +74,7 @@ impl Row {
             iteration: query.map_or(0, |q| q.episode.iteration),
             episode: query.map(|q| q.episode.index),
             step: query.map(|q| q.step),
-            mode: if drives { "drive" } else { "label" }.to_string(),
+            mode: mode_name(drives).to_string(),
             state: format!("{key:016x}"),
             label,
             expert,

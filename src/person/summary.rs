@@ -10,7 +10,7 @@ use anyhow::Result;
 use imitation::Action;
 use plotters::prelude::*;
 
-use super::api::{split_rank, ActionKind};
+use super::api::{mode_name, split_rank, ActionKind};
 use super::store::{Row, Store};
 use crate::plot::{finish_png, partial_png, register_font};
 
@@ -231,7 +231,7 @@ fn picture(path: &Path, kind: ActionKind, pairs: &[Pair]) -> Result<()> {
                     .draw()?;
                 chart.draw_series(LineSeries::new([(-1.0, -1.0), (1.0, 1.0)], BLACK.mix(0.4)))?;
                 chart.draw_series(pairs.iter().map(|p| {
-                    let colour = if p.row.mode == "drive" {
+                    let colour = if p.row.mode == mode_name(true) {
                         RGBColor(31, 119, 180)
                     } else {
                         RGBColor(255, 127, 14)
