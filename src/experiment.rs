@@ -445,7 +445,11 @@ impl Experiment<'_> {
         create_out_dir(self.out)?;
         if self.options.resume {
             // What a write cut short left beside its file: never read, rewritten as needed.
-            for dir in [self.out.to_path_buf(), self.out.join("checkpoints")] {
+            for dir in [
+                self.out.to_path_buf(),
+                self.out.join("checkpoints"),
+                self.out.join(crate::run_folder::PERSON_FOLDER),
+            ] {
                 remove_partials(&dir)?;
             }
             let (_, saved) = saved_config(self.out)?;

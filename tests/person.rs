@@ -400,8 +400,12 @@ fn a_person_who_stops_mid_iteration_and_resumes_makes_the_same_run() {
         message.contains("labels-00000.csv: line 3: field label"),
         "{message}"
     );
+    // What a write cut short would leave beside a labels file is removed on resume.
+    let partial = dir.join("person/labels-00000.csv.partial");
+    std::fs::write(&partial, "n,alg").unwrap();
     // Resumed, the run goes on at the first frame without a label.
     let lab = Lab::start("person-resume-2", &["kart", "--resume", &out]);
+    assert!(!partial.exists(), "the resume left {}", partial.display());
     let (status, next) = api(&lab.address, "GET", "/api/next", "");
     assert_eq!(status, 200, "{next}");
     assert_eq!(next["split"], "train", "{next}");
