@@ -15,6 +15,9 @@ use serde::{Deserialize, Serialize};
 use crate::error::{check_parameter, check_rows, LearnerError};
 
 const NAME: &str = "linear SVM";
+/// How many rows ahead of the one they learn from the solvers ask for a row to be brought into
+/// cache: 2 was measured faster than 1, 4 or 8 on `bench learners`' svm-sparse-4.
+const PREFETCH_AHEAD: usize = 2;
 
 /// SGD settings.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -140,7 +143,10 @@ pub fn train_binary_weighted(
     for _epoch in 0..params.max_epochs {
         order.shuffle(&mut rng);
         let mut loss = 0.0;
-        for &k in &order {
+        for (position, &k) in order.iter().enumerate() {
+            if let Some(&ahead) = order.get(position + PREFETCH_AHEAD) {
+                data.prefetch_row(rows[ahead]);
+            }
             let x = data.row(rows[k]);
             let y = targets[k];
             let eta = 1.0 / (lambda * (t0 + steps as f64));
@@ -738,6 +744,10 @@ fn dual_descent(
         let (mut pg_max, mut pg_min) = (f64::NEG_INFINITY, f64::INFINITY);
         let mut s = 0;
         while s < active {
+            // The row two steps on, unless shrinking swaps it: a hint either way.
+            if let Some(&ahead) = index[..active].get(s + PREFETCH_AHEAD) {
+                data.prefetch_row(rows[ahead]);
+            }
             let k = index[s];
             let x = data.row(rows[k]);
             let y = targets[k];
