@@ -39,9 +39,10 @@ def main():
     ap.add_argument("--only", default="ridge,svm-sparse-4,ovo-26")
     args = ap.parse_args()
     only = args.only.split(",")
-    rng = np.random.default_rng(1)
 
+    # Each shape draws from its own stream, so that its data do not depend on --only.
     if "ridge" in only:
+        rng = np.random.default_rng(1)
         n, d = 20_000, 1_425
         w = rng.standard_normal(d)
         x = rng.standard_normal((n + 2_000, d))
@@ -50,6 +51,7 @@ def main():
         print(json.dumps({"name": "ridge", "n": n, "d": d, "seconds": secs, "r2": m.score(x[n:], y[n:])}), flush=True)
 
     if "svm-sparse-4" in only:
+        rng = np.random.default_rng(2)
         n, d, ones = 100_000, 27_152, 200
         x = sparse_rows(rng, n + 10_000, d, ones)
         w = rng.standard_normal((d, 4))
@@ -64,6 +66,7 @@ def main():
         print(json.dumps({"name": "svm-sparse-4", "n": n, "d": d, "seconds": secs, "accuracy": float(acc)}), flush=True)
 
     if "ovo-26" in only:
+        rng = np.random.default_rng(3)
         n, d, classes = 47_000, 154, 26
         x = (rng.random((n + 5_000, d)) < 0.3).astype(np.float64)
         w = rng.standard_normal((d, classes))
