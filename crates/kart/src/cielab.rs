@@ -2,15 +2,11 @@
 
 /// CIELAB of an sRGB colour with components in 0..=1: `[L, a, b]`, L in 0..=100.
 pub fn srgb_to_lab(rgb: [f32; 3]) -> [f32; 3] {
-    let linear = rgb.map(|c| {
-        let c = f64::from(c.clamp(0.0, 1.0));
-        if c <= 0.04045 {
-            c / 12.92
-        } else {
-            ((c + 0.055) / 1.055).powf(2.4)
-        }
-    });
-    let [r, g, b] = linear;
+    lab_of_linear(rgb.map(linear))
+}
+
+/// CIELAB of linear-light sRGB components.
+fn lab_of_linear([r, g, b]: [f64; 3]) -> [f32; 3] {
     // sRGB primaries to XYZ, normalised by the D65 white point.
     let x = (0.412_456_4 * r + 0.357_576_1 * g + 0.180_437_5 * b) / 0.950_47;
     let y = 0.212_672_9 * r + 0.715_152_2 * g + 0.072_175_0 * b;
@@ -31,7 +27,21 @@ pub fn srgb_to_lab(rgb: [f32; 3]) -> [f32; 3] {
     ]
 }
 
-/// CIELAB of an 8-bit sRGB colour.
+/// CIELAB of an 8-bit sRGB colour: [`srgb_to_lab`] of `c / 255`, bit for bit, with the
+/// gamma curve read from a table of the 256 values it takes (its `powf` was a tenth of a kart
+/// run's time).
 pub fn srgb8_to_lab(rgb: [u8; 3]) -> [f32; 3] {
-    srgb_to_lab(rgb.map(|c| f32::from(c) / 255.0))
+    static LINEAR: std::sync::LazyLock<[f64; 256]> =
+        std::sync::LazyLock::new(|| std::array::from_fn(|c| linear(f32::from(c as u8) / 255.0)));
+    lab_of_linear(rgb.map(|c| LINEAR[usize::from(c)]))
+}
+
+/// The sRGB gamma curve undone: a component in 0..=1 to linear light.
+fn linear(c: f32) -> f64 {
+    let c = f64::from(c.clamp(0.0, 1.0));
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
 }

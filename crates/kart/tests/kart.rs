@@ -197,6 +197,27 @@ fn lab_conversion_matches_known_values() {
     }
 }
 
+#[test]
+fn the_8_bit_conversion_is_the_formula_on_c_over_255_bit_for_bit() {
+    // Every level of each channel, against a spread of the other two (its gamma curve is a
+    // table of the formula's 256 values).
+    let close_to = |rgb: [u8; 3]| {
+        let formula = kart::srgb_to_lab(rgb.map(|c| f32::from(c) / 255.0));
+        assert_eq!(
+            srgb8_to_lab(rgb).map(f32::to_bits),
+            formula.map(f32::to_bits),
+            "{rgb:?}"
+        );
+    };
+    for level in 0..=255u8 {
+        for other in (0..=255u8).step_by(15) {
+            close_to([level, other, 255 - other]);
+            close_to([other, level, other / 2]);
+            close_to([255 - other, other / 3, level]);
+        }
+    }
+}
+
 const GOOD: &str =
     "dagger-lab track 1\nname = t\nwidth = 9\n---\n0 0\n100 0\n100 100 8 2 5\n0 100\n";
 

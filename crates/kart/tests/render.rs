@@ -242,6 +242,40 @@ fn each_cell_is_the_rounded_mean_of_its_whole_block_and_the_rows_past_the_last_b
 }
 
 #[test]
+fn the_feature_frames_cells_are_what_images_thumbnail_gave() {
+    // The averaging was image's thumbnail before it was written out: the same cells on frames
+    // of the feature frame's size, random and in runs of one colour.
+    let (w, h) = render::FEATURE_FRAME;
+    let mut state = 7u64;
+    for frame in 0..40 {
+        let pixels: Vec<u8> = (0..w * h * 4)
+            .map(|i| {
+                state = state
+                    .wrapping_mul(6_364_136_223_846_793_005)
+                    .wrapping_add(1);
+                match (frame % 2, i % 4) {
+                    (_, 3) => 255,
+                    (0, _) => (state >> 56) as u8,
+                    // Large flat patches with a little noise, as a rendered frame has.
+                    _ => ((i / 4 / 97) as u8).wrapping_mul(37) ^ ((state >> 62) as u8),
+                }
+            })
+            .collect();
+        let frame_image = image::RgbaImage::from_raw(w, h, pixels.clone()).unwrap();
+        let cells = image::imageops::thumbnail(&frame_image, 25, 19);
+        let expected: Vec<f32> = cells
+            .pixels()
+            .flat_map(|p| kart::cielab::srgb8_to_lab([p.0[0], p.0[1], p.0[2]]))
+            .collect();
+        assert_eq!(
+            render::average_to_lab(&pixels, w, h),
+            expected,
+            "frame {frame}"
+        );
+    }
+}
+
+#[test]
 fn the_kart_task_drives_laps_with_the_expert_and_scores_falls_per_lap() {
     use imitation::rollout::{run_episode, Controller, Labels};
     use imitation::{Env, EpisodeSpec, Split};

@@ -1,7 +1,5 @@
 //! The paper's features from a rendered frame: cell averages on the 25 x 19 grid, in CIELAB.
 
-use image::{imageops, ImageBuffer, Rgba};
-
 use super::{FEATURES, GRID};
 use crate::cielab::srgb8_to_lab;
 
@@ -11,8 +9,8 @@ use crate::cielab::srgb8_to_lab;
 /// Cells are whole blocks of pixels (`w / 25` by `h / 19`); the rows and columns past the last
 /// whole block (the bottom 11 rows of an 800 x 600 frame; none of the 100 x 76 feature frame,
 /// [`super::FEATURE_FRAME`]) are left out, so every cell averages the same number of pixels.
-/// The average is `image`'s thumbnail, which on whole blocks is the rounded integer mean of
-/// each channel.
+/// A cell's colour is the integer mean of each channel, rounded half up (what `image`'s
+/// thumbnail gave on whole blocks, which this replaced: the same features, tested).
 ///
 /// # Panics
 /// If `pixels` holds fewer than `w * h` RGBA pixels, or the frame is smaller than the grid.
@@ -22,14 +20,38 @@ pub fn average_to_lab(pixels: &[u8], w: u32, h: u32) -> Vec<f32> {
         w >= gw && h >= gh,
         "a {w} x {h} frame is smaller than the grid"
     );
-    let frame = ImageBuffer::<Rgba<u8>, &[u8]>::from_raw(w, h, pixels)
-        .expect("an RGBA frame of w x h pixels");
-    let whole_blocks = imageops::crop_imm(&frame, 0, 0, w / gw * gw, h / gh * gh);
-    let cells = imageops::thumbnail(&*whole_blocks, gw, gh);
+    let (w, gw, gh) = (w as usize, gw as usize, gh as usize);
+    assert!(
+        pixels.len() >= w * h as usize * 4,
+        "an RGBA frame of {w} x {h} pixels needs {} bytes, not {}",
+        w * h as usize * 4,
+        pixels.len()
+    );
+    let (block_w, block_h) = (w / gw, h as usize / gh);
+    let mut sums = vec![[0u32; 3]; gw * gh];
+    for y in 0..gh * block_h {
+        let row = &pixels[y * w * 4..][..gw * block_w * 4];
+        let cells = &mut sums[y / block_h * gw..][..gw];
+        for (sum, block) in cells.iter_mut().zip(row.chunks_exact(block_w * 4)) {
+            for pixel in block.chunks_exact(4) {
+                for c in 0..3 {
+                    sum[c] += u32::from(pixel[c]);
+                }
+            }
+        }
+    }
+    let n = (block_w * block_h) as u32;
     let mut out = Vec::with_capacity(FEATURES);
-    for cell in cells.pixels() {
-        let [r, g, b, _] = cell.0;
-        out.extend_from_slice(&srgb8_to_lab([r, g, b]));
+    // Neighbouring cells are often one colour (space, the road): convert each run once.
+    let mut last: Option<([u8; 3], [f32; 3])> = None;
+    for sum in sums {
+        let mean = sum.map(|s| ((s + n / 2) / n) as u8);
+        let lab = match last {
+            Some((colour, lab)) if colour == mean => lab,
+            _ => srgb8_to_lab(mean),
+        };
+        last = Some((mean, lab));
+        out.extend_from_slice(&lab);
     }
     out
 }

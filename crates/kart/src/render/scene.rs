@@ -221,8 +221,10 @@ pub(super) fn scene(track: &Track) -> Vec<Vertex> {
     out
 }
 
-/// Vertices per culling chunk: 48 road segments (96 m), or 400 star or block triangles.
-const CHUNK: usize = 48 * 18;
+/// Vertices per culling chunk: 8 road segments (16 m), or 48 star or block triangles. Finer
+/// chunks cull more of what is out of view (llvmpipe shades every vertex of a draw); culling
+/// only what is wholly outside the frustum never changes a pixel.
+const CHUNK: usize = 8 * 18;
 
 /// A run of the vertex buffer with the sphere that bounds it.
 #[derive(Clone, Copy, Debug)]
