@@ -48,6 +48,12 @@ pub struct Renderer {
     pub adapter: String,
 }
 
+/// Most vertices in one draw call: adjacent visible chunks are drawn together up to this.
+/// Mesa's draw module resets every vertex of a draw each time its vertex buffer fills, so a
+/// long draw costs more than its length; 432 (three chunks) gave a third more feature frames a
+/// second on star than unbounded runs, and the same pixels (the same triangles, in order).
+const DRAW_VERTICES: usize = 432;
+
 const COLOUR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
@@ -275,7 +281,9 @@ impl Renderer {
             {
                 let piece = c.first..c.first + c.count;
                 run = match run {
-                    Some(r) if r.end == piece.start => Some(r.start..piece.end),
+                    Some(r) if r.end == piece.start && r.len() + piece.len() <= DRAW_VERTICES => {
+                        Some(r.start..piece.end)
+                    }
                     Some(r) => {
                         pass.draw(r, 0..1);
                         Some(piece)
