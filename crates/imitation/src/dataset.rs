@@ -196,6 +196,27 @@ impl Dataset {
     }
 }
 
+/// Cache lines of a row that [`Dataset::prefetch_row`] asks for at most (1 KiB: a sparse row of
+/// 256 features; asking for a whole 800-byte row was measured faster than for its first 4 lines).
+const PREFETCH_LINES: usize = 16;
+
+/// Asks for the cache lines of `bytes` bytes from `start` (a hint that reads nothing).
+#[allow(unsafe_code)]
+fn prefetch(start: *const i8, bytes: usize) {
+    #[cfg(target_arch = "x86_64")]
+    for line in (0..bytes).step_by(64).take(PREFETCH_LINES) {
+        // SAFETY: a prefetch is a hint; it never faults or reads into the program, whatever
+        // the address (the address is in the row's slice anyway).
+        unsafe {
+            std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(
+                start.wrapping_add(line),
+            )
+        };
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (start, bytes);
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -292,25 +313,4 @@ mod tests {
             prov(1, Actor::Expert),
         );
     }
-}
-
-/// Cache lines of a row that [`Dataset::prefetch_row`] asks for at most (1 KiB: a sparse row of
-/// 256 features; asking for a whole 800-byte row was measured faster than for its first 4 lines).
-const PREFETCH_LINES: usize = 16;
-
-/// Asks for the cache lines of `bytes` bytes from `start` (a hint that reads nothing).
-#[allow(unsafe_code)]
-fn prefetch(start: *const i8, bytes: usize) {
-    #[cfg(target_arch = "x86_64")]
-    for line in (0..bytes).step_by(64).take(PREFETCH_LINES) {
-        // SAFETY: a prefetch is a hint; it never faults or reads into the program, whatever
-        // the address (the address is in the row's slice anyway).
-        unsafe {
-            std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(
-                start.wrapping_add(line),
-            )
-        };
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    let _ = (start, bytes);
 }
