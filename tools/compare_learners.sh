@@ -2,7 +2,8 @@
 # Side-by-side fit times of dagger-lab's learners and scikit-learn's on the same shapes, on one
 # machine, with the ratio. The two libraries take turns shape by shape, ROUNDS rounds of REPEATS
 # fits a shape each, so that a slow spell of a shared machine falls on both: the table gives each
-# library's median over its rounds, the median of the rounds' ratios and their range. Needs `pip install scikit-learn`.
+# library's median over its rounds, the median of the rounds' ratios and their range.
+# Needs `pip install scikit-learn`.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 repeats=${REPEATS:-3}

@@ -201,7 +201,7 @@ fn lab_conversion_matches_known_values() {
 fn the_8_bit_conversion_is_the_formula_on_c_over_255_bit_for_bit() {
     // Every level of each channel, against a spread of the other two (its gamma curve is a
     // table of the formula's 256 values).
-    let close_to = |rgb: [u8; 3]| {
+    let same_bits = |rgb: [u8; 3]| {
         let formula = kart::srgb_to_lab(rgb.map(|c| f32::from(c) / 255.0));
         assert_eq!(
             srgb8_to_lab(rgb).map(f32::to_bits),
@@ -211,9 +211,9 @@ fn the_8_bit_conversion_is_the_formula_on_c_over_255_bit_for_bit() {
     };
     for level in 0..=255u8 {
         for other in (0..=255u8).step_by(15) {
-            close_to([level, other, 255 - other]);
-            close_to([other, level, other / 2]);
-            close_to([255 - other, other / 3, level]);
+            same_bits([level, other, 255 - other]);
+            same_bits([other, level, other / 2]);
+            same_bits([255 - other, other / 3, level]);
         }
     }
 }

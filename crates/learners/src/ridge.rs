@@ -18,8 +18,9 @@ use crate::error::{check_parameter, check_rows, LearnerError};
 
 const NAME: &str = "ridge";
 /// Rows converted to f64 at a time while accumulating `X^T X` (bounds memory at 8 x d x this).
-/// 512 rows of the kart's 1,427 augmented columns (5.8 MB) stay in cache between the column
-/// blocks that read them: measured 10-15% faster than 2,048 on the `bench learners` ridge shape.
+/// With 256-column blocks, chunks of 512 rows were measured about 13% faster than 2,048 rows and
+/// 96 columns on the `bench learners` ridge shape, side by side (a chunk of the kart's 1,427
+/// augmented columns is then 5.8 MB).
 const ROW_CHUNK: usize = 512;
 /// Columns of `X^T X` per parallel task. Fixed, so that sums are the same whatever the thread
 /// count (the sums do not depend on the blocking either: the weights are bit-identical with 96,

@@ -16,7 +16,7 @@ use crate::error::{check_parameter, check_rows, LearnerError};
 
 const NAME: &str = "linear SVM";
 /// How many rows ahead of the one they learn from the solvers ask for a row to be brought into
-/// cache: 2 was measured faster than 1, 4 or 8 on `bench learners`' svm-sparse-4.
+/// cache: on `bench learners`' svm-sparse-4, 2 was faster than 4 or 8 and about as fast as 1.
 const PREFETCH_AHEAD: usize = 2;
 
 /// SGD settings.

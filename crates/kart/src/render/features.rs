@@ -20,14 +20,14 @@ pub fn average_to_lab(pixels: &[u8], w: u32, h: u32) -> Vec<f32> {
         w >= gw && h >= gh,
         "a {w} x {h} frame is smaller than the grid"
     );
-    let (w, gw, gh) = (w as usize, gw as usize, gh as usize);
+    let (w, h, gw, gh) = (w as usize, h as usize, gw as usize, gh as usize);
     assert!(
-        pixels.len() >= w * h as usize * 4,
+        pixels.len() >= w * h * 4,
         "an RGBA frame of {w} x {h} pixels needs {} bytes, not {}",
-        w * h as usize * 4,
+        w * h * 4,
         pixels.len()
     );
-    let (block_w, block_h) = (w / gw, h as usize / gh);
+    let (block_w, block_h) = (w / gw, h / gh);
     let mut sums = vec![[0u32; 3]; gw * gh];
     for y in 0..gh * block_h {
         let row = &pixels[y * w * 4..][..gw * block_w * 4];
