@@ -29,7 +29,7 @@ fn main() -> anyhow::Result<()> {
         },
         positive_weights: {
             let mut weights = [1.0; learners::svm::WEIGHTED_BUTTONS];
-            weights[platformer::physics::Buttons::JUMP_BIT] = 4.0;
+            weights[platformer::Buttons::JUMP_BIT] = 4.0;
             weights
         },
     };

@@ -1,11 +1,12 @@
-//! How learned Mario players die: replays a saved policy on the test stages of a run and, for
-//! every death, prints the last decisions (the policy's buttons and the planner's in the same
-//! state) and whether the planner could still have survived from each of them.
+//! How learned Mario players die: replays a saved policy on the test stages of a run (the Mario
+//! AI Framework's game on the 2009 stages, started in fire, as `dagger-lab mario` plays them)
+//! and, for every death, prints the last decisions (the policy's buttons and the planner's in
+//! the same state) and whether the planner could still have survived from each of them.
 //!
 //!     cargo run --release --example mario_deaths -- results/mario/policy-dagger.json [stages] [difficulty] [seed]
 
 use imitation::{seed, Action, Env, Progress, Split};
-use platformer::env::PlatformerEnv;
+use platformer::framework::FrameworkEnv;
 use platformer::planner::Planner;
 use platformer::Buttons;
 
@@ -25,7 +26,7 @@ fn main() -> anyhow::Result<()> {
     let difficulty: u32 = args.get(2).map_or(Ok(1), |s| s.parse())?;
     let run_seed: u64 = args.get(3).map_or(Ok(1), |s| s.parse())?;
     let policy = learners::model_file::load_policy(std::path::Path::new(policy_path))?.to_policy();
-    let task = PlatformerEnv::generated(difficulty);
+    let task = FrameworkEnv::generated(difficulty);
     let planner = Planner::default();
     const BACK: usize = 5;
     let (mut deaths, mut planner_disagreed, mut savable_at) = (0, 0, [0usize; BACK]);
@@ -49,39 +50,39 @@ fn main() -> anyhow::Result<()> {
                 break;
             }
         }
-        let ending = state.game.ending().unwrap_or("?");
+        let ending = state.ending().unwrap_or("?");
         if matches!(ending, "win" | "timeout" | "stuck") {
             continue;
         }
         deaths += 1;
         println!(
             "stage {index}: {ending} at x {:.0} ({} decisions shown, oldest first)",
-            state.game.player.x,
+            state.play.world.mario.x,
             recent.len()
         );
         let mut disagreed = false;
         let offset = BACK - recent.len();
         for (k, (before, acted)) in recent.iter().enumerate() {
-            let decision = planner.decide(before.stage.as_ref(), &before.game);
+            let decision = planner.decide(before.map.as_ref(), &before.play);
             if decision.found {
                 savable_at[k + offset] += 1;
             }
             disagreed |= decision.buttons != *acted;
-            let p = &before.game.player;
+            let p = &before.play.world.mario;
             let nearest = before
-                .game
-                .entities
+                .play
+                .world
+                .sprites()
                 .iter()
-                .filter(|e| e.kind != platformer::EntityKind::None)
-                .map(|e| (e.x - p.x, e.y - p.y, e.kind))
+                .map(|s| (s.x - p.x, s.y - p.y, s.kind))
                 .min_by(|a, b| a.0.abs().total_cmp(&b.0.abs()));
             println!(
                 "   policy {}  planner {} (survives: {:5})  vx {:5.2} vy {:5.2} ground {:5}  nearest {:?}",
                 show(*acted),
                 show(decision.buttons),
                 decision.found,
-                p.vx,
-                p.vy,
+                p.xa,
+                p.ya,
                 p.on_ground,
                 nearest.map(|(dx, dy, kind)| format!("{kind:?} dx {dx:.0} dy {dy:.0}"))
             );

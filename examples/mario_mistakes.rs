@@ -1,5 +1,6 @@
 //! Where a saved Mario policy disagrees with the planner on the planner's own trajectories:
-//! the planner plays the first test stages of a run (as `dagger-lab mario` numbers them), and
+//! the planner plays the first test stages of a run (as `dagger-lab mario` numbers them, on the
+//! Mario AI Framework's game and the 2009 stages at difficulty 1, started in fire), and
 //! every decision is tallied by the player's state (on the ground, jump held, rising) and the
 //! planner's jump label, with how often the policy's jump button differs; then the errors per
 //! button, in the air and on the ground.
@@ -9,7 +10,7 @@
 use std::collections::BTreeMap;
 
 use imitation::{seed, Action, Env, Expert, Progress, Split};
-use platformer::env::PlatformerEnv;
+use platformer::framework::FrameworkEnv;
 use platformer::planner::Planner;
 
 fn main() -> anyhow::Result<()> {
@@ -20,7 +21,7 @@ fn main() -> anyhow::Result<()> {
     let policy = learners::model_file::load_policy(std::path::Path::new(path))?.to_policy();
     let stages: u64 = args.get(1).map_or(Ok(60), |s| s.parse())?;
     let run_seed: u64 = args.get(2).map_or(Ok(1), |s| s.parse())?;
-    let task = PlatformerEnv::generated(1);
+    let task = FrameworkEnv::generated(1);
     let planner = Planner::default();
     let mut rng = seed::rng(run_seed, &[]);
     let mut table: BTreeMap<String, [usize; 2]> = BTreeMap::new();
@@ -38,12 +39,12 @@ fn main() -> anyhow::Result<()> {
             ) else {
                 anyhow::bail!("{path}: not a policy of the platformer's buttons");
             };
-            let p = &state.game.player;
+            let p = &state.play.world.mario;
             let key = format!(
                 "on ground {:5}  jump held {:5}  rising {:5}  planner jumps {}",
                 p.on_ground,
-                p.jump_was_held,
-                p.vy < 0.0,
+                p.keys.jump,
+                p.ya < 0.0,
                 expert >> 2 & 1
             );
             let slot = table.entry(key).or_default();

@@ -9,10 +9,7 @@ use serde::Serialize;
 
 /// Reads a configuration file; unknown fields and wrong types are errors naming the line.
 pub fn read<T: DeserializeOwned>(path: &Path) -> Result<T> {
-    let text = imitation::files::read_text_bounded(path, imitation::files::MAX_INPUT_BYTES)
-        .map_err(anyhow::Error::msg)
-        .with_context(|| format!("cannot read the configuration {}", path.display()))?;
-    parse(&text, &path.display().to_string())
+    read_requiring(path, &[])
 }
 
 /// Parses a configuration; an error names the line and, where the line sets a field the
@@ -39,6 +36,122 @@ pub fn parse<T: DeserializeOwned>(text: &str, source: &str) -> Result<T> {
         }
         anyhow::anyhow!("{source}{at}: {field}{message}")
     })
+}
+
+/// Reads a configuration file as [`read`] does, then refuses it for a field of `required` it
+/// leaves out (see [`parse_requiring`]).
+pub fn read_requiring<T: DeserializeOwned>(path: &Path, required: &[Required]) -> Result<T> {
+    let text = imitation::files::read_text_bounded(path, imitation::files::MAX_INPUT_BYTES)
+        .map_err(anyhow::Error::msg)
+        .with_context(|| format!("cannot read the configuration {}", path.display()))?;
+    parse_requiring(&text, &path.display().to_string(), required)
+}
+
+/// A field a configuration file must set, and why: what a file without it meant, a default of
+/// an older lab that no longer exists (so no default can stand in for it).
+pub type Required = (&'static str, &'static str);
+
+/// Parses a configuration as [`parse`] does, then refuses it if it leaves out a field of
+/// `required` (`old.toml: field `game` is missing: ...`, with the field's reason).
+pub fn parse_requiring<T: DeserializeOwned>(
+    text: &str,
+    source: &str,
+    required: &[Required],
+) -> Result<T> {
+    let value = parse(text, source)?;
+    if !required.is_empty() {
+        let table: toml::Table = text
+            .parse()
+            .map_err(|e: toml::de::Error| anyhow::anyhow!("{source}: {}", e.message()))?;
+        if let Some((field, why)) = required.iter().find(|(f, _)| !table.contains_key(*f)) {
+            anyhow::bail!("{source}: field `{field}` is missing: {why}");
+        }
+    }
+    Ok(value)
+}
+
+/// A name a setting no longer takes, and what to say instead (`ours`, the lab's old
+/// platformer, removed).
+pub type Retired = (&'static str, &'static str);
+
+/// Reads a setting's value by its name (as `#[serde(rename_all = "lowercase")]` and clap's
+/// `ValueEnum` name it), refusing a retired name with its message and naming the names it
+/// takes otherwise: what a setting's `Deserialize` calls.
+pub fn named_value<'de, D, E>(deserializer: D, retired: &[Retired]) -> Result<E, D::Error>
+where
+    D: serde::Deserializer<'de>,
+    E: clap::ValueEnum,
+{
+    use serde::de::Error as _;
+    let name = <String as serde::Deserialize>::deserialize(deserializer)?;
+    if let Some((_, why)) = retired.iter().find(|(old, _)| *old == name) {
+        return Err(D::Error::custom(format!("`{name}`: {why}")));
+    }
+    E::from_str(&name, false).map_err(|_| {
+        let names: Vec<String> = E::value_variants()
+            .iter()
+            .filter_map(|v| v.to_possible_value())
+            .map(|v| format!("`{}`", v.get_name()))
+            .collect();
+        D::Error::custom(format!(
+            "unknown variant `{name}`, expected {}",
+            names.join(" or ")
+        ))
+    })
+}
+
+/// A flag's value parser for the names of `E`, refusing a retired name with its message
+/// (clap's own parser would say only that it is not one of the names).
+#[derive(Clone)]
+pub struct RetiringParser<E> {
+    retired: &'static [Retired],
+    values: std::marker::PhantomData<fn() -> E>,
+}
+
+impl<E> RetiringParser<E> {
+    /// The parser of `E`'s names that refuses `retired`'s.
+    pub fn new(retired: &'static [Retired]) -> Self {
+        RetiringParser {
+            retired,
+            values: std::marker::PhantomData,
+        }
+    }
+}
+
+impl<E: clap::ValueEnum + Clone + Send + Sync + 'static> clap::builder::TypedValueParser
+    for RetiringParser<E>
+{
+    type Value = E;
+
+    fn parse_ref(
+        &self,
+        cmd: &clap::Command,
+        arg: Option<&clap::Arg>,
+        value: &std::ffi::OsStr,
+    ) -> Result<E, clap::Error> {
+        if let Some((old, why)) = self
+            .retired
+            .iter()
+            .find(|(old, _)| value.to_str() == Some(*old))
+        {
+            let flag = arg.map_or_else(|| "the value".to_string(), |a| format!("'{a}'"));
+            return Err(cmd.clone().error(
+                clap::error::ErrorKind::InvalidValue,
+                format!("invalid value '{old}' for {flag}: {why}"),
+            ));
+        }
+        clap::builder::EnumValueParser::<E>::new().parse_ref(cmd, arg, value)
+    }
+
+    fn possible_values(
+        &self,
+    ) -> Option<Box<dyn Iterator<Item = clap::builder::PossibleValue> + '_>> {
+        Some(Box::new(
+            E::value_variants()
+                .iter()
+                .filter_map(clap::ValueEnum::to_possible_value),
+        ))
+    }
 }
 
 /// The configuration as TOML, every field written.
@@ -106,11 +219,13 @@ impl RunFlags {
     /// no other settings; with `read_saved` false the caller reads its own file there and
     /// gets the default); otherwise the defaults or `--config FILE`, with the flags given on
     /// top (`apply` copies them and says whether there were any; `more_given` says whether a
-    /// sweep's own flags were given).
+    /// sweep's own flags were given). A file, saved or given, must set every field of
+    /// `required` ([`parse_requiring`]).
     pub fn resolve<C: Default + DeserializeOwned>(
         &self,
         more_given: bool,
         read_saved: bool,
+        required: &[Required],
         apply: impl Fn(&mut C) -> bool,
     ) -> Result<Resolved<C>> {
         if let Some(dir) = &self.resume {
@@ -132,7 +247,7 @@ impl RunFlags {
             let (path, text) = crate::run_folder::saved_config(dir)?;
             let source = path.display().to_string();
             return Ok(Resolved {
-                config: parse(&text, &source)?,
+                config: parse_requiring(&text, &source, required)?,
                 source,
                 out: dir.clone(),
                 resume: true,
@@ -140,7 +255,10 @@ impl RunFlags {
             });
         }
         let (mut config, source) = match &self.config {
-            Some(path) => (read::<C>(path)?, path.display().to_string()),
+            Some(path) => (
+                read_requiring::<C>(path, required)?,
+                path.display().to_string(),
+            ),
             None => (C::default(), COMMAND_LINE.to_string()),
         };
         apply(&mut config);

@@ -55,7 +55,7 @@ enum Command {
     Expert(commands::expert::ExpertArgs),
     /// PNG frames of an episode, rendered headless (`frames kart`).
     Frames(commands::registry::FramesCommand),
-    /// A generated stage written as a level file (`level mario --format ours|marioai`).
+    /// A generated stage written as a level file (`level mario --format lab|marioai`).
     Level(commands::level::LevelCommand),
     /// A level played under recorded buttons, the player's position after every tick
     /// (`replay mario`: the Mario AI Framework's game).

@@ -111,13 +111,11 @@ fn a_written_stage_read_back_plays_identically() {
         (StageGenerator::Comp2009, "comp2009", 1, 3),
         (StageGenerator::Comp2009, "comp2009", 6, 5),
         (StageGenerator::Comp2009, "comp2009", 10, 2),
-        (StageGenerator::Ours, "ours", 1, 3),
-        (StageGenerator::Ours, "ours", 10, 2),
     ] {
         let generated = generator.generate(seed, difficulty);
         let direct = Map::from_level(&generated).unwrap();
         let played = replay(&direct, 2, 200, &keys);
-        for format in ["ours", "marioai"] {
+        for format in ["lab", "marioai"] {
             let file = dir.join(format!("{name}-d{difficulty}-s{seed}.{format}.txt"));
             ok(&dagger_lab(&[
                 "level",
@@ -134,7 +132,7 @@ fn a_written_stage_read_back_plays_identically() {
                 file.to_str().unwrap(),
             ]));
             let text = std::fs::read_to_string(&file).unwrap();
-            if format == "ours" {
+            if format == "lab" {
                 assert_eq!(Level::parse(&text, "written").unwrap(), generated);
             } else {
                 assert_eq!(text, framework_text(&generated));

@@ -200,7 +200,6 @@ fn levels(cases: usize) {
         |bytes| {
             let text = String::from_utf8_lossy(bytes);
             platformer::Level::parse(&text, "fuzz.txt")
-                .and_then(platformer::Stage::new)
                 .err()
                 .map(|e| e.to_string())
         },
@@ -325,6 +324,8 @@ fn configurations(cases: usize) {
         "{}\n",
         [
             "algos = [\"sup\", \"dagger\"]",
+            "game = \"framework\"",
+            "generator = \"comp2009\"",
             "iterations = 2",
             "points = 50",
             "difficulty = 1",

@@ -51,7 +51,7 @@ fn mario_writes_results_curves_policies_and_its_configuration() {
     for line in outcomes.lines().skip(1) {
         let cells: Vec<&str> = line.split(',').collect();
         assert!(
-            platformer::game::ENDINGS.contains(&cells[2]),
+            platformer::episode::ENDINGS.contains(&cells[2]),
             "unknown outcome in {line}"
         );
         *per_iteration
@@ -169,8 +169,13 @@ fn bad_mario_configurations_name_the_file_line_and_field() {
     std::fs::create_dir_all(&dir).unwrap();
     let config = dir.join("bad.toml");
     let out = dir.join("out");
+    // Every file names its game and generator (lines 1 and 2).
     let run = |text: &str| {
-        std::fs::write(&config, text).unwrap();
+        std::fs::write(
+            &config,
+            format!("game = \"framework\"\ngenerator = \"comp2009\"\n{text}"),
+        )
+        .unwrap();
         refused(&[
             "mario",
             "--config",
@@ -180,9 +185,9 @@ fn bad_mario_configurations_name_the_file_line_and_field() {
         ])
     };
     let err = run("iterations = 3\npoints = \"many\"\n");
-    assert!(err.contains("bad.toml:2"), "{err}");
+    assert!(err.contains("bad.toml:4"), "{err}");
     let err = run("iterations = 3\nspeed = 2\n");
-    assert!(err.contains("bad.toml:2") && err.contains("speed"), "{err}");
+    assert!(err.contains("bad.toml:4") && err.contains("speed"), "{err}");
     let err = run("difficulty = 11\n");
     assert!(
         err.contains("bad.toml: field `difficulty` must be 0 to 10, found 11"),
@@ -190,7 +195,7 @@ fn bad_mario_configurations_name_the_file_line_and_field() {
     );
     let err = run("start_power = \"huge\"\n");
     assert!(
-        err.contains("bad.toml:1") && err.contains("start_power"),
+        err.contains("bad.toml:3") && err.contains("start_power"),
         "{err}"
     );
     let err = run("algos = [\"sup\", \"dager\"]\n");
@@ -211,6 +216,133 @@ fn bad_mario_configurations_name_the_file_line_and_field() {
         out.to_str().unwrap(),
     ]);
     assert!(err.contains("no/such/level.txt: cannot read"), "{err}");
+}
+
+/// The lab's old platformer and its generator were removed: their names on the command line,
+/// in a configuration file and in an old run's saved configuration (which left `game` and
+/// `generator` out before there was a choice) are refused, naming the games there are, and
+/// the file and field where they came from one.
+#[test]
+fn the_old_platformer_s_names_are_refused_naming_the_games() {
+    let dir = out_dir("mario-old-names");
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("out");
+    let names_the_games = |err: &str| {
+        assert!(
+            err.contains("old platformer was removed")
+                && err.contains("`framework` (the Mario AI Framework's game)")
+                && err.contains("`rapier` (the lab's physics platformer"),
+            "{err}"
+        );
+    };
+    let to = ["--out", out.to_str().unwrap()];
+    for command in [
+        &["mario"][..],
+        &["sweep", "mario"],
+        &["frames", "mario"],
+        &["expert", "mario"],
+    ] {
+        let err = refused(&[command, &["--game", "ours"], &to].concat());
+        assert!(
+            err.contains("invalid value 'ours' for '--game <GAME>'"),
+            "{command:?}: {err}"
+        );
+        names_the_games(&err);
+    }
+    let err = refused(&["bench", "planner", "--game", "ours"]);
+    assert!(err.contains("invalid value 'ours' for '--game <GAME>'"), "{err}");
+    names_the_games(&err);
+    for command in [&["mario"][..], &["expert", "mario"], &["level", "mario"]] {
+        let err = refused(&[command, &["--generator", "ours"], &to].concat());
+        assert!(
+            err.contains("invalid value 'ours' for '--generator <GENERATOR>'")
+                && err.contains("`comp2009`"),
+            "{command:?}: {err}"
+        );
+        names_the_games(&err);
+    }
+    let err = refused(&[
+        "level",
+        "mario",
+        "--format",
+        "ours",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(err.contains("called `lab` now"), "{err}");
+    assert!(!out.exists(), "nothing is written");
+
+    // A configuration file that names the old game or generator.
+    let config = dir.join("old.toml");
+    let with = |text: &str| {
+        std::fs::write(&config, text).unwrap();
+        refused(&[
+            "mario",
+            "--config",
+            config.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+    };
+    let err = with("iterations = 3\ngame = \"ours\"\ngenerator = \"comp2009\"\n");
+    assert!(err.contains("old.toml:2: field `game`: `ours`"), "{err}");
+    names_the_games(&err);
+    let err = with("game = \"framework\"\ngenerator = \"ours\"\n");
+    assert!(
+        err.contains("old.toml:2: field `generator`: `ours`") && err.contains("`comp2009`"),
+        "{err}"
+    );
+    names_the_games(&err);
+    // One without them: from before there was a choice, when leaving them out meant the old
+    // game and generator.
+    let err = with("iterations = 3\n");
+    assert!(err.contains("old.toml: field `game` is missing"), "{err}");
+    names_the_games(&err);
+    let err = with("game = \"framework\"\n");
+    assert!(
+        err.contains("old.toml: field `generator` is missing") && err.contains("`comp2009`"),
+        "{err}"
+    );
+    // `frames --config` reads a configuration file the same way.
+    let err = refused(&[
+        "frames",
+        "mario",
+        "--config",
+        config.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(err.contains("old.toml: field `generator` is missing"), "{err}");
+
+    // An old run's folder: its saved configuration has neither field.
+    let run = dir.join("old-run");
+    std::fs::create_dir_all(&run).unwrap();
+    let saved = [
+        "algos = [\"sup\", \"dagger\"]",
+        "iterations = 2",
+        "points = 60",
+        "difficulty = 1",
+        "eval_stages = 2",
+        "validation_stages = 2",
+        "diagnostic_stages = 8",
+        "time_limit = 60",
+        "start_power = \"fire\"",
+        "seed = 1",
+        "level_format = \"auto\"",
+        "svm_lambda = 0.0001",
+        "planner_budget = 300",
+    ];
+    std::fs::write(run.join("config.toml"), saved.join("\n") + "\n").unwrap();
+    let err = refused(&["mario", "--resume", run.to_str().unwrap()]);
+    assert!(
+        err.contains(&format!(
+            "{}: field `game` is missing",
+            run.join("config.toml").display()
+        )),
+        "{err}"
+    );
+    names_the_games(&err);
+    assert!(!out.exists(), "nothing is written");
 }
 
 #[test]
@@ -389,7 +521,7 @@ fn sweep_adds_the_difficulty_column_and_plots_the_final_metric() {
 }
 
 #[test]
-fn the_expert_writes_its_csv_and_the_platformer_bench_prints_json() {
+fn the_expert_writes_its_csv_and_names_bad_level_files() {
     let dir = out_dir("expert-mario");
     let stdout = ok(&dagger_lab(&[
         "expert",
@@ -525,19 +657,6 @@ fn the_expert_writes_its_csv_and_the_platformer_bench_prints_json() {
         &a.iter().map(String::as_str).collect::<Vec<_>>(),
     ));
     assert!(stdout.contains("/1)"), "{stdout}");
-
-    let json = ok(&dagger_lab(&[
-        "bench",
-        "platformer",
-        "--json",
-        "--stages",
-        "1",
-        "--repeats",
-        "1",
-    ]));
-    let value: serde_json::Value = serde_json::from_str(json.trim()).unwrap();
-    assert!(value["game_frames_per_sec"].as_f64().unwrap() > 0.0);
-    assert!(value["forward_steps_per_sec"].as_f64().unwrap() > 0.0);
 }
 
 #[test]
@@ -669,7 +788,7 @@ fn run_files(dir: &Path) -> Vec<(String, Vec<u8>)> {
 /// (faer's Cholesky factorisation split its sums by the thread count).
 #[test]
 fn kart_mario_and_the_human_demonstrator_are_byte_identical_at_1_2_and_3_threads() {
-    let runs: [(&str, Vec<&str>); 5] = [
+    let runs: [(&str, Vec<&str>); 4] = [
         ("mario", [&["mario"][..], &SMALL_MARIO[..]].concat()),
         (
             "kart",
@@ -686,16 +805,6 @@ fn kart_mario_and_the_human_demonstrator_are_byte_identical_at_1_2_and_3_threads
                 "--validation-laps",
                 "1",
             ],
-        ),
-        // Our game on our stages.
-        (
-            "mario-ours",
-            [
-                &["mario"][..],
-                &SMALL_MARIO[..],
-                &["--game", "ours", "--generator", "ours"],
-            ]
-            .concat(),
         ),
         // The Mario AI Framework's game on the 2009 stages (the default), over two training
         // seeds (the pooled files).

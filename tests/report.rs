@@ -119,12 +119,6 @@ fn every_step_draws_the_platformer_in_real_time() {
         assert_eq!(delays.len(), 19);
         delays
     };
-    // Ours: 12 steps of 1/60 s a decision, every other drawn: 30 frames a second.
-    assert_eq!(
-        delays("ours")[..6],
-        [3, 4, 3, 3, 4, 3],
-        "30 frames a second, kept in time"
-    );
     // The framework's: 7 ticks of 30 ms a decision, 6 drawn: 210 ms in 6 frames.
     assert_eq!(
         delays("framework")[..6],

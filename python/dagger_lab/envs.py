@@ -27,9 +27,10 @@ def _check_int(name: str, value: Any) -> int:
 
 
 def _check_game(value: Any) -> str:
-    # The type only: the Rust core checks the name and raises ValueError naming the argument.
+    # The type only: the Rust core checks the name and raises ValueError naming the argument
+    # (and, for "ours", the lab's old platformer, that it was removed).
     if not isinstance(value, str):
-        raise ValueError(f"game must be 'ours' or 'framework', got {value!r}")
+        raise ValueError(f"game must be 'framework', the Mario AI Framework's game, got {value!r}")
     return value
 
 
@@ -42,19 +43,19 @@ def _check_start_power(value: Any) -> str:
 
 
 class PlatformerEnv(gym.Env):
-    """The lab's Mario-like platformer (``dagger_lab/Platformer-v0``).
+    """The lab's Mario game (``dagger_lab/Platformer-v0``): the Mario AI Framework's game.
 
     Keyword arguments: ``difficulty`` (0 to 10, stages generated from the reset seed),
     ``level`` (a level file to play instead), ``time_limit`` (game seconds, 1 to 999; running
     out truncates the episode), ``start_power`` (the player's power state when a stage starts:
     ``"small"``, ``"big"`` or ``"fire"``, the default, as the lab's ``mario --start-power``), ``observation`` (``"multibinary"``: the 27,152 binary features
     as a dense 0/1 vector; ``"sparse"``: the indices of the features that are set),
-    ``planner_budget`` (the expert's children per decision), ``game`` (``"ours"``, the lab's
-    platformer, the default, or ``"framework"``: the Mario AI Framework's game, tick for tick,
-    decisions of 7 of its ticks, the time limit on its timer, distances in its pixels) and
-    ``render_mode``.
+    ``planner_budget`` (the expert's children per decision), ``game`` (``"framework"``, the
+    default and the one game for now: the Mario AI Framework's game, tick for tick, decisions
+    of 7 of its ticks, the time limit on its timer, distances in its pixels; ``"ours"``, the
+    lab's old platformer, was removed, and raises ``ValueError``) and ``render_mode``.
 
-    Action: ``MultiBinary(4)``, held for one decision (5 a second): left, right, jump, speed.
+    Action: ``MultiBinary(4)``, held for one decision (4.76 a second): left, right, jump, speed.
     Reward: the distance gained. Terminated when the player wins or dies; truncated when time
     runs out. ``info`` holds ``distance`` and, at the end, ``outcome``.
     """
@@ -71,7 +72,7 @@ class PlatformerEnv(gym.Env):
         planner_budget: int = 6000,
         render_mode: Optional[str] = None,
         start_power: str = "fire",
-        game: str = "ours",
+        game: str = "framework",
     ):
         if observation not in ("multibinary", "sparse"):
             raise ValueError(f"observation must be 'multibinary' or 'sparse', got {observation!r}")

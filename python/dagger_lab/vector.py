@@ -31,7 +31,7 @@ class PlatformerVec:
         level: Optional[str | os.PathLike] = None,
         time_limit: int = 60,
         start_power: str = "fire",
-        game: str = "ours",
+        game: str = "framework",
     ):
         for name, value in (("n", n), ("difficulty", difficulty), ("time_limit", time_limit)):
             if isinstance(value, bool) or not isinstance(value, (int, np.integer)):

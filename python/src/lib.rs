@@ -1,5 +1,5 @@
-//! `dagger_lab._core`: the lab's simulators and experts for Python. The platformer (its stages,
-//! 27,152 features, buttons and the planner) and the kart (its tracks, rendered 1,425 LAB
+//! `dagger_lab._core`: the lab's simulators and experts for Python. The platformer (the Mario
+//! AI Framework's game: its stages, 27,152 features, buttons and the planner) and the kart (its tracks, rendered 1,425 LAB
 //! features, steering and pure pursuit), as the Rust crates define them; the Python package
 //! beside this crate (`dagger_lab`) only wraps them in Gymnasium's API. Everything a game does
 //! runs here: no game logic is copied into Python.
@@ -16,7 +16,6 @@ use platformer::framework::{FrameworkEnv, Map, Maps};
 use platformer::games::{MarioEnv, MarioEpisode};
 use platformer::generator::TOP_DIFFICULTY;
 use platformer::planner::Planner;
-use platformer::env::PlatformerEnv;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use rayon::prelude::*;
@@ -48,13 +47,15 @@ fn episode(seed: u64, split: Split) -> EpisodeSpec {
 /// lab's `mario` experiment's default.
 const START_POWER: &str = "fire";
 
-/// The game played unless `game` says otherwise: the lab's own (the `mario` experiment's
-/// default is the framework's since the 2009 stages; the Python default stays ours, so that
-/// scripts written before keep their meaning).
-const GAME: &str = "ours";
+/// The game played unless `game` says otherwise: the Mario AI Framework's, as the lab's
+/// `mario` experiment's default.
+const GAME: &str = "framework";
 
-/// A platformer task from the keyword arguments of `Platformer-v0`: `game` is `"ours"` (the
-/// lab's platformer) or `"framework"` (the Mario AI Framework's game).
+/// The power states `start_power` names, weakest first, as the games number them (0 to 2).
+const POWERS: [&str; 3] = ["small", "big", "fire"];
+
+/// A platformer task from the keyword arguments of `Platformer-v0`: `game` is `"framework"`
+/// (the Mario AI Framework's game); `"ours"`, the lab's old platformer, was removed.
 fn platformer_task(
     difficulty: i64,
     level: Option<PathBuf>,
@@ -64,60 +65,43 @@ fn platformer_task(
 ) -> PyResult<MarioEnv> {
     let difficulty = in_range("difficulty", difficulty, 0, i64::from(TOP_DIFFICULTY))?;
     let time_limit = in_range("time_limit", time_limit, 1, 999)?;
-    let Some(start_power) = platformer::Power::ALL
-        .into_iter()
-        .find(|p| p.name() == start_power)
-    else {
-        let names: Vec<String> = platformer::Power::ALL
-            .iter()
-            .map(|p| format!("'{}'", p.name()))
-            .collect();
+    let Some(start_power) = POWERS.iter().position(|p| *p == start_power) else {
+        let names: Vec<String> = POWERS.iter().map(|p| format!("'{p}'")).collect();
         return Err(PyValueError::new_err(format!(
             "start_power must be one of {}, got {start_power:?}",
             names.join(", ")
         )));
     };
-    if game == "framework" {
-        let maps = match level {
-            Some(path) => Maps::Fixed(std::sync::Arc::new(
-                Map::load(&path, None).map_err(|e| PyValueError::new_err(format!("level: {e}")))?,
-            )),
-            // The framework's game plays the 2009 competition's stages, as `mario` does.
-            None => Maps::Generated {
-                difficulty: difficulty as u32,
-                generator: platformer::generator::StageGenerator::Comp2009,
-            },
-        };
-        return Ok(MarioEnv::Framework(FrameworkEnv {
-            maps,
-            seconds: time_limit as i32,
-            start_power: match start_power {
-                platformer::Power::Small => 0,
-                platformer::Power::Big => 1,
-                platformer::Power::Fire => 2,
-            },
-        }));
-    }
-    if game != "ours" {
-        return Err(PyValueError::new_err(format!(
-            "game must be 'ours' or 'framework', got {game:?}"
-        )));
-    }
-    let mut task = match level {
-        Some(path) => {
-            let text = std::fs::read_to_string(&path).map_err(|e| {
-                PyValueError::new_err(format!("level: cannot read {}: {e}", path.display()))
-            })?;
-            let level = platformer::level_file::parse_level(&text, &path.display().to_string(), None)
-                .map_err(|e| PyValueError::new_err(format!("level: {e}")))?;
-            PlatformerEnv::fixed(level).map_err(|e| PyValueError::new_err(format!("level: {e}")))?
+    match game {
+        "framework" => {}
+        "ours" => {
+            return Err(PyValueError::new_err(
+                "game 'ours', the lab's old platformer, was removed; the games are 'framework' \
+                 (the Mario AI Framework's game) and 'rapier' (the lab's physics platformer, \
+                 which replaces it)",
+            ))
         }
-        None => PlatformerEnv::generated(difficulty as u32),
+        _ => {
+            return Err(PyValueError::new_err(format!(
+                "game must be 'framework' (the Mario AI Framework's game), got {game:?}"
+            )))
+        }
+    }
+    let maps = match level {
+        Some(path) => Maps::Fixed(std::sync::Arc::new(
+            Map::load(&path, None).map_err(|e| PyValueError::new_err(format!("level: {e}")))?,
+        )),
+        // The framework's game plays the 2009 competition's stages, as `mario` does.
+        None => Maps::Generated {
+            difficulty: difficulty as u32,
+            generator: platformer::generator::StageGenerator::Comp2009,
+        },
     };
-    task.set_time_limit(time_limit as u32)
-        .map_err(|e| PyValueError::new_err(format!("time_limit: {e}")))?;
-    task.set_start_power(start_power);
-    Ok(MarioEnv::Ours(task))
+    Ok(MarioEnv::Framework(FrameworkEnv {
+        maps,
+        seconds: time_limit as i32,
+        start_power: start_power as u8,
+    }))
 }
 
 fn planner(budget: i64) -> PyResult<Planner> {
@@ -153,8 +137,8 @@ fn indices(task: &MarioEnv, state: &MarioEpisode) -> Vec<u32> {
     }
 }
 
-/// The platformer: stages generated from seeds (or one level file), 4 buttons a decision at
-/// 5 Hz, distance travelled; the planner as expert.
+/// The platformer: stages generated from seeds (or one level file), 4 buttons a decision (7
+/// ticks of the framework's game, 4.76 a second), distance travelled; the planner as expert.
 #[pyclass(module = "dagger_lab._core")]
 struct Platformer {
     task: MarioEnv,

@@ -53,9 +53,9 @@ def test_the_kart_passes_gymnasiums_checker():
 
 
 def test_each_env_renders_at_its_games_decision_rate():
-    # Declared once, by the game in Rust: 5 Hz ours and the kart's, 7 ticks of 30 ms the framework's.
+    # Declared once, by the game in Rust: 7 ticks of 30 ms the framework's, 5 Hz the kart's.
     fps = lambda name, **kw: gym.make(name, **kw).unwrapped.metadata["render_fps"]
-    assert fps("dagger_lab/Platformer-v0") == 5.0
+    assert fps("dagger_lab/Platformer-v0") == pytest.approx(1000 / 210)
     assert fps("dagger_lab/Platformer-v0", game="framework") == pytest.approx(1000 / 210)
     assert fps("dagger_lab/Kart-v0", track="oval") == 5.0
 
@@ -133,6 +133,7 @@ def test_pure_pursuit_drives_a_clean_lap():
         ({"render_mode": "rgb"}, "render_mode"),
         ({"game": "nes"}, "game"),
         ({"game": 1}, "game"),
+        ({"game": "ours"}, "game"),
     ],
 )
 def test_bad_platformer_kwargs_raise_value_error_naming_the_argument(kwargs, argument):
@@ -140,6 +141,18 @@ def test_bad_platformer_kwargs_raise_value_error_naming_the_argument(kwargs, arg
         gym.make("dagger_lab/Platformer-v0", **kwargs)
     with pytest.raises(ValueError, match=argument):
         dagger_lab.PlatformerEnv(**kwargs)
+
+
+def test_the_old_platformer_is_refused_naming_the_games():
+    # "ours", the lab's old platformer, was removed: the error names the games there are.
+    for make in (
+        lambda: gym.make("dagger_lab/Platformer-v0", game="ours"),
+        lambda: dagger_lab.PlatformerEnv(game="ours"),
+        lambda: PlatformerVec(2, game="ours"),
+    ):
+        with pytest.raises(ValueError, match="removed") as raised:
+            make()
+        assert "'framework'" in str(raised.value) and "'rapier'" in str(raised.value)
 
 
 @pytest.mark.parametrize(

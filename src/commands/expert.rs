@@ -1,20 +1,16 @@
 //! `dagger-lab expert mario`: the planner plays generated stages, one level file or folders of
-//! them (ours or the Mario AI Framework's), and every stage's outcome, distance and decision
-//! times go to `expert.csv`, with a table by difficulty or folder.
+//! them (the lab's format or the Mario AI Framework's), and every stage's outcome, distance and
+//! decision times go to `expert.csv`, with a table by difficulty or folder.
 
 use std::path::PathBuf;
-use std::sync::Arc;
 use std::time::Instant;
 
 use anyhow::Result;
 use clap::{Args, Subcommand};
-use platformer::env::MarioState;
 use platformer::framework::{Map, Play, Status};
-use platformer::level_file::load_level;
 use platformer::planner::Planner;
-use platformer::{Outcome, Stage};
 
-use crate::tasks::mario::{Game, GeneratorChoice};
+use crate::tasks::mario::{Game, GeneratorChoice, LevelFormatChoice};
 use rayon::prelude::*;
 
 use crate::results::{median, print_table};
@@ -51,9 +47,9 @@ pub struct MarioExpertArgs {
     /// Play every level file matching this pattern (`levels/notch*/lvl-*.txt`).
     #[arg(long)]
     pub levels_glob: Option<String>,
-    /// The level files' format: auto (from each file's content), ours or marioai.
-    #[arg(long, value_enum, default_value = "auto")]
-    pub level_format: crate::tasks::mario::LevelFormatChoice,
+    /// The level files' format: auto (from each file's content), lab or marioai.
+    #[arg(long, default_value = "auto", value_parser = LevelFormatChoice::parser())]
+    pub level_format: LevelFormatChoice,
     /// Game seconds a level file's stage lasts (its own `time`, or 60 for the framework's).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=999))]
     pub time_limit: Option<u32>,
@@ -67,11 +63,12 @@ pub struct MarioExpertArgs {
     #[arg(long, default_value_t = Planner::default().budget as u64, value_parser = clap::value_parser!(u64).range(10..=10_000_000))]
     pub budget: u64,
     /// The game: framework (the Mario AI Framework's, `platformer::framework`, tick for tick;
-    /// a decision is 7 of its ticks, and `--time-limit` is on its timer) or ours.
-    #[arg(long, value_enum, default_value_t = Game::default())]
+    /// a decision is 7 of its ticks, and `--time-limit` is on its timer; the lab's old
+    /// platformer, `ours`, was removed).
+    #[arg(long, default_value = "framework", value_parser = Game::parser())]
     pub game: Game,
-    /// The generated stages' generator: comp2009 (the 2009 Mario AI competition's) or ours.
-    #[arg(long, value_enum, default_value_t = GeneratorChoice::default())]
+    /// The generated stages' generator: comp2009 (the 2009 Mario AI competition's).
+    #[arg(long, default_value = "comp2009", value_parser = GeneratorChoice::parser())]
     pub generator: GeneratorChoice,
     /// Output folder: writes expert.csv.
     #[arg(long)]
@@ -88,6 +85,31 @@ pub fn run(args: &ExpertArgs) -> Result<()> {
     }
 }
 
+/// How a stage the planner played ended, in `expert.csv`'s words.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Outcome {
+    /// Still playing (not reached: the planner plays every stage to its end).
+    Playing,
+    /// Reached the goal.
+    Win,
+    /// Died.
+    Death,
+    /// Ran out of time.
+    Timeout,
+}
+
+impl Outcome {
+    /// The outcome in a word (`win`).
+    fn name(self) -> &'static str {
+        match self {
+            Outcome::Playing => "playing",
+            Outcome::Win => "win",
+            Outcome::Death => "death",
+            Outcome::Timeout => "timeout",
+        }
+    }
+}
+
 /// One stage played by the planner.
 pub(crate) struct Played {
     /// What the table groups it under: `difficulty 1`, or the file's folder.
@@ -100,7 +122,7 @@ pub(crate) struct Played {
     pub(crate) distance: f32,
     pub(crate) length: f32,
     pub(crate) frames: u32,
-    /// Game seconds played (ours: 60 steps a second; the framework's: 30 ms a tick).
+    /// Game seconds played (the framework's game: 30 ms a tick).
     pub(crate) game_seconds: f64,
     pub(crate) decision_ms: Vec<f64>,
     pub(crate) nodes: usize,
@@ -146,55 +168,15 @@ pub(crate) fn summary_row(name: String, group: &[&Played]) -> Vec<String> {
     ]
 }
 
-/// A stage to play: the stage, its seed and difficulty, its group and file.
-pub(crate) type Job = (Stage, u64, u32, String, String);
-
-fn play(
-    planner: &Planner,
-    power: platformer::Power,
-    (stage, seed, difficulty, group, level): Job,
-) -> Played {
-    let stage = Arc::new(stage);
-    let mut episode = MarioState::start_as(Arc::clone(&stage), power);
-    let (mut decision_ms, mut nodes) = (Vec::new(), 0);
-    while !episode.game.is_over() {
-        let started = Instant::now();
-        let decision = planner.decide(stage.as_ref(), &episode.game);
-        decision_ms.push(started.elapsed().as_secs_f64() * 1e3);
-        nodes += decision.nodes;
-        episode.decide(decision.buttons);
-    }
-    Played {
-        group,
-        level,
-        ending: episode.game.ending().unwrap_or("playing"),
-        seed,
-        difficulty,
-        outcome: episode.game.outcome,
-        distance: episode.game.distance(&stage),
-        length: stage.length(),
-        frames: episode.game.frame,
-        game_seconds: f64::from(episode.game.frame)
-            / f64::from(platformer::physics::STEPS_PER_SECOND),
-        decision_ms,
-        nodes,
-    }
-}
-
 /// A stage of the framework's game to play: the level, its seed and difficulty, its group and
 /// file, its time limit.
 pub(crate) type FrameworkJob = (Map, u64, u32, String, String, u32);
 
 fn play_framework(
     planner: &Planner,
-    power: platformer::Power,
+    power: u8,
     (map, seed, difficulty, group, level, seconds): FrameworkJob,
 ) -> Played {
-    let power = match power {
-        platformer::Power::Small => 0,
-        platformer::Power::Big => 1,
-        platformer::Power::Fire => 2,
-    };
     let mut game = Play::start(&map, power, seconds as i32);
     let (mut decision_ms, mut nodes) = (Vec::new(), 0);
     while !game.is_over() {
@@ -236,9 +218,7 @@ fn mario(args: &MarioExpertArgs) -> Result<()> {
 
 /// The stages the flags name, ready to play on their game.
 pub(crate) enum Jobs {
-    /// On the lab's own game.
-    Ours(Vec<Job>),
-    /// On the framework's.
+    /// On the framework's game.
     Framework(Vec<FrameworkJob>),
 }
 
@@ -250,12 +230,8 @@ impl Jobs {
             budget: args.budget as usize,
             ..Planner::default()
         };
-        let power = args.start_power.power();
+        let power = args.start_power.rank();
         let play_all = || match self {
-            Jobs::Ours(jobs) => jobs
-                .into_par_iter()
-                .map(|j| play(&planner, power, j))
-                .collect(),
             Jobs::Framework(jobs) => jobs
                 .into_par_iter()
                 .map(|j| play_framework(&planner, power, j))
@@ -274,38 +250,13 @@ impl Jobs {
 
 /// The stages `args` name: generated ones or level files, on the game it names.
 pub(crate) fn jobs(args: &MarioExpertArgs) -> Result<Jobs> {
-    if args.game == Game::Framework {
-        return framework_jobs(args).map(Jobs::Framework);
+    match args.game {
+        Game::Framework => framework_jobs(args).map(Jobs::Framework),
     }
-    let jobs: Vec<Job> = match load_files(args, |path| {
-        load_level(path, args.level_format.format()).and_then(|mut level| {
-            if let Some(t) = args.time_limit {
-                level.time_limit = t;
-            }
-            Stage::new(level)
-        })
-    })? {
-        Some(files) => files
-            .into_iter()
-            .map(|(stage, group, level)| (stage, args.seed, 0, group, level))
-            .collect(),
-        None => {
-            let mut jobs = Vec::new();
-            for &d in &args.difficulty.0 {
-                for k in 0..args.stages {
-                    let seed = args.seed + k;
-                    let stage = Stage::new(args.generator.generator().generate(seed, d))?;
-                    jobs.push((stage, seed, d, format!("difficulty {d}"), String::new()));
-                }
-            }
-            jobs
-        }
-    };
-    Ok(Jobs::Ours(jobs))
 }
 
-/// The planner on the framework's game: level files read as the framework reads them (ours
-/// converted to its format), generated stages likewise.
+/// The planner on the framework's game: level files read as the framework reads them (the
+/// lab's converted to its format), generated stages likewise.
 fn framework_jobs(args: &MarioExpertArgs) -> Result<Vec<FrameworkJob>> {
     let mut jobs: Vec<FrameworkJob> = Vec::new();
     match load_files(args, |path| Map::load(path, args.level_format.format()))? {

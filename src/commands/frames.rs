@@ -34,8 +34,8 @@ pub struct FramesArgs<T: Task> {
     /// Write into a folder that is not empty, removing the frames written there before.
     #[arg(long)]
     pub overwrite: bool,
-    /// Draw the game steps inside each decision too (the platformer: 6 pictures a decision, a
-    /// GIF at 30 frames a second on ours, 28.6 on the framework's game).
+    /// Draw the game steps inside each decision too (the framework's Mario: 6 pictures a
+    /// decision, a GIF at 28.6 frames a second).
     #[arg(long)]
     pub every_step: bool,
     /// Read the settings from this TOML file, a run's `config.toml` (flags given as well
@@ -55,7 +55,7 @@ pub struct FramesArgs<T: Task> {
 pub fn run<T: Task>(args: &FramesArgs<T>) -> Result<()> {
     let (mut config, source) = match &args.config {
         Some(path) => (
-            crate::config::read::<T::Config>(path)?,
+            crate::config::read_requiring::<T::Config>(path, T::REQUIRED_FIELDS)?,
             path.display().to_string(),
         ),
         None => (T::Config::default(), COMMAND_LINE.to_string()),

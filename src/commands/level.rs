@@ -1,13 +1,15 @@
-//! `dagger-lab level mario`: a generated stage written as a level file, in our format or the
-//! Mario AI Framework's, so that a person can look at it, edit it, share it, and the
+//! `dagger-lab level mario`: a generated stage written as a level file, in the lab's format or
+//! the Mario AI Framework's, so that a person can look at it, edit it, share it, and the
 //! framework's Java game can play it.
 
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
-use clap::{Args, Subcommand, ValueEnum};
+use clap::{Args, Subcommand};
 use platformer::framework::framework_text;
 use platformer::generator::TOP_DIFFICULTY;
+
+use crate::tasks::mario::{GeneratorChoice, WrittenFormat};
 
 /// `dagger-lab level`: which game.
 #[derive(Args, Debug)]
@@ -33,25 +35,16 @@ pub struct LevelArgs {
     /// The stage's seed.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// The generator: comp2009 (the 2009 Mario AI competition's, the paper's stages) or ours.
-    #[arg(long, value_enum, default_value_t = crate::tasks::mario::GeneratorChoice::default())]
-    pub generator: crate::tasks::mario::GeneratorChoice,
-    /// The file format.
-    #[arg(long, value_enum, default_value_t = WrittenFormat::Ours)]
+    /// The generator: comp2009 (the 2009 Mario AI competition's, the paper's stages).
+    #[arg(long, default_value = "comp2009", value_parser = GeneratorChoice::parser())]
+    pub generator: GeneratorChoice,
+    /// The file format: lab (the lab's own, `levels/README.md`) or marioai (the Mario AI
+    /// Framework's text grid: rows top to bottom, `M` start, `F` exit, enemies as its letters).
+    #[arg(long, default_value = "lab", value_parser = WrittenFormat::parser())]
     pub format: WrittenFormat,
     /// The level file, written atomically.
     #[arg(long)]
     pub out: PathBuf,
-}
-
-/// The formats a stage can be written in.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum WrittenFormat {
-    /// The lab's own (`levels/README.md`).
-    Ours,
-    /// The Mario AI Framework's text grid (rows top to bottom, `M` start, `F` exit, enemies as
-    /// its letters).
-    Marioai,
 }
 
 /// Runs `level`.
@@ -62,7 +55,7 @@ pub fn run(command: &LevelCommand) -> Result<()> {
         .generator()
         .generate(args.seed, args.difficulty);
     let text = match args.format {
-        WrittenFormat::Ours => level.to_text(),
+        WrittenFormat::Lab => level.to_text(),
         WrittenFormat::Marioai => framework_text(&level),
     };
     if let Some(parent) = args.out.parent().filter(|p| !p.as_os_str().is_empty()) {

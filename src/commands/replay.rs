@@ -28,7 +28,8 @@ pub enum ReplayGame {
 /// A level, the buttons and where the trace goes.
 #[derive(Args, Debug)]
 pub struct ReplayArgs {
-    /// The level file, in our format or the Mario AI Framework's (told apart by our header).
+    /// The level file, in the lab's format or the Mario AI Framework's (told apart by the
+    /// lab's header line).
     #[arg(long)]
     pub level: PathBuf,
     /// The buttons: one line a tick, four characters 0/1 for left, right, jump, speed.
@@ -54,12 +55,7 @@ pub fn run(command: &ReplayCommand) -> Result<()> {
     let map = Map::load(&args.level, None)?;
     let name = args.inputs.display().to_string();
     let inputs = parse_inputs(&read_text(&args.inputs, &name, MAX_INPUTS_BYTES)?, &name)?;
-    let power = match args.start_power {
-        StartPower::Small => 0,
-        StartPower::Big => 1,
-        StartPower::Fire => 2,
-    };
-    let rows = replay(&map, power, args.seconds, &inputs);
+    let rows = replay(&map, args.start_power.rank(), args.seconds, &inputs);
     if let Some(parent) = args.out.parent().filter(|p| !p.as_os_str().is_empty()) {
         std::fs::create_dir_all(parent)
             .with_context(|| format!("cannot create {}", parent.display()))?;

@@ -382,7 +382,7 @@ pub fn run<T: Task>(args: &SweepArgs<T>) -> Result<()> {
         run.out = Some(dir.clone());
     }
     let more_given = args.values.is_some() || args.seeds.is_some();
-    let resolved = run.resolve(more_given, false, |c: &mut T::Config| {
+    let resolved = run.resolve(more_given, false, T::REQUIRED_FIELDS, |c: &mut T::Config| {
         args.base.settings.apply(c)
     })?;
     let out = resolved.out.clone();

@@ -8,35 +8,86 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use learners::{LinearSvm, Solver, SvmParams};
 use platformer::draw;
-use platformer::env::PlatformerEnv;
 use platformer::framework::{FrameworkEnv, Map, Maps};
 use platformer::generator::TOP_DIFFICULTY;
 use platformer::planner::Planner;
 
 use platformer::games::{MarioEnv, MarioEpisode};
+use serde::{Deserialize, Serialize};
 
+use super::stages::parse_difficulties;
+use super::{Axis, Count, Frame, FramesReport, Parts, Protocol, Task, UpdateChoice};
+use crate::config::{self, named_value, Required, Retired, RetiringParser};
 use crate::person::{Person, Sitting, Teacher};
 
-/// Which game the `mario` task plays.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+/// The games of the lab, as an error about an old name lists them.
+macro_rules! the_games {
+    () => {
+        "the games are `framework` (the Mario AI Framework's game) and `rapier` (the lab's \
+         physics platformer, which replaces the old one)"
+    };
+}
+
+/// What `game` no longer takes.
+const RETIRED_GAMES: &[Retired] = &[(
+    "ours",
+    concat!("the lab's old platformer was removed; ", the_games!()),
+)];
+
+/// What `generator` no longer takes.
+const RETIRED_GENERATORS: &[Retired] = &[(
+    "ours",
+    concat!(
+        "the lab's old generator was removed with the lab's old platformer (",
+        the_games!(),
+        "); the generator is `comp2009`, the 2009 Mario AI competition's"
+    ),
+)];
+
+/// What a level format choice no longer takes.
+const RETIRED_FORMATS: &[Retired] = &[(
+    "ours",
+    "the lab's own level format is called `lab` now (`auto` tells it by its header line)",
+)];
+
+/// Which game the `mario` task plays (a variant a game; the lab's old platformer, `ours`,
+/// was removed, and `rapier`, the lab's physics platformer, replaces it).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum Game {
-    /// The lab's own platformer (60 steps a second; docs/platformer.md).
-    Ours,
     /// The Mario AI Framework's game, tick for tick (docs/framework-mario.md).
     #[default]
     Framework,
 }
 
+impl<'de> Deserialize<'de> for Game {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Game, D::Error> {
+        named_value(deserializer, RETIRED_GAMES)
+    }
+}
+
+impl Game {
+    /// The flag's parser: the games' names, and a clear error for the old platformer's.
+    pub fn parser() -> RetiringParser<Game> {
+        RetiringParser::new(RETIRED_GAMES)
+    }
+}
+
 /// Which generator draws the `mario` task's stages.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum GeneratorChoice {
     /// The 2009 Mario AI competition's (the paper's stages; `platformer::comp2009`).
     #[default]
     Comp2009,
-    /// The lab's own (`platformer::generator`).
-    Ours,
+}
+
+impl<'de> Deserialize<'de> for GeneratorChoice {
+    fn deserialize<D: serde::Deserializer<'de>>(
+        deserializer: D,
+    ) -> Result<GeneratorChoice, D::Error> {
+        named_value(deserializer, RETIRED_GENERATORS)
+    }
 }
 
 impl GeneratorChoice {
@@ -45,8 +96,12 @@ impl GeneratorChoice {
         use platformer::generator::StageGenerator;
         match self {
             GeneratorChoice::Comp2009 => StageGenerator::Comp2009,
-            GeneratorChoice::Ours => StageGenerator::Ours,
         }
+    }
+
+    /// The flag's parser: the generators' names, and a clear error for the old one's.
+    pub fn parser() -> RetiringParser<GeneratorChoice> {
+        RetiringParser::new(RETIRED_GENERATORS)
     }
 }
 
@@ -83,20 +138,29 @@ pub enum MixtureFitChoice {
     Aggregate,
 }
 
-/// What a configuration written before the framework's game and the 2009 generator meant by
-/// leaving the game and the generator out: the lab's own.
-fn game_before_framework() -> Game {
-    Game::Ours
-}
-
-fn generator_before_comp2009() -> GeneratorChoice {
-    GeneratorChoice::Ours
-}
-use serde::{Deserialize, Serialize};
-
-use super::stages::parse_difficulties;
-use super::{Axis, Count, Frame, FramesReport, Parts, Protocol, Task, UpdateChoice};
-use crate::config;
+/// The fields a `mario` configuration file must set: a file from before the framework's game
+/// or the 2009 generator left them out, and meant the lab's old platformer or generator by it
+/// (both removed), so no default may stand in.
+const MARIO_REQUIRED: &[Required] = &[
+    (
+        "game",
+        concat!(
+            "a configuration without it is from before the Mario AI Framework's game, and \
+             played the lab's old platformer, which was removed; ",
+            the_games!(),
+            ": set `game = \"framework\"`"
+        ),
+    ),
+    (
+        "generator",
+        concat!(
+            "a configuration without it is from before the 2009 generator, and drew the stages \
+             of the lab's old generator, removed with the lab's old platformer (",
+            the_games!(),
+            "): set `generator = \"comp2009\"`"
+        ),
+    ),
+];
 
 /// How the 4 button SVMs are trained.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
@@ -123,27 +187,35 @@ pub enum StartPower {
 }
 
 impl StartPower {
-    /// The game's power state.
-    pub fn power(self) -> platformer::Power {
+    /// The power state as the games number it: 0 small, 1 big, 2 fire.
+    pub fn rank(self) -> u8 {
         match self {
-            StartPower::Small => platformer::Power::Small,
-            StartPower::Big => platformer::Power::Big,
-            StartPower::Fire => platformer::Power::Fire,
+            StartPower::Small => 0,
+            StartPower::Big => 1,
+            StartPower::Fire => 2,
         }
     }
 }
 
 /// The format of a level file.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum LevelFormatChoice {
-    /// Detected from the content: ours starts with `dagger-lab level 1`.
+    /// Detected from the content: the lab's starts with `dagger-lab level 1`.
     #[default]
     Auto,
     /// The lab's own (levels/README.md).
-    Ours,
+    Lab,
     /// The Mario AI Framework's.
     Marioai,
+}
+
+impl<'de> Deserialize<'de> for LevelFormatChoice {
+    fn deserialize<D: serde::Deserializer<'de>>(
+        deserializer: D,
+    ) -> Result<LevelFormatChoice, D::Error> {
+        named_value(deserializer, RETIRED_FORMATS)
+    }
 }
 
 impl LevelFormatChoice {
@@ -152,9 +224,33 @@ impl LevelFormatChoice {
         use platformer::level_file::LevelFormat;
         match self {
             LevelFormatChoice::Auto => None,
-            LevelFormatChoice::Ours => Some(LevelFormat::Ours),
+            LevelFormatChoice::Lab => Some(LevelFormat::Lab),
             LevelFormatChoice::Marioai => Some(LevelFormat::MarioAi),
         }
+    }
+
+    /// The flag's parser: the formats' names, and a clear error for the old name of the
+    /// lab's.
+    pub fn parser() -> RetiringParser<LevelFormatChoice> {
+        RetiringParser::new(RETIRED_FORMATS)
+    }
+}
+
+/// The format `level mario` writes a stage in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum WrittenFormat {
+    /// The lab's own (`levels/README.md`).
+    Lab,
+    /// The Mario AI Framework's text grid (rows top to bottom, `M` start, `F` exit, enemies as
+    /// its letters).
+    Marioai,
+}
+
+impl WrittenFormat {
+    /// The flag's parser: the formats' names, and a clear error for the old name of the
+    /// lab's.
+    pub fn parser() -> RetiringParser<WrittenFormat> {
+        RetiringParser::new(RETIRED_FORMATS)
     }
 }
 
@@ -215,15 +311,16 @@ pub struct MarioConfig {
     #[setting(default = StartPower::default(), arg(value_enum))]
     pub start_power: StartPower,
     /// The game: framework (the Mario AI Framework's, tick for tick; decisions of 7 ticks, the
-    /// time limit on its timer) or ours.
-    // A configuration without it is from before the framework's game: ours.
-    #[serde(default = "game_before_framework")]
-    #[setting(default = Game::default(), arg(value_enum))]
+    /// time limit on its timer; the lab's old platformer, `ours`, was removed).
+    // A configuration file must set it (`MARIO_REQUIRED`): one without it is from before the
+    // framework's game, and meant the old platformer.
+    #[setting(default = Game::default(), arg(value_parser = Game::parser()))]
     pub game: Game,
-    /// The stages' generator: comp2009 (the 2009 Mario AI competition's, the paper's) or ours.
-    // A configuration without it is from before the 2009 generator: ours.
-    #[serde(default = "generator_before_comp2009")]
-    #[setting(default = GeneratorChoice::default(), arg(value_enum))]
+    /// The stages' generator: comp2009 (the 2009 Mario AI competition's, the paper's; the
+    /// lab's old generator, `ours`, was removed).
+    // A configuration file must set it (`MARIO_REQUIRED`): one without it is from before the
+    // 2009 generator, and meant the old one.
+    #[setting(default = GeneratorChoice::default(), arg(value_parser = GeneratorChoice::parser()))]
     pub generator: GeneratorChoice,
     /// The run's seed.
     #[setting(default = 1)]
@@ -244,9 +341,9 @@ pub struct MarioConfig {
     /// validation and test, at least one file each).
     #[setting(default = None, optional, clears(level_split), arg(conflicts_with = "level"))]
     pub levels: Option<PathBuf>,
-    /// The level file's format: auto (from its content), ours or marioai (the Mario AI
-    /// Framework's).
-    #[setting(default = LevelFormatChoice::Auto, arg(value_enum))]
+    /// The level file's format: auto (from its content), lab (the lab's own) or marioai (the
+    /// Mario AI Framework's).
+    #[setting(default = LevelFormatChoice::Auto, arg(value_parser = LevelFormatChoice::parser()))]
     pub level_format: LevelFormatChoice,
     /// The SVMs' regularisation.
     #[setting(default = 1e-4)]
@@ -308,10 +405,11 @@ impl Task for Mario {
     const SWEEP_ABOUT: &'static str =
         "The Mario experiment at each difficulty (every `mario` flag applies to each)";
     const FRAMES_ABOUT: &'static str =
-        "The platformer's screen with its HUD (320x256), one frame per decision";
+        "The Mario game's screen with its HUD (256 pixels wide), one frame per decision";
     const Y_LABEL: &'static str = "distance travelled";
     const TEST_EPISODES: &'static str = "test stages";
     type Config = MarioConfig;
+    const REQUIRED_FIELDS: &'static [Required] = MARIO_REQUIRED;
     type Flags = MarioFlags;
     type Env = MarioEnv;
     type Expert = Teacher<MarioEnv, Planner>;
@@ -395,7 +493,6 @@ impl Task for Mario {
 
     fn build(c: &MarioConfig) -> Result<Parts<Mario>> {
         let env = match c.game {
-            Game::Ours => MarioEnv::Ours(our_env(c)?),
             Game::Framework => MarioEnv::Framework(framework_env(c)?),
         };
         let planner = Planner {
@@ -422,7 +519,7 @@ impl Task for Mario {
             },
             positive_weights: {
                 let mut weights = [1.0; learners::svm::WEIGHTED_BUTTONS];
-                weights[platformer::physics::Buttons::JUMP_BIT] = c.svm_jump_weight;
+                weights[platformer::Buttons::JUMP_BIT] = c.svm_jump_weight;
                 weights
             },
         };
@@ -459,11 +556,9 @@ impl Task for Mario {
                 "Mario ({}), {} stages, difficulty {}",
                 match c.game {
                     Game::Framework => "the framework's game",
-                    Game::Ours => "our game",
                 },
                 match c.generator {
                     GeneratorChoice::Comp2009 => "2009",
-                    GeneratorChoice::Ours => "our",
                 },
                 c.difficulty
             ),
@@ -477,15 +572,11 @@ impl Task for Mario {
     }
 
     fn picture(_: &MarioEnv, state: &MarioEpisode) -> Result<Frame> {
-        let image = match state {
-            MarioEpisode::Ours(s) => draw::draw(&s.stage, &s.game),
-            MarioEpisode::Framework(s) => platformer::framework::draw::draw(&s.map, &s.play.world),
-        };
+        let image = state.draw();
         super::frame(image.width as u32, image.height as u32, image.pixels)
     }
 
-    // Ours: every other of a decision's 12 steps, 30 frames a second (the fastest rate
-    // browsers show a GIF at evenly); the framework's: 6 of its 7 ticks, 28.6 a second.
+    // The framework's game: 6 of its 7 ticks a decision, 28.6 frames a second.
     const FRAMES_PER_DECISION: u32 = 6;
 
     fn pictures_between(
@@ -507,23 +598,9 @@ impl Task for Mario {
             Ok(())
         };
         match state {
-            MarioEpisode::Ours(s) => {
-                let mut game = s.game;
-                let steps = platformer::game::STEPS_PER_DECISION;
-                let stride = steps / Self::FRAMES_PER_DECISION;
-                for step in 1..steps {
-                    game.step(&s.stage, buttons);
-                    if game.is_over() {
-                        break;
-                    }
-                    if step % stride == 0 {
-                        keep(draw::draw(&s.stage, &game))?;
-                    }
-                }
-            }
             MarioEpisode::Framework(s) => {
                 // The decision's later ticks but the middle one, so that a decision is
-                // FRAMES_PER_DECISION frames as ours (in its 210 ms, 28.6 a second).
+                // FRAMES_PER_DECISION frames (in its 210 ms, 28.6 a second).
                 use platformer::framework::TICKS_PER_DECISION;
                 // The decision's own frame and all later ticks but one.
                 debug_assert_eq!(TICKS_PER_DECISION - 1, Self::FRAMES_PER_DECISION);
@@ -546,15 +623,6 @@ impl Task for Mario {
 
     fn frames_report(_: &MarioEnv, state: &MarioEpisode) -> FramesReport {
         let (subject, ending) = match state {
-            MarioEpisode::Ours(s) => (
-                s.stage.level.name.clone(),
-                format!(
-                    ": {} at distance {:.0} of {:.0}",
-                    s.game.outcome.name(),
-                    s.game.distance(&s.stage),
-                    s.stage.length()
-                ),
-            ),
             MarioEpisode::Framework(s) => (
                 s.map.name.clone(),
                 format!(
@@ -607,47 +675,7 @@ impl Task for Mario {
     }
 }
 
-/// The lab's platformer for `c`: generated stages, one level file or a split folder of them.
-fn our_env(c: &MarioConfig) -> Result<PlatformerEnv> {
-    let mut env = match &c.level {
-        None if c.levels.is_some() => {
-            let split = checked_split(c)?;
-            let read = |files: &[PathBuf]| -> Result<Vec<platformer::Level>> {
-                files
-                    .iter()
-                    .map(|path| {
-                        Ok(platformer::level_file::load_level(
-                            path,
-                            c.level_format.format(),
-                        )?)
-                    })
-                    .collect()
-            };
-            PlatformerEnv::files(
-                read(&split.train)?,
-                read(&split.validation)?,
-                read(&split.test)?,
-            )?
-        }
-        Some(path) => {
-            let bytes = imitation::files::read_pinned(path, c.level_hash.as_deref())
-                .map_err(anyhow::Error::msg)?;
-            let text = String::from_utf8_lossy(&bytes);
-            let name = path.display().to_string();
-            PlatformerEnv::fixed(platformer::level_file::parse_level(
-                &text,
-                &name,
-                c.level_format.format(),
-            )?)?
-        }
-        None => PlatformerEnv::generated_by(c.generator.generator(), c.difficulty),
-    };
-    env.set_time_limit(c.time_limit)?;
-    env.set_start_power(c.start_power.power());
-    Ok(env)
-}
-
-/// The framework's game for `c`: the same stages or level files as ours.
+/// The framework's game for `c`: generated stages, one level file or a split folder of them.
 fn framework_env(c: &MarioConfig) -> Result<FrameworkEnv> {
     use std::sync::Arc;
     let maps = match &c.level {
@@ -684,11 +712,7 @@ fn framework_env(c: &MarioConfig) -> Result<FrameworkEnv> {
     Ok(FrameworkEnv {
         maps,
         seconds: c.time_limit as i32,
-        start_power: match c.start_power {
-            StartPower::Small => 0,
-            StartPower::Big => 1,
-            StartPower::Fire => 2,
-        },
+        start_power: c.start_power.rank(),
     })
 }
 
@@ -864,21 +888,83 @@ mod tests {
         let _ = std::fs::remove_dir_all(&base);
     }
 
+    /// Parses `text` as a `mario` configuration file named `old.toml`, as `--config` and
+    /// `--resume` read one.
+    fn read(text: &str) -> Result<MarioConfig> {
+        config::parse_requiring(text, "old.toml", MARIO_REQUIRED)
+    }
+
     #[test]
-    fn a_configuration_without_game_or_generator_is_from_before_them_and_means_ours() {
-        let old: MarioConfig = toml::from_str("iterations = 3\n").unwrap();
-        assert_eq!(
-            (old.game, old.generator),
-            (Game::Ours, GeneratorChoice::Ours)
+    fn a_configuration_without_game_or_generator_is_refused_naming_the_games() {
+        // From before the framework's game: no `game`, which meant the old platformer.
+        let err = format!("{:#}", read("iterations = 3\n").unwrap_err());
+        assert!(
+            err.starts_with("old.toml: field `game` is missing")
+                && err.contains("old platformer, which was removed")
+                && err.contains("`framework` (the Mario AI Framework's game)")
+                && err.contains("`rapier` (the lab's physics platformer"),
+            "{err}"
         );
-        let new = MarioConfig::default();
-        assert_eq!(
-            (new.game, new.generator),
-            (Game::Framework, GeneratorChoice::Comp2009)
+        // From before the 2009 generator: no `generator`, which meant the old one.
+        let err = format!("{:#}", read("game = \"framework\"\n").unwrap_err());
+        assert!(
+            err.starts_with("old.toml: field `generator` is missing")
+                && err.contains("`comp2009`")
+                && err.contains("`framework`")
+                && err.contains("`rapier`"),
+            "{err}"
         );
-        let written = toml::to_string(&new).unwrap();
-        let read: MarioConfig = toml::from_str(&written).unwrap();
-        assert_eq!(read, new);
+        let both = read("game = \"framework\"\ngenerator = \"comp2009\"\n").unwrap();
+        assert_eq!(both, MarioConfig::default());
+        let written = toml::to_string(&MarioConfig::default()).unwrap();
+        assert_eq!(read(&written).unwrap(), MarioConfig::default());
+    }
+
+    #[test]
+    fn the_old_game_s_names_in_a_configuration_are_refused_naming_file_line_and_field() {
+        let err = format!(
+            "{:#}",
+            read("iterations = 3\ngame = \"ours\"\ngenerator = \"comp2009\"\n").unwrap_err()
+        );
+        assert!(
+            err.starts_with("old.toml:2: field `game`: `ours`: the lab's old platformer was removed")
+                && err.contains("`framework` (the Mario AI Framework's game)")
+                && err.contains("`rapier` (the lab's physics platformer"),
+            "{err}"
+        );
+        let err = format!(
+            "{:#}",
+            read("game = \"framework\"\ngenerator = \"ours\"\n").unwrap_err()
+        );
+        assert!(
+            err.starts_with("old.toml:2: field `generator`: `ours`: the lab's old generator")
+                && err.contains("old platformer")
+                && err.contains("`framework`")
+                && err.contains("`rapier`")
+                && err.contains("`comp2009`"),
+            "{err}"
+        );
+        let err = format!(
+            "{:#}",
+            read("game = \"nes\"\ngenerator = \"comp2009\"\n").unwrap_err()
+        );
+        assert!(
+            err.contains("old.toml:1: field `game`: unknown variant `nes`, expected `framework`"),
+            "{err}"
+        );
+        let err = format!(
+            "{:#}",
+            read("game = \"framework\"\ngenerator = \"comp2009\"\nlevel_format = \"ours\"\n")
+                .unwrap_err()
+        );
+        assert!(
+            err.contains("old.toml:3: field `level_format`: `ours`: the lab's own level format is called `lab`"),
+            "{err}"
+        );
+        let lab: MarioConfig =
+            read("game = \"framework\"\ngenerator = \"comp2009\"\nlevel_format = \"lab\"\n")
+                .unwrap();
+        assert_eq!(lab.level_format, LevelFormatChoice::Lab);
     }
 
     #[test]
@@ -887,7 +973,7 @@ mod tests {
         assert_eq!(plain.start_power, StartPower::Fire);
         assert_eq!(plain.iterations, 3);
         let small: MarioConfig = toml::from_str("start_power = \"small\"\n").unwrap();
-        assert_eq!(small.start_power.power(), platformer::Power::Small);
+        assert_eq!(small.start_power.rank(), 0);
         let written = toml::to_string(&MarioConfig::default()).unwrap();
         assert!(written.contains("start_power = \"fire\""), "{written}");
     }

@@ -60,6 +60,9 @@ pub trait Task: 'static {
     const TEST_EPISODES: &'static str;
     /// The settings, as written to `config.toml`.
     type Config: Clone + Debug + Default + PartialEq + Serialize + DeserializeOwned + Send + Sync;
+    /// The fields a configuration file must set, each with what a file without it meant: a
+    /// default of an older lab that no longer exists (none unless the task had one).
+    const REQUIRED_FIELDS: &'static [config::Required] = &[];
     /// The settings as flags: every field an `Option`, `None` when not given.
     type Flags: clap::Args + Debug + Default + Flags<Self::Config>;
     /// The game.

@@ -1,4 +1,5 @@
-//! Prints a generated stage in the level format: `cargo run -p platformer --example show_level -- SEED DIFFICULTY`.
+//! Prints a generated stage (the 2009 competition's) in the lab's level format:
+//! `cargo run -p platformer --example show_level -- SEED DIFFICULTY`.
 fn main() {
     let args: Vec<u64> = std::env::args()
         .skip(1)
@@ -10,6 +11,6 @@ fn main() {
     );
     print!(
         "{}",
-        platformer::generate(seed, difficulty as u32).to_text()
+        platformer::comp2009::generate(seed, difficulty as u32).to_text()
     );
 }

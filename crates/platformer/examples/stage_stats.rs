@@ -1,6 +1,6 @@
 //! What a generator draws at a difficulty, over many seeds: the widths of the gaps in the
-//! ground, the enemies by kind, the cannons, pipes and stage lengths, for the 2009
-//! competition's generator and ours side by side.
+//! ground, the enemies by kind, the cannons, pipes and stage lengths, for each generator (the
+//! 2009 competition's, the one there is now).
 //!
 //!     cargo run --release -p platformer --example stage_stats -- [DIFFICULTY] [SEEDS]
 
@@ -16,10 +16,7 @@ fn main() {
         .next()
         .map_or(1000, |a| a.parse().expect("a number of seeds"));
     println!("difficulty {difficulty}, seeds 1 to {seeds}");
-    for (name, generator) in [
-        ("comp2009", StageGenerator::Comp2009),
-        ("ours", StageGenerator::Ours),
-    ] {
+    for (name, generator) in [("comp2009", StageGenerator::Comp2009)] {
         let mut gaps: BTreeMap<usize, usize> = BTreeMap::new();
         let mut enemies: BTreeMap<String, usize> = BTreeMap::new();
         let (mut cannons, mut pipes, mut length) = (0usize, 0usize, 0.0f64);

@@ -8,7 +8,7 @@
 //! `comp2009_stages` compares them).
 //!
 //! [`stage`] gives the competition's own grid (its tile numbers, its sprite templates);
-//! [`generate`] turns it into a [`Level`] that either game plays.
+//! [`generate`] turns it into a [`Level`], which the games play.
 
 use java_rand::Random;
 
@@ -532,7 +532,7 @@ impl Generator {
     }
 }
 
-/// The tile a 2009 tile number stands for in our stages; `None` for a number the generator
+/// The tile a 2009 tile number stands for in the lab's levels; `None` for a number the generator
 /// never writes.
 pub fn tile_of(block: u8) -> Option<Tile> {
     let (column, row) = (block % 16, block / 16);
@@ -575,8 +575,8 @@ fn enemy_kind(template: &Template) -> EnemyKind {
 }
 
 /// The 2009 competition's stage `seed` at `difficulty` as a [`Level`]: its tiles, its enemies
-/// (a flower stands above its tube's rim, as our plants do), the player on the ground of
-/// column 2, the flag pole in the exit's column.
+/// (a flower stands above its tube's rim, as the lab's level format has plants), the player on
+/// the ground of column 2, the flag pole in the exit's column.
 pub fn generate(seed: u64, difficulty: u32) -> Level {
     let stage = stage(seed as i64, difficulty);
     let mut level = Level::new(

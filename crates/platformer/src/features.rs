@@ -8,13 +8,11 @@
 //!
 //! The grid's cell (row 11, column 11) holds the player's centre; rows go down, columns right.
 //! Terrain cells are the level's tiles; an enemy or item marks the cell of its centre's offset
-//! from the player's centre, rounded to whole cells; a plant hidden in its pipe marks the pipe's rim.
-//! Cells outside the stage read as empty, except below it (the pit), which is empty too.
-
-use crate::game::{EntityKind, GameState, Power, Stage};
-use crate::level::TILE;
-use crate::physics::tuning::{MAX_FALL_SPEED, RUN_SPEED};
-use crate::tile::Tile;
+//! from the player's centre, rounded to whole cells.
+//!
+//! This module is the layout alone, the same for every game: a game fills in the grids of its
+//! states (the framework's in [`crate::framework::observe`]), keeps them in a [`History`], and
+//! writes the indices with [`write_history`] and [`write_state`].
 
 /// Cells a side of the grid.
 pub const GRID: usize = 22;
@@ -102,90 +100,6 @@ pub const STATE_NAMES: [&str; STATE_FEATURES] = [
 /// One frame of the grid: a bit mask of [`CellFeature`]s per cell, row-major.
 pub type Grid = [u16; GRID * GRID];
 
-/// The cell of the player's centre: the grid's (11, 11).
-fn centre_cell(state: &GameState) -> (i64, i64) {
-    let p = &state.player;
-    (
-        ((p.x + p.width / 2.0) / TILE).floor() as i64,
-        ((p.y + p.height / 2.0) / TILE).floor() as i64,
-    )
-}
-
-/// The grid around the player in `state`.
-pub fn grid(stage: &Stage, state: &GameState) -> Grid {
-    let mut out = [0u16; GRID * GRID];
-    let (pc, pr) = centre_cell(state);
-    let half = (GRID / 2) as i64;
-    let (px, py) = (
-        state.player.x + state.player.width / 2.0,
-        state.player.y + state.player.height / 2.0,
-    );
-    for gr in 0..GRID {
-        for gc in 0..GRID {
-            let (c, r) = (pc - half + gc as i64, pr - half + gr as i64);
-            let feature = match stage.tile(state, c, r) {
-                // A hidden block looks like nothing until it has been hit.
-                Tile::Empty | Tile::Pole | Tile::Hidden(_) => None,
-                // A platform is ground to stand on (that it can be jumped through from below
-                // is not in the paper's 14 kinds).
-                Tile::Ground | Tile::Hard | Tile::Used | Tile::Platform => {
-                    Some(CellFeature::Terrain)
-                }
-                Tile::PipeTopLeft | Tile::PipeTopRight | Tile::PipeLeft | Tile::PipeRight => {
-                    Some(CellFeature::Pipe)
-                }
-                Tile::Cannon => Some(CellFeature::Cannon),
-                Tile::Brick | Tile::BrickWith(_) => Some(CellFeature::Brick),
-                Tile::Question(_) => Some(CellFeature::Question),
-                Tile::Coin => Some(CellFeature::Coin),
-            };
-            if let Some(f) = feature {
-                out[gr * GRID + gc] |= 1 << f as u8;
-            }
-        }
-    }
-    for e in &state.entities {
-        use CellFeature as F;
-        let bit = |f: CellFeature| 1u16 << f as u8;
-        // The Mario AI levels' kinds as combinations of the 14: a spiky walks and, like a
-        // plant, cannot be stomped; a winged goomba is a winged walker; a red koopa is shelled.
-        let features = match e.kind {
-            EntityKind::None | EntityKind::Fireball => continue,
-            EntityKind::Walker => bit(F::Walker),
-            EntityKind::Shelled | EntityKind::RedShelled => bit(F::Shelled),
-            EntityKind::Winged | EntityKind::WingedRed => bit(F::Winged),
-            EntityKind::WingedWalker => bit(F::Walker) | bit(F::Winged),
-            EntityKind::Spiky => bit(F::Walker) | bit(F::Plant),
-            EntityKind::WingedSpiky => bit(F::Winged) | bit(F::Plant),
-            EntityKind::Shell => bit(F::Shell),
-            EntityKind::Plant => bit(F::Plant),
-            EntityKind::Bullet => bit(F::Bullet),
-            EntityKind::Mushroom | EntityKind::OneUp => bit(F::Mushroom),
-            EntityKind::Flower => bit(F::Flower),
-        };
-        // A plant shows in its pipe's rim while hidden (as the sprite sits there in Super
-        // Mario Bros.), and above it once out: rising is visible over the frames.
-        let cy = if e.kind == EntityKind::Plant {
-            if e.height == 0.0 {
-                e.y + TILE / 2.0
-            } else {
-                e.y - e.height / 2.0
-            }
-        } else {
-            e.y + e.height / 2.0
-        };
-        // An entity's cell is its offset from the player's own centre, rounded to whole cells,
-        // so the same offset always reads the same (counted from the player's cell, an offset
-        // of 50 units read as 3 or 4 cells by where in its cell the player stood).
-        let c = ((e.centre_x() - px) / TILE + 0.5).floor() as i64 + half;
-        let r = ((cy - py) / TILE + 0.5).floor() as i64 + half;
-        if (0..GRID as i64).contains(&c) && (0..GRID as i64).contains(&r) {
-            out[r as usize * GRID + c as usize] |= features;
-        }
-    }
-    out
-}
-
 /// The last grids and actions an agent has seen, newest first.
 #[derive(Clone, Debug, PartialEq)]
 pub struct History {
@@ -196,22 +110,12 @@ pub struct History {
 }
 
 impl History {
-    /// A history that begins at `state`: every frame is its grid, no actions yet.
-    pub fn start(stage: &Stage, state: &GameState) -> History {
-        History::starting_with(grid(stage, state))
-    }
-
     /// A history whose every frame is `grid`, no actions yet.
     pub fn starting_with(grid: Grid) -> History {
         History {
             grids: [grid; FRAMES],
             actions: [0; PAST_ACTIONS],
         }
-    }
-
-    /// Records the action just taken and the state it led to.
-    pub fn push(&mut self, stage: &Stage, state: &GameState, action_bits: u32) {
-        self.push_grid(grid(stage, state), action_bits);
     }
 
     /// Records the action just taken and the grid of the state it led to.
@@ -223,42 +127,16 @@ impl History {
     }
 }
 
-/// Which of 8 equal bins of `[-limit, limit]` holds `value`.
-pub(crate) fn bin(value: f32, limit: f32) -> usize {
+/// Which of 8 equal bins of `[-limit, limit]` holds `value` (below the range the first,
+/// above it the last): the speed features' bin, `6 + bin(vx, ..)` and `14 + bin(vy, ..)`.
+pub fn bin(value: f32, limit: f32) -> usize {
     (((value / limit + 1.0) / 2.0 * 8.0).floor() as i64).clamp(0, 7) as usize
 }
 
-/// Writes the indices of the set features, ascending, into `out` (cleared first).
-pub fn write(history: &History, state: &GameState, out: &mut Vec<u32>) {
-    write_history(history, out);
-    let p = &state.player;
-    let live_fireballs = state
-        .entities
-        .iter()
-        .filter(|e| e.kind == EntityKind::Fireball)
-        .count();
-    write_state(
-        [
-            (0, state.power == Power::Small),
-            (1, state.power == Power::Big),
-            (2, state.power == Power::Fire),
-            (3, p.on_ground),
-            (4, p.on_ground && !p.jump_was_held),
-            (5, p.jump_hold > 0),
-            (6 + bin(p.vx, RUN_SPEED), true),
-            (14 + bin(p.vy, MAX_FALL_SPEED), true),
-            (22, state.invulnerable > 0),
-            (
-                23,
-                state.power == Power::Fire && state.fire_cooldown == 0 && live_fireballs < 2,
-            ),
-        ],
-        out,
-    );
-}
-
-/// Writes the player-state features that are set, after the history's.
-pub(crate) fn write_state(flags: [(usize, bool); 10], out: &mut Vec<u32>) {
+/// Appends the player-state features that are set to `out`, after [`write_history`]'s: each
+/// flag is an index into [`STATE_NAMES`] and whether it is set; the indices must ascend, so
+/// that `out` stays sorted.
+pub fn write_state(flags: [(usize, bool); 10], out: &mut Vec<u32>) {
     for (index, set) in flags {
         if set {
             out.push((STATE_OFFSET + index) as u32);
@@ -266,8 +144,8 @@ pub(crate) fn write_state(flags: [(usize, bool); 10], out: &mut Vec<u32>) {
     }
 }
 
-/// Clears `out` and writes the grids' and past actions' features.
-pub(crate) fn write_history(history: &History, out: &mut Vec<u32>) {
+/// Clears `out` and writes the grids' and past actions' features, ascending.
+pub fn write_history(history: &History, out: &mut Vec<u32>) {
     out.clear();
     for (frame, grid) in history.grids.iter().enumerate() {
         for (cell, &mask) in grid.iter().enumerate() {

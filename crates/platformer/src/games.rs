@@ -1,8 +1,9 @@
-//! Either Mario game behind one env: the lab's platformer ([`crate::env`]) or the Mario AI
-//! Framework's game ([`crate::framework`]), both with the paper's 27,152 features, 4 buttons
-//! held for a decision (5 a second on ours; 7 ticks of 30 ms, 4.76 a second, on the
-//! framework's), the planner as expert and the distance as metric; what the lab's `mario` task
-//! and the Python environments play.
+//! The lab's Mario games behind one env: for now the Mario AI Framework's game
+//! ([`crate::framework`]), with the paper's 27,152 features, 4 buttons held for a decision (7
+//! ticks of 30 ms, 4.76 a second), the planner as expert and the distance as metric; what the
+//! lab's `mario` task and the Python environments play. A game added beside it (the rapier
+//! platformer) is one more variant of [`MarioEnv`] and [`MarioEpisode`] and one more arm of
+//! each match here.
 
 use imitation::{
     Action, ActionSpace, Env, EpisodeMetric, EpisodeSpec, Expert, FeatureSpace, Features, Progress,
@@ -10,26 +11,18 @@ use imitation::{
 };
 
 use crate::draw::Image;
-use crate::env::{MarioState, PlatformerEnv};
 use crate::framework::{FrameworkEnv, FrameworkState};
 use crate::planner::Planner;
 
-/// One of the two games.
+/// One of the Mario games.
 pub enum MarioEnv {
-    /// The lab's platformer.
-    Ours(PlatformerEnv),
     /// The framework's game.
     Framework(FrameworkEnv),
 }
 
-/// An episode of either game.
-// Both states are a few kilobytes (ours 4.7, the framework's 6): boxing one only moves the
-// size lint to the other.
-#[allow(clippy::large_enum_variant)]
+/// An episode of one of the Mario games.
 #[derive(Clone, Debug)]
 pub enum MarioEpisode {
-    /// On the lab's platformer.
-    Ours(MarioState),
     /// On the framework's game.
     Framework(FrameworkState),
 }
@@ -38,15 +31,13 @@ pub enum MarioEpisode {
 macro_rules! either {
     ($env:expr, $e:ident => $body:expr) => {
         match $env {
-            MarioEnv::Ours($e) => $body,
             MarioEnv::Framework($e) => $body,
         }
     };
     ($env:expr, $state:expr, $e:ident, $s:ident => $body:expr) => {
         match ($env, $state) {
-            (MarioEnv::Ours($e), MarioEpisode::Ours($s)) => $body,
             (MarioEnv::Framework($e), MarioEpisode::Framework($s)) => $body,
-            _ => unreachable!("an episode of the other game"),
+            // With a second game: `_ => unreachable!("an episode of the other game"),`.
         }
     };
 }
@@ -55,7 +46,6 @@ impl MarioEpisode {
     /// The screen with its HUD.
     pub fn draw(&self) -> Image {
         match self {
-            MarioEpisode::Ours(s) => crate::draw::draw(&s.stage, &s.game),
             MarioEpisode::Framework(s) => crate::framework::draw::draw(&s.map, &s.play.world),
         }
     }
@@ -63,7 +53,6 @@ impl MarioEpisode {
     /// The distance of a win.
     pub fn stage_length(&self) -> f32 {
         match self {
-            MarioEpisode::Ours(s) => s.stage.length(),
             MarioEpisode::Framework(s) => s.map.length(),
         }
     }
@@ -98,7 +87,6 @@ impl Env for MarioEnv {
 
     fn reset(&self, episode: &EpisodeSpec) -> MarioEpisode {
         match self {
-            MarioEnv::Ours(e) => MarioEpisode::Ours(e.reset(episode)),
             MarioEnv::Framework(e) => MarioEpisode::Framework(e.reset(episode)),
         }
     }

@@ -142,7 +142,7 @@ impl Level {
         })
     }
 
-    /// Reads a level file in our format.
+    /// Reads a level file in the lab's format.
     pub fn load(path: &Path) -> Result<Level, LevelError> {
         let name = path.display().to_string();
         Level::parse(&read_text(path, &name, MAX_LEVEL_BYTES)?, &name)
@@ -349,7 +349,7 @@ impl Level {
     }
 }
 
-/// Most bricks, question blocks and coins a stage may hold (the game keeps their state a bit
+/// Most bricks, question blocks and coins a stage may hold (a game keeps their state a bit
 /// each).
 pub const MAX_BLOCKS: usize = 512;
 

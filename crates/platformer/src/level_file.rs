@@ -1,5 +1,5 @@
-//! Level files in either format: which one a text is in, and reading it into a [`Level`] (our
-//! format by [`Level::parse`], the Mario AI Framework's by [`crate::marioai::parse`]). The one
+//! Level files in either format: which one a text is in, and reading it into a [`Level`] (the
+//! lab's format by [`Level::parse`], the Mario AI Framework's by [`crate::marioai::parse`]). The one
 //! place that knows both, so that neither parser imports the other.
 
 use crate::level::{read_text, Level, LevelError, HEADER, MAX_LEVEL_BYTES};
@@ -8,18 +8,18 @@ use crate::level::{read_text, Level, LevelError, HEADER, MAX_LEVEL_BYTES};
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum LevelFormat {
     /// The lab's own (`dagger-lab level 1`, see `levels/README.md`).
-    Ours,
+    Lab,
     /// The Mario AI Framework's.
     MarioAi,
 }
 
 impl LevelFormat {
-    /// The format of a level's text: ours starts with our header line, anything else is read
-    /// as the framework's.
+    /// The format of a level's text: the lab's starts with its header line, anything else is
+    /// read as the framework's.
     pub fn detect(text: &str) -> LevelFormat {
         let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         if text.lines().next().map(str::trim) == Some(HEADER) {
-            LevelFormat::Ours
+            LevelFormat::Lab
         } else {
             LevelFormat::MarioAi
         }
@@ -34,7 +34,7 @@ pub fn parse_level(
     format: Option<LevelFormat>,
 ) -> Result<Level, LevelError> {
     match format.unwrap_or_else(|| LevelFormat::detect(text)) {
-        LevelFormat::Ours => Level::parse(text, source_name),
+        LevelFormat::Lab => Level::parse(text, source_name),
         LevelFormat::MarioAi => crate::marioai::parse(text, source_name),
     }
 }
@@ -54,17 +54,17 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_format_is_told_by_our_header() {
+    fn the_format_is_told_by_the_lab_s_header() {
         let framework = format!("{}XXXXXX\nXXXXXX\n", "------\n".repeat(14));
         let framework = framework.as_str();
         assert_eq!(LevelFormat::detect(framework), LevelFormat::MarioAi);
         let level = parse_level(framework, "small", None).unwrap();
-        let ours = level.to_text();
-        assert_eq!(LevelFormat::detect(&ours), LevelFormat::Ours);
+        let lab = level.to_text();
+        assert_eq!(LevelFormat::detect(&lab), LevelFormat::Lab);
         assert_eq!(
-            LevelFormat::detect(&format!("\u{feff}{ours}")),
-            LevelFormat::Ours
+            LevelFormat::detect(&format!("\u{feff}{lab}")),
+            LevelFormat::Lab
         );
-        assert_eq!(parse_level(&ours, "again", None).unwrap(), level);
+        assert_eq!(parse_level(&lab, "again", None).unwrap(), level);
     }
 }

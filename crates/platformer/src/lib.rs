@@ -1,30 +1,31 @@
-//! The platformer of the Mario experiment: stages (tiles, enemies, start, time limit), their
-//! plain-text format with line-and-column errors (and the Mario AI Framework's, `marioai`), the
-//! procedural generator, the game itself
-//! (movement, power states, enemies, blocks, items, time limit; level geometry as a parry2d
-//! `Voxels` shape), the learners' observation,
-//! frame drawing, and the planner expert; and the Mario AI Framework's game ported tick for tick
-//! (`framework`: its world, sprites, level format, replays, observation, drawing and `Env`),
-//! with `games` putting either game behind one env. It knows the `imitation` roles (it is an
-//! `Env` with an `Expert`) and nothing of learners.
+//! The lab's Mario games and what they share. The games sit side by side, neither importing
+//! the other: `framework/`, the Mario AI Framework's game ported tick for tick (its world,
+//! sprites, level format, replays, observation, drawing and `Env`; the paper's game), and, soon,
+//! `rapier/`, the lab's physics platformer on rapier2d (the lab's old platformer is removed).
+//!
+//! Beside them, the shared modules every game uses: the buttons ([`action`]), what an episode's
+//! env shares ([`episode`]: its endings, the stuck rule, the pick of a split's level files),
+//! the stages' grid and its formats ([`level`], [`tile`], [`level_file`]; the Mario AI
+//! Framework's files in [`marioai`]), the 2009 competition's generator ([`comp2009`], chosen
+//! through [`generator`]), the learners' 27,152-feature layout ([`features`]), the image and
+//! palette frames are drawn with ([`draw`]), the planner expert over any game that is
+//! [`planner::Plannable`] ([`planner`]), and [`games`], which puts the games behind one env.
+//! The crate knows the `imitation` roles (an `Env` with an `Expert`) and nothing of learners.
 
+pub mod action;
 pub mod comp2009;
 pub mod draw;
-pub mod env;
+pub mod episode;
 pub mod features;
 pub mod framework;
-pub mod game;
 pub mod games;
 pub mod generator;
 pub mod level;
 pub mod level_file;
 pub mod marioai;
-pub mod physics;
 pub mod planner;
 pub mod tile;
 
-pub use game::{Entity, EntityKind, GameState, Outcome, Power, Stage};
-pub use generator::generate;
+pub use action::Buttons;
 pub use level::{Level, LevelError, Spawn, TILE};
-pub use physics::{Body, Buttons};
 pub use tile::{EnemyKind, Item, Tile};

@@ -111,7 +111,7 @@ pub fn parse(text: &str, source_name: &str) -> Result<Level, LevelError> {
                 't' => pipe(c, r),
                 'T' => {
                     let tile = pipe(c, r);
-                    // The flower lives in the pipe's top-left cell; ours sits above the rim.
+                    // The flower lives in the pipe's top-left cell; the lab's sits above the rim.
                     if tile == Tile::PipeTopLeft && r > 0 {
                         level.enemies.push(Spawn {
                             kind: EnemyKind::Plant,

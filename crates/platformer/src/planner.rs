@@ -1,7 +1,7 @@
 //! The expert: an A* search over button combinations, run with the game's own step function on
 //! copies of the state, replanning at every decision.
 //!
-//! A node is a game state at a decision (5 Hz: every [`STEPS_PER_DECISION`] game steps); its children
+//! A node is a game state at a decision (about 5 Hz: every [`Plannable::STEPS_PER_DECISION`] game steps); its children
 //! hold one of [`ACTIONS`] for the next decision. A node's cost is the game time it took plus a
 //! penalty for each power state lost and a small one for each decision that holds jump; the heuristic is the time left to reach the search horizon
 //! ahead at full running speed, weighted to make the search greedy. Deaths are dropped, and
@@ -15,14 +15,12 @@
 use std::cmp::Ordering;
 use std::collections::{BinaryHeap, HashSet};
 
-use crate::game::{GameState, Outcome, Power, Stage, STEPS_PER_DECISION};
-use crate::physics::tuning::RUN_SPEED;
-use crate::physics::{Buttons, STEPS_PER_SECOND};
+use crate::action::Buttons;
 
-/// A game the planner searches: a `Copy` state that goes one decision at a time over a
-/// read-only stage (our platformer's [`GameState`], the framework's
-/// [`Play`](crate::framework::Play)).
-pub trait Plannable: Copy {
+/// A game the planner searches: a state that goes one decision at a time over a read-only
+/// stage, and that the search clones to branch (the framework's
+/// [`Play`](crate::framework::Play), a `Copy` value, implements it beside its game).
+pub trait Plannable: Clone {
     /// What the state is played on.
     type Stage: ?Sized;
     /// Game steps a second.
@@ -53,45 +51,6 @@ pub trait Plannable: Copy {
     }
 }
 
-impl Plannable for GameState {
-    type Stage = Stage;
-    const STEPS_PER_SECOND: u32 = STEPS_PER_SECOND;
-    const STEPS_PER_DECISION: u32 = STEPS_PER_DECISION;
-    const RUN_SPEED: f32 = RUN_SPEED;
-    fn decide(&mut self, stage: &Stage, buttons: Buttons) {
-        GameState::decide(self, stage, buttons);
-    }
-    fn goal_x(stage: &Stage) -> f32 {
-        stage.goal_x
-    }
-    fn body(&self) -> (f32, f32, f32, f32, bool) {
-        let p = &self.player;
-        (p.x, p.y, p.vx, p.vy, p.on_ground)
-    }
-    fn power_rank(&self) -> u8 {
-        match self.power {
-            Power::Small => 0,
-            Power::Big => 1,
-            Power::Fire => 2,
-        }
-    }
-    fn steps(&self) -> u32 {
-        self.frame
-    }
-    fn steps_since_progress(&self) -> u32 {
-        self.frame - self.progress_frame
-    }
-    fn won(&self) -> bool {
-        self.outcome == Outcome::Win
-    }
-    fn failed(&self) -> bool {
-        matches!(self.outcome, Outcome::Death | Outcome::Timeout)
-    }
-    fn is_over(&self) -> bool {
-        GameState::is_over(self)
-    }
-}
-
 const fn buttons(left: bool, right: bool, jump: bool, speed: bool) -> Buttons {
     Buttons {
         left,
@@ -118,7 +77,7 @@ pub const ACTIONS: [Buttons; 10] = [
 /// The planner's settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Planner {
-    /// Children simulated (each [`STEPS_PER_DECISION`] game steps) per search, at most; a decision runs
+    /// Children simulated (each [`Plannable::STEPS_PER_DECISION`] game steps) per search, at most; a decision runs
     /// one search, or two when it checks an early jump.
     pub budget: usize,
     /// Decisions looked ahead before a path counts as safe.
@@ -255,7 +214,7 @@ impl Planner {
         let Some(early) = with_jump(best.first) else {
             return decision;
         };
-        let mut jumped = *state;
+        let mut jumped = state.clone();
         jumped.decide(stage, ACTIONS[usize::from(early)]);
         if jumped.is_over() {
             return decision;
@@ -280,7 +239,7 @@ impl Planner {
             .min(G::goal_x(stage));
         let heuristic = |s: &G| ((target - x_of(s)).max(0.0)) / speed_per_step;
         let mut nodes: Vec<Node<G>> = vec![Node {
-            state: *state,
+            state: state.clone(),
             depth: 0,
             cost: 0.0,
             first: 0,
@@ -318,13 +277,13 @@ impl Planner {
                 continue;
             }
             let (parent, cost, first, second) = (
-                nodes[id].state,
+                nodes[id].state.clone(),
                 nodes[id].cost,
                 nodes[id].first,
                 nodes[id].second,
             );
             for (k, &buttons) in ACTIONS.iter().enumerate() {
-                let mut child = parent;
+                let mut child = parent.clone();
                 child.decide(stage, buttons);
                 simulated += 1;
                 if child.failed() {
@@ -334,6 +293,7 @@ impl Planner {
                 let steps = (child.steps() - parent.steps()) as f32;
                 let jumped = if buttons.jump { self.jump_cost } else { 0.0 };
                 let child_cost = cost + steps + lost * self.hit_penalty + jumped;
+                let f = child_cost + self.greed * heuristic(&child);
                 let node = Node {
                     state: child,
                     depth: depth + 1,
@@ -345,7 +305,7 @@ impl Planner {
                     best = Some(nodes.len());
                 }
                 open.push(Open {
-                    f: child_cost + self.greed * heuristic(&child),
+                    f,
                     id: nodes.len(),
                 });
                 nodes.push(node);
@@ -362,5 +322,145 @@ impl Planner {
                 found: false,
             },
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A toy game that is `Clone` and not `Copy` (its trail of buttons is a `Vec`), as a
+    /// physics world is: a corridor with a pit to jump, run at 2 units a step.
+    #[derive(Clone, Debug)]
+    struct Toy {
+        x: f32,
+        y: f32,
+        vx: f32,
+        vy: f32,
+        steps: u32,
+        farthest: f32,
+        progress: u32,
+        fell: bool,
+        trail: Vec<u8>,
+    }
+
+    /// Where the pit is, and the goal.
+    struct Corridor {
+        pit: (f32, f32),
+        goal: f32,
+    }
+
+    impl Toy {
+        fn on_ground(&self) -> bool {
+            self.y >= 0.0
+        }
+    }
+
+    impl Plannable for Toy {
+        type Stage = Corridor;
+        const STEPS_PER_SECOND: u32 = 10;
+        const STEPS_PER_DECISION: u32 = 2;
+        const RUN_SPEED: f32 = 2.0;
+        fn decide(&mut self, stage: &Corridor, buttons: Buttons) {
+            self.trail.push(buttons.bits() as u8);
+            for _ in 0..Self::STEPS_PER_DECISION {
+                let top = if buttons.speed { 2.0 } else { 1.0 };
+                self.vx = f32::from(u8::from(buttons.right)) * top
+                    - f32::from(u8::from(buttons.left)) * top;
+                if buttons.jump && self.on_ground() {
+                    self.vy = -3.0;
+                }
+                self.x += self.vx;
+                self.y = (self.y + self.vy).min(0.0);
+                self.vy = if self.on_ground() { 0.0 } else { self.vy + 1.0 };
+                self.steps += 1;
+                if self.on_ground() && (stage.pit.0..stage.pit.1).contains(&self.x) {
+                    self.fell = true;
+                }
+                if self.x > self.farthest {
+                    (self.farthest, self.progress) = (self.x, self.steps);
+                }
+            }
+        }
+        fn goal_x(stage: &Corridor) -> f32 {
+            stage.goal
+        }
+        fn body(&self) -> (f32, f32, f32, f32, bool) {
+            (self.x, self.y, self.vx, self.vy, self.on_ground())
+        }
+        fn power_rank(&self) -> u8 {
+            0
+        }
+        fn steps(&self) -> u32 {
+            self.steps
+        }
+        fn steps_since_progress(&self) -> u32 {
+            self.steps - self.progress
+        }
+        fn won(&self) -> bool {
+            self.x >= 60.0 && !self.fell
+        }
+        fn failed(&self) -> bool {
+            self.fell || self.steps > 200
+        }
+    }
+
+    #[test]
+    fn the_planner_plays_a_game_it_can_only_clone_over_the_pit_to_the_goal() {
+        let corridor = Corridor {
+            pit: (20.0, 26.0),
+            goal: 60.0,
+        };
+        let mut game = Toy {
+            x: 0.0,
+            y: 0.0,
+            vx: 0.0,
+            vy: 0.0,
+            steps: 0,
+            farthest: 0.0,
+            progress: 0,
+            fell: false,
+            trail: Vec::new(),
+        };
+        let planner = Planner {
+            budget: 400,
+            horizon: 4,
+            ..Planner::default()
+        };
+        while !game.is_over() {
+            let decision = planner.decide(&corridor, &game);
+            assert!(decision.nodes <= 2 * planner.budget + 1);
+            game.decide(&corridor, decision.buttons);
+        }
+        assert!(game.won(), "{game:?}");
+        assert!(game.trail.iter().any(|&b| b & 4 != 0), "it jumped the pit");
+    }
+
+    #[test]
+    fn the_fingerprint_keeps_each_quantity_in_its_own_bits() {
+        let a = Toy {
+            x: 10.0,
+            y: -4.0,
+            vx: -0.5,
+            vy: 1.0,
+            steps: 0,
+            farthest: 0.0,
+            progress: 0,
+            fell: false,
+            trail: Vec::new(),
+        };
+        let b = Toy {
+            vy: 3.0,
+            ..a.clone()
+        };
+        assert_ne!(
+            fingerprint(&a, 1),
+            fingerprint(&b, 1),
+            "a negative vx must not fill vy's bits"
+        );
+        let c = Toy { vx: 0.5, ..a.clone() };
+        assert_ne!(fingerprint(&a, 1), fingerprint(&c, 1));
+        assert_ne!(fingerprint(&a, 1), fingerprint(&a, 2));
+        assert_eq!(fingerprint(&a, 1), fingerprint(&a.clone(), 1));
     }
 }

@@ -49,8 +49,7 @@ pub enum Item {
     Mushroom,
     /// A fire flower (big becomes fire; a small player gets a mushroom instead).
     Flower,
-    /// A 1-up mushroom: the game has one life, so it is counted (`GameState::ones_up`), as a
-    /// score, not a life.
+    /// A 1-up mushroom (a game of one life counts it as a score, not a life).
     OneUp,
 }
 

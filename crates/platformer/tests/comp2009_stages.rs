@@ -32,7 +32,7 @@ fn every_printed_stage_of_the_java_generator_is_ours_tile_for_tile() {
 }
 
 #[test]
-fn every_stage_converts_and_both_games_load_it() {
+fn every_stage_converts_and_the_framework_s_game_loads_it() {
     use platformer::framework::Map;
     for difficulty in [0, 1, 2, 3, 5, 8, 10, 20] {
         for seed in 0..40u64 {
@@ -42,12 +42,11 @@ fn every_stage_converts_and_both_games_load_it() {
             let goal = level.goal_column().expect("a flag pole");
             assert!((256 + 8..comp2009::WIDTH).contains(&goal), "{goal}");
             Map::from_level(&level).unwrap_or_else(|e| panic!("{seed} d{difficulty}: {e}"));
-            platformer::Stage::new(level).unwrap_or_else(|e| panic!("{seed} d{difficulty}: {e}"));
         }
     }
 }
 
-/// What the issue says the 2009 stages are at difficulty 1 and ours are not: gaps of 2-3 tiles,
+/// What the issue said the 2009 stages are at difficulty 1: gaps of 2-3 tiles,
 /// and goombas, green and red koopas in about equal numbers (no spikies, few wings).
 #[test]
 fn difficulty_one_draws_wide_gaps_and_three_kinds_of_walker_in_equal_shares() {

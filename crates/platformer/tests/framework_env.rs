@@ -68,7 +68,7 @@ fn features_are_the_paper_s_layout_and_see_the_level() {
 #[test]
 fn the_planner_wins_generated_stages_started_small_and_in_fire() {
     for (difficulty, power) in [(0, 0), (5, 2), (10, 2), (10, 0)] {
-        let level = platformer::generate(difficulty as u64 + 11, difficulty);
+        let level = platformer::comp2009::generate(difficulty as u64 + 11, difficulty);
         let map = Arc::new(Map::from_level(&level).unwrap());
         let mut state = FrameworkState::start(map, power, 60);
         let planner = Planner::default();

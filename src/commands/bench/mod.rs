@@ -26,8 +26,6 @@ pub enum BenchWhat {
     Learners(LearnerBenchArgs),
     /// Kart rendering: full 800x600 frames with readback, and complete feature vectors, per second.
     Kart(KartBenchArgs),
-    /// Platformer speed on one thread: full game steps, and a planner's snapshot-plus-step.
-    Platformer(PlatformerBenchArgs),
     /// The framework's Mario (our port) on one thread, beside the Java game with `--java`:
     /// ticks a second replaying recorded games, and clone-plus-tick a second.
     Framework(FrameworkBenchArgs),
@@ -51,133 +49,6 @@ pub struct FrameworkBenchArgs {
     /// Timed passes, 1 to 1000; the median is reported.
     #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=1_000))]
     pub repeats: u32,
-}
-
-#[derive(Args, Debug)]
-pub struct PlatformerBenchArgs {
-    /// Print one JSON object instead of a table.
-    #[arg(long)]
-    pub json: bool,
-    /// Stages played (generated, seeds 0..N) at `--difficulty`.
-    #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u64).range(1..=1000))]
-    pub stages: u64,
-    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(0..=platformer::generator::TOP_DIFFICULTY as i64))]
-    pub difficulty: u32,
-    /// Timed passes over the recorded games, 1 to 1000; the median is reported.
-    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=1_000))]
-    pub repeats: u32,
-}
-
-/// Plays stages with the planner to record what a game looks like (states and buttons), then
-/// times replaying them step by step (`game_frames_per_sec`) and branching from every recorded
-/// state with each planner action for one step (`forward_steps_per_sec`).
-fn platformer_bench(args: &PlatformerBenchArgs) -> Result<()> {
-    use platformer::planner::{Planner, ACTIONS};
-    use platformer::{generate, GameState, Stage};
-    let planner = Planner::default();
-    let mut games: Vec<(Stage, Vec<(GameState, platformer::Buttons)>)> = Vec::new();
-    for seed in 0..args.stages {
-        let stage = Stage::new(generate(seed, args.difficulty))?;
-        let mut state = stage.start();
-        let mut trace = Vec::new();
-        while !state.is_over() {
-            let buttons = planner.decide(&stage, &state).buttons;
-            for _ in 0..platformer::game::STEPS_PER_DECISION {
-                trace.push((state, buttons));
-                state.step(&stage, buttons);
-            }
-        }
-        games.push((stage, trace));
-    }
-    let steps: usize = games.iter().map(|(_, t)| t.len()).sum();
-    let (replay_s, _) = time(args.repeats, || {
-        for (stage, trace) in &games {
-            let mut state = trace[0].0;
-            for (_, buttons) in trace {
-                state.step(stage, *buttons);
-            }
-            std::hint::black_box(&state);
-        }
-    });
-    let (branch_s, _) = time(args.repeats, || {
-        for (stage, trace) in &games {
-            for (k, (snapshot, _)) in trace.iter().enumerate() {
-                let mut branch = *snapshot;
-                branch.step(stage, ACTIONS[k % ACTIONS.len()]);
-                std::hint::black_box(&branch);
-            }
-        }
-    });
-    // The player's body alone through the same inputs: our kinematics over parry2d's voxel
-    // queries, and (built with `--features rapier2d`) rapier2d's character controller.
-    // A body that falls in a pit stops there: only the steps it moved are counted.
-    let (mut ours_end, mut ours_steps) = (0.0f32, 0usize);
-    let (player_s, _) = time(args.repeats, || {
-        (ours_end, ours_steps) = (0.0, 0);
-        for (stage, trace) in &games {
-            let start = stage.start();
-            let mut body = start.player;
-            for (_, buttons) in trace {
-                if body.in_pit {
-                    break;
-                }
-                stage.step_body(&start, &mut body, *buttons);
-                ours_steps += 1;
-            }
-            ours_end += body.distance();
-            std::hint::black_box(&body);
-        }
-    });
-    let rapier = rapier_player(&games, args.repeats);
-    let frames = steps as f64 / replay_s;
-    let forward = steps as f64 / branch_s;
-    let player = ours_steps as f64 / player_s;
-    let rapier_rate = rapier.map(|(seconds, _, moved)| moved as f64 / seconds);
-    if args.json {
-        println!(
-            "{}",
-            json!({
-                "game_frames_per_sec": frames,
-                "forward_steps_per_sec": forward,
-                "player_steps_per_sec": player,
-                "rapier_player_steps_per_sec": rapier_rate,
-                "player_distance": ours_end,
-                "rapier_player_distance": rapier.map(|(_, d, _)| d),
-                "steps": steps,
-                "difficulty": args.difficulty
-            })
-        );
-    } else {
-        print_table(
-            &[
-                "difficulty",
-                "steps timed",
-                "game frames/s",
-                "snapshot+step/s",
-                "player alone/s",
-                "player alone, rapier2d/s",
-                "state bytes",
-            ],
-            &[vec![
-                args.difficulty.to_string(),
-                steps.to_string(),
-                format!("{frames:.0}"),
-                format!("{forward:.0}"),
-                format!("{player:.0}"),
-                rapier_rate.map_or("(build with --features rapier2d)".into(), |r| {
-                    format!("{r:.0}")
-                }),
-                std::mem::size_of::<GameState>().to_string(),
-            ]],
-        );
-        if let Some((_, distance, _)) = rapier {
-            println!(
-                "the same inputs took the body {ours_end:.0} units in all with ours, {distance:.0} with \
-                 rapier2d's controller (the inputs are the planner's for our collisions)"
-            );
-        }
-    }
-    Ok(())
 }
 
 /// The A* games of the reference traces, started small: each level file, its inputs.
@@ -400,108 +271,6 @@ impl Drop for TempDir {
     }
 }
 
-/// A recorded game: the stage and every step's state and buttons.
-type Recorded = (
-    platformer::Stage,
-    Vec<(platformer::GameState, platformer::Buttons)>,
-);
-
-/// Without rapier2d built in, nothing to time.
-#[cfg(not(feature = "rapier2d"))]
-fn rapier_player(_: &[Recorded], _: u32) -> Option<(f64, f32, usize)> {
-    None
-}
-
-/// Seconds (median) to move the player's body through the recorded inputs with rapier2d's
-/// `KinematicCharacterController` over the stage's solid cells as one voxels collider, with
-/// our own velocities (running, jumping, gravity: `Body::steer`) as the desired translation;
-/// the distance the bodies got to in all, and the steps they moved (not in a pit).
-#[cfg(feature = "rapier2d")]
-fn rapier_player(games: &[Recorded], repeats: u32) -> Option<(f64, f32, usize)> {
-    use platformer::physics::Contacts;
-    use platformer::TILE;
-    use rapier2d::control::{CharacterLength, KinematicCharacterController};
-    use rapier2d::prelude::*;
-    // One world per stage, its broad phase filled by one step.
-    let worlds: Vec<PhysicsWorld> = games
-        .iter()
-        .map(|(stage, _)| {
-            let level = &stage.level;
-            let mut cells = Vec::new();
-            for r in 0..level.height() {
-                for c in 0..level.width() {
-                    if level.tile(c as i64, r as i64).is_solid() {
-                        cells.push(IVector::new(c as i32, r as i32));
-                    }
-                }
-            }
-            let mut world = PhysicsWorld::new();
-            world.gravity = Vector::ZERO;
-            world
-                .colliders
-                .insert(ColliderBuilder::voxels(Vector::new(TILE, TILE), &cells).build());
-            world.step();
-            world
-        })
-        .collect();
-    // y grows downwards in the game, so up is -y; no autostep, as in ours. The controller
-    // stalls on the ground unless gravity is off while grounded and it snaps to the ground
-    // (../shared/DESIGN.md, section 2), so it does both.
-    let controller = KinematicCharacterController {
-        up: -Vector::Y,
-        offset: CharacterLength::Absolute(0.01),
-        snap_to_ground: Some(CharacterLength::Absolute(1.0)),
-        autostep: None,
-        ..Default::default()
-    };
-    let (mut distance, mut moved_steps) = (0.0f32, 0usize);
-    let (seconds, _) = time(repeats, || {
-        (distance, moved_steps) = (0.0, 0);
-        for ((stage, trace), world) in games.iter().zip(&worlds) {
-            let queries = world.broad_phase.as_query_pipeline(
-                world.narrow_phase.query_dispatcher(),
-                &world.bodies,
-                &world.colliders,
-                QueryFilter::default(),
-            );
-            let mut body = stage.start().player;
-            let shape = Cuboid::new(Vector::new(body.width / 2.0, body.height / 2.0));
-            for (_, buttons) in trace {
-                if body.in_pit {
-                    break;
-                }
-                body.steer(*buttons);
-                if body.on_ground && body.vy > 0.0 {
-                    body.vy = 0.0;
-                }
-                let wanted = Vector::new(body.vx, body.vy);
-                let centre =
-                    Pose::translation(body.x + body.width / 2.0, body.y + body.height / 2.0);
-                let moved = controller.move_shape(1.0, &queries, &shape, &centre, wanted, |_| {});
-                body.x += moved.translation.x;
-                body.y += moved.translation.y;
-                let contacts = Contacts {
-                    wall: (moved.translation.x - wanted.x).abs() > 1e-3,
-                    ground: moved.grounded && wanted.y >= 0.0,
-                    head: (wanted.y < 0.0 && moved.translation.y - wanted.y > 1e-3)
-                        .then_some((0, 0)),
-                };
-                if contacts.wall {
-                    body.vx = 0.0;
-                }
-                if contacts.ground || contacts.head.is_some() {
-                    body.vy = 0.0;
-                }
-                body.moved(contacts, stage.level.height());
-                moved_steps += 1;
-            }
-            distance += body.distance();
-            std::hint::black_box(&body);
-        }
-    });
-    Some((seconds, distance, moved_steps))
-}
-
 #[derive(Args, Debug)]
 pub struct KartBenchArgs {
     /// Print one JSON object instead of a table.
@@ -656,7 +425,6 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     match &args.what {
         BenchWhat::Learners(a) => learners_bench(a),
         BenchWhat::Kart(a) => kart_bench(a),
-        BenchWhat::Platformer(a) => platformer_bench(a),
         BenchWhat::Framework(a) => framework_bench(a),
         BenchWhat::Planner(a) => planner::run(a),
     }

@@ -33,8 +33,9 @@ pub struct PlannerBenchArgs {
     /// files start the player small, as the framework's `PlayLevel` does.
     #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u32).range(1..=999))]
     pub time_limit: u32,
-    /// The game: framework (the Mario AI Framework's, tick for tick) or ours.
-    #[arg(long, value_enum, default_value_t = Game::default())]
+    /// The game: framework (the Mario AI Framework's, tick for tick; the lab's old platformer,
+    /// `ours`, was removed).
+    #[arg(long, default_value = "framework", value_parser = Game::parser())]
     pub game: Game,
     /// Children the planner simulates per decision, at most.
     #[arg(long, default_value_t = Planner::default().budget as u64, value_parser = clap::value_parser!(u64).range(10..=10_000_000))]
@@ -77,7 +78,6 @@ pub fn run(args: &PlannerBenchArgs) -> Result<()> {
     let mut table = Vec::new();
     let game = match args.game {
         Game::Framework => "the framework's game",
-        Game::Ours => "our game",
     };
     let part = expert_args(args, None);
     let generated = jobs(&part)?.play(&part, true)?;
@@ -103,7 +103,6 @@ pub fn run(args: &PlannerBenchArgs) -> Result<()> {
     if args.java.is_some() {
         let ours = match args.game {
             Game::Framework => format!("{} ticks", platformer::framework::TICKS_PER_DECISION),
-            Game::Ours => format!("{} steps of 1/60 s", platformer::game::STEPS_PER_DECISION),
         };
         println!(
             "(the A*'s decisions are ticks of {} ms, ours {ours}: compare ms a game second; its \

@@ -1,9 +1,9 @@
-//! The framework's game as an imitation-learning environment, as [`crate::env`] makes ours
-//! one: an episode plays one level (generated from the episode's seed, one fixed level, or one
-//! of a split of level files) from its start in the power asked; the observation is the
-//! 27,152 features of [`super::observe`]; an action is the 4 buttons held for a decision of
-//! [`TICKS_PER_DECISION`](super::TICKS_PER_DECISION) ticks; the metric is the distance travelled in pixels. The planner
-//! is its expert.
+//! The framework's game as an imitation-learning environment: an episode plays one level
+//! (generated from the episode's seed, one fixed level, or one of a split of level files) from
+//! its start in the power asked; the observation is the 27,152 features of
+//! [`super::observe`]; an action is the 4 buttons held for a decision of
+//! [`TICKS_PER_DECISION`](super::TICKS_PER_DECISION) ticks; the metric is the distance
+//! travelled in pixels. The planner is its expert.
 
 use std::sync::Arc;
 
@@ -13,11 +13,10 @@ use imitation::{
 };
 
 use super::{observe, EnemyType, Map, Play, SpriteKind, Status, TICKS_PER_SECOND};
-use crate::env::split_pick;
+use crate::action::Buttons;
+use crate::episode::{split_pick, STUCK_SECONDS};
 use crate::features::{self, History};
-use crate::game::STUCK_SECONDS;
 use crate::generator::StageGenerator;
-use crate::physics::Buttons;
 use crate::planner::Planner;
 
 /// Game seconds on the timer when the env is not told otherwise: the paper's 60.
@@ -35,7 +34,9 @@ pub enum Maps {
     },
     /// The same level every episode.
     Fixed(Arc<Map>),
-    /// Level files, split as [`crate::env::Stages::Files`] splits them.
+    /// Level files, split: training episodes play a file drawn by their seed from `train`;
+    /// validation and test episodes play their split's files in turn (episode k the k-th,
+    /// cycling), as [`split_pick`] picks them.
     Files {
         /// Drawn by training episodes' seeds.
         train: Vec<Arc<Map>>,
@@ -88,7 +89,7 @@ impl FrameworkState {
         }
     }
 
-    /// How the episode ended, in the words of [`crate::game::ENDINGS`]: a time-out after
+    /// How the episode ended, in the words of [`crate::episode::ENDINGS`]: a time-out after
     /// [`STUCK_SECONDS`] without getting farther is `stuck`; a death is a pit or what hurt.
     pub fn ending(&self) -> Option<&'static str> {
         let world = &self.play.world;

@@ -452,8 +452,8 @@ impl Map {
         Map::parse(&framework_text(level), &level.name)
     }
 
-    /// Reads a level file in `format` (`None`: told apart by our header line): the
-    /// framework's read as its parser reads it, ours converted to it.
+    /// Reads a level file in `format` (`None`: told apart by the lab's header line): the
+    /// framework's read as its parser reads it, the lab's converted to it.
     pub fn load(
         path: &std::path::Path,
         format: Option<crate::level_file::LevelFormat>,
@@ -462,7 +462,7 @@ impl Map {
         Map::parse_as(&read_text(path, &name, MAX_LEVEL_BYTES)?, &name, format)
     }
 
-    /// A level's text in `format` (`None`: told apart by our header line).
+    /// A level's text in `format` (`None`: told apart by the lab's header line).
     pub fn parse_as(
         text: &str,
         source_name: &str,
@@ -470,7 +470,7 @@ impl Map {
     ) -> Result<Map, LevelError> {
         use crate::level_file::LevelFormat;
         match format.unwrap_or_else(|| LevelFormat::detect(text)) {
-            LevelFormat::Ours => Map::from_level(&Level::parse(text, source_name)?),
+            LevelFormat::Lab => Map::from_level(&Level::parse(text, source_name)?),
             LevelFormat::MarioAi => Map::parse(text, source_name),
         }
     }
@@ -544,12 +544,12 @@ impl Map {
     }
 }
 
-/// Our level written in the framework's text format: tiles as its characters (pipes as `t`, a
+/// A lab level written in the framework's text format: tiles as its characters (pipes as `t`, a
 /// pipe with a plant as `T`), enemies at their cells, `M` at the start and `F` on the goal
 /// column's floor. Where the framework has no such thing it gets the nearest: a question block
 /// or a brick with a flower gives what the framework's power-up blocks give (a mushroom to a
 /// small player, a flower to a big one); a hidden block with a power-up is a hidden 1-up; a
-/// question block with a 1-up is the framework's 1-up brick (`L`); our flag pole is left out,
+/// question block with a 1-up is the framework's 1-up brick (`L`); the lab's flag pole is left out,
 /// the framework draws its own at `F`.
 pub fn framework_text(level: &Level) -> String {
     let (w, h) = (level.width(), level.height());

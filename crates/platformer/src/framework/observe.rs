@@ -3,7 +3,7 @@
 //! last 4 decisions, the last 6 actions, the player's state. Terrain cells are the level's
 //! tiles now (a used block is terrain, a broken brick empty, a hidden block nothing until hit);
 //! a sprite marks the cell of its centre's offset from the player's centre, rounded to whole
-//! cells, as in our game.
+//! cells.
 
 use super::map::TILE_PX;
 use super::{EnemyType, Map, SpriteKind, World, RUN_SPEED};

@@ -2,7 +2,7 @@
 //! for [`TICKS_PER_DECISION`] ticks, with how far the player got and when, for the planner.
 
 use super::{Keys, Map, Status, World, TICK_MS};
-use crate::physics::Buttons;
+use crate::action::Buttons;
 use crate::planner::Plannable;
 
 /// Ticks a decision lasts: 7 ticks of the framework's 30 ms timer are 210 ms, the whole number
