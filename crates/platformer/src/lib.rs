@@ -1,7 +1,8 @@
 //! The lab's Mario games and what they share. The games sit side by side, neither importing
 //! the other: `framework/`, the Mario AI Framework's game ported tick for tick (its world,
-//! sprites, level format, replays, observation, drawing and `Env`; the paper's game), and, soon,
-//! `rapier/`, the lab's physics platformer on rapier2d (the lab's old platformer is removed).
+//! sprites, level format, replays, observation, drawing and `Env`; the paper's game), and
+//! `rapier/`, the lab's physics platformer on rapier2d (its world, generator, stage files,
+//! observation, drawing and `Env`; it replaces the lab's old platformer, which is removed).
 //!
 //! Beside them, the shared modules every game uses: the buttons ([`action`]), what an episode's
 //! env shares ([`episode`]: its endings, the stuck rule, the pick of a split's level files),
@@ -24,6 +25,7 @@ pub mod level;
 pub mod level_file;
 pub mod marioai;
 pub mod planner;
+pub mod rapier;
 pub mod tile;
 
 pub use action::Buttons;

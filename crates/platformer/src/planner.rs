@@ -304,10 +304,7 @@ impl Planner {
                 if best.is_none_or(|b| better(&node, &nodes[b])) {
                     best = Some(nodes.len());
                 }
-                open.push(Open {
-                    f,
-                    id: nodes.len(),
-                });
+                open.push(Open { f, id: nodes.len() });
                 nodes.push(node);
             }
         }
@@ -458,7 +455,10 @@ mod tests {
             fingerprint(&b, 1),
             "a negative vx must not fill vy's bits"
         );
-        let c = Toy { vx: 0.5, ..a.clone() };
+        let c = Toy {
+            vx: 0.5,
+            ..a.clone()
+        };
         assert_ne!(fingerprint(&a, 1), fingerprint(&c, 1));
         assert_ne!(fingerprint(&a, 1), fingerprint(&a, 2));
         assert_eq!(fingerprint(&a, 1), fingerprint(&a.clone(), 1));
