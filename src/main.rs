@@ -55,10 +55,11 @@ enum Command {
     Expert(commands::expert::ExpertArgs),
     /// PNG frames of an episode, rendered headless (`frames kart`).
     Frames(commands::registry::FramesCommand),
-    /// A generated stage written as a level file (`level mario --format lab|marioai`).
+    /// A generated stage written as a level file (`level mario --format lab|marioai`, or
+    /// `--game rapier`).
     Level(commands::level::LevelCommand),
     /// A level played under recorded buttons, the player's position after every tick
-    /// (`replay mario`: the Mario AI Framework's game).
+    /// (`replay mario`: the Mario AI Framework's game, or `--game rapier`).
     Replay(commands::replay::ReplayCommand),
     /// Speed benchmarks (`bench learners`, `bench kart`, `bench platformer`).
     Bench(commands::bench::BenchArgs),

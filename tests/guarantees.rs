@@ -502,14 +502,27 @@ fn tree(dir: &Path) -> Vec<(String, Vec<u8>)> {
 /// too), and resumed each time, ends with the files of a run never interrupted.
 #[test]
 fn runs_killed_at_random_moments_resume_to_the_same_files() {
+    killed_runs_resume_to_the_same_files("framework", 6);
+}
+
+/// The crash test on the Rapier game, whose state is a physics world.
+#[test]
+fn rapier_runs_killed_at_random_moments_resume_to_the_same_files() {
+    killed_runs_resume_to_the_same_files("rapier", 3);
+}
+
+/// `trials` runs of `game`, each killed up to three times and resumed, against a whole run.
+fn killed_runs_resume_to_the_same_files(game: &str, trials: u32) {
     let extra = [
         "--algos",
         "sup,dagger,smile:0.5",
         "--diagnostic-stages",
         "1",
+        "--game",
+        game,
     ];
     let args = |dir: &Path| small_mario_args(dir, &extra);
-    let whole = out_dir("crash-whole");
+    let whole = out_dir(&format!("crash-{game}-whole"));
     let started = std::time::Instant::now();
     ok(&Command::new(env!("CARGO_BIN_EXE_dagger-lab"))
         .args(args(&whole))
@@ -524,9 +537,9 @@ fn runs_killed_at_random_moments_resume_to_the_same_files() {
             .wrapping_add(1_442_695_040_888_963_407);
         (state >> 33) % below.max(1)
     };
-    let (trials, mut kills) = (6, 0);
+    let mut kills = 0;
     for trial in 0..trials {
-        let dir = out_dir(&format!("crash-{trial}"));
+        let dir = out_dir(&format!("crash-{game}-{trial}"));
         // Up to three kills a trial, then a run left to finish.
         for attempt in 0..=3 {
             let command = if dir.join("config.toml").exists() {

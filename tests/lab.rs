@@ -250,7 +250,10 @@ fn the_old_platformer_s_names_are_refused_naming_the_games() {
         names_the_games(&err);
     }
     let err = refused(&["bench", "planner", "--game", "ours"]);
-    assert!(err.contains("invalid value 'ours' for '--game <GAME>'"), "{err}");
+    assert!(
+        err.contains("invalid value 'ours' for '--game <GAME>'"),
+        "{err}"
+    );
     names_the_games(&err);
     for command in [&["mario"][..], &["expert", "mario"], &["level", "mario"]] {
         let err = refused(&[command, &["--generator", "ours"], &to].concat());
@@ -312,7 +315,10 @@ fn the_old_platformer_s_names_are_refused_naming_the_games() {
         "--out",
         out.to_str().unwrap(),
     ]);
-    assert!(err.contains("old.toml: field `generator` is missing"), "{err}");
+    assert!(
+        err.contains("old.toml: field `generator` is missing"),
+        "{err}"
+    );
 
     // An old run's folder: its saved configuration has neither field.
     let run = dir.join("old-run");
@@ -963,7 +969,7 @@ fn a_planned_sweep_names_its_unfinished_cells_and_refuses_bad_plans() {
         ),
         (
             Box::new(|p| p["column"] = serde_json::json!("seed")),
-            "column is \"seed\", where a mario sweep's is \"difficulty\"",
+            "column is \"seed\", where a mario sweep's is one of \"difficulty\", \"gravity\"",
         ),
         (
             Box::new(|p| p["cells"].as_array_mut().unwrap().swap(0, 1)),

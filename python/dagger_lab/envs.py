@@ -30,7 +30,10 @@ def _check_game(value: Any) -> str:
     # The type only: the Rust core checks the name and raises ValueError naming the argument
     # (and, for "ours", the lab's old platformer, that it was removed).
     if not isinstance(value, str):
-        raise ValueError(f"game must be 'framework', the Mario AI Framework's game, got {value!r}")
+        raise ValueError(
+            "game must be 'framework' (the Mario AI Framework's game) or 'rapier' (the lab's "
+            f"physics platformer), got {value!r}"
+        )
     return value
 
 
@@ -43,19 +46,25 @@ def _check_start_power(value: Any) -> str:
 
 
 class PlatformerEnv(gym.Env):
-    """The lab's Mario game (``dagger_lab/Platformer-v0``): the Mario AI Framework's game.
+    """The lab's Mario games (``dagger_lab/Platformer-v0``): the Mario AI Framework's game, or the
+    lab's physics platformer on rapier2d (``game="rapier"``).
 
     Keyword arguments: ``difficulty`` (0 to 10, stages generated from the reset seed),
     ``level`` (a level file to play instead), ``time_limit`` (game seconds, 1 to 999; running
     out truncates the episode), ``start_power`` (the player's power state when a stage starts:
     ``"small"``, ``"big"`` or ``"fire"``, the default, as the lab's ``mario --start-power``), ``observation`` (``"multibinary"``: the 27,152 binary features
     as a dense 0/1 vector; ``"sparse"``: the indices of the features that are set),
-    ``planner_budget`` (the expert's children per decision), ``game`` (``"framework"``, the
-    default and the one game for now: the Mario AI Framework's game, tick for tick, decisions
-    of 7 of its ticks, the time limit on its timer, distances in its pixels; ``"ours"``, the
-    lab's old platformer, was removed, and raises ``ValueError``) and ``render_mode``.
+    ``planner_budget`` (the expert's children per decision; ``None``, the default, is the
+    game's own: 6000 on the framework's game, 300 on the Rapier game), ``game``
+    (``"framework"``, the default: the Mario AI Framework's game, tick for tick, decisions of 7
+    of its ticks, the time limit on its timer, distances in its pixels; ``"rapier"``: the lab's
+    physics platformer, decisions of 6 steps of 1/30 s, crates, seesaws, bridges, springs and
+    boulders as rapier2d bodies, its own stage files as ``level``, ``"fire"`` starting big,
+    distances in sixteenths of a tile; ``"ours"``, the lab's old platformer, was removed, and
+    raises ``ValueError``) and ``render_mode``.
 
-    Action: ``MultiBinary(4)``, held for one decision (4.76 a second): left, right, jump, speed.
+    Action: ``MultiBinary(4)``, held for one decision (4.76 a second on the framework's game, 5
+    on the Rapier game): left, right, jump, speed.
     Reward: the distance gained. Terminated when the player wins or dies; truncated when time
     runs out. ``info`` holds ``distance`` and, at the end, ``outcome``.
     """
@@ -69,7 +78,7 @@ class PlatformerEnv(gym.Env):
         level: Optional[str | os.PathLike] = None,
         time_limit: int = 60,
         observation: str = "multibinary",
-        planner_budget: int = 6000,
+        planner_budget: Optional[int] = None,
         render_mode: Optional[str] = None,
         start_power: str = "fire",
         game: str = "framework",
@@ -83,7 +92,9 @@ class PlatformerEnv(gym.Env):
             difficulty=_check_int("difficulty", difficulty),
             level=None if level is None else os.fspath(level),
             time_limit=_check_int("time_limit", time_limit),
-            planner_budget=_check_int("planner_budget", planner_budget),
+            planner_budget=None
+            if planner_budget is None
+            else _check_int("planner_budget", planner_budget),
             start_power=_check_start_power(start_power),
             game=_check_game(game),
         )

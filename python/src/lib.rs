@@ -55,7 +55,9 @@ const GAME: &str = "framework";
 const POWERS: [&str; 3] = ["small", "big", "fire"];
 
 /// A platformer task from the keyword arguments of `Platformer-v0`: `game` is `"framework"`
-/// (the Mario AI Framework's game); `"ours"`, the lab's old platformer, was removed.
+/// (the Mario AI Framework's game) or `"rapier"` (the lab's physics platformer, which starts a
+/// fire start big, as `mario --game rapier` does); `"ours"`, the lab's old platformer, was
+/// removed.
 fn platformer_task(
     difficulty: i64,
     level: Option<PathBuf>,
@@ -74,6 +76,7 @@ fn platformer_task(
     };
     match game {
         "framework" => {}
+        "rapier" => return rapier_task(difficulty, level, time_limit, start_power),
         "ours" => {
             return Err(PyValueError::new_err(
                 "game 'ours', the lab's old platformer, was removed; the games are 'framework' \
@@ -83,7 +86,8 @@ fn platformer_task(
         }
         _ => {
             return Err(PyValueError::new_err(format!(
-                "game must be 'framework' (the Mario AI Framework's game), got {game:?}"
+                "game must be 'framework' (the Mario AI Framework's game) or 'rapier' (the lab's \
+                 physics platformer), got {game:?}"
             )))
         }
     }
@@ -104,10 +108,47 @@ fn platformer_task(
     }))
 }
 
-fn planner(budget: i64) -> PyResult<Planner> {
+/// The Rapier game's task: generated stages at `difficulty`, or one stage file.
+fn rapier_task(
+    difficulty: i64,
+    level: Option<PathBuf>,
+    time_limit: i64,
+    start_power: usize,
+) -> PyResult<MarioEnv> {
+    use platformer::rapier::{Physics, Power, RapierEnv, RapierStages, Stage};
+    let stages = match level {
+        Some(path) => RapierStages::Fixed(std::sync::Arc::new(
+            Stage::load(&path).map_err(|e| PyValueError::new_err(format!("level: {e}")))?,
+        )),
+        None => RapierStages::Generated {
+            difficulty: difficulty as u32,
+        },
+    };
+    Ok(MarioEnv::Rapier(RapierEnv {
+        stages,
+        physics: Physics::default(),
+        start_power: if start_power == 0 {
+            Power::Small
+        } else {
+            Power::Big
+        },
+        time_limit: Some(time_limit as u32),
+    }))
+}
+
+/// The expert for `task`: `budget` children a decision, or the game's own number (6000 on the
+/// framework's game, 300 on the Rapier game).
+fn planner(budget: Option<i64>, task: &MarioEnv) -> PyResult<Planner> {
+    let planner = match task {
+        MarioEnv::Framework(_) => Planner::default(),
+        MarioEnv::Rapier(_) => platformer::rapier::env::planner(),
+    };
     Ok(Planner {
-        budget: in_range("planner_budget", budget, 10, 10_000_000)? as usize,
-        ..Planner::default()
+        budget: match budget {
+            Some(b) => in_range("planner_budget", b, 10, 10_000_000)? as usize,
+            None => planner.budget,
+        },
+        ..planner
     })
 }
 
@@ -138,7 +179,8 @@ fn indices(task: &MarioEnv, state: &MarioEpisode) -> Vec<u32> {
 }
 
 /// The platformer: stages generated from seeds (or one level file), 4 buttons a decision (7
-/// ticks of the framework's game, 4.76 a second), distance travelled; the planner as expert.
+/// ticks of the framework's game, 4.76 a second; 6 steps of the Rapier game, 5 a second),
+/// distance travelled; the planner as expert.
 #[pyclass(module = "dagger_lab._core")]
 struct Platformer {
     task: MarioEnv,
@@ -161,18 +203,19 @@ impl Platformer {
     const FEATURES: usize = platformer::features::DIM;
 
     #[new]
-    #[pyo3(signature = (difficulty = 1, level = None, time_limit = 60, planner_budget = 6000, start_power = START_POWER, game = GAME))]
+    #[pyo3(signature = (difficulty = 1, level = None, time_limit = 60, planner_budget = None, start_power = START_POWER, game = GAME))]
     fn new(
         difficulty: i64,
         level: Option<PathBuf>,
         time_limit: i64,
-        planner_budget: i64,
+        planner_budget: Option<i64>,
         start_power: &str,
         game: &str,
     ) -> PyResult<Self> {
+        let task = platformer_task(difficulty, level, time_limit, start_power, game)?;
         Ok(Platformer {
-            task: platformer_task(difficulty, level, time_limit, start_power, game)?,
-            planner: planner(planner_budget)?,
+            planner: planner(planner_budget, &task)?,
+            task,
             state: None,
         })
     }

@@ -58,6 +58,8 @@ def test_each_env_renders_at_its_games_decision_rate():
     assert fps("dagger_lab/Platformer-v0") == pytest.approx(1000 / 210)
     assert fps("dagger_lab/Platformer-v0", game="framework") == pytest.approx(1000 / 210)
     assert fps("dagger_lab/Kart-v0", track="oval") == 5.0
+    # The Rapier game: 6 steps of 1/30 s.
+    assert fps("dagger_lab/Platformer-v0", game="rapier") == 5.0
 
 
 def test_the_same_seed_gives_the_same_episode():
@@ -105,6 +107,21 @@ def test_the_framework_s_game_passes_the_checker_and_the_planner_wins_on_it():
     assert terminated and info["outcome"] == "win", info
     assert info["distance"] == env.unwrapped._game.stage_length
     vector = PlatformerVec(3, game="framework")
+    assert vector.reset(seed=2)[0].shape == (3, 27_152)
+
+
+def test_the_physics_platformer_passes_the_checker_and_the_planner_wins_on_it():
+    env = gym.make("dagger_lab/Platformer-v0", game="rapier", difficulty=3, render_mode="rgb_array")
+    check_env(env.unwrapped, skip_render_check=False)
+    random_buttons = lambda env: env.action_space.sample()
+    env.action_space.seed(3)
+    first = play(env, 4, 40, random_buttons)
+    env.action_space.seed(3)
+    same(first, play(env, 4, 40, random_buttons))
+    terminated, _, info = planner_episode(env, 2)
+    assert terminated and info["outcome"] == "win", info
+    assert info["distance"] == env.unwrapped._game.stage_length
+    vector = PlatformerVec(3, game="rapier")
     assert vector.reset(seed=2)[0].shape == (3, 27_152)
 
 

@@ -9,8 +9,9 @@ use anyhow::Result;
 use clap::{Args, Subcommand};
 use platformer::framework::{Map, Play, Status};
 use platformer::planner::Planner;
+use platformer::rapier::{self, Power as RapierPower, RapierState, Stage};
 
-use crate::tasks::mario::{Game, GeneratorChoice, LevelFormatChoice};
+use crate::tasks::mario::{game_planner, rapier_power, Game, GeneratorChoice, LevelFormatChoice};
 use rayon::prelude::*;
 
 use crate::results::{median, print_table};
@@ -59,12 +60,14 @@ pub struct MarioExpertArgs {
     /// Leave out level files that cannot be read (each named on stderr) instead of stopping.
     #[arg(long)]
     pub skip_unreadable: bool,
-    /// Children the planner simulates per decision, at most.
-    #[arg(long, default_value_t = Planner::default().budget as u64, value_parser = clap::value_parser!(u64).range(10..=10_000_000))]
-    pub budget: u64,
+    /// Children the planner simulates per decision, at most [default: the game's own, 6000 on
+    /// the framework's game, 300 on the Rapier game].
+    #[arg(long, value_parser = clap::value_parser!(u64).range(10..=10_000_000))]
+    pub budget: Option<u64>,
     /// The game: framework (the Mario AI Framework's, `platformer::framework`, tick for tick;
-    /// a decision is 7 of its ticks, and `--time-limit` is on its timer; the lab's old
-    /// platformer, `ours`, was removed).
+    /// a decision is 7 of its ticks, and `--time-limit` is on its timer) or rapier (the lab's
+    /// physics platformer, `platformer::rapier`; a decision is 6 steps of 1/30 s, its stage
+    /// files are its own, and fire starts big; the lab's old platformer, `ours`, was removed).
     #[arg(long, default_value = "framework", value_parser = Game::parser())]
     pub game: Game,
     /// The generated stages' generator: comp2009 (the 2009 Mario AI competition's).
@@ -209,6 +212,48 @@ fn play_framework(
     }
 }
 
+/// A stage of the Rapier game to play: the stage, its seed and difficulty, its group and file,
+/// its time limit.
+pub(crate) type RapierJob = (Stage, u64, u32, String, String, u32);
+
+fn play_rapier(
+    planner: &Planner,
+    power: RapierPower,
+    (stage, seed, difficulty, group, level, seconds): RapierJob,
+) -> Played {
+    let mut state = RapierState::start(std::sync::Arc::new(stage), Default::default(), power);
+    state.world.step_limit = seconds.saturating_mul(rapier::STEPS_PER_SECOND);
+    let (mut decision_ms, mut nodes) = (Vec::new(), 0);
+    while !state.world.is_over() {
+        let started = Instant::now();
+        let decision = planner.decide(state.stage.as_ref(), &state.world);
+        decision_ms.push(started.elapsed().as_secs_f64() * 1e3);
+        nodes += decision.nodes;
+        state.world.decide(decision.buttons);
+    }
+    let ending = state.ending().unwrap_or("playing");
+    let outcome = match ending {
+        "win" => Outcome::Win,
+        "timeout" | "stuck" => Outcome::Timeout,
+        "playing" => Outcome::Playing,
+        _ => Outcome::Death,
+    };
+    Played {
+        group,
+        level,
+        ending,
+        seed,
+        difficulty,
+        outcome,
+        distance: state.distance(),
+        length: state.stage_length(),
+        frames: state.world.steps,
+        game_seconds: f64::from(state.world.steps) / f64::from(rapier::STEPS_PER_SECOND),
+        decision_ms,
+        nodes,
+    }
+}
+
 fn mario(args: &MarioExpertArgs) -> Result<()> {
     let jobs = jobs(args)?;
     claim_expert_out(args)?;
@@ -220,22 +265,28 @@ fn mario(args: &MarioExpertArgs) -> Result<()> {
 pub(crate) enum Jobs {
     /// On the framework's game.
     Framework(Vec<FrameworkJob>),
+    /// On the Rapier game.
+    Rapier(Vec<RapierJob>),
 }
 
 impl Jobs {
     /// Plays every stage with the planner, on the worker threads or (`one_thread`, for
     /// timings) one after another on a pool of one.
     pub(crate) fn play(self, args: &MarioExpertArgs, one_thread: bool) -> Result<Vec<Played>> {
-        let planner = Planner {
-            budget: args.budget as usize,
-            ..Planner::default()
-        };
-        let power = args.start_power.rank();
+        let planner = game_planner(args.game, args.budget);
         let play_all = || match self {
-            Jobs::Framework(jobs) => jobs
-                .into_par_iter()
-                .map(|j| play_framework(&planner, power, j))
-                .collect(),
+            Jobs::Framework(jobs) => {
+                let power = args.start_power.rank();
+                jobs.into_par_iter()
+                    .map(|j| play_framework(&planner, power, j))
+                    .collect()
+            }
+            Jobs::Rapier(jobs) => {
+                let power = rapier_power(args.start_power);
+                jobs.into_par_iter()
+                    .map(|j| play_rapier(&planner, power, j))
+                    .collect()
+            }
         };
         Ok(if one_thread {
             rayon::ThreadPoolBuilder::new()
@@ -252,7 +303,46 @@ impl Jobs {
 pub(crate) fn jobs(args: &MarioExpertArgs) -> Result<Jobs> {
     match args.game {
         Game::Framework => framework_jobs(args).map(Jobs::Framework),
+        Game::Rapier => rapier_jobs(args).map(Jobs::Rapier),
     }
+}
+
+/// The planner on the Rapier game: its own stage files (each with its own time limit unless
+/// `--time-limit`), or its generator's stages.
+fn rapier_jobs(args: &MarioExpertArgs) -> Result<Vec<RapierJob>> {
+    if args.level_format == LevelFormatChoice::Marioai {
+        anyhow::bail!(
+            "--level-format marioai: the Rapier game plays its own stage files (`level mario \
+             --game rapier` writes one), not the Mario AI Framework's"
+        );
+    }
+    let mut jobs: Vec<RapierJob> = Vec::new();
+    match load_files(args, Stage::load)? {
+        Some(files) => {
+            for (stage, group, level) in files {
+                let seconds = args.time_limit.unwrap_or(stage.level.time_limit);
+                jobs.push((stage, args.seed, 0, group, level, seconds));
+            }
+        }
+        None => {
+            for &d in &args.difficulty.0 {
+                for k in 0..args.stages {
+                    let seed = args.seed + k;
+                    let stage = rapier::generate::generate(seed, d);
+                    let seconds = args.time_limit.unwrap_or(stage.level.time_limit);
+                    jobs.push((
+                        stage,
+                        seed,
+                        d,
+                        format!("difficulty {d}"),
+                        String::new(),
+                        seconds,
+                    ));
+                }
+            }
+        }
+    }
+    Ok(jobs)
 }
 
 /// The planner on the framework's game: level files read as the framework reads them (the

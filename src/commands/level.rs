@@ -1,6 +1,7 @@
-//! `dagger-lab level mario`: a generated stage written as a level file, in the lab's format or
-//! the Mario AI Framework's, so that a person can look at it, edit it, share it, and the
-//! framework's Java game can play it.
+//! `dagger-lab level mario`: a generated stage written as a level file, so that a person can
+//! look at it, edit it, share it and play it back: on the framework's game in the lab's format
+//! or the Mario AI Framework's (which the framework's Java game plays), on the Rapier game as
+//! its own stage file (the grid and its objects).
 
 use std::path::PathBuf;
 
@@ -9,7 +10,7 @@ use clap::{Args, Subcommand};
 use platformer::framework::framework_text;
 use platformer::generator::TOP_DIFFICULTY;
 
-use crate::tasks::mario::{GeneratorChoice, WrittenFormat};
+use crate::tasks::mario::{Game, GeneratorChoice, WrittenFormat};
 
 /// `dagger-lab level`: which game.
 #[derive(Args, Debug)]
@@ -38,8 +39,13 @@ pub struct LevelArgs {
     /// The generator: comp2009 (the 2009 Mario AI competition's, the paper's stages).
     #[arg(long, default_value = "comp2009", value_parser = GeneratorChoice::parser())]
     pub generator: GeneratorChoice,
+    /// The game whose generator draws it: framework (the 2009 competition's stages) or
+    /// rapier (the Rapier game's, with its objects; written as its own stage file).
+    #[arg(long, default_value = "framework", value_parser = Game::parser())]
+    pub game: Game,
     /// The file format: lab (the lab's own, `levels/README.md`) or marioai (the Mario AI
-    /// Framework's text grid: rows top to bottom, `M` start, `F` exit, enemies as its letters).
+    /// Framework's text grid: rows top to bottom, `M` start, `F` exit, enemies as its letters);
+    /// the Rapier game's stages are always its own format.
     #[arg(long, default_value = "lab", value_parser = WrittenFormat::parser())]
     pub format: WrittenFormat,
     /// The level file, written atomically.
@@ -50,6 +56,25 @@ pub struct LevelArgs {
 /// Runs `level`.
 pub fn run(command: &LevelCommand) -> Result<()> {
     let LevelGame::Mario(args) = &command.game;
+    if args.game == Game::Rapier {
+        if args.format == WrittenFormat::Marioai {
+            anyhow::bail!(
+                "--format marioai: a Rapier stage has objects the Mario AI Framework's format \
+                 cannot hold; it is written in its own format (leave --format out)"
+            );
+        }
+        let stage = platformer::rapier::generate::generate(args.seed, args.difficulty);
+        write(&args.out, &stage.to_text())?;
+        eprintln!(
+            "wrote {} ({} x {} tiles, {} enemies, {} objects)",
+            args.out.display(),
+            stage.level.width(),
+            stage.level.height(),
+            stage.level.enemies.len(),
+            stage.objects.len()
+        );
+        return Ok(());
+    }
     let level = args
         .generator
         .generator()
@@ -58,12 +83,7 @@ pub fn run(command: &LevelCommand) -> Result<()> {
         WrittenFormat::Lab => level.to_text(),
         WrittenFormat::Marioai => framework_text(&level),
     };
-    if let Some(parent) = args.out.parent().filter(|p| !p.as_os_str().is_empty()) {
-        std::fs::create_dir_all(parent)
-            .with_context(|| format!("cannot create {}", parent.display()))?;
-    }
-    imitation::files::write_atomically(&args.out, text.as_bytes())
-        .with_context(|| format!("cannot write {}", args.out.display()))?;
+    write(&args.out, &text)?;
     eprintln!(
         "wrote {} ({} x {} tiles, {} enemies)",
         args.out.display(),
@@ -72,4 +92,14 @@ pub fn run(command: &LevelCommand) -> Result<()> {
         level.enemies.len()
     );
     Ok(())
+}
+
+/// Writes `text` to `out` atomically, creating its folder.
+fn write(out: &std::path::Path, text: &str) -> Result<()> {
+    if let Some(parent) = out.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(parent)
+            .with_context(|| format!("cannot create {}", parent.display()))?;
+    }
+    imitation::files::write_atomically(out, text.as_bytes())
+        .with_context(|| format!("cannot write {}", out.display()))
 }

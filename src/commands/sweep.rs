@@ -47,6 +47,8 @@ const MAX_SEEDS: u32 = 1000;
 /// the sweep.
 #[derive(Debug)]
 pub struct SweepArgs<T: Task> {
+    /// The swept setting's column: the axis whose flag was given, or the task's first.
+    pub column: &'static str,
     /// The swept values, when given.
     pub values: Option<Vec<String>>,
     /// Whether the swept setting's own flag (`--difficulty`) was given, which a sweep refuses.
@@ -63,8 +65,13 @@ pub struct SweepArgs<T: Task> {
 
 impl<T: Task> FromArgMatches for SweepArgs<T> {
     fn from_arg_matches(matches: &ArgMatches) -> Result<Self, clap::Error> {
-        let axis = T::axis();
+        let axes = T::axes();
+        let axis = axes
+            .iter()
+            .find(|a| matches.contains_id(a.flag))
+            .unwrap_or(&axes[0]);
         Ok(SweepArgs {
+            column: axis.column,
             values: matches.get_one::<Vec<String>>(axis.flag).cloned(),
             single_given: matches.contains_id(axis.field),
             seeds: matches.get_one::<u32>("seeds").copied(),
@@ -82,16 +89,26 @@ impl<T: Task> FromArgMatches for SweepArgs<T> {
 
 impl<T: Task> Args for SweepArgs<T> {
     fn augment_args(command: clap::Command) -> clap::Command {
-        let axis = T::axis();
-        // The sweep's own flags first, as its help shows them.
-        let command = command
-            .arg(
+        let axes = T::axes();
+        // The sweep's own flags first, as its help shows them: one flag an axis, at most one
+        // of them given.
+        let mut command = command;
+        for axis in &axes {
+            let others: Vec<&str> = axes
+                .iter()
+                .map(|a| a.flag)
+                .filter(|f| *f != axis.flag)
+                .collect();
+            command = command.arg(
                 clap::Arg::new(axis.flag)
                     .long(axis.flag)
                     .value_name(axis.value_name)
                     .help(axis.help)
-                    .value_parser(clap::builder::ValueParser::new(axis.parse)),
-            )
+                    .value_parser(clap::builder::ValueParser::new(axis.parse))
+                    .conflicts_with_all(others),
+            );
+        }
+        let command = command
             .arg(
                 clap::Arg::new("seeds")
                     .long("seeds")
@@ -250,15 +267,22 @@ fn check_plan<T: Task>(plan: &SweepPlan<T::Config>) -> Result<(), String> {
             plan.seeds
         ));
     }
-    let axis = T::axis();
-    if plan.column != axis.column {
+    let Some(axis) = axis_of::<T>(&plan.column) else {
+        let columns: Vec<String> = T::axes()
+            .iter()
+            .map(|a| format!("{:?}", a.column))
+            .collect();
         return Err(format!(
-            "column is {:?}, where a {} sweep's is {:?}",
+            "column is {:?}, where a {} sweep's is {}",
             plan.column,
             T::NAME,
-            axis.column
+            if columns.len() == 1 {
+                columns[0].clone()
+            } else {
+                format!("one of {}", columns.join(", "))
+            }
         ));
-    }
+    };
     // Each value as the sweep's flag writes it ("2", not "02" or "+2"), so that a label cannot
     // be changed under a cell that finished with the same settings.
     for point in &plan.points {
@@ -337,6 +361,11 @@ fn check_plan<T: Task>(plan: &SweepPlan<T::Config>) -> Result<(), String> {
     Ok(())
 }
 
+/// The task's axis whose results' column is `column`.
+fn axis_of<T: Task>(column: &str) -> Option<Axis<T::Config>> {
+    T::axes().into_iter().find(|a| a.column == column)
+}
+
 /// What a cell's `K.finished` mark holds: its folder and a fingerprint of its settings, so
 /// that a cell whose settings were edited in `plan.json` since no longer counts as finished.
 fn finished_mark<C: Serialize>(cell: &Cell<C>) -> String {
@@ -364,7 +393,7 @@ fn finished_as_planned<C: Serialize>(dir: &Path, k: usize, cell: &Cell<C>) -> Re
 
 /// Runs the sweep the flags ask for.
 pub fn run<T: Task>(args: &SweepArgs<T>) -> Result<()> {
-    let axis = T::axis();
+    let axis = axis_of::<T>(args.column).expect("the column of one of the task's axes");
     if args.single_given {
         bail!(
             "sweep {} takes --{}, not --{}",
@@ -382,9 +411,12 @@ pub fn run<T: Task>(args: &SweepArgs<T>) -> Result<()> {
         run.out = Some(dir.clone());
     }
     let more_given = args.values.is_some() || args.seeds.is_some();
-    let resolved = run.resolve(more_given, false, T::REQUIRED_FIELDS, |c: &mut T::Config| {
-        args.base.settings.apply(c)
-    })?;
+    let resolved = run.resolve(
+        more_given,
+        false,
+        T::REQUIRED_FIELDS,
+        |c: &mut T::Config| args.base.settings.apply(c),
+    )?;
     let out = resolved.out.clone();
     if resolved.resume {
         // The plan is the one saved there; every cell not finished runs.
@@ -641,7 +673,7 @@ pub fn merge_of<T: Task>(dir: &Path) -> Result<()> {
 /// or fails naming the cells that have not finished.
 fn merge<T: Task>(dir: &Path) -> Result<()> {
     let (plan, source) = read_plan::<T>(dir)?;
-    let axis = T::axis();
+    let axis = axis_of::<T>(&plan.column).expect("a read plan's column is checked");
     let column = plan.column.as_str();
     let mut missing = Vec::new();
     for (k, cell) in plan.cells.iter().enumerate() {

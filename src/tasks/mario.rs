@@ -58,6 +58,8 @@ pub enum Game {
     /// The Mario AI Framework's game, tick for tick (docs/framework-mario.md).
     #[default]
     Framework,
+    /// The lab's physics platformer on rapier2d (docs/platformer.md).
+    Rapier,
 }
 
 impl<'de> Deserialize<'de> for Game {
@@ -70,6 +72,36 @@ impl Game {
     /// The flag's parser: the games' names, and a clear error for the old platformer's.
     pub fn parser() -> RetiringParser<Game> {
         RetiringParser::new(RETIRED_GAMES)
+    }
+
+    /// The game in a few words, for titles and tables.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Game::Framework => "the framework's game",
+            Game::Rapier => "the Rapier game",
+        }
+    }
+}
+
+/// The planner for `game`: `budget` children a decision, or the game's own number (6000 on
+/// the framework's game, 300 on the Rapier game, whose clone and step cost about a hundred
+/// times more; docs/platformer.md).
+pub fn game_planner(game: Game, budget: Option<u64>) -> Planner {
+    let planner = match game {
+        Game::Framework => Planner::default(),
+        Game::Rapier => platformer::rapier::env::planner(),
+    };
+    Planner {
+        budget: budget.map_or(planner.budget, |b| b as usize),
+        ..planner
+    }
+}
+
+/// The Rapier game's power for a start power: it has no fire flower, so fire starts big.
+pub fn rapier_power(power: StartPower) -> platformer::rapier::Power {
+    match power {
+        StartPower::Small => platformer::rapier::Power::Small,
+        StartPower::Big | StartPower::Fire => platformer::rapier::Power::Big,
     }
 }
 
@@ -311,7 +343,8 @@ pub struct MarioConfig {
     #[setting(default = StartPower::default(), arg(value_enum))]
     pub start_power: StartPower,
     /// The game: framework (the Mario AI Framework's, tick for tick; decisions of 7 ticks, the
-    /// time limit on its timer; the lab's old platformer, `ours`, was removed).
+    /// time limit on its timer) or rapier (the lab's physics platformer; decisions of 6 steps,
+    /// fire starts big; the lab's old platformer, `ours`, was removed).
     // A configuration file must set it (`MARIO_REQUIRED`): one without it is from before the
     // framework's game, and meant the old platformer.
     #[setting(default = Game::default(), arg(value_parser = Game::parser()))]
@@ -369,9 +402,19 @@ pub struct MarioConfig {
     /// the policies came out the same with 1 (docs/paper-stages.md).
     #[setting(default = 4.0)]
     pub svm_jump_weight: f64,
-    /// The planner's children simulated per decision.
-    #[setting(default = Planner::default().budget as u64)]
-    pub planner_budget: u64,
+    /// The planner's children simulated per decision (unset: the game's own, 6000 on the
+    /// framework's game, 300 on the Rapier game).
+    #[setting(default = None, optional)]
+    pub planner_budget: Option<u64>,
+    /// The Rapier game's gravity, a scale of its default (0.25 to 4).
+    #[setting(default = 1.0)]
+    pub gravity: f64,
+    /// The Rapier game's friction on objects and terrain, a scale of its default (0 to 4).
+    #[setting(default = 1.0)]
+    pub friction: f64,
+    /// The Rapier game's objects' mass (crates, planks, boulders), a scale (0.1 to 10).
+    #[setting(default = 1.0)]
+    pub mass: f64,
     /// Who labels the states: the planner, or a person (you, at the page `--listen`
     /// serves; the planner answers beside you for the report, and no disagreement
     /// roll-outs are played).
@@ -481,11 +524,34 @@ impl Task for Mario {
                 format!("{:?}", c.levels.as_ref().map(|p| p.display().to_string())),
             );
         }
-        if !(10..=10_000_000).contains(&c.planner_budget) {
+        if let Some(budget) = c.planner_budget.filter(|b| !(10..=10_000_000).contains(b)) {
+            return bad("planner_budget", "10 to 10000000", budget.to_string());
+        }
+        for (field, value, least, most) in physics(c).ranges() {
+            let given = match field {
+                "gravity" => c.gravity,
+                "friction" => c.friction,
+                _ => c.mass,
+            };
+            if !(given.is_finite() && (f64::from(least)..=f64::from(most)).contains(&given)) {
+                return bad(field, &format!("{least} to {most}"), given.to_string());
+            }
+            let _ = value;
+            if c.game == Game::Framework && given != 1.0 {
+                return bad(
+                    field,
+                    "1 on the framework's game (its physics is the framework's; the scales are \
+                     the Rapier game's, `game = \"rapier\"`)",
+                    given.to_string(),
+                );
+            }
+        }
+        if c.game == Game::Rapier && c.level_format == LevelFormatChoice::Marioai {
             return bad(
-                "planner_budget",
-                "10 to 10000000",
-                c.planner_budget.to_string(),
+                "level_format",
+                "auto or lab on the Rapier game (it plays its own stage files, not the Mario AI \
+                 Framework's)",
+                "marioai".into(),
             );
         }
         Ok(())
@@ -494,11 +560,9 @@ impl Task for Mario {
     fn build(c: &MarioConfig) -> Result<Parts<Mario>> {
         let env = match c.game {
             Game::Framework => MarioEnv::Framework(framework_env(c)?),
+            Game::Rapier => MarioEnv::Rapier(rapier_env(c)?),
         };
-        let planner = Planner {
-            budget: c.planner_budget as usize,
-            ..Planner::default()
-        };
+        let planner = game_planner(c.game, c.planner_budget);
         let expert = match c.expert {
             MarioExpert::Planner => Teacher::Machine(planner),
             MarioExpert::Person => Teacher::Person(Box::new(Person::new(planner, Mario::picture))),
@@ -554,11 +618,10 @@ impl Task for Mario {
             (None, Some(levels)) => format!("Mario, the levels of {}", levels.display()),
             (None, None) => format!(
                 "Mario ({}), {} stages, difficulty {}",
-                match c.game {
-                    Game::Framework => "the framework's game",
-                },
-                match c.generator {
-                    GeneratorChoice::Comp2009 => "2009",
+                c.game.describe(),
+                match (c.game, c.generator) {
+                    (Game::Rapier, _) => "generated",
+                    (Game::Framework, GeneratorChoice::Comp2009) => "2009",
                 },
                 c.difficulty
             ),
@@ -576,7 +639,8 @@ impl Task for Mario {
         super::frame(image.width as u32, image.height as u32, image.pixels)
     }
 
-    // The framework's game: 6 of its 7 ticks a decision, 28.6 frames a second.
+    // The framework's game: 6 of its 7 ticks a decision, 28.6 frames a second; the Rapier
+    // game: its 6 steps a decision, 30 a second.
     const FRAMES_PER_DECISION: u32 = 6;
 
     fn pictures_between(
@@ -617,12 +681,35 @@ impl Task for Mario {
                     }
                 }
             }
+            MarioEpisode::Rapier(s) => {
+                // The decision's later steps: with its own frame, its 6 steps in 6 frames (30
+                // a second).
+                use platformer::rapier::STEPS_PER_DECISION;
+                debug_assert_eq!(STEPS_PER_DECISION, Self::FRAMES_PER_DECISION);
+                let mut world = s.world.clone();
+                for _ in 1..STEPS_PER_DECISION {
+                    world.step(buttons);
+                    if world.is_over() {
+                        break;
+                    }
+                    keep(platformer::rapier::draw::draw(&s.stage, &world))?;
+                }
+            }
         }
         Ok(pictures)
     }
 
     fn frames_report(_: &MarioEnv, state: &MarioEpisode) -> FramesReport {
         let (subject, ending) = match state {
+            MarioEpisode::Rapier(s) => (
+                s.stage.level.name.clone(),
+                format!(
+                    ": {} at distance {:.0} of {:.0}",
+                    s.ending().unwrap_or("playing"),
+                    s.distance(),
+                    s.stage_length()
+                ),
+            ),
             MarioEpisode::Framework(s) => (
                 s.map.name.clone(),
                 format!(
@@ -673,6 +760,110 @@ impl Task for Mario {
             },
         }
     }
+
+    fn axes() -> Vec<Axis<MarioConfig>> {
+        vec![Self::axis(), gravity_axis()]
+    }
+}
+
+/// The Rapier game's physics scales in `c`.
+fn physics(c: &MarioConfig) -> platformer::rapier::Physics {
+    platformer::rapier::Physics {
+        gravity: c.gravity as f32,
+        friction: c.friction as f32,
+        mass: c.mass as f32,
+    }
+}
+
+/// A sweep over the Rapier game's gravity scale: a setting only a physics engine gives.
+fn gravity_axis() -> Axis<MarioConfig> {
+    Axis {
+        column: "gravity",
+        field: "gravity",
+        flag: "gravities",
+        value_name: "SCALES",
+        help: "The Rapier game's gravity scales (0.25 to 4), a list (0.5,1,2) [default: \
+               0.5,0.75,1,1.5,2]; `--game rapier` only",
+        parse: parse_gravities,
+        default: || {
+            ["0.5", "0.75", "1", "1.5", "2"]
+                .map(String::from)
+                .to_vec()
+        },
+        set: |c, value| {
+            c.gravity = value.parse().context("a gravity scale")?;
+            Ok(())
+        },
+        x: |_| None,
+        x_label: "gravity scale",
+        title: |y_label, values| {
+            format!(
+                "{y_label} of the returned policies by gravity scale ({})",
+                values.join(", ")
+            )
+        },
+        inert: |c| {
+            (c.game != Game::Rapier)
+                .then_some("gravity is the Rapier game's (give --game rapier)")
+        },
+    }
+}
+
+/// Gravity scales, comma-separated, each written as the sweep writes it (`0.5`, not `.50`).
+fn parse_gravities(text: &str) -> Result<Vec<String>, String> {
+    let (least, most) = (0.25, 4.0);
+    let mut values = Vec::new();
+    for part in text.split(',') {
+        let value: f64 = part
+            .trim()
+            .parse()
+            .map_err(|_| format!("`{part}` is not a gravity scale (a number {least} to {most})"))?;
+        if !(least..=most).contains(&value) {
+            return Err(format!(
+                "gravity scale {value} is out of range: expected {least} to {most}"
+            ));
+        }
+        values.push(value.to_string());
+    }
+    Ok(values)
+}
+
+/// The Rapier game for `c`: generated stages, one stage file or a split folder of them, each
+/// lasting `time_limit`.
+fn rapier_env(c: &MarioConfig) -> Result<platformer::rapier::RapierEnv> {
+    use platformer::rapier::{RapierEnv, RapierStages, Stage};
+    use std::sync::Arc;
+    let stages = match &c.level {
+        None if c.levels.is_some() => {
+            let split = checked_split(c)?;
+            let read = |files: &[PathBuf]| -> Result<Vec<Arc<Stage>>> {
+                files
+                    .iter()
+                    .map(|path| Ok(Arc::new(Stage::load(path)?)))
+                    .collect()
+            };
+            RapierStages::Files {
+                train: read(&split.train)?,
+                validation: read(&split.validation)?,
+                test: read(&split.test)?,
+            }
+        }
+        Some(path) => {
+            let bytes = imitation::files::read_pinned(path, c.level_hash.as_deref())
+                .map_err(anyhow::Error::msg)?;
+            let text = String::from_utf8_lossy(&bytes);
+            RapierStages::Fixed(Arc::new(Stage::parse(&text, &path.display().to_string())?))
+        }
+        None => RapierStages::Generated {
+            difficulty: c.difficulty,
+        },
+    };
+    Ok(RapierEnv {
+        stages,
+        physics: physics(c),
+        start_power: rapier_power(c.start_power),
+        time_limit: Some(c.time_limit),
+    })
 }
 
 /// The framework's game for `c`: generated stages, one level file or a split folder of them.

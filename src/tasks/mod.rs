@@ -95,6 +95,11 @@ pub trait Task: 'static {
     }
     /// What a sweep of this task varies.
     fn axis() -> Axis<Self::Config>;
+    /// Everything a sweep of this task can vary, the default ([`Task::axis`]) first; a sweep
+    /// takes one of their flags.
+    fn axes() -> Vec<Axis<Self::Config>> {
+        vec![Self::axis()]
+    }
 
     /// Who the expert is, in reports (`the planner`).
     const EXPERT_NAME: &'static str;

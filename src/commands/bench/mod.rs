@@ -1,6 +1,7 @@
 //! `dagger-lab bench`: speed benchmarks that print a table or JSON lines.
 
 mod planner;
+mod platformer;
 
 use std::time::Instant;
 
@@ -32,6 +33,10 @@ pub enum BenchWhat {
     /// The planner's cost on one thread, ms a decision and a game second, on generated stages
     /// and level files, beside the framework's A* in the Java game with `--java`.
     Planner(planner::PlannerBenchArgs),
+    /// The Mario games' speed on one thread, side by side: the Rapier game with and without
+    /// its objects and the framework's, game frames a second and a state's copy (or restore)
+    /// plus a step a second, on the planner's decisions.
+    Platformer(platformer::PlatformerBenchArgs),
 }
 
 #[derive(Args, Debug)]
@@ -86,7 +91,7 @@ fn astar_games(args: &FrameworkBenchArgs) -> Result<Vec<(PathBuf, PathBuf)>> {
 /// way a copy advanced one tick (`clone+tick/s`, what a planner does at every node); with
 /// `--java`, the Java game on the same games, side by side.
 fn framework_bench(args: &FrameworkBenchArgs) -> Result<()> {
-    use platformer::framework::{parse_inputs, Keys, Map, Status, World};
+    use ::platformer::framework::{parse_inputs, Keys, Map, Status, World};
     let files = astar_games(args)?;
     let mut games: Vec<(Map, Vec<Keys>)> = Vec::new();
     for (level, inputs) in &files {
@@ -427,6 +432,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         BenchWhat::Kart(a) => kart_bench(a),
         BenchWhat::Framework(a) => framework_bench(a),
         BenchWhat::Planner(a) => planner::run(a),
+        BenchWhat::Platformer(a) => platformer::run(a),
     }
 }
 

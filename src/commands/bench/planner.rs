@@ -6,11 +6,10 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use clap::Args;
-use platformer::planner::Planner;
 
 use crate::commands::expert::{jobs, summary_row, MarioExpertArgs, Played, SUMMARY_COLUMNS};
 use crate::results::{median, print_table};
-use crate::tasks::mario::{Game, GeneratorChoice, LevelFormatChoice, StartPower};
+use crate::tasks::mario::{game_planner, Game, GeneratorChoice, LevelFormatChoice, StartPower};
 use crate::tasks::stages::{parse_difficulties, Difficulties};
 
 #[derive(Args, Debug)]
@@ -33,13 +32,14 @@ pub struct PlannerBenchArgs {
     /// files start the player small, as the framework's `PlayLevel` does.
     #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u32).range(1..=999))]
     pub time_limit: u32,
-    /// The game: framework (the Mario AI Framework's, tick for tick; the lab's old platformer,
-    /// `ours`, was removed).
+    /// The game: framework (the Mario AI Framework's, tick for tick) or rapier (the lab's
+    /// physics platformer; the lab's old platformer, `ours`, was removed).
     #[arg(long, default_value = "framework", value_parser = Game::parser())]
     pub game: Game,
-    /// Children the planner simulates per decision, at most.
-    #[arg(long, default_value_t = Planner::default().budget as u64, value_parser = clap::value_parser!(u64).range(10..=10_000_000))]
-    pub budget: u64,
+    /// Children the planner simulates per decision, at most [default: the game's own, 6000 on
+    /// the framework's game, 300 on the Rapier game].
+    #[arg(long, value_parser = clap::value_parser!(u64).range(10..=10_000_000))]
+    pub budget: Option<u64>,
 }
 
 /// The `expert mario` settings of one part of the bench.
@@ -73,20 +73,22 @@ fn expert_args(args: &PlannerBenchArgs, levels: Option<PathBuf>) -> MarioExpertA
 pub fn run(args: &PlannerBenchArgs) -> Result<()> {
     let script = Path::new("tools/marioai/astar_corpus.sh");
     if let Some(framework) = &args.java {
+        if args.game != Game::Framework {
+            anyhow::bail!("--java times the framework's A* on its own game: give --game framework");
+        }
         super::check_java_side(framework, script)?;
     }
     let mut table = Vec::new();
-    let game = match args.game {
-        Game::Framework => "the framework's game",
+    let game = args.game.describe();
+    let stages = match args.game {
+        Game::Framework => "2009 stages",
+        Game::Rapier => "generated stages",
     };
     let part = expert_args(args, None);
     let generated = jobs(&part)?.play(&part, true)?;
     for &d in &args.difficulty.0 {
         let of: Vec<&Played> = generated.iter().filter(|p| p.difficulty == d).collect();
-        table.push(summary_row(
-            format!("ours, difficulty {d} (2009 stages)"),
-            &of,
-        ));
+        table.push(summary_row(format!("ours, difficulty {d} ({stages})"), &of));
     }
     if let Some(dir) = &args.levels {
         let part = expert_args(args, Some(dir.clone()));
@@ -98,12 +100,13 @@ pub fn run(args: &PlannerBenchArgs) -> Result<()> {
             table.push(java_row(script, framework, dir, &files, args.time_limit)?);
         }
     }
-    println!("the planner on {game}, one thread, budget {}:", args.budget);
+    println!(
+        "the planner on {game}, one thread, budget {}:",
+        game_planner(args.game, args.budget).budget
+    );
     print_table(&SUMMARY_COLUMNS, &table);
     if args.java.is_some() {
-        let ours = match args.game {
-            Game::Framework => format!("{} ticks", platformer::framework::TICKS_PER_DECISION),
-        };
+        let ours = format!("{} ticks", platformer::framework::TICKS_PER_DECISION);
         println!(
             "(the A*'s decisions are ticks of {} ms, ours {ours}: compare ms a game second; its \
              median is the median of the files' medians)",
