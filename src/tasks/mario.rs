@@ -527,7 +527,9 @@ impl Task for Mario {
         if let Some(budget) = c.planner_budget.filter(|b| !(10..=10_000_000).contains(b)) {
             return bad("planner_budget", "10 to 10000000", budget.to_string());
         }
-        for (field, value, least, most) in physics(c).ranges() {
+        // The given f64s, not `physics(c)`'s f32 copies: a value that rounds into range in f32
+        // is still out of range as written.
+        for (field, _, least, most) in physics(c).ranges() {
             let given = match field {
                 "gravity" => c.gravity,
                 "friction" => c.friction,
@@ -536,7 +538,6 @@ impl Task for Mario {
             if !(given.is_finite() && (f64::from(least)..=f64::from(most)).contains(&given)) {
                 return bad(field, &format!("{least} to {most}"), given.to_string());
             }
-            let _ = value;
             if c.game == Game::Framework && given != 1.0 {
                 return bad(
                     field,
