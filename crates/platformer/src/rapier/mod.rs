@@ -4,7 +4,7 @@
 //! revolute joints, bridges whose planks fall once stood on, spring pads on sprung prismatic
 //! joints and boulders that roll down ramps. Every moving thing is a Rapier body in one
 //! deterministic pipeline ([`world`]); stages come from [`generate`] or a text file
-//! ([`stage`]); the learners see the paper's 27,152 features ([`observe`]); [`env`] makes it
+//! ([`stage`]); the learners see the paper's 27,152 features ([`observe`]); [`mod@env`] makes it
 //! an `imitation::Env` with the planner as its expert; [`draw`] draws its frames.
 
 pub mod draw;

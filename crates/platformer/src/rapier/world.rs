@@ -238,7 +238,7 @@ pub struct Enemy {
 /// A plank's kind and state.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PlankKind {
-    /// A seesaw's plank (the object's index in [`World::objects`]).
+    /// A seesaw's plank, free to tip about its post.
     Seesaw,
     /// A bridge plank: held until stood on, then falls after [`PLANK_HOLD_STEPS`].
     Bridge {
