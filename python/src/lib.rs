@@ -137,7 +137,7 @@ fn rapier_task(
 }
 
 /// The expert for `task`: `budget` children a decision, or the game's own number (6000 on the
-/// framework's game, 300 on the Rapier game).
+/// framework's game, 800 on the Rapier game).
 fn planner(budget: Option<i64>, task: &MarioEnv) -> PyResult<Planner> {
     let planner = match task {
         MarioEnv::Framework(_) => Planner::default(),

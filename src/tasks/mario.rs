@@ -189,7 +189,8 @@ const MARIO_REQUIRED: &[Required] = &[
             "a configuration without it is from before the 2009 generator, and drew the stages \
              of the lab's old generator, removed with the lab's old platformer (",
             the_games!(),
-            "): set `generator = \"comp2009\"`"
+            "): set `generator = \"comp2009\"` (`comp2009`, the 2009 competition's, is the one \
+             generator)"
         ),
     ),
 ];

@@ -16,8 +16,10 @@ fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let usage = "usage: rapier_failures DIFFICULTY SEEDS [BUDGET] [HORIZON]";
     let number = |i: usize| -> Option<u64> {
-        args.get(i)
-            .map(|s| s.parse().unwrap_or_else(|_| panic!("{usage}: `{s}` is not a number")))
+        args.get(i).map(|s| {
+            s.parse()
+                .unwrap_or_else(|_| panic!("{usage}: `{s}` is not a number"))
+        })
     };
     let difficulty = number(0).expect(usage) as u32;
     let seeds: Vec<u64> = args

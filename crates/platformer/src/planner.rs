@@ -95,6 +95,12 @@ pub struct Planner {
     /// jumps' cost, that ends as far, to 2 units), jump now. The search alone jumps at the last decision that works, so a
     /// learner a decision late dies; a teacher that jumps early leaves it that decision.
     pub early_jumps: bool,
+    /// Units of height worth a unit of distance when a search runs out of budget before any
+    /// path reaches the horizon, and the deepest path found is taken: 0 ranks them by
+    /// distance less cost alone. Above 0, a path that climbs (up a wall from a spring pad)
+    /// beats one that stands still at the wall, which would otherwise win the tie, decision
+    /// after decision.
+    pub climb: f32,
 }
 
 impl Default for Planner {
@@ -106,6 +112,7 @@ impl Default for Planner {
             hit_penalty: 600.0,
             jump_cost: 2.0,
             early_jumps: true,
+            climb: 0.0,
         }
     }
 }
@@ -252,11 +259,12 @@ impl Planner {
         });
         let mut seen = HashSet::new();
         let mut simulated = 0usize;
-        // The best fallback: deepest, then farthest, then cheapest.
+        // The best fallback: deepest, then farthest (and highest, by `climb`) less its cost.
         let mut best: Option<usize> = None;
-        let better = |a: &Node<G>, b: &Node<G>| {
-            (a.depth, x_of(&a.state) - a.cost) > (b.depth, x_of(&b.state) - b.cost)
-        };
+        let start_y = state.body().1;
+        let score =
+            |n: &Node<G>| x_of(&n.state) - n.cost + self.climb * (start_y - n.state.body().1);
+        let better = |a: &Node<G>, b: &Node<G>| (a.depth, score(a)) > (b.depth, score(b));
         let found = |node: &Node<G>, nodes: usize, found: bool| Found {
             first: node.first,
             second: (node.second != u8::MAX).then_some(node.second),

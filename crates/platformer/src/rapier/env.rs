@@ -285,6 +285,7 @@ pub fn planner() -> Planner {
     Planner {
         budget: 800,
         horizon: 6,
+        climb: 1.0,
         ..Planner::default()
     }
 }

@@ -349,12 +349,14 @@ fn parse_object(content: &str, line: usize, source_name: &str) -> Result<Object,
             &["column", "row", "width", "height", "rising"],
             "ramp COLUMN ROW WIDTH HEIGHT left|right",
         ),
-        other => return Err(err(
-            name_column,
-            format!(
+        other => {
+            return Err(err(
+                name_column,
+                format!(
                 "unknown object `{other}`: expected crate, seesaw, bridge, spring, ramp or boulder"
             ),
-        )),
+            ))
+        }
     };
     if fields.len() != wanted.len() + 1 {
         let column = fields
