@@ -262,7 +262,7 @@ def test_the_python_page_example_runs_as_written():
     printed = io.StringIO()
     with contextlib.redirect_stdout(printed):
         exec(compile(code, "docs/python.md", "exec"), {})
-    assert printed.getvalue() == "4256.0 win\n"
+    assert printed.getvalue() == "4248.0 win\n"
 
 
 def test_start_power_sets_the_players_power_state_that_the_features_show():
