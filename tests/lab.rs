@@ -229,7 +229,8 @@ fn the_old_platformer_s_names_are_refused_naming_the_games() {
     let out = dir.join("out");
     let names_the_games = |err: &str| {
         assert!(
-            err.contains("old platformer") && err.contains("removed")
+            err.contains("old platformer")
+                && err.contains("removed")
                 && err.contains("`framework` (the Mario AI Framework's game)")
                 && err.contains("`rapier` (the lab's physics platformer"),
             "{err}"
