@@ -113,7 +113,7 @@ fn shape() -> SharedShape {
 
 /// The scripted buttons: always right at a run; jump pressed twice a second.
 fn jumps_at(step: usize) -> bool {
-    step % 15 == 0
+    step.is_multiple_of(15)
 }
 
 /// Take-off speed of a plain-gravity jump as high as the game's held jump (4.4 tiles).
