@@ -45,6 +45,29 @@ fn a_written_stage_plays_back_as_the_generated_one() {
     ]));
     let text = read(&stage);
     assert!(text.starts_with("dagger-lab rapier stage 1\n"), "{text}");
+    // Written again: refused without --overwrite, the file kept.
+    let again = [
+        "level", "mario", "--game", "rapier", "--seed", "12", "--out", s,
+    ];
+    let err = refused(&again);
+    assert!(err.contains("stage.txt exists: give --overwrite"), "{err}");
+    assert_eq!(read(&stage), text);
+    ok(&dagger_lab(&[&again[..], &["--overwrite"]].concat()));
+    assert_ne!(read(&stage), text);
+    ok(&dagger_lab(&[
+        "level",
+        "mario",
+        "--game",
+        "rapier",
+        "--difficulty",
+        "5",
+        "--seed",
+        "11",
+        "--overwrite",
+        "--out",
+        s,
+    ]));
+    assert_eq!(read(&stage), text);
     assert!(text.contains("\nobjects\n"), "{text}");
     let generated = dir.join("generated");
     ok(&dagger_lab(&[
@@ -160,6 +183,37 @@ fn a_replay_reproduces_a_recorded_trace_bit_for_bit() {
         "the replay is the recorded game, float for float"
     );
     assert_eq!(replay("second.csv"), first);
+    // A trace is not written over an existing file without --overwrite, nor ever over the
+    // level or the inputs it reads.
+    let replay_to = |out: &Path, extra: &[&str]| {
+        let mut args = vec![
+            "replay",
+            "mario",
+            "--game",
+            "rapier",
+            "--level",
+            level.to_str().unwrap(),
+            "--inputs",
+            inputs_file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend(extra);
+        dagger_lab(&args)
+    };
+    let second = dir.join("second.csv");
+    std::fs::write(&second, "kept\n").unwrap();
+    let err = String::from_utf8_lossy(&replay_to(&second, &[]).stderr).into_owned();
+    assert!(err.contains("second.csv exists: give --overwrite"), "{err}");
+    assert_eq!(read(&second), "kept\n");
+    ok(&replay_to(&second, &["--overwrite"]));
+    assert_eq!(read(&second), first);
+    let stage_text = read(&level);
+    for input in [&level, &inputs_file] {
+        let err = String::from_utf8_lossy(&replay_to(input, &["--overwrite"]).stderr).into_owned();
+        assert!(err.contains("is a file it reads"), "{err}");
+    }
+    assert_eq!(read(&level), stage_text);
 }
 
 #[test]

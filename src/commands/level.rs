@@ -5,7 +5,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::{Args, Subcommand};
 use platformer::framework::framework_text;
 use platformer::generator::TOP_DIFFICULTY;
@@ -51,6 +51,9 @@ pub struct LevelArgs {
     /// The level file, written atomically.
     #[arg(long)]
     pub out: PathBuf,
+    /// Replace `--out` if it exists.
+    #[arg(long)]
+    pub overwrite: bool,
 }
 
 /// Runs `level`.
@@ -63,8 +66,9 @@ pub fn run(command: &LevelCommand) -> Result<()> {
                  cannot hold; it is written in its own format (leave --format out)"
             );
         }
+        super::claim_out_file(&args.out, &[], args.overwrite)?;
         let stage = platformer::rapier::generate::generate(args.seed, args.difficulty);
-        write(&args.out, &stage.to_text())?;
+        super::write_out_file(&args.out, &stage.to_text())?;
         eprintln!(
             "wrote {} ({} x {} tiles, {} enemies, {} objects)",
             args.out.display(),
@@ -75,6 +79,7 @@ pub fn run(command: &LevelCommand) -> Result<()> {
         );
         return Ok(());
     }
+    super::claim_out_file(&args.out, &[], args.overwrite)?;
     let level = args
         .generator
         .generator()
@@ -83,7 +88,7 @@ pub fn run(command: &LevelCommand) -> Result<()> {
         WrittenFormat::Lab => level.to_text(),
         WrittenFormat::Marioai => framework_text(&level),
     };
-    write(&args.out, &text)?;
+    super::write_out_file(&args.out, &text)?;
     eprintln!(
         "wrote {} ({} x {} tiles, {} enemies)",
         args.out.display(),
@@ -92,14 +97,4 @@ pub fn run(command: &LevelCommand) -> Result<()> {
         level.enemies.len()
     );
     Ok(())
-}
-
-/// Writes `text` to `out` atomically, creating its folder.
-fn write(out: &std::path::Path, text: &str) -> Result<()> {
-    if let Some(parent) = out.parent().filter(|p| !p.as_os_str().is_empty()) {
-        std::fs::create_dir_all(parent)
-            .with_context(|| format!("cannot create {}", parent.display()))?;
-    }
-    imitation::files::write_atomically(out, text.as_bytes())
-        .with_context(|| format!("cannot write {}", out.display()))
 }

@@ -6,7 +6,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::{Args, Subcommand};
 use platformer::framework::{parse_inputs, read_text, replay, trace_csv, Map};
 
@@ -53,6 +53,9 @@ pub struct ReplayArgs {
     /// The trace file (CSV), written atomically.
     #[arg(long)]
     pub out: PathBuf,
+    /// Replace `--out` if it exists (never the level or the inputs).
+    #[arg(long)]
+    pub overwrite: bool,
 }
 
 /// The largest inputs file read (2 million ticks of 5 bytes).
@@ -61,6 +64,7 @@ const MAX_INPUTS_BYTES: u64 = 10 << 20;
 /// Runs `replay`.
 pub fn run(command: &ReplayCommand) -> Result<()> {
     let ReplayGame::Mario(args) = &command.game;
+    super::claim_out_file(&args.out, &[&args.level, &args.inputs], args.overwrite)?;
     let name = args.inputs.display().to_string();
     let inputs = parse_inputs(&read_text(&args.inputs, &name, MAX_INPUTS_BYTES)?, &name)?;
     let (text, played, (x, y)) = match args.game {
@@ -72,12 +76,7 @@ pub fn run(command: &ReplayCommand) -> Result<()> {
         }
         Game::Rapier => rapier_trace(args, &inputs)?,
     };
-    if let Some(parent) = args.out.parent().filter(|p| !p.as_os_str().is_empty()) {
-        std::fs::create_dir_all(parent)
-            .with_context(|| format!("cannot create {}", parent.display()))?;
-    }
-    imitation::files::write_atomically(&args.out, text.as_bytes())
-        .with_context(|| format!("cannot write {}", args.out.display()))?;
+    super::write_out_file(&args.out, &text)?;
     eprintln!(
         "{played} {} of {} played; the player ends at x {x:.2}, y {y:.2}",
         match args.game {
