@@ -49,6 +49,25 @@ fn replay_names_the_line_and_field_of_bad_inputs() {
     let dir = out_dir("replay-bad");
     std::fs::create_dir_all(&dir).unwrap();
     let level = traces().join("levels/trace-shells.txt");
+    // No inputs: nothing played, and the player is where the level starts it (not at 0).
+    let empty = dir.join("empty.inputs");
+    std::fs::write(&empty, "").unwrap();
+    let played = dagger_lab(&[
+        "replay",
+        "mario",
+        "--level",
+        concat!(env!("CARGO_MANIFEST_DIR"), "/levels/gaps-and-pipes.txt"),
+        "--inputs",
+        empty.to_str().unwrap(),
+        "--out",
+        dir.join("empty.csv").to_str().unwrap(),
+    ]);
+    ok(&played);
+    let said = String::from_utf8_lossy(&played.stderr);
+    assert!(
+        said.contains("0 ticks of 0 played; the player ends at x 40.00, y 175.00"),
+        "{said}"
+    );
     for (text, expected) in [
         ("0100\n0102\n", ":2:4: `2` for speed"),
         ("0100\n01\n", ":2:3: a tick is four characters"),

@@ -71,7 +71,12 @@ pub fn run(command: &ReplayCommand) -> Result<()> {
         Game::Framework => {
             let map = Map::load(&args.level, None)?;
             let rows = replay(&map, args.start_power.rank(), args.seconds, &inputs);
-            let last = rows.last().map_or((0.0, 0.0), |r| (r.x, r.y));
+            // With no inputs played the player is where the level starts it.
+            let start =
+                platformer::framework::World::new(&map, args.start_power.rank(), args.seconds);
+            let last = rows
+                .last()
+                .map_or((start.mario.x, start.mario.y), |r| (r.x, r.y));
             (trace_csv(&rows), rows.len(), last)
         }
         Game::Rapier => rapier_trace(args, &inputs)?,
