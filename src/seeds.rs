@@ -87,6 +87,20 @@ impl SeedRow {
     }
 }
 
+/// Refuses `seeds` training seeds from `first` when the last would pass the largest seed (they
+/// would wrap round to 0, 1, ...), naming the flags and the largest `--seed` that fits.
+pub fn check_seed_range(first: u64, seeds: u32) -> Result<()> {
+    let more = u64::from(seeds.max(1) - 1);
+    anyhow::ensure!(
+        first.checked_add(more).is_some(),
+        "--seed {first} with --seeds {seeds}: the seeds {first} to {first} + {more} pass the \
+         largest seed, {}; give a --seed of at most {}",
+        u64::MAX,
+        u64::MAX - more
+    );
+    Ok(())
+}
+
 /// How many seeds the run in `dir` has, if it is a run over seeds.
 pub fn seeds_of(dir: &Path) -> Result<Option<u32>> {
     let path = dir.join(SEEDS_FILE);
@@ -120,6 +134,7 @@ pub fn run_seeds<T: Task>(resolved: Resolved<T::Config>, seeds: u32) -> Result<(
         Plan::<T>::fresh(config, &source)?
     };
     let first_seed = T::protocol(base.config()).seed;
+    check_seed_range(first_seed, seeds)?;
     let eval_seed = T::protocol(base.config()).eval_seed.unwrap_or(first_seed);
     let config_toml = crate::config::write(base.config());
     let seeds_toml = crate::config::write(&SeedsFile { seeds });

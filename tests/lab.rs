@@ -1257,3 +1257,30 @@ fn kart_over_seeds_pools_the_runs() {
         assert!(dir.join(seed).join("policy-dagger.json").exists());
     }
 }
+
+#[test]
+fn seeds_that_would_wrap_past_the_largest_are_refused_naming_the_flags() {
+    for command in [&["mario"][..], &["sweep", "mario", "--difficulties", "0,1"]] {
+        let dir = out_dir("seeds-wrap");
+        let err = refused(
+            &[
+                command,
+                &[
+                    "--seed",
+                    "18446744073709551615",
+                    "--seeds",
+                    "3",
+                    "--out",
+                    dir.to_str().unwrap(),
+                ],
+            ]
+            .concat(),
+        );
+        assert!(
+            err.contains("--seed 18446744073709551615 with --seeds 3")
+                && err.contains("at most 18446744073709551613"),
+            "{command:?}: {err}"
+        );
+        assert!(!dir.exists(), "nothing is written");
+    }
+}

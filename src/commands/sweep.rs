@@ -511,6 +511,7 @@ fn make_plan<T: Task>(
         );
     }
     let first_seed = T::protocol(&base).seed;
+    crate::seeds::check_seed_range(first_seed, seeds)?;
     // Replicates train on their own seeds and score on the same stages (the first seed's),
     // so that the paired differences between algorithms are over the same episodes.
     let eval_seed = T::protocol(&base)
