@@ -49,6 +49,37 @@ fn replay_names_the_line_and_field_of_bad_inputs() {
     let dir = out_dir("replay-bad");
     std::fs::create_dir_all(&dir).unwrap();
     let level = traces().join("levels/trace-shells.txt");
+    // A level whose exit is not right of its start is refused, in either format, by name.
+    let lab = ["."; 5]
+        .iter()
+        .map(|_| ".".repeat(10))
+        .chain(["|.....S...".into(), "#".repeat(10), "#".repeat(10)])
+        .collect::<Vec<_>>()
+        .join("\n");
+    for (name, text, expected) in [
+        (
+            "backwards.lab.txt",
+            format!("dagger-lab level 1\nname = b\ntime = 60\n---\n{lab}\n"),
+            "backwards.lab.txt:10:1: the flag pole `|` (column 1) is not right of the start `S` (column 7)",
+        ),
+        (
+            "backwards.marioai.txt",
+            "-----\n-F-M-\nXXXXX\n".to_string(),
+            "backwards.marioai.txt:2:2: the exit `F` (column 2) is not right of the start `M` (column 4)",
+        ),
+    ] {
+        let file = dir.join(name);
+        std::fs::write(&file, text).unwrap();
+        let err = refused(&[
+            "expert",
+            "mario",
+            "--level",
+            file.to_str().unwrap(),
+            "--out",
+            dir.join("backwards").to_str().unwrap(),
+        ]);
+        assert!(err.contains(expected), "{err}");
+    }
     // No inputs: nothing played, and the player is where the level starts it (not at 0).
     let empty = dir.join("empty.inputs");
     std::fs::write(&empty, "").unwrap();

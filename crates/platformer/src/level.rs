@@ -304,11 +304,26 @@ impl Level {
         }
         level.start =
             start.ok_or_else(|| err(grid_start + 1, 1, "no start `S` in the grid".into()))?;
-        if level.goal_column().is_none() {
+        let Some(goal) = level.goal_column() else {
             return Err(err(
                 grid_start + 1,
                 1,
                 "no flag pole `|` in the grid".into(),
+            ));
+        };
+        if goal <= level.start.0 {
+            let row = (0..level.height)
+                .find(|&r| level.tile(goal as i64, r as i64) == Tile::Pole)
+                .unwrap_or(0);
+            return Err(err(
+                grid_start + row + 1,
+                goal + 1,
+                format!(
+                    "the flag pole `|` (column {}) is not right of the start `S` (column {}): \
+                     a stage is won by going right to its pole",
+                    goal + 1,
+                    level.start.0 + 1
+                ),
             ));
         }
         for s in &level.enemies {

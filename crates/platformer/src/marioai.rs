@@ -205,6 +205,18 @@ pub fn parse(text: &str, source_name: &str) -> Result<Level, LevelError> {
         Some(cell) => cell,
         None => (width - 1, floor(width - 1, "exit", 'F')?),
     };
+    if exit_column <= level.start.0 {
+        return Err(err(
+            exit_row + 1,
+            exit_column + 1,
+            format!(
+                "the exit `F` (column {}) is not right of the start `M` (column {}): a level is \
+                 won by going right to its exit",
+                exit_column + 1,
+                level.start.0 + 1
+            ),
+        ));
+    }
     // The framework's flag: a pole from the exit's row up to row 1.
     for r in 1..=exit_row.max(1) {
         level.set(exit_column, r, Tile::Pole);

@@ -360,6 +360,19 @@ impl Map {
         }
         let start_tile = start.unwrap_or_else(|| (0, first_floor(&rows, 0)));
         let exit_tile = exit.unwrap_or_else(|| (w - 1, first_floor(&rows, width - 1)));
+        if exit_tile.0 <= start_tile.0 {
+            // The game would count it won at once, at distance 0 or less.
+            return Err(err(
+                exit_tile.1.max(0) as usize + 1,
+                exit_tile.0 as usize + 1,
+                format!(
+                    "the exit `F` (column {}) is not right of the start `M` (column {}): a level \
+                     is won by going right to its exit",
+                    exit_tile.0 + 1,
+                    start_tile.0 + 1
+                ),
+            ));
+        }
         // The flag pole: from the exit's row up, then its top.
         let (ex, ey) = exit_tile;
         let top = 1.max(ey - 11);
