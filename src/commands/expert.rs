@@ -8,7 +8,7 @@ use std::time::Instant;
 use anyhow::Result;
 use clap::{Args, Subcommand};
 use platformer::framework::{Map, Play, Status};
-use platformer::planner::Planner;
+use platformer::planner::{Plannable, Planner};
 use platformer::rapier::{self, Power as RapierPower, RapierState, Stage};
 
 use crate::tasks::mario::{game_planner, rapier_power, Game, GeneratorChoice, LevelFormatChoice};
@@ -171,6 +171,24 @@ pub(crate) fn summary_row(name: String, group: &[&Played]) -> Vec<String> {
     ]
 }
 
+/// Plays `game` to its end with `planner`, any game: each decision's milliseconds of search,
+/// and the children simulated in all.
+fn plan_to_end<G: Plannable>(
+    planner: &Planner,
+    stage: &G::Stage,
+    game: &mut G,
+) -> (Vec<f64>, usize) {
+    let (mut decision_ms, mut nodes) = (Vec::new(), 0);
+    while !game.is_over() {
+        let started = Instant::now();
+        let decision = planner.decide(stage, game);
+        decision_ms.push(started.elapsed().as_secs_f64() * 1e3);
+        nodes += decision.nodes;
+        game.decide(stage, decision.buttons);
+    }
+    (decision_ms, nodes)
+}
+
 /// A stage of the framework's game to play: the level, its seed and difficulty, its group and
 /// file, its time limit.
 pub(crate) type FrameworkJob = (Map, u64, u32, String, String, u32);
@@ -181,14 +199,7 @@ fn play_framework(
     (map, seed, difficulty, group, level, seconds): FrameworkJob,
 ) -> Played {
     let mut game = Play::start(&map, power, seconds as i32);
-    let (mut decision_ms, mut nodes) = (Vec::new(), 0);
-    while !game.is_over() {
-        let started = Instant::now();
-        let decision = planner.decide(&map, &game);
-        decision_ms.push(started.elapsed().as_secs_f64() * 1e3);
-        nodes += decision.nodes;
-        game.decide(&map, decision.buttons);
-    }
+    let (decision_ms, nodes) = plan_to_end(planner, &map, &mut game);
     let (outcome, ending) = match game.world.status {
         Status::Win => (Outcome::Win, "win"),
         Status::TimeOut => (Outcome::Timeout, "timeout"),
@@ -223,14 +234,7 @@ fn play_rapier(
 ) -> Played {
     let mut state = RapierState::start(std::sync::Arc::new(stage), Default::default(), power);
     state.world.step_limit = seconds.saturating_mul(rapier::STEPS_PER_SECOND);
-    let (mut decision_ms, mut nodes) = (Vec::new(), 0);
-    while !state.world.is_over() {
-        let started = Instant::now();
-        let decision = planner.decide(state.stage.as_ref(), &state.world);
-        decision_ms.push(started.elapsed().as_secs_f64() * 1e3);
-        nodes += decision.nodes;
-        state.world.decide(decision.buttons);
-    }
+    let (decision_ms, nodes) = plan_to_end(planner, state.stage.as_ref(), &mut state.world);
     let ending = state.ending().unwrap_or("playing");
     let outcome = match ending {
         "win" => Outcome::Win,

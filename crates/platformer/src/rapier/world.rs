@@ -454,18 +454,10 @@ fn player_shape(power: Power) -> SharedShape {
 /// below one another merged (fewer colliders, no seams to catch on along a floor).
 pub fn solid_rectangles(stage: &Stage) -> Vec<(usize, usize, usize, usize)> {
     let level = &stage.level;
+    // Question blocks are bodies of their own (a head hit is their contact event).
     let solid = |c: usize, r: usize| {
-        matches!(
-            level.tile(c as i64, r as i64),
-            Tile::Ground
-                | Tile::Brick
-                | Tile::Hard
-                | Tile::Used
-                | Tile::PipeTopLeft
-                | Tile::PipeTopRight
-                | Tile::PipeLeft
-                | Tile::PipeRight
-        )
+        let tile = level.tile(c as i64, r as i64);
+        tile.is_solid() && !matches!(tile, Tile::Question(_))
     };
     // (column, row, width, height) of open rectangles, by their (column, width).
     let mut done = Vec::new();
