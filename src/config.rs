@@ -221,11 +221,12 @@ impl RunFlags {
     /// top (`apply` copies them and says whether there were any; `more_given` says whether a
     /// sweep's own flags were given). A file, saved or given, must set every field of
     /// `required` ([`parse_requiring`]).
-    pub fn resolve<C: Default + DeserializeOwned>(
+    pub fn resolve<C: Clone + Default + Serialize + DeserializeOwned>(
         &self,
         more_given: bool,
         read_saved: bool,
         required: &[Required],
+        alternatives: &[OtherDefaults<C>],
         apply: impl Fn(&mut C) -> bool,
     ) -> Result<Resolved<C>> {
         if let Some(dir) = &self.resume {
@@ -254,14 +255,7 @@ impl RunFlags {
                 overwrite: false,
             });
         }
-        let (mut config, source) = match &self.config {
-            Some(path) => (
-                read_requiring::<C>(path, required)?,
-                path.display().to_string(),
-            ),
-            None => (C::default(), COMMAND_LINE.to_string()),
-        };
-        apply(&mut config);
+        let (config, source) = chosen(self.config.as_deref(), required, alternatives, apply)?;
         let out = self
             .out
             .clone()
@@ -273,6 +267,83 @@ impl RunFlags {
             resume: false,
             overwrite: self.overwrite,
         })
+    }
+}
+
+/// Defaults of their own for one value of one setting (the Rapier game's run is smaller than
+/// the framework game's): a field that neither the file nor a flag sets takes `config`'s
+/// value when the settings as chosen give `field` the value `config` gives it.
+pub struct OtherDefaults<C> {
+    /// The setting whose value has defaults of its own (`game`).
+    pub field: &'static str,
+    /// The defaults, `field` set to the value they go with.
+    pub config: C,
+}
+
+impl<C: Serialize> OtherDefaults<C> {
+    /// `field`'s value in `config`, as a file writes it.
+    fn value_in(&self, config: &C) -> Option<toml::Value> {
+        toml::Table::try_from(config).ok()?.remove(self.field)
+    }
+
+    /// Whether `config` gives `field` the value these defaults go with.
+    pub fn applies(&self, config: &C) -> bool {
+        self.value_in(config) == self.value_in(&self.config)
+    }
+
+    /// The choice as its flag is written (`--game rapier`).
+    pub fn when(&self) -> String {
+        let value = match self.value_in(&self.config) {
+            Some(toml::Value::String(s)) => s,
+            Some(other) => other.to_string(),
+            None => String::new(),
+        };
+        format!("--{} {value}", self.field.replace('_', "-"))
+    }
+}
+
+/// The settings of `file` (or none) and the flags `apply` copies on top, over the plain
+/// defaults or, where the settings so chosen make one of `alternatives`' choices, over its
+/// defaults; and where they came from, for errors.
+pub fn chosen<C: Clone + Default + Serialize + DeserializeOwned>(
+    file: Option<&Path>,
+    required: &[Required],
+    alternatives: &[OtherDefaults<C>],
+    apply: impl Fn(&mut C) -> bool,
+) -> Result<(C, String)> {
+    let text = match file {
+        Some(path) => Some(
+            imitation::files::read_text_bounded(path, imitation::files::MAX_INPUT_BYTES)
+                .map_err(anyhow::Error::msg)
+                .with_context(|| format!("cannot read the configuration {}", path.display()))?,
+        ),
+        None => None,
+    };
+    let source = file.map_or(COMMAND_LINE.to_string(), |p| p.display().to_string());
+    let over = |base: Option<&C>| -> Result<C> {
+        let mut config = match (&text, base) {
+            (Some(text), None) => parse_requiring::<C>(text, &source, required)?,
+            (Some(text), Some(base)) => {
+                // Checked whole first, for its errors' lines; then its fields over `base`'s.
+                parse_requiring::<C>(text, &source, required)?;
+                let mut table: toml::Table =
+                    toml::from_str(&write(base)).expect("a written configuration reads back");
+                let given: toml::Table = toml::from_str(text)
+                    .map_err(|e| anyhow::anyhow!("{source}: {}", e.message()))?;
+                table.extend(given);
+                table
+                    .try_into()
+                    .map_err(|e: toml::de::Error| anyhow::anyhow!("{source}: {}", e.message()))?
+            }
+            (None, base) => base.cloned().unwrap_or_default(),
+        };
+        apply(&mut config);
+        Ok(config)
+    };
+    let plain = over(None)?;
+    match alternatives.iter().find(|a| a.applies(&plain)) {
+        Some(other) => Ok((over(Some(&other.config))?, source)),
+        None => Ok((plain, source)),
     }
 }
 

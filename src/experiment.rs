@@ -272,6 +272,11 @@ pub fn run_and_report<T: Task>(
     if person_given && T::person(&plan.parts().expert).is_none() {
         bail!("{}", crate::person::FLAGS_NEED_PERSON);
     }
+    // A resume without the page's flags serves it as the run did.
+    let person = match resume && !person_given {
+        true => crate::person::PersonOptions::saved(&out)?.unwrap_or(person),
+        false => person,
+    };
     let options = RunOptions {
         resume,
         overwrite,
@@ -538,10 +543,13 @@ impl Experiment<'_> {
         L: Learner,
         L::Model: Into<SavedModel>,
     {
+        // The page's address first: a taken one leaves nothing written.
+        let listener = self.person.as_ref().map(|p| p.serving.bind()).transpose()?;
         self.prepare()?;
-        if let Some(person) = &self.person {
+        if let (Some(person), Some(listener)) = (&self.person, listener) {
             let address = person.sitting.open(
                 self.out,
+                listener,
                 &person.serving,
                 config.iterations,
                 person.rate,

@@ -976,6 +976,19 @@ fn a_planned_sweep_names_its_unfinished_cells_and_refuses_bad_plans() {
             Box::new(|p| p["cells"].as_array_mut().unwrap().swap(0, 1)),
             "cell 0: a cell for point \"2\" and seed 1, where cell 0 is for point \"0\"",
         ),
+        // The base is checked whole too, as a configuration file is.
+        (
+            Box::new(|p| p["base"]["iterations"] = serde_json::json!(0)),
+            "plan.json: base: field `iterations` must be",
+        ),
+        (
+            Box::new(|p| p["base"]["algos"] = serde_json::json!(["nosuch"])),
+            "plan.json: base: field `algos`, entry 1",
+        ),
+        (
+            Box::new(|p| p["base"]["time_limit"] = serde_json::json!(0)),
+            "plan.json: base: field `time_limit`",
+        ),
     ];
     for (edit, expected) in cases {
         let err = edited(&*edit);

@@ -59,11 +59,21 @@ impl Lab {
     /// Starts `dagger-lab ARGS --listen 127.0.0.1:0 --serve-expert-answers` and waits for the
     /// address it prints.
     fn start(name: &str, args: &[&str]) -> Lab {
+        Lab::start_serving(
+            name,
+            args,
+            &["--listen", "127.0.0.1:0", "--serve-expert-answers"],
+        )
+    }
+
+    /// [`Lab::start`] with `serving` as the page's flags (none: a resume serves as the run
+    /// did).
+    fn start_serving(name: &str, args: &[&str], serving: &[&str]) -> Lab {
         let log = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("{name}.log"));
         let err = log.with_extension("stderr");
         let child = Command::new(env!("CARGO_BIN_EXE_dagger-lab"))
             .args(args)
-            .args(["--listen", "127.0.0.1:0", "--serve-expert-answers"])
+            .args(serving)
             .stdout(std::fs::File::create(&log).unwrap())
             .stderr(std::fs::File::create(&err).unwrap())
             .spawn()
@@ -178,6 +188,11 @@ fn browser(lab: &Lab, profile: &str) -> Browser {
 /// One HTTP request to the lab: its status and body; status 0 when the lab closed the
 /// connection without an answer (it ended).
 fn http(address: &str, method: &str, path: &str, body: &str) -> (u16, Vec<u8>) {
+    http_as(address, address, method, path, body)
+}
+
+/// [`http`] with `host` as the request's `Host`.
+fn http_as(address: &str, host: &str, method: &str, path: &str, body: &str) -> (u16, Vec<u8>) {
     let Ok(mut stream) = TcpStream::connect(address) else {
         return (0, Vec::new());
     };
@@ -186,7 +201,7 @@ fn http(address: &str, method: &str, path: &str, body: &str) -> (u16, Vec<u8>) {
         .unwrap();
     write!(
         stream,
-        "{method} {path} HTTP/1.1\r\nHost: {address}\r\nConnection: close\r\n\
+        "{method} {path} HTTP/1.1\r\nHost: {host}\r\nConnection: close\r\n\
          Content-Type: application/json\r\nContent-Length: {}\r\n\r\n{body}",
         body.len()
     )
@@ -331,6 +346,9 @@ fn a_person_who_answers_as_pure_pursuit_at_the_page_makes_pure_pursuits_run() {
     let id = next["id"].as_u64().expect("an id");
     for (body, expected) in [
         (format!("{{\"id\": {}, \"steering\": 0}}", id + 1_000), 404),
+        // Ids the run never gave, below its first: 404 as well (409 is for frames gone past).
+        (format!("{{\"id\": {}, \"steering\": 0}}", id - 1), 404),
+        ("{\"id\": 0, \"steering\": 0}".to_string(), 404),
         (format!("{{\"id\": {id}, \"steering\": 1.5}}"), 422),
         (
             format!("{{\"id\": {id}, \"buttons\": [true, false, false, false]}}"),
@@ -345,6 +363,22 @@ fn a_person_who_answers_as_pure_pursuit_at_the_page_makes_pure_pursuits_run() {
     }
     let (status, answer) = api(&lab.address, "POST", "/api/undo", "{}");
     assert_eq!(status, 409, "undo while driving: {answer}");
+    // Only the server's own host names are served (a re-pointed name, DNS rebinding: 421).
+    let port = lab.address.rsplit_once(':').unwrap().1;
+    for (host, expected) in [
+        (format!("attacker.example:{port}"), 421),
+        (format!("localhost.attacker.example:{port}"), 421),
+        ("127.0.0.1:1".to_string(), 421),
+        (format!("localhost:{port}"), 200),
+    ] {
+        let (status, body) = http_as(&lab.address, &host, "GET", "/api/frames", "");
+        assert_eq!(
+            status,
+            expected,
+            "Host {host}: {}",
+            String::from_utf8_lossy(&body)
+        );
+    }
     let (status, image) = http(&lab.address, "GET", &format!("/api/frame/{id}.png"), "");
     assert_eq!(status, 200);
     assert_eq!(&image[1..4], b"PNG", "the frame is a PNG");
@@ -375,6 +409,7 @@ fn a_person_who_stops_mid_iteration_and_resumes_makes_the_same_run() {
     }
     // Close the tab, then stop the lab.
     chromium.close();
+    let served_at = lab.address.clone();
     lab.kill();
     let kept = labels(&dir);
     let driven = kept.iter().filter(|(split, _)| split == "train").count();
@@ -403,8 +438,13 @@ fn a_person_who_stops_mid_iteration_and_resumes_makes_the_same_run() {
     // What a write cut short would leave beside a labels file is removed on resume.
     let partial = dir.join("person/labels-00000.csv.partial");
     std::fs::write(&partial, "n,alg").unwrap();
-    // Resumed, the run goes on at the first frame without a label.
-    let lab = Lab::start("person-resume-2", &["kart", "--resume", &out]);
+    // Resumed without the page's flags, the run serves where and as it did (the port 0
+    // picked, the expert's answers the script reads), so a page left open finds it again.
+    let lab = Lab::start_serving("person-resume-2", &["kart", "--resume", &out], &[]);
+    assert_eq!(
+        lab.address, served_at,
+        "a resume serves at the run's address"
+    );
     assert!(!partial.exists(), "the resume left {}", partial.display());
     let (status, next) = api(&lab.address, "GET", "/api/next", "");
     assert_eq!(status, 200, "{next}");
@@ -412,6 +452,12 @@ fn a_person_who_stops_mid_iteration_and_resumes_makes_the_same_run() {
     assert_eq!(next["iteration"], 1, "{next}");
     assert_eq!(next["step"].as_u64(), Some(driven as u64), "{next}");
     assert_eq!(next["labels"].as_u64(), Some(kept.len() as u64), "{next}");
+    let asked = format!("/api/expert?id={}", next["id"].as_u64().unwrap());
+    let (status, answer) = api(&lab.address, "GET", &asked, "");
+    assert_eq!(
+        status, 200,
+        "the expert's answers are served again: {answer}"
+    );
     let mut chromium = browser(&lab, "person-resume-profile-2");
     lab.finish(Some(&mut chromium));
     same_as_pursuit(&dir);
@@ -427,6 +473,25 @@ fn the_person_flags_are_refused_where_no_person_labels() {
     assert!(message.contains("machine expert"), "{message}");
     let message = refused(&["kart", "--expert", "person", "--seeds", "2", "--out", &out]);
     assert!(message.contains("one run at a time"), "{message}");
+}
+
+#[test]
+fn a_person_run_whose_address_is_taken_writes_nothing() {
+    let taken = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let address = taken.local_addr().unwrap().to_string();
+    let dir = out_dir("person-taken");
+    let out = dir.display().to_string();
+    let mut args = SMALL_KART.to_vec();
+    args.extend(["--expert", "person", "--listen", &address, "--out", &out]);
+    let message = refused(&args);
+    assert!(
+        message.contains(&format!("cannot listen at {address} (--listen)")),
+        "{message}"
+    );
+    let written: Vec<_> = std::fs::read_dir(&dir)
+        .map(|d| d.map(|e| e.unwrap().path()).collect())
+        .unwrap_or_default();
+    assert!(written.is_empty(), "a refused run wrote {written:?}");
 }
 
 /// Answers every frame `lab` asks for with the machine expert's action, over the API (a

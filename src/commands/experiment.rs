@@ -39,10 +39,13 @@ pub struct ExperimentCommand<T: Task> {
 impl<T: Task> ExperimentArgs<T> {
     /// The configuration these flags ask for.
     pub fn resolve(&self) -> Result<config::Resolved<T::Config>> {
-        self.run
-            .resolve(false, true, T::REQUIRED_FIELDS, |c: &mut T::Config| {
-                self.settings.apply(c)
-            })
+        self.run.resolve(
+            false,
+            true,
+            T::REQUIRED_FIELDS,
+            &T::other_defaults(),
+            |c: &mut T::Config| self.settings.apply(c),
+        )
     }
 }
 

@@ -61,7 +61,7 @@ pub struct MarioExpertArgs {
     #[arg(long)]
     pub skip_unreadable: bool,
     /// Children the planner simulates per decision, at most [default: the game's own, 6000 on
-    /// the framework's game, 300 on the Rapier game].
+    /// the framework's game, 800 on the Rapier game].
     #[arg(long, value_parser = clap::value_parser!(u64).range(10..=10_000_000))]
     pub budget: Option<u64>,
     /// The game: framework (the Mario AI Framework's, `platformer::framework`, tick for tick;

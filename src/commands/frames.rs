@@ -9,7 +9,6 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::Args;
 
-use crate::config::COMMAND_LINE;
 use crate::pictures::{play, FrameWriter, GifWriter, Player};
 use crate::run_folder::claim_out_dir;
 use crate::tasks::{decision_rate, Flags, Plan, Task};
@@ -53,14 +52,12 @@ pub struct FramesArgs<T: Task> {
 
 /// Plays and draws the episode the flags ask for.
 pub fn run<T: Task>(args: &FramesArgs<T>) -> Result<()> {
-    let (mut config, source) = match &args.config {
-        Some(path) => (
-            crate::config::read_requiring::<T::Config>(path, T::REQUIRED_FIELDS)?,
-            path.display().to_string(),
-        ),
-        None => (T::Config::default(), COMMAND_LINE.to_string()),
-    };
-    args.settings.apply(&mut config);
+    let (config, source) = crate::config::chosen(
+        args.config.as_deref(),
+        T::REQUIRED_FIELDS,
+        &T::other_defaults(),
+        |c: &mut T::Config| args.settings.apply(c),
+    )?;
     let plan = Plan::<T>::new(config, &source)?;
     let parts = plan.parts();
     if args.policy.is_none() && T::person(&parts.expert).is_some() {

@@ -300,6 +300,8 @@ fn check_plan<T: Task>(plan: &SweepPlan<T::Config>) -> Result<(), String> {
             }
         }
     }
+    // The base whole, as a configuration is (a cell's settings are checked when it runs).
+    Plan::<T>::check(&plan.base, "base").map_err(|e| format!("{e:#}"))?;
     let first_seed = T::protocol(&plan.base).seed;
     let mut folders = std::collections::HashSet::new();
     for (k, cell) in plan.cells.iter().enumerate() {
@@ -415,6 +417,7 @@ pub fn run<T: Task>(args: &SweepArgs<T>) -> Result<()> {
         more_given,
         false,
         T::REQUIRED_FIELDS,
+        &T::other_defaults(),
         |c: &mut T::Config| args.base.settings.apply(c),
     )?;
     let out = resolved.out.clone();

@@ -10,7 +10,7 @@ use std::path::Path;
 use std::sync::mpsc::{Receiver, Sender};
 use std::time::Instant;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use imitation::{Action, ActionSpace, Ask, Env, Expert, Query, Split};
 use serde_json::{json, Value};
 
@@ -61,6 +61,8 @@ pub struct Desk {
     iterations: u32,
     rate: f64,
     next_id: u64,
+    /// The first id this sitting gave: one below it the run never gave (in this sitting).
+    first_id: u64,
     opened: Instant,
     /// The episode driven now (split, iteration, index) and the decisions seen in it, and
     /// the length of the last one driven before it: the page's estimate of the frames a lap.
@@ -82,9 +84,11 @@ struct Open {
 }
 
 impl Desk {
-    /// Reads the labels kept in `out` (none on a fresh run) and serves the page.
+    /// Reads the labels kept in `out` (none on a fresh run), keeps how the page is served
+    /// and serves it on `listener`.
     pub fn open(
         out: &Path,
+        listener: std::net::TcpListener,
         options: &PersonOptions,
         iterations: u32,
         rate: f64,
@@ -92,11 +96,16 @@ impl Desk {
     ) -> Result<Desk> {
         let kind = ActionKind::of(space)?;
         let store = Store::open(&out.join(super::PERSON_FOLDER), kind)?;
-        let listener = std::net::TcpListener::bind(options.listen)
-            .with_context(|| format!("cannot listen at {} (--listen)", options.listen))?;
         let address = listener.local_addr()?;
+        options.save(out, address)?;
         let (sender, work): (Sender<Work>, Receiver<Work>) = std::sync::mpsc::channel();
         super::server::serve(listener, sender, options.serve_expert_answers)?;
+        // Ids unique across sittings, so that a page left open while the lab was stopped and
+        // resumed cannot take a new frame for an old one (and small enough for a JavaScript
+        // number: about 1.8e15).
+        let first_id = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(1, |d| d.as_millis() as u64 * 1000);
         Ok(Desk {
             algorithm: String::new(),
             work,
@@ -106,12 +115,8 @@ impl Desk {
             kind,
             iterations,
             rate,
-            // Ids unique across sittings, so that a page left open while the lab was
-            // stopped and resumed cannot take a new frame for an old one (and small enough
-            // for a JavaScript number: about 1.8e15).
-            next_id: std::time::SystemTime::now()
-                .duration_since(std::time::UNIX_EPOCH)
-                .map_or(1, |d| d.as_millis() as u64 * 1000),
+            next_id: first_id,
+            first_id,
             opened: Instant::now(),
             driving: None,
             last_driven: None,
@@ -288,13 +293,14 @@ impl Desk {
     }
 
     /// The place of frame `id` in the open request, or why it has none: 409 for a frame
-    /// the run has gone past, 404 for an id it never gave.
+    /// the run has gone past, 404 for an id it never gave (in this sitting: below its first,
+    /// or past the last).
     fn open_frame(&self, frames: &[Open], id: u64) -> Result<usize, Refusal> {
         if let Some(k) = frames.iter().position(|f| f.id == id) {
             return Ok(k);
         }
         let first = frames.first().map_or(self.next_id, |f| f.id);
-        Err(if id < first {
+        Err(if (self.first_id..first).contains(&id) {
             Refusal::new(
                 409,
                 format!("frame {id} has been answered and the run has gone past it"),

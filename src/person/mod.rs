@@ -46,8 +46,11 @@ impl Drop for Closing<'_> {
 pub const DEFAULT_LISTEN: &str = "127.0.0.1:8765";
 
 /// How the person's page is served (flags of `mario` and `kart`, outside the run's settings:
-/// they change nothing the run computes, so a resumed run may give other values).
-#[derive(clap::Args, Clone, Copy, Debug, PartialEq, Eq)]
+/// they change nothing the run computes). A run keeps them in `DIR/person/serving.toml`
+/// (the address as bound, so a port 0 becomes the one picked), and a resume without them
+/// serves as the run did, so that a page left open finds the lab again; given, they win.
+#[derive(clap::Args, Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct PersonOptions {
     /// With `--expert person`: the address to serve the page at. Loopback (the default) is
     /// reachable from this machine only; 0.0.0.0:PORT lets anyone who can reach the machine
@@ -63,6 +66,43 @@ pub struct PersonOptions {
     /// default: a person should answer for themselves.
     #[arg(long)]
     pub serve_expert_answers: bool,
+}
+
+/// Where a run keeps how its page was served, in its person folder.
+pub const SERVING_FILE: &str = "serving.toml";
+
+impl PersonOptions {
+    /// How the run in `out` served its page, if it kept it (runs from before did not).
+    pub fn saved(out: &Path) -> Result<Option<PersonOptions>> {
+        let path = out.join(PERSON_FOLDER).join(SERVING_FILE);
+        if !path.exists() {
+            return Ok(None);
+        }
+        crate::config::read(&path).map(Some)
+    }
+
+    /// Keeps these options, served at `bound`, in the run folder `out`.
+    pub fn save(&self, out: &Path, bound: SocketAddr) -> Result<()> {
+        use anyhow::Context as _;
+        let folder = out.join(PERSON_FOLDER);
+        std::fs::create_dir_all(&folder)
+            .with_context(|| format!("cannot create {}", folder.display()))?;
+        let path = folder.join(SERVING_FILE);
+        let kept = PersonOptions {
+            listen: bound,
+            ..*self
+        };
+        imitation::files::write_atomically(&path, crate::config::write(&kept).as_bytes())
+            .with_context(|| format!("cannot write {}", path.display()))
+    }
+
+    /// Binds the page's address (before the run writes anything, so that a taken address
+    /// leaves no half run folder behind).
+    pub fn bind(&self) -> Result<std::net::TcpListener> {
+        use anyhow::Context as _;
+        std::net::TcpListener::bind(self.listen)
+            .with_context(|| format!("cannot listen at {} (--listen)", self.listen))
+    }
 }
 
 impl Default for PersonOptions {
@@ -181,11 +221,12 @@ where
 
 /// What an experiment run does with a task's person, whatever its game.
 pub trait Sitting: Sync {
-    /// Serves the page and makes the run's folder `out` the home of the labels (read back
-    /// when `resume`); `iterations` and `rate` are shown on the page.
+    /// Serves the page on `listener` and makes the run's folder `out` the home of the labels
+    /// (read back when `resume`); `iterations` and `rate` are shown on the page.
     fn open(
         &self,
         out: &Path,
+        listener: std::net::TcpListener,
         options: &PersonOptions,
         iterations: u32,
         rate: f64,
@@ -208,12 +249,13 @@ where
     fn open(
         &self,
         out: &Path,
+        listener: std::net::TcpListener,
         options: &PersonOptions,
         iterations: u32,
         rate: f64,
         action: imitation::ActionSpace,
     ) -> Result<SocketAddr> {
-        let desk = Desk::open(out, options, iterations, rate, action)?;
+        let desk = Desk::open(out, listener, options, iterations, rate, action)?;
         let address = desk.address();
         *self.desk.lock().unwrap_or_else(|e| e.into_inner()) = Some(desk);
         Ok(address)

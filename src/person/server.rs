@@ -3,6 +3,7 @@
 //! ([`Work`]) and answered with what it says; once the run has closed its
 //! desk, every request hears `{"done": true}`.
 //!
+//! - Every request whose `Host` is not the server's address gets 421 ([`host_is_ours`]).
 //! - `GET /`: the page (from the binary; nothing is fetched from elsewhere).
 //! - `GET /api/next`: the frame that needs an action, `{"done": false, "id", "mode", "iteration",
 //!   "index", "of", "image", ...}`; `{"done": true}` once the run needs no more; `{"done":
@@ -43,6 +44,9 @@ pub fn serve(
     listener
         .set_nonblocking(true)
         .context("cannot serve the person's page")?;
+    let listening = listener
+        .local_addr()
+        .context("cannot serve the person's page")?;
     let mut app = Router::new()
         .route("/", get(page))
         .route("/api/next", get(next))
@@ -53,7 +57,12 @@ pub fn serve(
     if expert_answers {
         app = app.route("/api/expert", get(machine_answer));
     }
-    let app = app.with_state(work);
+    let app = app
+        .with_state(work)
+        .layer(axum::middleware::from_fn_with_state(
+            listening,
+            only_our_host,
+        ));
     let runtime = tokio::runtime::Builder::new_current_thread()
         .enable_all()
         .build()
@@ -74,6 +83,64 @@ pub fn serve(
         })
         .context("cannot start the person page's server")?;
     Ok(())
+}
+
+/// Answers only requests whose `Host` is the address the server listens on: a page of
+/// another site whose name was re-pointed at this machine (DNS rebinding) is refused with 421.
+async fn only_our_host(
+    State(listening): State<std::net::SocketAddr>,
+    request: axum::extract::Request,
+    next: axum::middleware::Next,
+) -> Response {
+    let host = request
+        .headers()
+        .get(header::HOST)
+        .and_then(|h| h.to_str().ok());
+    match host {
+        Some(host) if host_is_ours(host, listening) => next.run(request).await,
+        _ => (
+            StatusCode::MISDIRECTED_REQUEST,
+            Json(json!({ "error": format!(
+                "this server answers the Host {} (or localhost on a loopback or unspecified \
+                 address), not {}",
+                listening,
+                host.map_or("a request without one".to_string(), |h| format!("`{h}`"))
+            ) })),
+        )
+            .into_response(),
+    }
+}
+
+/// Whether a `Host` header names the address the server listens on: its port, and its IP,
+/// `localhost` on a loopback or unspecified (`0.0.0.0`) address, any IP literal on an
+/// unspecified one; never another name, which could be anyone's.
+pub fn host_is_ours(host: &str, listening: std::net::SocketAddr) -> bool {
+    let (name, port) = match host.strip_prefix('[') {
+        Some(rest) => match rest.split_once(']') {
+            Some((name, after)) => (name, after.strip_prefix(':')),
+            None => return false,
+        },
+        None => match host.rsplit_once(':') {
+            Some((name, port)) => (name, Some(port)),
+            None => (host, None),
+        },
+    };
+    let port_ok = match port {
+        Some(port) => port.parse::<u16>() == Ok(listening.port()),
+        None => listening.port() == 80,
+    };
+    let ip = listening.ip();
+    let name_ok = if name.eq_ignore_ascii_case("localhost") {
+        ip.is_loopback() || ip.is_unspecified()
+    } else {
+        match name.parse::<std::net::IpAddr>() {
+            Ok(asked) => {
+                ip.is_unspecified() || asked == ip || (ip.is_loopback() && asked.is_loopback())
+            }
+            Err(_) => false,
+        }
+    };
+    port_ok && name_ok
 }
 
 /// What a request to the run came back with.
@@ -211,5 +278,46 @@ async fn machine_answer(
             status: 422,
             message: format!("{}: ask /api/expert?id=N", rejection.body_text()),
         }),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::host_is_ours;
+
+    #[test]
+    fn only_the_hosts_the_server_listens_on_are_served() {
+        let loopback = "127.0.0.1:8123".parse().unwrap();
+        for host in [
+            "127.0.0.1:8123",
+            "localhost:8123",
+            "LocalHost:8123",
+            "[::1]:8123",
+        ] {
+            assert!(host_is_ours(host, loopback), "{host}");
+        }
+        for host in [
+            "attacker.example:8123",
+            "127.0.0.1:8124",
+            "127.0.0.1",
+            "localhost",
+            "10.0.0.2:8123",
+            "[::1]",
+            "[::1:8123",
+            "",
+            "127.0.0.1:notaport",
+            "localhost.attacker.example:8123",
+        ] {
+            assert!(!host_is_ours(host, loopback), "{host}");
+        }
+        let any = "0.0.0.0:80".parse().unwrap();
+        for host in ["10.1.2.3", "10.1.2.3:80", "localhost", "[fe80::1]:80"] {
+            assert!(host_is_ours(host, any), "{host}");
+        }
+        assert!(!host_is_ours("box.example", any));
+        let one = "192.168.1.5:9000".parse().unwrap();
+        assert!(host_is_ours("192.168.1.5:9000", one));
+        assert!(!host_is_ours("localhost:9000", one));
+        assert!(!host_is_ours("192.168.1.6:9000", one));
     }
 }

@@ -6,7 +6,9 @@
 //! drives it twice (their laps may differ), while the same state at the same place (the first
 //! iteration every algorithm shares, a resumed run's replay) is asked once. Files of [`CHUNK`] rows each, the last
 //! one rewritten whole (atomically) at every row, so that a kill loses nothing written and
-//! a write costs at most a chunk.
+//! a write costs at most a chunk. Each row carries a checksum of the log up to it, and
+//! `log.toml` the log's length and last checksum: a row edited since, a file removed (the
+//! last one too) or cut is refused on resume, by file and line.
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -49,6 +51,11 @@ pub struct Row {
     pub expert: String,
     /// When, in seconds since 1970 (UTC).
     pub time: f64,
+    /// A checksum of this row and every row before it (16 hex digits; [`Row::chained`]):
+    /// a row edited since, or one taken out, breaks the chain from there on. Empty in logs
+    /// from before it.
+    #[serde(default)]
+    pub chain: String,
 }
 
 impl Row {
@@ -79,8 +86,43 @@ impl Row {
             label,
             expert,
             time,
+            chain: String::new(),
         }
     }
+
+    /// The chain this row carries after the row whose chain is `before` (empty for the
+    /// first): a checksum of that and every field but its own chain.
+    pub fn chained(&self, before: &str) -> String {
+        let text = format!(
+            "{before}|{}|{}|{}|{}|{:?}|{:?}|{}|{}|{}|{}|{}",
+            self.n,
+            self.algorithm,
+            self.split,
+            self.iteration,
+            self.episode,
+            self.step,
+            self.mode,
+            self.state,
+            self.label,
+            self.expert,
+            self.time
+        );
+        imitation::files::content_hash(text.as_bytes())
+    }
+}
+
+/// `DIR/person/log.toml`: the rows the log holds and the last one's chain, written after
+/// every row, so that a labels file removed (the last one too) or cut is told on resume.
+pub const LOG_FILE: &str = "log.toml";
+
+/// What [`LOG_FILE`] holds.
+#[derive(Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LogEnd {
+    /// Rows in the log.
+    rows: u64,
+    /// The last row's chain.
+    chain: String,
 }
 
 /// Where a label belongs: a state, and the place in the run it was asked at (split,
@@ -167,7 +209,62 @@ impl Store {
             }
             store.read_chunk(&path, chunk)?;
         }
+        store.check_log_end()?;
         Ok(store)
+    }
+
+    /// Checks the rows read against [`LOG_FILE`]: as many (or one more: a kill between a
+    /// row's file and the log's end), the same last chain.
+    fn check_log_end(&self) -> Result<()> {
+        let path = self.dir.join(LOG_FILE);
+        let chained = self.rows.iter().any(|r| !r.chain.is_empty());
+        let last_file = self
+            .chunk_path(self.rows.len().saturating_sub(1) / CHUNK)
+            .display()
+            .to_string();
+        if !path.exists() {
+            if chained {
+                bail!(
+                    "{} is missing, where {last_file} and the labels files before it need it \
+                     (it says how many rows the log holds)",
+                    path.display()
+                );
+            }
+            return Ok(());
+        }
+        let end: LogEnd = crate::config::read(&path)?;
+        let held = self.rows.len() as u64;
+        let chain_at = |rows: u64| {
+            rows.checked_sub(1)
+                .map_or("", |k| self.rows[k as usize].chain.as_str())
+        };
+        let follows = (end.rows == held || end.rows + 1 == held) && chain_at(end.rows) == end.chain;
+        if !follows {
+            bail!(
+                "{}: the log holds {} rows ending in chain `{}`; the labels files (the last, \
+                 {last_file}) hold {held}{}: a labels file was removed, cut or edited since",
+                path.display(),
+                end.rows,
+                end.chain,
+                match held.checked_sub(1) {
+                    Some(k) if held >= end.rows =>
+                        format!(", row {k}'s chain `{}`", chain_at(held)),
+                    _ => String::new(),
+                }
+            );
+        }
+        Ok(())
+    }
+
+    /// Writes [`LOG_FILE`] for the rows kept.
+    fn write_log_end(&self) -> Result<()> {
+        let end = LogEnd {
+            rows: self.rows.len() as u64,
+            chain: self.rows.last().map_or(String::new(), |r| r.chain.clone()),
+        };
+        let path = self.dir.join(LOG_FILE);
+        imitation::files::write_atomically(&path, crate::config::write(&end).as_bytes())
+            .with_context(|| format!("cannot write {}", path.display()))
     }
 
     fn chunk_path(&self, chunk: usize) -> PathBuf {
@@ -209,6 +306,19 @@ impl Store {
                     anyhow::anyhow!("{}: line {line}: field label: {e}", path.display())
                 })?)
             };
+            let before = self.rows.last().map_or("", |r| r.chain.as_str());
+            if !row.chain.is_empty() || !before.is_empty() {
+                let expected = row.chained(before);
+                if row.chain != expected {
+                    bail!(
+                        "{}: line {line}: field chain is `{}`, where the row as it reads and \
+                         the rows before it give `{expected}`: the row (or one before it) \
+                         was edited since it was written",
+                        path.display(),
+                        row.chain
+                    );
+                }
+            }
             self.keep(key, action);
             self.rows.push(row);
             read += 1;
@@ -289,9 +399,11 @@ impl Store {
                     .map_err(anyhow::Error::msg)?,
             )
         };
+        let mut row = row;
+        row.chain = row.chained(self.rows.last().map_or("", |r| r.chain.as_str()));
         self.rows.push(row);
         let chunk = (self.rows.len() - 1) / CHUNK;
-        if let Err(e) = self.write_chunk(chunk) {
+        if let Err(e) = self.write_chunk(chunk).and_then(|()| self.write_log_end()) {
             self.rows.pop();
             return Err(e);
         }
@@ -387,6 +499,81 @@ mod tests {
             format!("{e:#}").contains("not") && format!("{e:#}").contains("labels-00000.csv"),
             "{e:#}"
         );
+    }
+
+    #[test]
+    fn a_log_edited_or_shortened_since_is_refused_by_name() {
+        let dir = folder("chain");
+        filled(&dir, CHUNK + 5);
+        let first = dir.join("labels-00000.csv");
+        let good = std::fs::read_to_string(&first).unwrap();
+        // A state's fingerprint edited: the chain breaks at its line.
+        let header: Vec<&str> = good.lines().next().unwrap().split(',').collect();
+        let state = header.iter().position(|h| *h == "state").unwrap();
+        let mut lines: Vec<String> = good.lines().map(String::from).collect();
+        let mut fields: Vec<String> = lines[3].split(',').map(String::from).collect();
+        fields[state] = "00000000000000ff".into();
+        lines[3] = fields.join(",");
+        std::fs::write(&first, lines.join("\n") + "\n").unwrap();
+        let e = format!(
+            "{:#}",
+            Store::open(&dir, ActionKind::Steering).err().unwrap()
+        );
+        assert!(
+            e.contains("labels-00000.csv: line 4: field chain") && e.contains("edited"),
+            "{e}"
+        );
+        std::fs::write(&first, &good).unwrap();
+        // The last labels file removed: the log's end says there were more rows.
+        let last = dir.join("labels-00001.csv");
+        let kept = std::fs::read_to_string(&last).unwrap();
+        std::fs::remove_file(&last).unwrap();
+        let e = format!(
+            "{:#}",
+            Store::open(&dir, ActionKind::Steering).err().unwrap()
+        );
+        assert!(
+            e.contains("log.toml: the log holds 261 rows")
+                && e.contains("hold 256")
+                && e.contains("removed, cut or edited"),
+            "{e}"
+        );
+        // Its last row taken out, the same.
+        let short: Vec<&str> = kept.lines().take(5).collect();
+        std::fs::write(&last, short.join("\n") + "\n").unwrap();
+        let e = format!(
+            "{:#}",
+            Store::open(&dir, ActionKind::Steering).err().unwrap()
+        );
+        assert!(e.contains("hold 260"), "{e}");
+        std::fs::write(&last, &kept).unwrap();
+        // The log's end removed.
+        let end = dir.join(LOG_FILE);
+        let end_text = std::fs::read_to_string(&end).unwrap();
+        std::fs::remove_file(&end).unwrap();
+        let e = format!(
+            "{:#}",
+            Store::open(&dir, ActionKind::Steering).err().unwrap()
+        );
+        assert!(e.contains("log.toml is missing"), "{e}");
+        // A kill between a row's file and the log's end: the row is kept.
+        std::fs::write(&end, &end_text).unwrap();
+        let mut store = Store::open(&dir, ActionKind::Steering).unwrap();
+        let q = query(999);
+        let row = Row::new(
+            store.len() as u64,
+            "sup",
+            q,
+            true,
+            999,
+            "0.5".into(),
+            "0".into(),
+        );
+        store.record(Key::new(999, q), row).unwrap();
+        std::fs::write(&end, &end_text).unwrap();
+        let again = Store::open(&dir, ActionKind::Steering).unwrap();
+        assert_eq!(again.len(), CHUNK + 6);
+        assert!(again.label(Key::new(999, q)).is_some());
     }
 
     #[test]

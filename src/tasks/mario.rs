@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 
 use super::stages::parse_difficulties;
 use super::{Axis, Count, Frame, FramesReport, Parts, Protocol, Task, UpdateChoice};
-use crate::config::{self, named_value, Required, Retired, RetiringParser};
+use crate::config::{self, named_value, OtherDefaults, Required, Retired, RetiringParser};
 use crate::person::{Person, Sitting, Teacher};
 
 /// The games of the lab, as an error about an old name lists them.
@@ -84,7 +84,7 @@ impl Game {
 }
 
 /// The planner for `game`: `budget` children a decision, or the game's own number (6000 on
-/// the framework's game, 300 on the Rapier game, whose clone and step cost about a hundred
+/// the framework's game, 800 on the Rapier game, whose clone and step cost about a hundred
 /// times more; docs/platformer.md).
 pub fn game_planner(game: Game, budget: Option<u64>) -> Planner {
     let planner = match game {
@@ -301,6 +301,25 @@ pub struct LevelSplit {
     pub hash: String,
 }
 
+impl MarioConfig {
+    /// The Rapier game's defaults: a run of the seven algorithms that fits in 15 minutes on a
+    /// 2-core machine (its planner costs some 17 ms a label, the framework game's 3; the
+    /// framework game's protocol would take hours) on stages with every kind of object
+    /// (difficulty 4 and up); docs/platformer.md has the runs that chose them.
+    pub fn rapier_default() -> MarioConfig {
+        MarioConfig {
+            game: Game::Rapier,
+            iterations: 10,
+            points: 1_000,
+            difficulty: 5,
+            eval_stages: 60,
+            validation_stages: 20,
+            diagnostic_stages: 2,
+            ..MarioConfig::default()
+        }
+    }
+}
+
 /// The experiment's settings, as written to `config.toml`, and (but the recorded hashes and
 /// split) its flags: each declared once, with its default and the one sentence that is both its
 /// doc and its help ([`settings_derive`]).
@@ -404,7 +423,7 @@ pub struct MarioConfig {
     #[setting(default = 4.0)]
     pub svm_jump_weight: f64,
     /// The planner's children simulated per decision (unset: the game's own, 6000 on the
-    /// framework's game, 300 on the Rapier game).
+    /// framework's game, 800 on the Rapier game).
     #[setting(default = None, optional)]
     pub planner_budget: Option<u64>,
     /// The Rapier game's gravity, a scale of its default (0.25 to 4).
@@ -455,6 +474,12 @@ impl Task for Mario {
     type Config = MarioConfig;
     const REQUIRED_FIELDS: &'static [Required] = MARIO_REQUIRED;
     type Flags = MarioFlags;
+    fn other_defaults() -> Vec<OtherDefaults<MarioConfig>> {
+        vec![OtherDefaults {
+            field: "game",
+            config: MarioConfig::rapier_default(),
+        }]
+    }
     type Env = MarioEnv;
     type Expert = Teacher<MarioEnv, Planner>;
     type Learner = LinearSvm;
@@ -1085,6 +1110,61 @@ mod tests {
     /// `--resume` read one.
     fn read(text: &str) -> Result<MarioConfig> {
         config::parse_requiring(text, "old.toml", MARIO_REQUIRED)
+    }
+
+    /// The settings `mario FLAGS` (and `--config FILE` with `file`'s text) choose.
+    fn chosen(flags: &[&str], file: Option<&str>) -> MarioConfig {
+        use crate::tasks::Flags as _;
+        use clap::{Args as _, FromArgMatches as _};
+        let command = MarioFlags::augment_args(clap::Command::new("mario"));
+        let matches = command
+            .try_get_matches_from(std::iter::once("mario").chain(flags.iter().copied()))
+            .unwrap();
+        let flags = MarioFlags::from_arg_matches(&matches).unwrap();
+        let path = std::env::temp_dir().join(format!("dagger-lab-chosen-{}.toml", std::process::id()));
+        if let Some(text) = file {
+            std::fs::write(&path, text).unwrap();
+        }
+        let (config, _) = config::chosen(
+            file.map(|_| path.as_path()),
+            MARIO_REQUIRED,
+            &Mario::other_defaults(),
+            |c: &mut MarioConfig| flags.apply(c),
+        )
+        .unwrap();
+        let _ = std::fs::remove_file(&path);
+        config
+    }
+
+    #[test]
+    fn the_rapier_game_has_defaults_of_its_own_under_what_a_file_or_flag_sets() {
+        assert_eq!(chosen(&[], None), MarioConfig::default());
+        let rapier = MarioConfig::rapier_default();
+        assert_eq!(chosen(&["--game", "rapier"], None), rapier);
+        assert_ne!((rapier.points, rapier.iterations), (5_000, 20));
+        // A flag given wins over the game's default; the rest stay the game's.
+        let fewer = chosen(&["--game", "rapier", "--points", "50"], None);
+        assert_eq!(fewer, MarioConfig { points: 50, ..rapier.clone() });
+        // A file choosing the game: what it sets, and the game's defaults for the rest.
+        let file = "game = \"rapier\"\ngenerator = \"comp2009\"\niterations = 3\n";
+        let from_file = chosen(&["--eval-stages", "7"], Some(file));
+        assert_eq!(
+            from_file,
+            MarioConfig { iterations: 3, eval_stages: 7, ..rapier.clone() }
+        );
+        // A file of the framework game, then `--game rapier`: the file's fields stay.
+        let file = "game = \"framework\"\ngenerator = \"comp2009\"\npoints = 123\n";
+        let switched = chosen(&["--game", "rapier"], Some(file));
+        assert_eq!(switched, MarioConfig { points: 123, ..rapier.clone() });
+        // A file written in full (a run's config.toml) is read as it stands.
+        let written = toml::to_string(&MarioConfig { game: Game::Rapier, ..MarioConfig::default() }).unwrap();
+        assert_eq!(chosen(&[], Some(&written)).points, 5_000);
+        // The help says both.
+        let shown = crate::tasks::shown_defaults::<Mario>();
+        let points = &shown.iter().find(|(f, _)| f == "points").unwrap().1;
+        assert_eq!(points, &format!("5000; with --game rapier: {}", rapier.points));
+        let game = &shown.iter().find(|(f, _)| f == "game").unwrap().1;
+        assert_eq!(game, "framework");
     }
 
     #[test]

@@ -63,6 +63,11 @@ pub trait Task: 'static {
     /// The fields a configuration file must set, each with what a file without it meant: a
     /// default of an older lab that no longer exists (none unless the task had one).
     const REQUIRED_FIELDS: &'static [config::Required] = &[];
+    /// Defaults of the task's own for some choices of its settings (Mario's Rapier game: a
+    /// smaller run): what neither a file nor a flag sets comes from the first that applies.
+    fn other_defaults() -> Vec<config::OtherDefaults<Self::Config>> {
+        Vec::new()
+    }
     /// The settings as flags: every field an `Option`, `None` when not given.
     type Flags: clap::Args + Debug + Default + Flags<Self::Config>;
     /// The game.
@@ -287,11 +292,7 @@ impl<T: Task> Plan<T> {
     /// Checks `config` (naming `source`, a file or the command line, in errors) and builds
     /// what it asks for.
     pub fn new(config: T::Config, source: &str) -> Result<Plan<T>> {
-        let protocol = T::protocol(&config);
-        let algos = check_protocol(&protocol, source)?;
-        T::check(&config, source)?;
-        let train = train_config(&protocol);
-        train.check()?;
+        let (algos, train) = Self::check(&config, source)?;
         let parts = T::build(&config)?;
         parts
             .learner
@@ -306,6 +307,17 @@ impl<T: Task> Plan<T> {
             train,
             parts,
         })
+    }
+
+    /// Checks `config` as [`Plan::new`] does, without building anything: its algorithms and
+    /// how they train.
+    pub fn check(config: &T::Config, source: &str) -> Result<(Vec<Algorithm>, TrainConfig)> {
+        let protocol = T::protocol(config);
+        let algos = check_protocol(&protocol, source)?;
+        T::check(config, source)?;
+        let train = train_config(&protocol);
+        train.check()?;
+        Ok((algos, train))
     }
 
     /// Checks the settings of a fresh run after recording its input files (see
@@ -460,7 +472,12 @@ pub fn parse_algos(names: &[String], source: &str) -> Result<Vec<Algorithm>> {
 /// Every field of a task's default configuration as the help text shows it (`[default: 20]`),
 /// by field name; lists are joined with commas, as the flags take them.
 pub fn help_defaults<C: Serialize + Default>() -> Vec<(String, String)> {
-    let table = toml::Table::try_from(C::default()).expect("configurations are tables");
+    help_defaults_of(&C::default())
+}
+
+/// Every field of `config` as the help text shows it, by field name ([`help_defaults`]).
+pub fn help_defaults_of<C: Serialize>(config: &C) -> Vec<(String, String)> {
+    let table = toml::Table::try_from(config).expect("configurations are tables");
     table
         .into_iter()
         .map(|(field, value)| {
@@ -481,10 +498,32 @@ pub fn help_defaults<C: Serialize + Default>() -> Vec<(String, String)> {
         .collect()
 }
 
+/// Each field's default as its flag's help shows it: the plain one, and that of each choice
+/// with defaults of its own where it differs (`5000; with --game rapier: 1000`).
+pub fn shown_defaults<T: Task>() -> Vec<(String, String)> {
+    let others: Vec<_> = T::other_defaults()
+        .into_iter()
+        .map(|other| (other.field, other.when(), help_defaults_of(&other.config)))
+        .collect();
+    help_defaults::<T::Config>()
+        .into_iter()
+        .map(|(field, plain)| {
+            let mut shown = plain.clone();
+            for (chosen, when, defaults) in &others {
+                let own = defaults.iter().find(|(f, v)| *f == field && *v != plain);
+                if let Some((_, own)) = own.filter(|_| field != *chosen) {
+                    shown = format!("{shown}; with {when}: {own}");
+                }
+            }
+            (field, shown)
+        })
+        .collect()
+}
+
 /// Adds `[default: ...]`, from the task's `Default`, to the help of every flag that sets a
 /// field of its configuration: defaults are written once, in the code that uses them.
 pub fn with_defaults<T: Task>(mut command: clap::Command) -> clap::Command {
-    for (field, shown) in help_defaults::<T::Config>() {
+    for (field, shown) in shown_defaults::<T>() {
         let id = field.clone();
         if command.get_arguments().any(|a| a.get_id() == id.as_str()) {
             command = command.mut_arg(id, |arg| {
@@ -528,7 +567,7 @@ mod tests {
     /// have no default), and every such flag's help shows the field's default.
     fn every_flag_shows_its_default<T: Task>() {
         let command = with_defaults::<T>(T::Flags::augment_args(clap::Command::new(T::NAME)));
-        let defaults = help_defaults::<T::Config>();
+        let defaults = shown_defaults::<T>();
         for (field, shown) in &defaults {
             let arg = command
                 .get_arguments()

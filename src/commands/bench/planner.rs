@@ -37,7 +37,7 @@ pub struct PlannerBenchArgs {
     #[arg(long, default_value = "framework", value_parser = Game::parser())]
     pub game: Game,
     /// Children the planner simulates per decision, at most [default: the game's own, 6000 on
-    /// the framework's game, 300 on the Rapier game].
+    /// the framework's game, 800 on the Rapier game].
     #[arg(long, value_parser = clap::value_parser!(u64).range(10..=10_000_000))]
     pub budget: Option<u64>,
 }
