@@ -40,7 +40,7 @@ use crate::run_folder::{
 use crate::tasks::{Plan, Task};
 
 /// How a run treats its folder and what it shows.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct RunOptions {
     /// Keep the checkpoints found in the folder (a resumed run) rather than starting afresh.
     pub resume: bool,
@@ -85,6 +85,42 @@ pub struct Ran {
     pub time: Vec<Vec<String>>,
 }
 
+/// Why the run folder's `config.toml` (`saved`) is not the configuration read from it, written
+/// back whole (`written`): the fields it lacks (a file cut short) or holds otherwise.
+fn config_mismatch(path: &Path, saved: &str, written: &str) -> String {
+    let changed = crate::config::changed_fields(saved, written);
+    let saved_keys: Option<toml::Table> = saved.parse().ok();
+    let (missing, other): (Vec<String>, Vec<String>) = changed.into_iter().partition(|field| {
+        let top = field.split('.').next().unwrap_or(field);
+        saved_keys.as_ref().is_some_and(|t| !t.contains_key(top))
+    });
+    let quoted = |fields: &[String]| {
+        fields
+            .iter()
+            .map(|f| format!("`{f}`"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let mut why = Vec::new();
+    if !missing.is_empty() {
+        why.push(format!(
+            "it lacks {} (cut short? a run's config.toml holds every setting)",
+            quoted(&missing)
+        ));
+    }
+    if !other.is_empty() {
+        why.push(format!(
+            "it writes {} otherwise than the lab does",
+            quoted(&other)
+        ));
+    }
+    format!(
+        "{} is not the whole configuration this run wrote: {}; put back the file the run          wrote, or start a fresh run",
+        path.display(),
+        why.join("; ")
+    )
+}
+
 /// Runs a checked plan into `out`, as `options` say. A person as the expert is served the
 /// page for the run's length, and the run is played on one thread, so that the person sees
 /// one episode at a time, in order (the results do not depend on the thread count).
@@ -92,7 +128,7 @@ pub fn run_plan<T: Task>(plan: &Plan<T>, out: &Path, options: RunOptions) -> Res
     let Some(person) = T::person(&plan.parts().expert) else {
         return run_plan_on(plan, out, options, None);
     };
-    let Some(serving) = options.person else {
+    let Some(serving) = options.person.clone() else {
         bail!(
             "a person labels in `{} --expert person` runs only, one run at a time: not in a \
              sweep, nor with --seeds",
@@ -113,7 +149,9 @@ fn run_plan_on<T: Task>(
     person: Option<(&dyn crate::person::Sitting, crate::person::PersonOptions)>,
 ) -> Result<Ran> {
     // However the run ends, the page hears that it needs no more.
-    let _closing = person.map(|(sitting, _)| crate::person::Closing(sitting));
+    let _closing = person
+        .as_ref()
+        .map(|(sitting, _)| crate::person::Closing(*sitting));
     let parts = plan.parts();
     let experiment = Experiment {
         out,
@@ -121,10 +159,10 @@ fn run_plan_on<T: Task>(
         config_toml: crate::config::write(plan.config()),
         title: T::title(plan.config()),
         y_label: T::Y_LABEL,
-        person: match person {
+        person: match &person {
             Some((sitting, serving)) => Some(PersonRun {
-                sitting,
-                serving,
+                sitting: *sitting,
+                serving: serving.clone(),
                 rate: crate::tasks::decision_rate::<T>(&parts.env)?,
             }),
             None => None,
@@ -276,6 +314,10 @@ pub fn run_and_report<T: Task>(
     let person = match resume && !person_given {
         true => crate::person::PersonOptions::saved(&out)?.unwrap_or(person),
         false => person,
+    };
+    let person = match T::person(&plan.parts().expert) {
+        Some(_) => person.with_token()?,
+        None => person,
     };
     let options = RunOptions {
         resume,
@@ -459,10 +501,7 @@ impl Experiment<'_> {
             }
             let (_, saved) = saved_config(self.out)?;
             if saved != self.config_toml {
-                bail!(
-                    "{} does not match this run's configuration; resume with the same settings",
-                    config.display()
-                );
+                bail!("{}", config_mismatch(&config, &saved, &self.config_toml));
             }
             self.refuse_changed_settings()?;
         } else {
@@ -556,7 +595,8 @@ impl Experiment<'_> {
                 env.action_space(),
             )?;
             println!(
-                "person: open http://{address}/ in a browser: the run waits for your actions there"
+                "person: open {} in a browser: the run waits for your actions there",
+                person.serving.url(address)
             );
         }
         let metric = env.metric_name();

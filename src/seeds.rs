@@ -90,11 +90,17 @@ impl SeedRow {
 /// Refuses `seeds` training seeds from `first` when the last would pass the largest seed (they
 /// would wrap round to 0, 1, ...), naming the flags and the largest `--seed` that fits.
 pub fn check_seed_range(first: u64, seeds: u32) -> Result<()> {
-    let more = u64::from(seeds.max(1) - 1);
+    check_seeds_counted(first, u64::from(seeds), "--seeds")
+}
+
+/// Checks that `count` seeds from `first` (`--seed` and the flag `count_flag`, as
+/// `--stages` is for `expert mario`) stay within the largest seed: they would wrap to 0.
+pub fn check_seeds_counted(first: u64, count: u64, count_flag: &str) -> Result<()> {
+    let more = count.max(1) - 1;
     anyhow::ensure!(
         first.checked_add(more).is_some(),
-        "--seed {first} with --seeds {seeds}: the seeds {first} to {first} + {more} pass the \
-         largest seed, {}; give a --seed of at most {}",
+        "--seed {first} with {count_flag} {count}: the seeds {first} to {first} + {more} pass \
+         the largest seed, {}; give a --seed of at most {}",
         u64::MAX,
         u64::MAX - more
     );

@@ -161,6 +161,21 @@ fn an_interrupted_mario_run_resumes_to_the_same_files() {
         out_dir("mario-nothing").to_str().unwrap(),
     ]);
     assert!(err.contains("no readable config.toml"), "{err}");
+    // A config.toml cut short is refused, naming the fields it lacks and saying why.
+    let config = cut.join("config.toml");
+    let full = read(&config);
+    let lines: Vec<&str> = full.lines().collect();
+    let kept = lines[..lines.len() - 2].join("\n") + "\n";
+    std::fs::write(&config, &kept).unwrap();
+    let err = refused(&["mario", "--resume", cut.to_str().unwrap()]);
+    let lost = lines[lines.len() - 1].split('=').next().unwrap().trim();
+    assert!(
+        err.contains("config.toml is not the whole configuration this run wrote")
+            && err.contains(&format!("`{lost}`"))
+            && err.contains("cut short?"),
+        "{err}"
+    );
+    std::fs::write(&config, &full).unwrap();
 }
 
 #[test]
@@ -389,7 +404,23 @@ fn kart_writes_results_curves_and_policies() {
     assert!(stdout.contains("driven by dagger"), "{stdout}");
     let err = refused(&["kart", "--track", "moon", "--out", dir.to_str().unwrap()]);
     assert!(
-        err.contains("moon: cannot read") && err.contains("oval, kidney, star"),
+        err.contains("--track must be a built-in track (oval, kidney, star) or a track file")
+            && err.contains("`moon` (cannot read"),
+        "{err}"
+    );
+    // From a configuration file: the file and the field.
+    let bad = dir.with_extension("nosuch-track.toml");
+    std::fs::write(&bad, "track = \"nosuch\"\n").unwrap();
+    let err = refused(&[
+        "kart",
+        "--config",
+        bad.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(
+        err.contains("nosuch-track.toml: field `track` must be a built-in track")
+            && err.contains("`nosuch`"),
         "{err}"
     );
     // The human-like demonstrator's settings: in the configuration, and checked.
@@ -1296,4 +1327,22 @@ fn seeds_that_would_wrap_past_the_largest_are_refused_naming_the_flags() {
         );
         assert!(!dir.exists(), "nothing is written");
     }
+    // The planner's stages, seeds S to S + stages - 1, likewise.
+    let dir = out_dir("seeds-wrap-expert");
+    let err = refused(&[
+        "expert",
+        "mario",
+        "--seed",
+        "18446744073709551615",
+        "--stages",
+        "2",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(
+        err.contains("--seed 18446744073709551615 with --stages 2")
+            && err.contains("at most 18446744073709551614"),
+        "{err}"
+    );
+    assert!(!dir.exists(), "nothing is written");
 }

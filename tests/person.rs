@@ -52,6 +52,8 @@ fn pursuit_run() -> &'static Path {
 struct Lab {
     child: Child,
     address: String,
+    /// The page's URL as the run printed it (with its token, if it has one).
+    url: String,
     log: PathBuf,
 }
 
@@ -81,6 +83,7 @@ impl Lab {
         let mut lab = Lab {
             child,
             address: String::new(),
+            url: String::new(),
             log,
         };
         let started = Instant::now();
@@ -88,6 +91,7 @@ impl Lab {
             let text = std::fs::read_to_string(&lab.log).unwrap_or_default();
             if let Some(rest) = text.split("person: open http://").nth(1) {
                 lab.address = rest.split('/').next().unwrap().to_string();
+                lab.url = format!("http://{}", rest.split(' ').next().unwrap());
                 return lab;
             }
             if let Ok(Some(status)) = lab.child.try_wait() {
@@ -171,7 +175,11 @@ fn browser(lab: &Lab, profile: &str) -> Browser {
             "--disable-gpu",
             "--no-first-run",
             &format!("--user-data-dir={}", profile.display()),
-            &format!("http://{}/?script=expert", lab.address),
+            &format!(
+                "{}{}script=expert",
+                lab.url,
+                if lab.url.contains('?') { "&" } else { "?" }
+            ),
         ])
         .stdout(Stdio::null())
         .stderr(Stdio::null())
@@ -193,28 +201,42 @@ fn http(address: &str, method: &str, path: &str, body: &str) -> (u16, Vec<u8>) {
 
 /// [`http`] with `host` as the request's `Host`.
 fn http_as(address: &str, host: &str, method: &str, path: &str, body: &str) -> (u16, Vec<u8>) {
+    let (status, _, body) = http_with(address, &format!("Host: {host}\r\n"), method, path, body);
+    (status, body)
+}
+
+/// One HTTP request with `headers` (each line ending `\r\n`, `Host` among them): its status,
+/// head and body.
+fn http_with(
+    address: &str,
+    headers: &str,
+    method: &str,
+    path: &str,
+    body: &str,
+) -> (u16, String, Vec<u8>) {
     let Ok(mut stream) = TcpStream::connect(address) else {
-        return (0, Vec::new());
+        return (0, String::new(), Vec::new());
     };
     stream
         .set_read_timeout(Some(Duration::from_secs(60)))
         .unwrap();
-    write!(
+    // A server that refuses a body too large answers and closes before the body is sent:
+    // the write's error is not the test's, the answer is.
+    let _ = write!(
         stream,
-        "{method} {path} HTTP/1.1\r\nHost: {host}\r\nConnection: close\r\n\
+        "{method} {path} HTTP/1.1\r\n{headers}Connection: close\r\n\
          Content-Type: application/json\r\nContent-Length: {}\r\n\r\n{body}",
         body.len()
-    )
-    .unwrap();
+    );
     let mut bytes = Vec::new();
     let _ = stream.read_to_end(&mut bytes);
     let Some(at) = bytes.windows(4).position(|w| w == b"\r\n\r\n") else {
-        return (0, Vec::new());
+        return (0, String::new(), Vec::new());
     };
-    let head = String::from_utf8_lossy(&bytes[..at]);
+    let head = String::from_utf8_lossy(&bytes[..at]).into_owned();
     let status: u16 = head.split(' ').nth(1).unwrap().parse().unwrap();
     let body = bytes[at + 4..].to_vec();
-    (status, body)
+    (status, head, body)
 }
 
 /// [`http`], its body read as JSON (`null` if it is not).
@@ -356,6 +378,15 @@ fn a_person_who_answers_as_pure_pursuit_at_the_page_makes_pure_pursuits_run() {
         ),
         (format!("{{\"id\": {id}, \"steering\": \"left\"}}"), 422),
         ("{\"steering\": 0}".to_string(), 422),
+        // A body over 64 KiB: 413, not 422.
+        (
+            format!("{{\"id\": {id}, \"pad\": \"{}\"}}", "x".repeat(10 << 20)),
+            413,
+        ),
+        (
+            format!("{{\"id\": {id}, \"pad\": \"{}\"}}", "x".repeat(70 << 10)),
+            413,
+        ),
     ] {
         let (status, answer) = api(&lab.address, "POST", "/api/label", &body);
         assert_eq!(status, expected, "{body}: {answer}");
@@ -473,6 +504,88 @@ fn the_person_flags_are_refused_where_no_person_labels() {
     assert!(message.contains("machine expert"), "{message}");
     let message = refused(&["kart", "--expert", "person", "--seeds", "2", "--out", &out]);
     assert!(message.contains("one run at a time"), "{message}");
+}
+
+#[test]
+fn off_loopback_every_request_needs_the_runs_token() {
+    let dir = out_dir("person-token");
+    let out = dir.display().to_string();
+    let mut args = SMALL_KART.to_vec();
+    args.extend(["--expert", "person", "--out", &out]);
+    let lab = Lab::start_serving("person-token", &args, &["--listen", "0.0.0.0:0"]);
+    let token = lab
+        .url
+        .split("?token=")
+        .nth(1)
+        .expect("a token in the URL")
+        .to_string();
+    assert_eq!(token.len(), 32, "{}", lab.url);
+    let host = format!("Host: {}\r\n", lab.address);
+    let with = |extra: &str, path: &str| {
+        http_with(&lab.address, &format!("{host}{extra}"), "GET", path, "")
+    };
+    // Without it, or with another, 401 everywhere, the page too.
+    for (extra, path) in [
+        ("", "/"),
+        ("", "/api/next"),
+        ("", "/api/frames"),
+        ("", "/api/frame/1.png"),
+        (
+            "Authorization: Bearer 0123456789abcdef0123456789abcdef\r\n",
+            "/api/next",
+        ),
+        ("Authorization: Basic abc\r\n", "/api/next"),
+        (
+            &format!("Authorization: Bearer {}x\r\n", token),
+            "/api/next",
+        ),
+        ("Cookie: dagger_lab_token=nope\r\n", "/api/next"),
+        ("", "/?token=wrong"),
+        ("", &format!("/api/next?token={}", &token[..31])),
+    ] {
+        let (status, _, body) = with(extra, path);
+        assert_eq!(
+            status,
+            401,
+            "{extra}{path}: {}",
+            String::from_utf8_lossy(&body)
+        );
+    }
+    let (status, _, _) = http_with(&lab.address, &host, "POST", "/api/label", "{}");
+    assert_eq!(status, 401, "a label without the token");
+    // A script's bearer token, the page's URL (which sets the cookie) and the cookie.
+    let (status, _, _) = with(&format!("Authorization: Bearer {token}\r\n"), "/api/next");
+    assert_eq!(status, 200);
+    let (status, head, _) = with("", &format!("/?token={token}"));
+    assert_eq!(status, 200);
+    let cookie = head
+        .lines()
+        .find_map(|l| {
+            l.strip_prefix("set-cookie: ")
+                .or_else(|| l.strip_prefix("Set-Cookie: "))
+        })
+        .expect("the page sets its cookie");
+    assert!(
+        cookie.contains("HttpOnly") && cookie.contains("SameSite=Strict"),
+        "{cookie}"
+    );
+    let pair = cookie.split(';').next().unwrap();
+    let (status, _, _) = with(&format!("Cookie: {pair}\r\n"), "/api/frames");
+    assert_eq!(status, 200);
+    // The token is kept with the run, for its owner only, so that a resume keeps the page.
+    let serving = dir.join("person/serving.toml");
+    assert!(std::fs::read_to_string(&serving).unwrap().contains(&token));
+    use std::os::unix::fs::PermissionsExt as _;
+    let mode = std::fs::metadata(&serving).unwrap().permissions().mode();
+    assert_eq!(mode & 0o077, 0, "serving.toml is private: {mode:o}");
+    lab.kill();
+    // A token too short to protect anything is refused.
+    let mut args = SMALL_KART.to_vec();
+    let short = out_dir("person-token-short");
+    let short = short.display().to_string();
+    args.extend(["--expert", "person", "--token", "abc", "--out", &short]);
+    let message = refused(&args);
+    assert!(message.contains("at least 16"), "{message}");
 }
 
 #[test]

@@ -21,9 +21,52 @@ def _check_render_mode(render_mode: Optional[str]) -> Optional[str]:
 
 
 def _check_int(name: str, value: Any) -> int:
+    # Whole and within 64 bits here (the Rust core checks each one's own range and names it):
+    # 2**70 is a ValueError naming the argument, not an OverflowError from the binding.
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
         raise ValueError(f"{name} must be a whole number, got {value!r}")
+    if not -(2**63) <= int(value) < 2**63:
+        raise ValueError(f"{name} must be a whole number within 64 bits, got {int(value)}")
     return int(value)
+
+
+def _check_seed(seed: Any) -> Optional[int]:
+    if seed is None:
+        return None
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**64:
+        raise ValueError(f"seed must be None or a whole number from 0 to 2**64 - 1, got {seed!r}")
+    return int(seed)
+
+
+def _check_options(options: Optional[dict]) -> None:
+    # The envs take no reset options: an unknown one is a mistake, not something to ignore.
+    if options:
+        raise ValueError(f"reset takes no options, got {options!r}")
+
+
+def _check_in_space(space: spaces.Space, value: np.ndarray, action: Any, what: str) -> None:
+    if not space.contains(value):
+        raise ValueError(f"action must be {what} (the action space {space}), got {action!r}")
+
+
+class _Episodes:
+    """Whether an episode is under way: a step before ``reset`` or after the episode ended
+    raises (reset first), as Gymnasium's order checker expects."""
+
+    _playing = False
+
+    def _started(self) -> None:
+        self._playing = True
+
+    def _check_playing(self) -> None:
+        if not self._playing:
+            raise RuntimeError(
+                "the episode has ended (or none has started): call reset() before step()"
+            )
+
+    def _ended(self, terminated: bool, truncated: bool) -> None:
+        if terminated or truncated:
+            self._playing = False
 
 
 def _check_game(value: Any) -> str:
@@ -45,7 +88,7 @@ def _check_start_power(value: Any) -> str:
     return value
 
 
-class PlatformerEnv(gym.Env):
+class PlatformerEnv(_Episodes, gym.Env):
     """The lab's Mario games (``dagger_lab/Platformer-v0``): the Mario AI Framework's game, or the
     lab's physics platformer on rapier2d (``game="rapier"``).
 
@@ -55,7 +98,7 @@ class PlatformerEnv(gym.Env):
     ``"small"``, ``"big"`` or ``"fire"``, the default, as the lab's ``mario --start-power``), ``observation`` (``"multibinary"``: the 27,152 binary features
     as a dense 0/1 vector; ``"sparse"``: the indices of the features that are set),
     ``planner_budget`` (the expert's children per decision; ``None``, the default, is the
-    game's own: 6000 on the framework's game, 300 on the Rapier game), ``game``
+    game's own: 6000 on the framework's game, 800 on the Rapier game), ``game``
     (``"framework"``, the default: the Mario AI Framework's game, tick for tick, decisions of 7
     of its ticks, the time limit on its timer, distances in its pixels; ``"rapier"``: the lab's
     physics platformer, decisions of 6 steps of 1/30 s, crates, seesaws, bridges, springs and
@@ -122,18 +165,24 @@ class PlatformerEnv(gym.Env):
         return info
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
+        seed = _check_seed(seed)
+        _check_options(options)
         super().reset(seed=seed)
         if seed is None:
             seed = int(self.np_random.integers(0, 2**63))
         self._game.reset(int(seed))
+        self._started()
         return self._observation(), self._info()
 
     def step(self, action):
-        buttons = np.asarray(action).reshape(-1)
-        if buttons.shape != (4,):
-            raise ValueError(f"action must be 4 buttons (left, right, jump, speed), got {action!r}")
+        buttons = np.asarray(action)
+        _check_in_space(
+            self.action_space, buttons, action, "4 buttons (left, right, jump, speed), each 0 or 1"
+        )
+        self._check_playing()
         bits = sum(1 << k for k in range(4) if buttons[k])
         reward, terminated, truncated = self._game.step(bits)
+        self._ended(terminated, truncated)
         return self._observation(), float(reward), terminated, truncated, self._info()
 
     def expert_action(self) -> np.ndarray:
@@ -147,7 +196,7 @@ class PlatformerEnv(gym.Env):
         return None
 
 
-class KartEnv(gym.Env):
+class KartEnv(_Episodes, gym.Env):
     """The lab's kart racer (``dagger_lab/Kart-v0``).
 
     Keyword arguments: ``track`` (``"oval"``, ``"kidney"``, ``"star"`` or a track file),
@@ -188,17 +237,26 @@ class KartEnv(gym.Env):
         return {"falls": self._game.falls, "progress": self._game.progress}
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
+        seed = _check_seed(seed)
+        _check_options(options)
         super().reset(seed=seed)
         if seed is None:
             seed = int(self.np_random.integers(0, 2**63))
         self._game.reset(int(seed))
+        self._started()
         return self._game.observe(), self._info()
 
     def step(self, action):
-        steering = np.asarray(action, dtype=np.float64).reshape(-1)
-        if steering.shape != (1,) or not np.isfinite(steering[0]):
-            raise ValueError(f"action must be one finite steering value, got {action!r}")
-        reward, terminated, truncated = self._game.step(float(np.clip(steering[0], -1.0, 1.0)))
+        try:
+            steering = np.asarray(action, dtype=np.float32)
+        except (TypeError, ValueError):  # not a number at all (a string, a dict)
+            steering = np.full(1, np.nan, dtype=np.float32)
+        if steering.size == 1:  # 0.5, [0.5] and [[0.5]] alike
+            steering = steering.reshape(1)
+        _check_in_space(self.action_space, steering, action, "one steering value from -1 to 1")
+        self._check_playing()
+        reward, terminated, truncated = self._game.step(float(steering.reshape(-1)[0]))
+        self._ended(terminated, truncated)
         return self._game.observe(), float(reward), terminated, truncated, self._info()
 
     def expert_action(self) -> np.ndarray:

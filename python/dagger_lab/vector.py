@@ -18,7 +18,7 @@ import numpy as np
 from gymnasium import spaces
 
 from dagger_lab import _core
-from dagger_lab.envs import _check_game, _check_start_power
+from dagger_lab.envs import _check_game, _check_int, _check_seed, _check_start_power
 
 
 class PlatformerVec:
@@ -33,14 +33,13 @@ class PlatformerVec:
         start_power: str = "fire",
         game: str = "framework",
     ):
-        for name, value in (("n", n), ("difficulty", difficulty), ("time_limit", time_limit)):
-            if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-                raise ValueError(f"{name} must be a whole number, got {value!r}")
+        if level is not None and not isinstance(level, (str, os.PathLike)):
+            raise ValueError(f"level must be a path to a level file, got {level!r}")
         self._games = _core.PlatformerVec(
-            int(n),
-            difficulty=int(difficulty),
+            _check_int("n", n),
+            difficulty=_check_int("difficulty", difficulty),
             level=None if level is None else os.fspath(level),
-            time_limit=int(time_limit),
+            time_limit=_check_int("time_limit", time_limit),
             start_power=_check_start_power(start_power),
             game=_check_game(game),
         )
@@ -53,19 +52,30 @@ class PlatformerVec:
         self._terminated = np.zeros(self.num_envs, dtype=bool)
         self._truncated = np.zeros(self.num_envs, dtype=bool)
         self._final_distance = np.full(self.num_envs, np.nan, dtype=np.float64)
+        self._reset = False
 
     def reset(self, seed: int = 0):
         """Starts game ``k`` on the stage of seed ``seed + k``; returns (observations, info)."""
-        self._games.reset(int(seed), self._observations)
+        if seed is None:
+            raise ValueError("seed must be a whole number from 0 to 2**64 - 1, got None")
+        self._games.reset(_check_seed(seed), self._observations)
+        self._reset = True
         return self._observations, {}
 
     def step(self, actions):
-        """Steps every game with its 4 buttons (``actions``: shape (n, 4), nonzero pressed)."""
-        actions = np.ascontiguousarray(actions, dtype=np.uint8)
-        if actions.shape != (self.num_envs, 4):
+        """Steps every game with its 4 buttons (``actions``: shape (n, 4), each 0 or 1)."""
+        given = np.asarray(actions)
+        if given.shape != (self.num_envs, 4):
+            raise ValueError(f"actions must have shape ({self.num_envs}, 4), got {given.shape}")
+        bad = [row for row in given if not self.single_action_space.contains(row)]
+        if bad:
             raise ValueError(
-                f"actions must have shape ({self.num_envs}, 4), got {actions.shape}"
+                f"actions must be each game's 4 buttons, each 0 or 1 (the action space "
+                f"{self.single_action_space}), got {bad[0]!r}"
             )
+        if not self._reset:
+            raise RuntimeError("call reset() before step()")
+        actions = np.ascontiguousarray(given, dtype=np.uint8)
         self._games.step(
             actions,
             self._observations,

@@ -276,3 +276,87 @@ def test_start_power_sets_the_players_power_state_that_the_features_show():
     assert set(np.flatnonzero(obs[0]).tolist()) == set(b.tolist())
     with pytest.raises(ValueError, match="start_power"):
         PlatformerVec(2, start_power="huge")
+
+
+@pytest.mark.parametrize("value", [2, -1, 0.5, float("nan"), 300])
+def test_buttons_outside_the_space_raise_naming_the_value_and_the_space(value):
+    env = dagger_lab.PlatformerEnv()
+    env.reset(seed=1)
+    with pytest.raises(ValueError, match="MultiBinary") as raised:
+        env.step([value, 0, 0, 0])
+    assert "action" in str(raised.value)
+    games = PlatformerVec(2)
+    games.reset(seed=1)
+    actions = np.zeros((2, 4))
+    actions[1, 2] = value
+    with pytest.raises(ValueError, match="MultiBinary"):
+        games.step(actions)
+
+
+@pytest.mark.parametrize("value", [5.0, -1.5, float("inf"), float("nan"), "left"])
+def test_steering_outside_the_space_raises_rather_than_being_clipped(value):
+    kart = dagger_lab.KartEnv(track="oval")
+    kart.reset(seed=1)
+    with pytest.raises(ValueError, match="Box") as raised:
+        kart.step([value])
+    assert "steering" in str(raised.value)
+    kart.step([1.0])  # the bounds themselves are in the space
+
+
+def test_a_step_before_reset_or_after_the_end_raises():
+    env = dagger_lab.PlatformerEnv(time_limit=1)
+    with pytest.raises(RuntimeError, match="reset"):
+        env.step([0, 1, 0, 0])
+    env.reset(seed=3)
+    for _ in range(100):
+        _, _, terminated, truncated, _ = env.step([0, 0, 0, 0])
+        if terminated or truncated:
+            break
+    assert truncated, "standing still for a second runs out the time"
+    with pytest.raises(RuntimeError, match="reset"):
+        env.step([0, 1, 0, 0])
+    env.reset(seed=3)
+    env.step([0, 1, 0, 0])
+    with pytest.raises(RuntimeError, match="reset"):
+        dagger_lab.KartEnv(track="oval").step([0.0])
+    with pytest.raises(RuntimeError, match="reset"):
+        PlatformerVec(2).step(np.zeros((2, 4)))
+
+
+def test_unknown_reset_options_raise():
+    for env in (dagger_lab.PlatformerEnv(), dagger_lab.KartEnv(track="oval")):
+        with pytest.raises(ValueError, match="options"):
+            env.reset(seed=1, options={"difficulty": 3})
+        env.reset(seed=1, options={})
+        env.reset(seed=1, options=None)
+
+
+def test_numbers_past_64_bits_raise_value_error_naming_the_argument():
+    for make, argument in (
+        (lambda: dagger_lab.PlatformerEnv(difficulty=2**70), "difficulty"),
+        (lambda: dagger_lab.PlatformerEnv(time_limit=-(2**70)), "time_limit"),
+        (lambda: dagger_lab.PlatformerEnv(planner_budget=2**64), "planner_budget"),
+        (lambda: PlatformerVec(2**70), "n"),
+        (lambda: PlatformerVec(2, difficulty=2**70), "difficulty"),
+        (lambda: dagger_lab.KartEnv(track="oval", laps=2**70), "laps"),
+        (lambda: dagger_lab.PlatformerEnv().reset(seed=2**70), "seed"),
+        (lambda: dagger_lab.PlatformerEnv().reset(seed=-1), "seed"),
+        (lambda: PlatformerVec(2).reset(seed=2**64), "seed"),
+    ):
+        with pytest.raises(ValueError, match=argument):
+            make()
+
+
+def test_a_fifo_as_a_level_or_track_is_refused_as_not_a_regular_file(tmp_path):
+    import os
+
+    fifo = tmp_path / "level.fifo"
+    os.mkfifo(fifo)
+    for make in (
+        lambda: dagger_lab.PlatformerEnv(level=fifo),
+        lambda: dagger_lab.PlatformerEnv(level=fifo, game="rapier"),
+        lambda: PlatformerVec(2, level=fifo),
+        lambda: dagger_lab.KartEnv(track=fifo),
+    ):
+        with pytest.raises(ValueError, match="not a regular file"):
+            make()

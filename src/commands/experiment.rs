@@ -65,8 +65,10 @@ pub fn run<T: Task>(command: &ExperimentCommand<T>) -> Result<()> {
             )
         }
         Some(seeds) => crate::seeds::run_seeds::<T>(args.resolve()?, seeds),
-        None => {
-            crate::experiment::run_and_report::<T>(args.resolve()?, command.person, person_given)
-        }
+        None => crate::experiment::run_and_report::<T>(
+            args.resolve()?,
+            command.person.clone(),
+            person_given,
+        ),
     }
 }

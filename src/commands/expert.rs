@@ -259,6 +259,9 @@ fn play_rapier(
 }
 
 fn mario(args: &MarioExpertArgs) -> Result<()> {
+    if args.level.is_none() && args.levels.is_none() {
+        crate::seeds::check_seeds_counted(args.seed, args.stages, "--stages")?;
+    }
     let jobs = jobs(args)?;
     claim_expert_out(args)?;
     let played = jobs.play(args, false)?;

@@ -99,7 +99,12 @@ impl Desk {
         let address = listener.local_addr()?;
         options.save(out, address)?;
         let (sender, work): (Sender<Work>, Receiver<Work>) = std::sync::mpsc::channel();
-        super::server::serve(listener, sender, options.serve_expert_answers)?;
+        super::server::serve(
+            listener,
+            sender,
+            options.serve_expert_answers,
+            options.token.clone(),
+        )?;
         // Ids unique across sittings, so that a page left open while the lab was stopped and
         // resumed cannot take a new frame for an old one (and small enough for a JavaScript
         // number: about 1.8e15).
@@ -111,7 +116,7 @@ impl Desk {
             work,
             address,
             store,
-            options: *options,
+            options: options.clone(),
             kind,
             iterations,
             rate,

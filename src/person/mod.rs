@@ -31,7 +31,8 @@ pub use crate::run_folder::PERSON_FOLDER;
 
 /// Why the person's flags were refused.
 pub const FLAGS_NEED_PERSON: &str =
-    "--listen, --show-learner and --serve-expert-answers are for a run with --expert person";
+    "--listen, --show-learner, --serve-expert-answers and --token are for a run with --expert \
+     person";
 
 /// Closes a person's desk when dropped ([`Sitting::close`]), however the run ends.
 pub struct Closing<'a>(pub &'a dyn Sitting);
@@ -49,7 +50,7 @@ pub const DEFAULT_LISTEN: &str = "127.0.0.1:8765";
 /// they change nothing the run computes). A run keeps them in `DIR/person/serving.toml`
 /// (the address as bound, so a port 0 becomes the one picked), and a resume without them
 /// serves as the run did, so that a page left open finds the lab again; given, they win.
-#[derive(clap::Args, Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[derive(clap::Args, Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PersonOptions {
     /// With `--expert person`: the address to serve the page at. Loopback (the default) is
@@ -66,6 +67,32 @@ pub struct PersonOptions {
     /// default: a person should answer for themselves.
     #[arg(long)]
     pub serve_expert_answers: bool,
+    /// With `--expert person`: the token every request to the page must carry (the page's
+    /// URL as `?token=TOKEN`, then its cookie; scripts send `Authorization: Bearer TOKEN`).
+    /// Off loopback one is made at random unless given; on loopback none unless given.
+    #[arg(long, value_parser = parse_token)]
+    #[serde(default)]
+    pub token: Option<String>,
+}
+
+/// The shortest `--token` taken: a guessable one would protect nothing.
+pub const MIN_TOKEN_CHARS: usize = 16;
+
+/// A `--token`: at least [`MIN_TOKEN_CHARS`] letters, digits, `-` or `_` (so that it stands
+/// in a URL as it is).
+fn parse_token(text: &str) -> Result<String, String> {
+    if text.len() < MIN_TOKEN_CHARS
+        || !text
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+    {
+        return Err(format!(
+            "a token is at least {MIN_TOKEN_CHARS} letters, digits, '-' or '_', got {} \
+             characters",
+            text.chars().count()
+        ));
+    }
+    Ok(text.to_string())
 }
 
 /// Where a run keeps how its page was served, in its person folder.
@@ -90,10 +117,47 @@ impl PersonOptions {
         let path = folder.join(SERVING_FILE);
         let kept = PersonOptions {
             listen: bound,
-            ..*self
+            ..self.clone()
         };
         imitation::files::write_atomically(&path, crate::config::write(&kept).as_bytes())
-            .with_context(|| format!("cannot write {}", path.display()))
+            .with_context(|| format!("cannot write {}", path.display()))?;
+        // It holds the token: for its owner's eyes only.
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt as _;
+            std::fs::set_permissions(&path, std::fs::Permissions::from_mode(0o600))
+                .with_context(|| format!("cannot make {} private", path.display()))?;
+        }
+        Ok(())
+    }
+
+    /// These options with the token the page needs: the one given, or off loopback one made
+    /// at random (128 bits from the system's source).
+    pub fn with_token(&self) -> Result<PersonOptions> {
+        if self.token.is_some() || self.listen.ip().is_loopback() {
+            return Ok(self.clone());
+        }
+        let mut bytes = [0u8; 16];
+        getrandom::fill(&mut bytes)
+            .map_err(|e| anyhow::anyhow!("cannot make a token for the page ({e}): give --token"))?;
+        let token = bytes.iter().map(|b| format!("{b:02x}")).collect();
+        Ok(PersonOptions {
+            token: Some(token),
+            ..self.clone()
+        })
+    }
+
+    /// The page's URL for a person to open, served at `bound` (an unspecified address is
+    /// shown as loopback, this machine's own way in).
+    pub fn url(&self, bound: SocketAddr) -> String {
+        let mut shown = bound;
+        if bound.ip().is_unspecified() {
+            shown.set_ip(std::net::Ipv4Addr::LOCALHOST.into());
+        }
+        match &self.token {
+            Some(token) => format!("http://{shown}/?token={token}"),
+            None => format!("http://{shown}/"),
+        }
     }
 
     /// Binds the page's address (before the run writes anything, so that a taken address
@@ -111,6 +175,7 @@ impl Default for PersonOptions {
             listen: DEFAULT_LISTEN.parse().expect("a valid address"),
             show_learner: false,
             serve_expert_answers: false,
+            token: None,
         }
     }
 }

@@ -12,7 +12,8 @@
 //! - `GET /api/frame/ID.png`: a frame's picture.
 //! - `POST /api/label`: `{"id", "steering"}` or `{"id", "buttons": [left, right, jump, speed]}`;
 //!   404 for an unknown id, 409 for a frame the run has gone past (or one labelled before this
-//!   batch opened), 422 for a value out of range or a body that does not parse, 500 when the
+//!   batch opened), 413 for a body over 64 KiB, 422 for a value out of range or a body that
+//!   does not parse, 500 when the
 //!   label could not be written (post it again), 503 when the run was busy for 20 s, 410 once
 //!   the run needs no more.
 //! - `POST /api/undo`: withdraws the last label given in the open batch of the learner's frames.
@@ -31,6 +32,9 @@ use tokio::sync::oneshot;
 
 use super::api::{LabelPost, Refusal, Work, PATIENCE};
 
+/// The largest request body taken (a label is some 60 bytes); a larger one gets 413.
+pub const MAX_BODY_BYTES: usize = 64 << 10;
+
 /// The page, built into the binary.
 const PAGE: &str = include_str!("page.html");
 
@@ -40,6 +44,7 @@ pub fn serve(
     listener: std::net::TcpListener,
     work: Sender<Work>,
     expert_answers: bool,
+    token: Option<String>,
 ) -> Result<()> {
     listener
         .set_nonblocking(true)
@@ -59,6 +64,11 @@ pub fn serve(
     }
     let app = app
         .with_state(work)
+        .layer(axum::extract::DefaultBodyLimit::max(MAX_BODY_BYTES))
+        .layer(axum::middleware::from_fn_with_state(
+            std::sync::Arc::new(token),
+            only_with_the_token,
+        ))
         .layer(axum::middleware::from_fn_with_state(
             listening,
             only_our_host,
@@ -109,6 +119,71 @@ async fn only_our_host(
         )
             .into_response(),
     }
+}
+
+/// The cookie the page keeps its token in, once opened with `?token=`.
+const TOKEN_COOKIE: &str = "dagger_lab_token";
+
+/// Answers, where the run has a token, only requests that carry it: as
+/// `Authorization: Bearer TOKEN`, the page's cookie, or `?token=TOKEN` (which sets the
+/// cookie, so that the page's own requests and pictures carry it); others get 401.
+async fn only_with_the_token(
+    State(token): State<std::sync::Arc<Option<String>>>,
+    request: axum::extract::Request,
+    next: axum::middleware::Next,
+) -> Response {
+    let Some(token) = token.as_deref() else {
+        return next.run(request).await;
+    };
+    let headers = request.headers();
+    let text = |name| {
+        headers
+            .get(name)
+            .and_then(|h: &header::HeaderValue| h.to_str().ok())
+    };
+    let bearer = text(header::AUTHORIZATION).and_then(|a| a.strip_prefix("Bearer "));
+    let cookie = text(header::COOKIE).and_then(|c| {
+        c.split(';')
+            .filter_map(|kv| kv.trim().split_once('='))
+            .find(|(k, _)| *k == TOKEN_COOKIE)
+            .map(|(_, v)| v)
+    });
+    let query = request.uri().query().and_then(|q| {
+        q.split('&')
+            .filter_map(|kv| kv.split_once('='))
+            .find(|(k, _)| *k == "token")
+            .map(|(_, v)| v)
+    });
+    let matches = |given: Option<&str>| given.is_some_and(|g| same_token(g, token));
+    if matches(bearer) || matches(cookie) {
+        return next.run(request).await;
+    }
+    if matches(query) {
+        let mut response = next.run(request).await;
+        let cookie = format!("{TOKEN_COOKIE}={token}; Path=/; HttpOnly; SameSite=Strict");
+        if let Ok(value) = header::HeaderValue::from_str(&cookie) {
+            response.headers_mut().insert(header::SET_COOKIE, value);
+        }
+        return response;
+    }
+    (
+        StatusCode::UNAUTHORIZED,
+        Json(
+            json!({ "error": "this run's page needs its token: open the URL the run printed \
+            (http://HOST:PORT/?token=TOKEN), or send Authorization: Bearer TOKEN" }),
+        ),
+    )
+        .into_response()
+}
+
+/// Whether `given` is `token`, compared in a time that does not depend on where they differ.
+fn same_token(given: &str, token: &str) -> bool {
+    given.len() == token.len()
+        && given
+            .bytes()
+            .zip(token.bytes())
+            .fold(0u8, |acc, (a, b)| acc | (a ^ b))
+            == 0
 }
 
 /// Whether a `Host` header names the address the server listens on: its port, and its IP,
@@ -249,8 +324,12 @@ async fn label(
 ) -> Response {
     match body {
         Ok(Json(post)) => answered(ask(&work, |reply| Work::Label(post, reply)).await),
+        // A body past the limit is 413 (axum's own status for it), anything else 422.
         Err(rejection) => refused(Refusal {
-            status: 422,
+            status: match rejection.status() {
+                StatusCode::PAYLOAD_TOO_LARGE => 413,
+                _ => 422,
+            },
             message: format!("{}: {}", rejection.body_text(), super::api::POST_FORMAT),
         }),
     }

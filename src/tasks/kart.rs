@@ -122,13 +122,22 @@ impl Task for Kart {
     }
 
     fn check(c: &KartConfig, source: &str) -> Result<()> {
+        let names: Vec<&str> = kart::track::BUILT_IN_TRACKS.iter().map(|(n, _)| *n).collect();
+        let expected = format!("a built-in track ({}) or a track file", names.join(", "));
         if c.track.trim().is_empty() {
-            return Err(config::out_of_range(
-                source,
-                "track",
-                "a built-in track (oval, kidney, star) or a track file",
-                "nothing",
-            ));
+            return Err(config::out_of_range(source, "track", &expected, "nothing"));
+        }
+        // A name that is neither is refused here, naming the file or flag it came from.
+        if !is_built_in(&c.track) {
+            let path = std::path::Path::new(&c.track);
+            if let Err(problem) = imitation::files::check_regular(path, imitation::files::MAX_INPUT_BYTES) {
+                return Err(config::out_of_range(
+                    source,
+                    "track",
+                    &expected,
+                    format!("`{}` ({problem})", c.track),
+                ));
+            }
         }
         if !(c.ridge_lambda.is_finite() && c.ridge_lambda > 0.0) {
             return Err(config::out_of_range(

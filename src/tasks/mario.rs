@@ -303,18 +303,19 @@ pub struct LevelSplit {
 
 impl MarioConfig {
     /// The Rapier game's defaults: a run of the seven algorithms that fits in 15 minutes on a
-    /// 2-core machine (its planner costs some 17 ms a label, the framework game's 3; the
-    /// framework game's protocol would take hours) on stages with every kind of object
-    /// (difficulty 4 and up); docs/platformer.md has the runs that chose them.
+    /// 2-core machine (its planner's labels cost several times the framework game's, whose
+    /// protocol would take hours here), on stages with every kind of object (difficulty 4 and
+    /// up), with no disagreement roll-outs (a planner search at every state of a test stage);
+    /// docs/platformer.md has the runs that chose them.
     pub fn rapier_default() -> MarioConfig {
         MarioConfig {
             game: Game::Rapier,
-            iterations: 10,
-            points: 1_000,
+            iterations: 12,
+            points: 800,
             difficulty: 5,
             eval_stages: 60,
             validation_stages: 20,
-            diagnostic_stages: 2,
+            diagnostic_stages: 0,
             ..MarioConfig::default()
         }
     }

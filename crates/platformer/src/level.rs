@@ -10,6 +10,8 @@ use crate::tile::{EnemyKind, Tile};
 pub const TILE: f32 = 16.0;
 /// The first line of every level file.
 pub const HEADER: &str = "dagger-lab level 1";
+/// How the first line of every file the lab writes for a game starts (levels, stages).
+pub const LAB_PREFIX: &str = "dagger-lab";
 /// Rows a stage may have.
 pub const MIN_HEIGHT: usize = 8;
 /// The tallest level, in tiles.
@@ -154,8 +156,22 @@ impl Level {
         // A byte-order mark (editors on Windows write one) is not part of the header.
         let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         let lines: Vec<&str> = text.lines().map(|l| l.trim_end_matches('\r')).collect();
-        if lines.first().map(|l| l.trim()) != Some(HEADER) {
-            return Err(err(1, 1, format!("the first line must be `{HEADER}`")));
+        match lines.first().map(|l| l.trim()) {
+            Some(HEADER) => {}
+            // Named by its game where it is one of the lab's other files.
+            Some(other) if other.starts_with(LAB_PREFIX) => {
+                let what = if other.contains("rapier stage") {
+                    "a stage of the Rapier game (play it with that game)"
+                } else {
+                    "not this lab's level format (another version's?)"
+                };
+                return Err(err(
+                    1,
+                    1,
+                    format!("header `{other}` is {what}: expected `{HEADER}`"),
+                ));
+            }
+            _ => return Err(err(1, 1, format!("the first line must be `{HEADER}`"))),
         }
         let (mut name, mut time_limit) = (None, None);
         let mut k = 1;

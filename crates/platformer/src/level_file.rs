@@ -2,7 +2,7 @@
 //! lab's format by [`Level::parse`], the Mario AI Framework's by [`crate::marioai::parse`]). The one
 //! place that knows both, so that neither parser imports the other.
 
-use crate::level::{read_text, Level, LevelError, HEADER, MAX_LEVEL_BYTES};
+use crate::level::{read_text, Level, LevelError, HEADER, LAB_PREFIX, MAX_LEVEL_BYTES};
 
 /// Which format a level file is written in.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -14,11 +14,13 @@ pub enum LevelFormat {
 }
 
 impl LevelFormat {
-    /// The format of a level's text: the lab's starts with its header line, anything else is
-    /// read as the framework's.
+    /// The format of a level's text: the lab's starts with its header line (any line that
+    /// starts `dagger-lab`, so that another version's or another game's header is refused by
+    /// name rather than read as a grid), anything else is read as the framework's.
     pub fn detect(text: &str) -> LevelFormat {
         let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-        if text.lines().next().map(str::trim) == Some(HEADER) {
+        let first = text.lines().next().map(str::trim);
+        if first.is_some_and(|l| l == HEADER || l.starts_with(LAB_PREFIX)) {
             LevelFormat::Lab
         } else {
             LevelFormat::MarioAi
@@ -66,5 +68,24 @@ mod tests {
             LevelFormat::Lab
         );
         assert_eq!(parse_level(&lab, "again", None).unwrap(), level);
+        // Another version's header, or another game's, is named, not read as a grid.
+        for (header, expected) in [
+            (
+                "dagger-lab level 2",
+                "header `dagger-lab level 2` is not this lab's level format",
+            ),
+            ("dagger-lab rapier stage 1", "a stage of the Rapier game"),
+        ] {
+            let text = lab.replacen(HEADER, header, 1);
+            assert_eq!(LevelFormat::detect(&text), LevelFormat::Lab);
+            let e = parse_level(&text, "other.txt", None)
+                .unwrap_err()
+                .to_string();
+            assert!(
+                e.starts_with("other.txt:1:1: ") && e.contains(expected),
+                "{e}"
+            );
+            assert!(e.contains(HEADER), "{e}");
+        }
     }
 }
