@@ -371,13 +371,13 @@ fn a_person_who_answers_as_pure_pursuit_at_the_page_makes_pure_pursuits_run() {
         // Ids the run never gave, below its first: 404 as well (409 is for frames gone past).
         (format!("{{\"id\": {}, \"steering\": 0}}", id - 1), 404),
         ("{\"id\": 0, \"steering\": 0}".to_string(), 404),
-        (format!("{{\"id\": {id}, \"steering\": 1.5}}"), 422),
+        (format!("{{\"id\": {id}, \"steering\": 1.5}}"), 400),
         (
             format!("{{\"id\": {id}, \"buttons\": [true, false, false, false]}}"),
-            422,
+            400,
         ),
-        (format!("{{\"id\": {id}, \"steering\": \"left\"}}"), 422),
-        ("{\"steering\": 0}".to_string(), 422),
+        (format!("{{\"id\": {id}, \"steering\": \"left\"}}"), 400),
+        ("{\"steering\": 0}".to_string(), 400),
         // A body over 64 KiB: 413, not 422.
         (
             format!("{{\"id\": {id}, \"pad\": \"{}\"}}", "x".repeat(10 << 20)),
@@ -666,8 +666,8 @@ fn a_person_who_answers_as_the_planner_at_marios_page_makes_the_planners_run() {
     assert_eq!(next["action"], "buttons", "{next}");
     let id = next["id"].as_u64().unwrap();
     for (body, expected) in [
-        (format!("{{\"id\": {id}, \"buttons\": [true, false]}}"), 422),
-        (format!("{{\"id\": {id}, \"steering\": 0.5}}"), 422),
+        (format!("{{\"id\": {id}, \"buttons\": [true, false]}}"), 400),
+        (format!("{{\"id\": {id}, \"steering\": 0.5}}"), 400),
     ] {
         let (status, answer) = api(&lab.address, "POST", "/api/label", &body);
         assert_eq!(status, expected, "{body}: {answer}");
@@ -677,4 +677,257 @@ fn a_person_who_answers_as_the_planner_at_marios_page_makes_the_planners_run() {
     assert!(given > 200, "{given} labels");
     lab.finish(None);
     same_as(&dir, &planner, "planner");
+}
+
+/// A raw request (`text`, sent as it is) to `address`: the answer's status (0: none).
+fn raw(address: &str, text: &[u8]) -> u16 {
+    let Ok(mut stream) = TcpStream::connect(address) else {
+        return 0;
+    };
+    stream
+        .set_read_timeout(Some(Duration::from_secs(60)))
+        .unwrap();
+    let _ = stream.write_all(text);
+    let mut bytes = Vec::new();
+    let _ = stream.read_to_end(&mut bytes);
+    let head = String::from_utf8_lossy(&bytes);
+    head.split(' ')
+        .nth(1)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0)
+}
+
+#[test]
+fn hostile_requests_each_get_their_status_and_never_stop_the_page() {
+    let (_dir, lab) = start_person_run("person-hostile", "person-hostile", &SMALL_KART);
+    let address = lab.address.clone();
+    let address = address.as_str();
+    // 200 slow clients, each holding half a request, from the start.
+    let slow: Vec<TcpStream> = (0..200)
+        .map(|_| {
+            let mut s = TcpStream::connect(address).unwrap();
+            write!(s, "GET /api/next HTTP/1.1\r\nHost: {address}\r\nX-Slow: ").unwrap();
+            s
+        })
+        .collect();
+    let started = Instant::now();
+    let (status, next) = api(address, "GET", "/api/next", "");
+    assert_eq!(status, 200, "{next}");
+    assert!(
+        started.elapsed() < Duration::from_secs(5),
+        "200 half-sent requests kept a labeller waiting {:?}",
+        started.elapsed()
+    );
+    let id = next["id"].as_u64().expect("an id");
+    let port = address.rsplit_once(':').unwrap().1;
+    let big = |n: usize| format!("{{\"id\": {id}, \"pad\": \"{}\"}}", "x".repeat(n));
+    let label = |body: String| ("POST", "/api/label".to_string(), body);
+    let get = |path: &str| ("GET", path.to_string(), String::new());
+    type Case = (&'static str, (&'static str, String, String), u16);
+    let cases: Vec<Case> = vec![
+        ("an unknown path", get("/nosuch"), 404),
+        ("an unknown api path", get("/api/nosuch"), 404),
+        ("a path outside the api", get("/../../etc/passwd"), 404),
+        ("POST to the page", ("POST", "/".into(), String::new()), 405),
+        (
+            "DELETE a label",
+            ("DELETE", "/api/label".into(), String::new()),
+            405,
+        ),
+        (
+            "PUT the next frame",
+            ("PUT", "/api/next".into(), String::new()),
+            405,
+        ),
+        ("GET the label route", get("/api/label"), 405),
+        ("GET the undo route", get("/api/undo"), 405),
+        (
+            "POST the frames route",
+            ("POST", "/api/frames".into(), String::new()),
+            405,
+        ),
+        (
+            "a frame that is not a number",
+            get("/api/frame/abc.png"),
+            404,
+        ),
+        (
+            "a frame of another type",
+            get(&format!("/api/frame/{id}.jpg")),
+            404,
+        ),
+        ("a frame with no number", get("/api/frame/.png"), 404),
+        (
+            "a frame past 64 bits",
+            get("/api/frame/99999999999999999999999.png"),
+            404,
+        ),
+        ("a frame never given", get("/api/frame/0.png"), 404),
+        (
+            "a frame after the open one",
+            get(&format!("/api/frame/{}.png", id + 5)),
+            404,
+        ),
+        ("the expert without an id", get("/api/expert"), 400),
+        ("the expert for a word", get("/api/expert?id=abc"), 400),
+        (
+            "the expert for a negative id",
+            get("/api/expert?id=-1"),
+            400,
+        ),
+        (
+            "the expert for an id never given",
+            get("/api/expert?id=0"),
+            404,
+        ),
+        ("an empty label", label(String::new()), 400),
+        ("a label that is not JSON", label("not json".into()), 400),
+        ("a label cut short", label("{\"id\": ".into()), 400),
+        ("a label that is a list", label("[]".into()), 400),
+        ("a label that is null", label("null".into()), 400),
+        (
+            "a label with the id as text",
+            label(format!("{{\"id\": \"{id}\", \"steering\": 0}}")),
+            400,
+        ),
+        (
+            "a label with a negative id",
+            label("{\"id\": -1, \"steering\": 0}".into()),
+            400,
+        ),
+        (
+            "a label with a fractional id",
+            label("{\"id\": 1.5, \"steering\": 0}".into()),
+            400,
+        ),
+        (
+            "a label with an id past 64 bits",
+            label("{\"id\": 1e30, \"steering\": 0}".into()),
+            400,
+        ),
+        (
+            "a label with no action",
+            label(format!("{{\"id\": {id}}}")),
+            400,
+        ),
+        (
+            "a steering that is a word",
+            label(format!("{{\"id\": {id}, \"steering\": \"left\"}}")),
+            400,
+        ),
+        (
+            "a steering past 1",
+            label(format!("{{\"id\": {id}, \"steering\": 1.5}}")),
+            400,
+        ),
+        (
+            "a steering past -1",
+            label(format!("{{\"id\": {id}, \"steering\": -1.01}}")),
+            400,
+        ),
+        (
+            "a steering of NaN",
+            label(format!("{{\"id\": {id}, \"steering\": NaN}}")),
+            400,
+        ),
+        (
+            "a steering past f64",
+            label(format!("{{\"id\": {id}, \"steering\": 1e400}}")),
+            400,
+        ),
+        (
+            "the other game's buttons",
+            label(format!(
+                "{{\"id\": {id}, \"buttons\": [true, false, false, false]}}"
+            )),
+            400,
+        ),
+        (
+            "an unknown field",
+            label(format!("{{\"id\": {id}, \"steering\": 0, \"mood\": 1}}")),
+            400,
+        ),
+        (
+            "an id never given, after",
+            label(format!("{{\"id\": {}, \"steering\": 0}}", id + 1000)),
+            404,
+        ),
+        (
+            "an id never given, zero",
+            label("{\"id\": 0, \"steering\": 0}".into()),
+            404,
+        ),
+        (
+            "an id never given, before",
+            label(format!("{{\"id\": {}, \"steering\": 0}}", id - 1)),
+            404,
+        ),
+        ("a body of 70 KiB", label(big(70 << 10)), 413),
+        ("a body of 10 MB", label(big(10 << 20)), 413),
+        (
+            "undo while driving",
+            ("POST", "/api/undo".into(), String::new()),
+            409,
+        ),
+    ];
+    for (name, (method, path, body), expected) in &cases {
+        let (status, answer) = api(address, method, path, body);
+        assert_eq!(status, *expected, "{name}: {method} {path}: {answer}");
+        assert!(
+            answer["error"].is_string(),
+            "{name}: no error message: {answer}"
+        );
+    }
+    // Requests malformed below JSON, sent as they are.
+    let raw_cases: Vec<(&str, Vec<u8>, &[u16])> = vec![
+        ("a request line of garbage", b"GARBAGE\r\n\r\n".to_vec(), &[400]),
+        ("no Host at all", b"GET /api/next HTTP/1.1\r\nConnection: close\r\n\r\n".to_vec(), &[400, 421]),
+        ("another site's Host", format!("GET / HTTP/1.1\r\nHost: attacker.example:{port}\r\nConnection: close\r\n\r\n").into_bytes(), &[421]),
+        ("a name that starts like ours", format!("GET /api/next HTTP/1.1\r\nHost: localhost.attacker.example:{port}\r\nConnection: close\r\n\r\n").into_bytes(), &[421]),
+        ("our IP on another port", b"GET /api/next HTTP/1.1\r\nHost: 127.0.0.1:1\r\nConnection: close\r\n\r\n".to_vec(), &[421]),
+        ("a label as plain text", format!("POST /api/label HTTP/1.1\r\nHost: {address}\r\nConnection: close\r\nContent-Type: text/plain\r\nContent-Length: 28\r\n\r\n{{\"id\": 0, \"steering\": 0.0}}  ").into_bytes(), &[400]),
+        ("a label with no content type", format!("POST /api/label HTTP/1.1\r\nHost: {address}\r\nConnection: close\r\nContent-Length: 2\r\n\r\n{{}}").into_bytes(), &[400]),
+        ("a header of 1 MB", format!("GET /api/next HTTP/1.1\r\nHost: {address}\r\nX-Big: {}\r\nConnection: close\r\n\r\n", "y".repeat(1 << 20)).into_bytes(), &[431, 0]),
+        ("a body longer than it says", format!("POST /api/label HTTP/1.1\r\nHost: {address}\r\nConnection: close\r\nContent-Type: application/json\r\nContent-Length: 3\r\n\r\n{{\"id\": 0, \"steering\": 0}}").into_bytes(), &[400]),
+        ("a content length that is not a number", format!("POST /api/label HTTP/1.1\r\nHost: {address}\r\nConnection: close\r\nContent-Length: lots\r\n\r\n{{}}").into_bytes(), &[400]),
+    ];
+    // (A header past hyper's limit is answered 431 and the connection closed mid-send, which
+    // can reset it before the answer is read: 0.)
+    for (name, text, expected) in &raw_cases {
+        let status = raw(address, text);
+        assert!(
+            expected.contains(&status),
+            "{name}: {status}, expected one of {expected:?}"
+        );
+    }
+    // A label given, then the same frame again: it was driven past.
+    let steering = format!("{{\"id\": {id}, \"steering\": 0}}");
+    let (status, answer) = api(address, "POST", "/api/label", &steering);
+    assert_eq!(status, 200, "a good label: {answer}");
+    let (status, answer) = api(address, "POST", "/api/label", &steering);
+    assert_eq!(status, 409, "a label given twice: {answer}");
+    // A thousand connections one after another, then the page still answers.
+    for k in 0..1_000 {
+        let (status, _) = http(address, "GET", "/api/frames", "");
+        assert_eq!(status, 200, "connection {k}");
+    }
+    let (status, next) = api(address, "GET", "/api/next", "");
+    assert_eq!(status, 200, "{next}");
+    assert!(
+        cases.len() + raw_cases.len() + 2 >= 50,
+        "a suite of at least 50 requests"
+    );
+    // The slow clients are closed once they have been idle for the server's limit.
+    let waited = Instant::now();
+    for mut s in slow {
+        s.set_read_timeout(Some(Duration::from_secs(45))).unwrap();
+        let mut rest = Vec::new();
+        let _ = s.read_to_end(&mut rest);
+    }
+    assert!(
+        waited.elapsed() < Duration::from_secs(45),
+        "the half-sent requests were not timed out: {:?}",
+        waited.elapsed()
+    );
+    lab.kill();
 }

@@ -128,7 +128,7 @@ pub struct LabelPost {
 /// A request the page's answer cannot meet: its HTTP status and why.
 #[derive(Debug)]
 pub struct Refusal {
-    /// 404, 409, 410, 422, 500.
+    /// 400, 404, 409, 410, 413, 500.
     pub status: u16,
     /// What went wrong, for the page and for a script.
     pub message: String,

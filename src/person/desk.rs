@@ -372,7 +372,7 @@ impl Desk {
         let action = self
             .kind
             .parse_post(post)
-            .map_err(|message| Refusal::new(422, message))?;
+            .map_err(|message| Refusal::new(400, message))?;
         let a = &asked[frames[k].index];
         let machine = match frames[k].machine {
             Some(m) => m,

@@ -12,7 +12,7 @@
 //! - `GET /api/frame/ID.png`: a frame's picture.
 //! - `POST /api/label`: `{"id", "steering"}` or `{"id", "buttons": [left, right, jump, speed]}`;
 //!   404 for an unknown id, 409 for a frame the run has gone past (or one labelled before this
-//!   batch opened), 413 for a body over 64 KiB, 422 for a value out of range or a body that
+//!   batch opened), 413 for a body over 64 KiB, 400 for a value out of range or a body that
 //!   does not parse, 500 when the
 //!   label could not be written (post it again), 503 when the run was busy for 20 s, 410 once
 //!   the run needs no more.
@@ -63,6 +63,8 @@ pub fn serve(
         app = app.route("/api/expert", get(machine_answer));
     }
     let app = app
+        .fallback(no_such_request)
+        .method_not_allowed_fallback(no_such_method)
         .with_state(work)
         .layer(axum::extract::DefaultBodyLimit::max(MAX_BODY_BYTES))
         .layer(axum::middleware::from_fn_with_state(
@@ -83,7 +85,7 @@ pub fn serve(
             runtime.block_on(async move {
                 match tokio::net::TcpListener::from_std(listener) {
                     Ok(listener) => {
-                        if let Err(e) = axum::serve(listener, app).await {
+                        if let Err(e) = axum::serve(IdleClosing(listener), app).await {
                             eprintln!("person: the page's server stopped: {e}");
                         }
                     }
@@ -218,6 +220,100 @@ pub fn host_is_ours(host: &str, listening: std::net::SocketAddr) -> bool {
     port_ok && name_ok
 }
 
+/// How long a connection may send and take nothing before it is closed: a client that
+/// opens connections and sends half a request holds nothing for long (longer than
+/// [`PATIENCE`], which a request for the next frame may wait).
+pub const IDLE: std::time::Duration = std::time::Duration::from_secs(30);
+
+/// The page's listener, whose connections close after [`IDLE`] without a byte either way.
+struct IdleClosing(tokio::net::TcpListener);
+
+impl axum::serve::Listener for IdleClosing {
+    type Io = IdleStream;
+    type Addr = std::net::SocketAddr;
+
+    async fn accept(&mut self) -> (IdleStream, std::net::SocketAddr) {
+        let (stream, address) = axum::serve::Listener::accept(&mut self.0).await;
+        let stream = IdleStream {
+            stream,
+            deadline: Box::pin(tokio::time::sleep(IDLE)),
+        };
+        (stream, address)
+    }
+
+    fn local_addr(&self) -> std::io::Result<std::net::SocketAddr> {
+        self.0.local_addr()
+    }
+}
+
+/// A connection that fails with `TimedOut` once [`IDLE`] passes with nothing read or written.
+struct IdleStream {
+    stream: tokio::net::TcpStream,
+    deadline: std::pin::Pin<Box<tokio::time::Sleep>>,
+}
+
+impl IdleStream {
+    /// What a read or write came to: progress moves the deadline on; waiting past it fails.
+    fn settle<T>(
+        &mut self,
+        cx: &mut std::task::Context<'_>,
+        polled: std::task::Poll<std::io::Result<T>>,
+    ) -> std::task::Poll<std::io::Result<T>> {
+        use std::future::Future as _;
+        use std::task::Poll;
+        match polled {
+            Poll::Ready(result) => {
+                let next = tokio::time::Instant::now() + IDLE;
+                self.deadline.as_mut().reset(next);
+                Poll::Ready(result)
+            }
+            Poll::Pending => match self.deadline.as_mut().poll(cx) {
+                Poll::Ready(()) => Poll::Ready(Err(std::io::Error::new(
+                    std::io::ErrorKind::TimedOut,
+                    "the client sent and took nothing for too long",
+                ))),
+                Poll::Pending => Poll::Pending,
+            },
+        }
+    }
+}
+
+impl tokio::io::AsyncRead for IdleStream {
+    fn poll_read(
+        mut self: std::pin::Pin<&mut Self>,
+        cx: &mut std::task::Context<'_>,
+        buf: &mut tokio::io::ReadBuf<'_>,
+    ) -> std::task::Poll<std::io::Result<()>> {
+        let polled = std::pin::Pin::new(&mut self.stream).poll_read(cx, buf);
+        self.settle(cx, polled)
+    }
+}
+
+impl tokio::io::AsyncWrite for IdleStream {
+    fn poll_write(
+        mut self: std::pin::Pin<&mut Self>,
+        cx: &mut std::task::Context<'_>,
+        buf: &[u8],
+    ) -> std::task::Poll<std::io::Result<usize>> {
+        let polled = std::pin::Pin::new(&mut self.stream).poll_write(cx, buf);
+        self.settle(cx, polled)
+    }
+
+    fn poll_flush(
+        mut self: std::pin::Pin<&mut Self>,
+        cx: &mut std::task::Context<'_>,
+    ) -> std::task::Poll<std::io::Result<()>> {
+        std::pin::Pin::new(&mut self.stream).poll_flush(cx)
+    }
+
+    fn poll_shutdown(
+        mut self: std::pin::Pin<&mut Self>,
+        cx: &mut std::task::Context<'_>,
+    ) -> std::task::Poll<std::io::Result<()>> {
+        std::pin::Pin::new(&mut self.stream).poll_shutdown(cx)
+    }
+}
+
 /// What a request to the run came back with.
 enum Answer<T> {
     Given(T),
@@ -268,6 +364,20 @@ fn answered(answer: Answer<Result<Value, Refusal>>) -> Response {
         )
             .into_response(),
     }
+}
+
+async fn no_such_request(uri: axum::http::Uri) -> Response {
+    refused(Refusal {
+        status: 404,
+        message: format!("no such request: {uri} (the page's API is in docs/person.md)"),
+    })
+}
+
+async fn no_such_method(method: axum::http::Method, uri: axum::http::Uri) -> Response {
+    refused(Refusal {
+        status: 405,
+        message: format!("{uri} does not take {method} (the page's API is in docs/person.md)"),
+    })
 }
 
 async fn page() -> Response {
@@ -324,11 +434,11 @@ async fn label(
 ) -> Response {
     match body {
         Ok(Json(post)) => answered(ask(&work, |reply| Work::Label(post, reply)).await),
-        // A body past the limit is 413 (axum's own status for it), anything else 422.
+        // A body past the limit is 413 (axum's own status for it), anything else 400.
         Err(rejection) => refused(Refusal {
             status: match rejection.status() {
                 StatusCode::PAYLOAD_TOO_LARGE => 413,
-                _ => 422,
+                _ => 400,
             },
             message: format!("{}: {}", rejection.body_text(), super::api::POST_FORMAT),
         }),
@@ -354,7 +464,7 @@ async fn machine_answer(
             answered(ask(&work, |reply| Work::MachineAnswer(id, reply)).await)
         }
         Err(rejection) => refused(Refusal {
-            status: 422,
+            status: 400,
             message: format!("{}: ask /api/expert?id=N", rejection.body_text()),
         }),
     }
