@@ -104,7 +104,7 @@ fn config_mismatch(path: &Path, saved: &str, written: &str) -> String {
     let mut why = Vec::new();
     if !missing.is_empty() {
         why.push(format!(
-            "it lacks {} (cut short? a run's config.toml holds every setting)",
+            "it lacks the field(s) {} (cut short? a run's config.toml holds every setting)",
             quoted(&missing)
         ));
     }
@@ -115,7 +115,8 @@ fn config_mismatch(path: &Path, saved: &str, written: &str) -> String {
         ));
     }
     format!(
-        "{} is not the whole configuration this run wrote: {}; put back the file the run          wrote, or start a fresh run",
+        "{} is not the whole configuration this run wrote: {}; put back the file the run \
+         wrote, or start a fresh run",
         path.display(),
         why.join("; ")
     )
