@@ -1,0 +1,298 @@
+//! Running one experiment (a checked [`Plan`] of a task: its env, expert, learner and
+//! algorithms) into an output folder, the way `mario`, `kart` and `sweep` do:
+//!
+//! - `DIR/config.toml`: the resolved configuration, written first;
+//! - `DIR/checkpoints/<algo>.csv`: an algorithm's rows, written when it finishes, with
+//!   `DIR/policy-<algo>.json`, the policy it returns, and `checkpoints/<algo>.episodes.csv`,
+//!   that policy's metric on each test episode;
+//! - `DIR/paired.csv`: each algorithm's returned policy against supervised learning's,
+//!   episode by episode on the same test episodes (mean difference and its 95% interval);
+//! - `DIR/results.csv` and `DIR/curves.png`: rewritten after every algorithm;
+//! - `DIR/outcomes.csv`, `DIR/outcomes.png` and `DIR/disagreement.csv`, for tasks that name
+//!   how episodes end and runs that measure disagreement (see [`crate::diagnostics`]);
+//! - `DIR/timings.csv` and `DIR/report.html`: where the time went, and the page of the run
+//!   (these two hold times, so they differ from one run to the next).
+//!
+//! Every finished part (the expert's reference, each algorithm) ends with a sealed record of
+//! its files' sizes and fingerprints (`checkpoints/expert.record`, `checkpoints/<algo>.selected`),
+//! written last. Resuming an interrupted run keeps the parts whose records check out whole and
+//! reruns the others from their start. Every algorithm is a deterministic function of the configuration, so the
+//! resumed run's files are the uninterrupted run's, byte for byte.
+//!
+//! `runner` trains into the folder, `checkpoints` keeps and checks what finished, `paired`
+//! compares each algorithm with supervised learning.
+
+mod checkpoints;
+mod paired;
+mod runner;
+
+use checkpoints::{check_expert_whole, expert_record_path, read_rows, settings_path};
+pub use checkpoints::{check_made_with, read_returned, read_test_values};
+pub use paired::*;
+
+use std::path::Path;
+use std::time::Instant;
+
+use anyhow::{bail, Context, Result};
+
+use crate::diagnostics::time_table;
+use crate::results::{summary_table, Finished, ResultRow, SUMMARY_HEADER};
+use crate::run_folder::{EXPERT_FILE, TIMINGS_FILE};
+use crate::tasks::{Plan, Task};
+
+/// How a run treats its folder and what it shows.
+#[derive(Clone, Debug)]
+pub struct RunOptions {
+    /// Keep the checkpoints found in the folder (a resumed run) rather than starting afresh.
+    pub resume: bool,
+    /// Starting afresh in a folder that is not empty, remove what the lab wrote there
+    /// (otherwise such a folder is refused).
+    pub overwrite: bool,
+    /// Whether to show progress bars (off in quiet sub-runs).
+    pub progress: bool,
+    /// Test episodes the expert plays for a reference score (`DIR/expert.csv`,
+    /// [`expert_reference`]); 0 for none.
+    pub expert_episodes: usize,
+    /// How to serve a person's page, for a run whose expert is a person (`None`: this run
+    /// cannot have one, as a sweep's cell or one of `--seeds`).
+    pub person: Option<crate::person::PersonOptions>,
+}
+
+/// Where an experiment writes and how it names things.
+pub struct Experiment<'a> {
+    pub out: &'a Path,
+    /// How it treats `out` and what it shows.
+    pub options: RunOptions,
+    /// The resolved configuration, as TOML.
+    pub config_toml: String,
+    /// The plot's title and vertical axis.
+    pub title: String,
+    pub y_label: &'static str,
+    /// The person, when the expert is one.
+    pub person: Option<PersonRun<'a>>,
+}
+
+/// A person as a run's expert: who, how their page is served, the game's decision rate.
+pub struct PersonRun<'a> {
+    pub sitting: &'a dyn crate::person::Sitting,
+    pub serving: crate::person::PersonOptions,
+    pub rate: f64,
+}
+
+/// A run of a plan: its algorithms, and where the time went ([`time_rows`], what
+/// `timings.csv` and the report hold).
+pub struct Ran {
+    pub finished: Vec<Finished>,
+    pub time: Vec<Vec<String>>,
+}
+
+/// Why the run folder's `config.toml` (`saved`) is not the configuration read from it, written
+/// back whole (`written`): the fields it lacks (a file cut short) or holds otherwise.
+fn config_mismatch(path: &Path, saved: &str, written: &str) -> String {
+    let changed = crate::config::changed_fields(saved, written);
+    let saved_keys: Option<toml::Table> = saved.parse().ok();
+    let (missing, other): (Vec<String>, Vec<String>) = changed.into_iter().partition(|field| {
+        let top = field.split('.').next().unwrap_or(field);
+        saved_keys.as_ref().is_some_and(|t| !t.contains_key(top))
+    });
+    let quoted = |fields: &[String]| {
+        fields
+            .iter()
+            .map(|f| format!("`{f}`"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let mut why = Vec::new();
+    if !missing.is_empty() {
+        why.push(format!(
+            "it lacks the field(s) {} (cut short? a run's config.toml holds every setting)",
+            quoted(&missing)
+        ));
+    }
+    if !other.is_empty() {
+        why.push(format!(
+            "it writes {} otherwise than the lab does",
+            quoted(&other)
+        ));
+    }
+    format!(
+        "{} is not the whole configuration this run wrote: {}; put back the file the run \
+         wrote, or start a fresh run",
+        path.display(),
+        why.join("; ")
+    )
+}
+
+/// Runs a checked plan into `out`, as `options` say. A person as the expert is served the
+/// page for the run's length, and the run is played on one thread, so that the person sees
+/// one episode at a time, in order (the results do not depend on the thread count).
+pub fn run_plan<T: Task>(plan: &Plan<T>, out: &Path, options: RunOptions) -> Result<Ran> {
+    let Some(person) = T::person(&plan.parts().expert) else {
+        return run_plan_on(plan, out, options, None);
+    };
+    let Some(serving) = options.person.clone() else {
+        bail!(
+            "a person labels in `{} --expert person` runs only, one run at a time: not in a \
+             sweep, nor with --seeds",
+            T::NAME
+        );
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .context("cannot start the person's run")?;
+    pool.install(|| run_plan_on(plan, out, options, Some((person, serving))))
+}
+
+fn run_plan_on<T: Task>(
+    plan: &Plan<T>,
+    out: &Path,
+    options: RunOptions,
+    person: Option<(&dyn crate::person::Sitting, crate::person::PersonOptions)>,
+) -> Result<Ran> {
+    // However the run ends, the page hears that it needs no more.
+    let _closing = person
+        .as_ref()
+        .map(|(sitting, _)| crate::person::Closing(*sitting));
+    let parts = plan.parts();
+    let experiment = Experiment {
+        out,
+        options,
+        config_toml: crate::config::write(plan.config()),
+        title: T::title(plan.config()),
+        y_label: T::Y_LABEL,
+        person: match &person {
+            Some((sitting, serving)) => Some(PersonRun {
+                sitting: *sitting,
+                serving: serving.clone(),
+                rate: crate::tasks::decision_rate::<T>(&parts.env)?,
+            }),
+            None => None,
+        },
+    };
+    let started = Instant::now();
+    let finished = experiment.run(
+        &parts.env,
+        &parts.expert,
+        &parts.learner,
+        plan.algos(),
+        plan.train(),
+    )?;
+    let time = time_rows(&finished, started.elapsed());
+    write_timings(out, &time)?;
+    if let Some((person, _)) = person {
+        person.write_summary(out)?;
+    }
+    crate::report::write_report(plan, out, &experiment.config_toml, &finished, &time)?;
+    Ok(Ran { finished, time })
+}
+
+/// Writes [`TIMINGS_FILE`] from [`time_rows`] (only its header when every algorithm came from a
+/// checkpoint). Like `report.html` it is outside the byte-identical promise.
+fn write_timings(out: &Path, rows: &[Vec<String>]) -> Result<()> {
+    crate::results::write_csv_with(&out.join(TIMINGS_FILE), csv::WriterBuilder::new(), |w| {
+        w.write_record(TIMINGS_HEADER)?;
+        rows.iter().try_for_each(|row| w.write_record(row))
+    })
+}
+
+/// The columns of the time table, printed and in [`TIMINGS_FILE`].
+const TIMINGS_HEADER: [&str; 2] = ["phase", "seconds"];
+
+/// Test episodes the expert plays in an experiment, for the curves' reference line (a sweep
+/// plays more: its figure compares the expert across difficulties).
+pub const REFERENCE_EPISODES: usize = 16;
+
+/// The expert's score on the first test episodes of a run in `out`, if it played them.
+pub fn expert_reference(out: &Path) -> Result<Option<ResultRow>> {
+    let path = out.join(EXPERT_FILE);
+    let record = expert_record_path(out);
+    if !path.exists() {
+        if settings_path(out, "expert").exists() || record.exists() {
+            bail!("{}: missing, though the run wrote it", path.display());
+        }
+        return Ok(None);
+    }
+    check_expert_whole(out)?;
+    let rows: Vec<ResultRow> = read_rows(&path)?;
+    match &rows[..] {
+        [row] => Ok(Some(row.clone())),
+        _ => bail!(
+            "{}: {} rows where the run wrote one (cut short or edited)",
+            path.display(),
+            rows.len()
+        ),
+    }
+}
+
+/// Checks resolved settings, runs them and prints the summary table, as the experiment
+/// commands do.
+pub fn run_and_report<T: Task>(
+    resolved: crate::config::Resolved<T::Config>,
+    person: crate::person::PersonOptions,
+    person_given: bool,
+) -> Result<()> {
+    let crate::config::Resolved {
+        config,
+        source,
+        out,
+        resume,
+        overwrite,
+    } = resolved;
+    let plan = if resume {
+        Plan::<T>::new(config, &source)?
+    } else {
+        Plan::<T>::fresh(config, &source)?
+    };
+    // The expert's level on a few of the test episodes, for the plot's reference line.
+    let expert_episodes = (T::protocol(plan.config()).test.value as usize).min(REFERENCE_EPISODES);
+    if person_given && T::person(&plan.parts().expert).is_none() {
+        bail!("{}", crate::person::FLAGS_NEED_PERSON);
+    }
+    // A resume without the page's flags serves it as the run did.
+    let person = match resume && !person_given {
+        true => crate::person::PersonOptions::saved(&out)?.unwrap_or(person),
+        false => person,
+    };
+    let person = match T::person(&plan.parts().expert) {
+        Some(_) => person.with_token()?,
+        None => person,
+    };
+    let options = RunOptions {
+        resume,
+        overwrite,
+        progress: true,
+        expert_episodes,
+        person: Some(person),
+    };
+    let Ran { finished, time } = run_plan(&plan, &out, options)?;
+    println!("{}", plan.headline());
+    crate::results::print_table(&SUMMARY_HEADER, &summary_table(&finished));
+    // The table timings.csv and the report hold, measured once.
+    if !time.is_empty() {
+        let trained = finished.iter().filter(|f| f.time.is_some()).count();
+        println!("where the time went ({trained} algorithms trained in this run):");
+        crate::results::print_table(&TIMINGS_HEADER, &time);
+    }
+    println!("wrote {}", out.join("results.csv").display());
+    println!(
+        "report: {}",
+        out.join(crate::run_folder::REPORT_FILE).display()
+    );
+    Ok(())
+}
+
+/// Where the algorithms trained in this run spent their time, as table rows (none when every
+/// algorithm came from a checkpoint).
+pub fn time_rows(finished: &[Finished], total: std::time::Duration) -> Vec<Vec<String>> {
+    let mut time = imitation::TimeSpent::default();
+    let mut trained = 0;
+    for t in finished.iter().filter_map(|f| f.time.as_ref()) {
+        time.add(t);
+        trained += 1;
+    }
+    if trained == 0 {
+        return Vec::new();
+    }
+    time_table(&time, total)
+}
