@@ -361,7 +361,8 @@ fn bad_files_of_every_kind_are_refused_naming_the_file_and_place() {
     }
     // Run folders, their configuration damaged, resumed. (A damaged checkpoint is not
     // refused: the algorithm is trained again, to the same files; tests/guarantees.rs.)
-    let run_cases: Vec<(&str, &str, Box<dyn Fn(&str) -> String>)> = vec![
+    type Damage = Box<dyn Fn(&str) -> String>;
+    let run_cases: Vec<(&str, &str, Damage)> = vec![
         (
             "run folder: config.toml cut short",
             "config.toml",

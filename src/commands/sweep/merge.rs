@@ -45,7 +45,7 @@ pub(super) fn read_cell<T: Task>(folder: &Path, cell: &Cell<T::Config>) -> Resul
     Ok(CellRows { algos, expert })
 }
 
-/// Gathers the sweep in `dir` (see [`merge`]), after finding its task.
+/// Gathers the sweep in `dir` (see [`merge()`]), after finding its task.
 pub fn merge_of<T: Task>(dir: &Path) -> Result<()> {
     merge::<T>(dir)
 }

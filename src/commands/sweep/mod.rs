@@ -45,7 +45,7 @@ const CELLS_FOLDER: &str = "cells";
 /// Most replicate seeds a sweep takes.
 const MAX_SEEDS: u32 = 1000;
 
-/// A sweep of task `T`: its own flag, named by the task's [`Axis`], `--seeds`, `--plan` and the
+/// A sweep of task `T`: its own flag, named by the task's [`Axis`](crate::tasks::Axis), `--seeds`, `--plan` and the
 /// SLURM options, and every flag of the task's experiment, which apply to each experiment of
 /// the sweep.
 #[derive(Debug)]
