@@ -145,7 +145,11 @@ fn planner(budget: Option<i64>, task: &MarioEnv) -> PyResult<Planner> {
     };
     Ok(Planner {
         budget: match budget {
-            Some(b) => in_range("planner_budget", b, 10, 10_000_000)? as usize,
+            Some(b) => {
+                let range = platformer::planner::BUDGET_RANGE;
+                let (low, high) = (*range.start() as i64, *range.end() as i64);
+                in_range("planner_budget", b, low, high)? as usize
+            }
             None => planner.budget,
         },
         ..planner

@@ -62,7 +62,7 @@ pub struct MarioExpertArgs {
     pub skip_unreadable: bool,
     /// Children the planner simulates per decision, at most [default: the game's own, 6000 on
     /// the framework's game, 800 on the Rapier game].
-    #[arg(long, value_parser = clap::value_parser!(u64).range(10..=10_000_000))]
+    #[arg(long, value_parser = clap::value_parser!(u64).range(platformer::planner::BUDGET_RANGE))]
     pub budget: Option<u64>,
     /// The game: framework (the Mario AI Framework's, `platformer::framework`, tick for tick;
     /// a decision is 7 of its ticks, and `--time-limit` is on its timer) or rapier (the lab's

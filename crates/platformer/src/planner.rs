@@ -103,6 +103,10 @@ pub struct Planner {
     pub climb: f32,
 }
 
+/// The children a decision may search: the one range of `--planner-budget`, `--budget` and
+/// Python's `planner_budget`.
+pub const BUDGET_RANGE: std::ops::RangeInclusive<u64> = 10..=10_000_000;
+
 impl Default for Planner {
     fn default() -> Planner {
         Planner {

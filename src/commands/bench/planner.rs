@@ -38,7 +38,7 @@ pub struct PlannerBenchArgs {
     pub game: Game,
     /// Children the planner simulates per decision, at most [default: the game's own, 6000 on
     /// the framework's game, 800 on the Rapier game].
-    #[arg(long, value_parser = clap::value_parser!(u64).range(10..=10_000_000))]
+    #[arg(long, value_parser = clap::value_parser!(u64).range(platformer::planner::BUDGET_RANGE))]
     pub budget: Option<u64>,
 }
 

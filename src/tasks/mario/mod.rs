@@ -120,8 +120,10 @@ impl Task for Mario {
                 format!("{:?}", c.levels.as_ref().map(|p| p.display().to_string())),
             );
         }
-        if let Some(budget) = c.planner_budget.filter(|b| !(10..=10_000_000).contains(b)) {
-            return bad("planner_budget", "10 to 10000000", budget.to_string());
+        let range = platformer::planner::BUDGET_RANGE;
+        if let Some(budget) = c.planner_budget.filter(|b| !range.contains(b)) {
+            let expected = format!("{} to {}", range.start(), range.end());
+            return bad("planner_budget", &expected, budget.to_string());
         }
         // The given f64s, not `physics(c)`'s f32 copies: a value that rounds into range in f32
         // is still out of range as written.
