@@ -12,10 +12,11 @@ pub const CONFIG_FILE: &str = "config.toml";
 
 /// What a run writes in its folder (names, or `prefix*suffix` patterns): what `--overwrite`
 /// removes.
-pub const RUN_FILES: [&str; 16] = [
+pub const RUN_FILES: [&str; 17] = [
     REPORT_FILE,
     PERSON_FOLDER,
     TIMINGS_FILE,
+    TIMINGS_JSON,
     GIF_FOLDER,
     CONFIG_FILE,
     "checkpoints",
@@ -40,6 +41,9 @@ pub const REPORT_FILE: &str = "report.html";
 pub const GIF_FOLDER: &str = "gifs";
 /// `DIR/timings.csv`: where the time went, the table the run prints at its end.
 pub const TIMINGS_FILE: &str = "timings.csv";
+/// `DIR/timings.json`: the same, and each algorithm's own, the run and the report, for
+/// scripts (`--verbose` prints the algorithms').
+pub const TIMINGS_JSON: &str = "timings.json";
 
 pub const EXPERT_FILE: &str = "expert.csv";
 

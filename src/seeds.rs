@@ -126,7 +126,7 @@ pub fn seeds_of(dir: &Path) -> Result<Option<u32>> {
 
 /// Runs `seeds` training runs of the resolved configuration into its folder (see the module's
 /// documentation), then pools them and prints the tables.
-pub fn run_seeds<T: Task>(resolved: Resolved<T::Config>, seeds: u32) -> Result<()> {
+pub fn run_seeds<T: Task>(resolved: Resolved<T::Config>, seeds: u32, verbose: bool) -> Result<()> {
     let Resolved {
         config,
         source,
@@ -193,6 +193,10 @@ pub fn run_seeds<T: Task>(resolved: Resolved<T::Config>, seeds: u32) -> Result<(
         let finished = run_plan(&plan, &dir, options)
             .with_context(|| format!("training seed {seed}"))?
             .finished;
+        if verbose {
+            println!("seed {seed}:");
+            crate::experiment::print_algorithm_times(&finished);
+        }
         runs.push((seed, finished));
     }
     let title = format!(

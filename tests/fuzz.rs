@@ -482,6 +482,7 @@ fn results_of(dir: &Path) -> std::collections::BTreeMap<String, Vec<u8>> {
             "config.toml",
             "report.html",
             "timings.csv",
+            "timings.json",
             "plan.json",
             ".finished",
             ".lock",

@@ -485,7 +485,7 @@ fn an_ocr_fold_without_letters_is_refused_before_it_scores_nan() {
     assert!(!out.exists(), "a refused run created its folder");
 }
 
-/// Every file under `dir` but partial ones, `report.html` and `timings.csv` (they say where the time went),
+/// Every file under `dir` but partial ones, `report.html` and the timings (they say where the time went),
 /// as bytes, by path relative to `dir`.
 fn tree(dir: &Path) -> Vec<(String, Vec<u8>)> {
     common::files_under(dir)
@@ -494,6 +494,7 @@ fn tree(dir: &Path) -> Vec<(String, Vec<u8>)> {
             !name.contains(".partial")
                 && !name.ends_with("report.html")
                 && !name.ends_with("timings.csv")
+                && !name.ends_with("timings.json")
         })
         .collect()
 }

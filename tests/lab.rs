@@ -21,11 +21,30 @@ fn mario(dir: &Path, extra: &[&str]) -> String {
 #[test]
 fn mario_writes_results_curves_policies_and_its_configuration() {
     let dir = out_dir("mario-small");
-    let stdout = mario(&dir, &[]);
+    let stdout = mario(&dir, &["--verbose"]);
     assert!(
         stdout.contains("distance travelled on 2 test stages"),
         "{stdout}"
     );
+    // Where the time went, each algorithm's too: printed with --verbose, and in timings.json.
+    assert!(stdout.contains("each algorithm's time"), "{stdout}");
+    let timings: serde_json::Value =
+        serde_json::from_str(&read(&dir.join("timings.json"))).unwrap();
+    let algos = timings["algorithms"].as_array().unwrap();
+    assert_eq!(algos.len(), 2, "{timings}");
+    for (entry, algo) in algos.iter().zip(["sup", "dagger"]) {
+        assert_eq!(entry["algo"], algo);
+        assert_eq!(entry["kept"], false);
+        assert!(
+            entry["rollouts_and_labels_s"].as_f64().unwrap() > 0.0,
+            "{entry}"
+        );
+        assert!(
+            entry["expert_labels_thread_s"].as_f64().is_some(),
+            "{entry}"
+        );
+    }
+    assert!(timings["run_s"].as_f64().unwrap() > 0.0 && timings["report_s"].as_f64().is_some());
     let results = read(&dir.join("results.csv"));
     let lines: Vec<&str> = results.lines().collect();
     assert_eq!(
@@ -806,13 +825,18 @@ fn sweep_kart_adds_the_track_column() {
     assert!(err.contains("--resume takes every setting"), "{err}");
 }
 
-/// Every file a run writes but its timings (`report.html` and `timings.csv` say where the time went), as
+/// Every file a run writes but its timings (`report.html`, `timings.csv` and `.json` say where the time went), as
 /// bytes, by name.
 fn run_files(dir: &Path) -> Vec<(String, Vec<u8>)> {
     let mut files: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
         .unwrap()
         .map(|e| e.unwrap().path())
-        .filter(|p| p.is_file() && !p.ends_with("report.html") && !p.ends_with("timings.csv"))
+        .filter(|p| {
+            p.is_file()
+                && !p.ends_with("report.html")
+                && !p.ends_with("timings.csv")
+                && !p.ends_with("timings.json")
+        })
         .map(|p| {
             let name = p.file_name().unwrap().to_string_lossy().into_owned();
             (name, std::fs::read(&p).unwrap())

@@ -298,7 +298,7 @@ fn same_as(person: &Path, machine: &Path, expert: &str) {
     let ours = files_under(person);
     let theirs = files_under(machine);
     for (name, bytes) in &theirs {
-        if name == "report.html" || name == "timings.csv" {
+        if name == "report.html" || name == "timings.csv" || name == "timings.json" {
             continue;
         }
         let mine = ours

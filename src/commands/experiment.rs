@@ -34,6 +34,10 @@ pub struct ExperimentCommand<T: Task> {
     /// How the page of `--expert person` is served.
     #[command(flatten)]
     pub person: crate::person::PersonOptions,
+    /// Print, at the end, where each algorithm trained in this run spent its time (the run
+    /// writes it to DIR/timings.json either way).
+    #[arg(long)]
+    pub verbose: bool,
 }
 
 impl<T: Task> ExperimentArgs<T> {
@@ -64,11 +68,12 @@ pub fn run<T: Task>(command: &ExperimentCommand<T>) -> Result<()> {
                 crate::person::FLAGS_NEED_PERSON
             )
         }
-        Some(seeds) => crate::seeds::run_seeds::<T>(args.resolve()?, seeds),
+        Some(seeds) => crate::seeds::run_seeds::<T>(args.resolve()?, seeds, command.verbose),
         None => crate::experiment::run_and_report::<T>(
             args.resolve()?,
             command.person.clone(),
             person_given,
+            command.verbose,
         ),
     }
 }

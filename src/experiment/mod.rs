@@ -10,8 +10,9 @@
 //! - `DIR/results.csv` and `DIR/curves.png`: rewritten after every algorithm;
 //! - `DIR/outcomes.csv`, `DIR/outcomes.png` and `DIR/disagreement.csv`, for tasks that name
 //!   how episodes end and runs that measure disagreement (see [`crate::diagnostics`]);
-//! - `DIR/timings.csv` and `DIR/report.html`: where the time went, and the page of the run
-//!   (these two hold times, so they differ from one run to the next).
+//! - `DIR/timings.csv`, `DIR/timings.json` and `DIR/report.html`: where the time went (in
+//!   all, and each algorithm's), and the page of the run (these hold times, so they differ
+//!   from one run to the next).
 //!
 //! Every finished part (the expert's reference, each algorithm) ends with a sealed record of
 //! its files' sizes and fingerprints (`checkpoints/expert.record`, `checkpoints/<algo>.selected`),
@@ -37,7 +38,7 @@ use anyhow::{bail, Context, Result};
 
 use crate::diagnostics::time_table;
 use crate::results::{summary_table, Finished, ResultRow, SUMMARY_HEADER};
-use crate::run_folder::{EXPERT_FILE, TIMINGS_FILE};
+use crate::run_folder::{EXPERT_FILE, TIMINGS_FILE, TIMINGS_JSON};
 use crate::tasks::{Plan, Task};
 
 /// How a run treats its folder and what it shows.
@@ -178,13 +179,94 @@ fn run_plan_on<T: Task>(
         plan.algos(),
         plan.train(),
     )?;
-    let time = time_rows(&finished, started.elapsed());
+    let run_time = started.elapsed();
+    let time = time_rows(&finished, run_time);
     write_timings(out, &time)?;
+    let reported = Instant::now();
     if let Some((person, _)) = person {
         person.write_summary(out)?;
     }
     crate::report::write_report(plan, out, &experiment.config_toml, &finished, &time)?;
+    write_timings_json(out, &finished, run_time, reported.elapsed())?;
     Ok(Ran { finished, time })
+}
+
+/// Writes [`TIMINGS_JSON`]: the run's wall time (the expert's reference and every
+/// algorithm), the report's, and each algorithm trained in this run's phases.
+fn write_timings_json(
+    out: &Path,
+    finished: &[Finished],
+    run: std::time::Duration,
+    report: std::time::Duration,
+) -> Result<()> {
+    let algorithms: Vec<serde_json::Value> = finished
+        .iter()
+        .map(|f| match &f.time {
+            Some(t) => serde_json::json!({
+                "algo": f.algo,
+                "kept": false,
+                "rollouts_and_labels_s": t.roll_in.as_secs_f64(),
+                "fits_s": t.fit.as_secs_f64(),
+                "evaluation_s": t.evaluation.as_secs_f64(),
+                "disagreement_s": t.diagnostics.as_secs_f64(),
+                "expert_labels_thread_s": t.expert_threads.as_secs_f64(),
+                "features_thread_s": t.features_threads.as_secs_f64(),
+            }),
+            None => serde_json::json!({ "algo": f.algo, "kept": true }),
+        })
+        .collect();
+    let json = serde_json::json!({
+        "about": "wall seconds of this run (they differ from run to run: outside the \
+                  byte-identical promise); kept: from a checkpoint, not trained in this run",
+        "run_s": run.as_secs_f64(),
+        "report_s": report.as_secs_f64(),
+        "algorithms": algorithms,
+    });
+    let path = out.join(TIMINGS_JSON);
+    let text = serde_json::to_string_pretty(&json).expect("plain JSON") + "\n";
+    imitation::files::write_atomically(&path, text.as_bytes())
+        .with_context(|| format!("cannot write {}", path.display()))
+}
+
+/// Each algorithm trained in this run (from [`Finished::time`]) as a row of the table
+/// `--verbose` prints: its phases, wall seconds, and its thread seconds.
+pub fn algorithm_time_rows(finished: &[Finished]) -> Vec<Vec<String>> {
+    finished
+        .iter()
+        .filter_map(|f| {
+            let t = f.time.as_ref()?;
+            let s = |d: std::time::Duration| format!("{:.1}", d.as_secs_f64());
+            Some(vec![
+                f.algo.clone(),
+                s(t.roll_in),
+                s(t.fit),
+                s(t.evaluation),
+                s(t.diagnostics),
+                s(t.expert_threads),
+                s(t.features_threads),
+            ])
+        })
+        .collect()
+}
+
+/// The columns of [`algorithm_time_rows`].
+pub const ALGORITHM_TIME_HEADER: [&str; 7] = [
+    "algo",
+    "roll-outs+labels",
+    "fits",
+    "evaluation",
+    "disagreement",
+    "expert thread s",
+    "features thread s",
+];
+
+/// Prints, for `--verbose`, where each algorithm trained in this run spent its time.
+pub fn print_algorithm_times(finished: &[Finished]) {
+    let rows = algorithm_time_rows(finished);
+    if !rows.is_empty() {
+        println!("each algorithm's time (wall s, and thread s of the expert and the features):");
+        crate::results::print_table(&ALGORITHM_TIME_HEADER, &rows);
+    }
 }
 
 /// Writes [`TIMINGS_FILE`] from [`time_rows`] (only its header when every algorithm came from a
@@ -231,6 +313,7 @@ pub fn run_and_report<T: Task>(
     resolved: crate::config::Resolved<T::Config>,
     person: crate::person::PersonOptions,
     person_given: bool,
+    verbose: bool,
 ) -> Result<()> {
     let crate::config::Resolved {
         config,
@@ -273,6 +356,9 @@ pub fn run_and_report<T: Task>(
         let trained = finished.iter().filter(|f| f.time.is_some()).count();
         println!("where the time went ({trained} algorithms trained in this run):");
         crate::results::print_table(&TIMINGS_HEADER, &time);
+    }
+    if verbose {
+        print_algorithm_times(&finished);
     }
     println!("wrote {}", out.join("results.csv").display());
     println!(
