@@ -289,6 +289,11 @@ fn same_as_pursuit(person: &Path) {
         all.starts_with("all,,,,") && all.ends_with(",0.0000,1.0000"),
         "the scripted person is pure pursuit: {summary}"
     );
+    // What each point cost the person: minutes, from the labels' times, more than none.
+    let header: Vec<&str> = summary.lines().next().unwrap().split(',').collect();
+    assert_eq!(header[5], "person_minutes", "{summary}");
+    let minutes: f64 = all.split(',').nth(5).unwrap().parse().unwrap();
+    assert!(minutes > 0.0 && minutes < 60.0, "{summary}");
 }
 
 /// Asserts that the run in `person` has the files of the run in `machine`, whose expert is

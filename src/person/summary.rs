@@ -27,15 +27,24 @@ struct Pair<'a> {
     row: &'a Row,
     person: Action,
     machine: Action,
+    /// The person's seconds on this frame: the time since the row before, every row of it
+    /// (relabels and undos too), each gap at most [`PAUSE_SECONDS`].
+    spent: f64,
 }
+
+/// The longest gap between two answers counted as the person's time: a longer one was a
+/// pause (the run fitting or testing, a break), not labelling.
+pub const PAUSE_SECONDS: f64 = 30.0;
 
 /// The last row of each state at each place, if it holds a label, in the order first asked.
 fn pairs(store: &Store) -> Vec<Pair<'_>> {
     type Place<'a> = (&'a str, &'a str, u32, Option<u64>, Option<u32>);
     let kind = store.kind();
     let mut last: HashMap<Place, usize> = HashMap::new();
+    let mut spent: HashMap<Place, f64> = HashMap::new();
     let mut order: Vec<Place> = Vec::new();
-    for (k, row) in store.rows().iter().enumerate() {
+    let rows = store.rows();
+    for (k, row) in rows.iter().enumerate() {
         let place = (
             row.state.as_str(),
             row.split.as_str(),
@@ -46,6 +55,8 @@ fn pairs(store: &Store) -> Vec<Pair<'_>> {
         if last.insert(place, k).is_none() {
             order.push(place);
         }
+        let gap = k.checked_sub(1).map_or(0.0, |j| row.time - rows[j].time);
+        *spent.entry(place).or_default() += gap.clamp(0.0, PAUSE_SECONDS);
     }
     order
         .iter()
@@ -55,6 +66,7 @@ fn pairs(store: &Store) -> Vec<Pair<'_>> {
                 row,
                 person: kind.parse_text(&row.label).ok()?,
                 machine: kind.parse_text(&row.expert).ok()?,
+                spent: spent[state],
             })
         })
         .collect()
@@ -113,9 +125,16 @@ pub fn write(out: &Path, store: &Store) -> Result<()> {
 
 /// The table's columns.
 pub fn header(kind: ActionKind) -> Vec<String> {
-    let mut h: Vec<String> = ["algorithm", "split", "iteration", "mode", "frames"]
-        .map(String::from)
-        .to_vec();
+    let mut h: Vec<String> = [
+        "algorithm",
+        "split",
+        "iteration",
+        "mode",
+        "frames",
+        "person_minutes",
+    ]
+    .map(String::from)
+    .to_vec();
     match kind {
         ActionKind::Steering => h.extend([
             "person_mean".into(),
@@ -154,6 +173,7 @@ fn row_of(
         iteration.to_string(),
         mode.to_string(),
         g.len().to_string(),
+        format!("{:.2}", g.iter().map(|x| x.spent).sum::<f64>() / 60.0),
     ];
     let share = |count: usize| format!("{:.4}", count as f64 / n);
     match kind {
