@@ -565,11 +565,12 @@ fn off_loopback_every_request_needs_the_runs_token() {
     assert_eq!(status, 200);
     let cookie = head
         .lines()
-        .find_map(|l| {
+        .filter_map(|l| {
             l.strip_prefix("set-cookie: ")
                 .or_else(|| l.strip_prefix("Set-Cookie: "))
         })
-        .expect("the page sets its cookie");
+        .find(|c| c.starts_with("dagger_lab_token="))
+        .expect("the page sets its token's cookie");
     assert!(
         cookie.contains("HttpOnly") && cookie.contains("SameSite=Strict"),
         "{cookie}"
@@ -935,4 +936,111 @@ fn hostile_requests_each_get_their_status_and_never_stop_the_page() {
         waited.elapsed()
     );
     lab.kill();
+}
+
+/// A request as the page whose client cookie is `client` (`headers` on top): status and JSON.
+fn as_page(
+    address: &str,
+    client: &str,
+    method: &str,
+    path: &str,
+    body: &str,
+) -> (u16, serde_json::Value) {
+    let headers = format!("Host: {address}\r\nCookie: dagger_lab_client={client}\r\n");
+    let (status, _, bytes) = http_with(address, &headers, method, path, body);
+    (
+        status,
+        serde_json::from_slice(&bytes).unwrap_or(serde_json::Value::Null),
+    )
+}
+
+#[test]
+fn two_pages_labelling_at_once_get_frames_of_their_own_and_undo_their_own() {
+    let (_dir, mut lab) = start_person_run("person-two-pages", "person-two-pages", &SMALL_KART);
+    let address = lab.address.clone();
+    let address = address.as_str();
+    // The page the run serves gives each browser a client cookie of its own.
+    let (_, head, _) = http_with(address, &format!("Host: {address}\r\n"), "GET", "/", "");
+    assert!(
+        head.to_ascii_lowercase()
+            .contains("set-cookie: dagger_lab_client="),
+        "{head}"
+    );
+    // Page A drives, with the machine expert's answers, until the learner's frames are asked.
+    let started = Instant::now();
+    let first = loop {
+        assert!(
+            started.elapsed() < PATIENCE,
+            "no batch of the learner's frames came"
+        );
+        let (status, next) = as_page(address, "a", "GET", "/api/next", "");
+        if status != 200 || next["busy"] == true {
+            std::thread::sleep(Duration::from_millis(20));
+            continue;
+        }
+        assert_ne!(next["done"], true, "the run ended before labelling");
+        let id = next["id"].as_u64().unwrap();
+        if next["mode"] == "label" && next["left"].as_u64().unwrap() >= 4 {
+            break id;
+        }
+        let (_, answer) = api(address, "GET", &format!("/api/expert?id={id}"), "");
+        let mut body = answer["action"].clone();
+        body["id"] = id.into();
+        let (status, answer) = as_page(address, "a", "POST", "/api/label", &body.to_string());
+        assert_eq!(status, 200, "{answer}");
+    };
+    let label = |id: u64| format!("{{\"id\": {id}, \"steering\": 0.25}}");
+    // Page B is given another frame than A's, and cannot label A's.
+    let (status, next) = as_page(address, "b", "GET", "/api/next", "");
+    assert_eq!(status, 200, "{next}");
+    let second = next["id"].as_u64().unwrap();
+    assert_ne!(second, first, "two pages were given the same frame");
+    let (status, answer) = as_page(address, "b", "POST", "/api/label", &label(first));
+    assert_eq!(status, 409, "B labelled A's frame: {answer}");
+    // Each labels its own; neither relabels the other's.
+    let (status, answer) = as_page(address, "a", "POST", "/api/label", &label(first));
+    assert_eq!(status, 200, "{answer}");
+    let (status, answer) = as_page(address, "b", "POST", "/api/label", &label(second));
+    assert_eq!(status, 200, "{answer}");
+    let (status, answer) = as_page(address, "a", "POST", "/api/label", &label(second));
+    assert_eq!(status, 409, "A relabelled B's frame: {answer}");
+    // Each undo withdraws the undoer's own label, whatever came last.
+    let (status, answer) = as_page(address, "a", "POST", "/api/undo", "{}");
+    assert_eq!(status, 200, "{answer}");
+    assert_eq!(answer["id"].as_u64(), Some(first), "A's undo: {answer}");
+    let (status, answer) = as_page(address, "b", "POST", "/api/undo", "{}");
+    assert_eq!(
+        answer["id"].as_u64(),
+        Some(second),
+        "B's undo ({status}): {answer}"
+    );
+    let (status, answer) = as_page(address, "b", "POST", "/api/undo", "{}");
+    assert_eq!(status, 409, "B has nothing left to undo: {answer}");
+    // A label replayed after its undo is a label again (the frame is open once more).
+    let (status, answer) = as_page(address, "a", "POST", "/api/label", &label(first));
+    assert_eq!(status, 200, "{answer}");
+    // The rest by both pages in turn, with the machine expert's answers, to the run's end.
+    let started = Instant::now();
+    'run: for turn in 0.. {
+        assert!(started.elapsed() < PATIENCE, "the run asked for too long");
+        let page = ["a", "b"][turn % 2];
+        let (status, next) = as_page(address, page, "GET", "/api/next", "");
+        if status == 0 && lab.child.try_wait().unwrap().is_some() {
+            break 'run;
+        }
+        if status != 200 || next["busy"] == true {
+            std::thread::sleep(Duration::from_millis(10));
+            continue;
+        }
+        if next["done"] == true {
+            break 'run;
+        }
+        let id = next["id"].as_u64().unwrap();
+        let (_, answer) = api(address, "GET", &format!("/api/expert?id={id}"), "");
+        let mut body = answer["action"].clone();
+        body["id"] = id.into();
+        let (status, answer) = as_page(address, page, "POST", "/api/label", &body.to_string());
+        assert!(status == 200 || status == 409, "{page}: {body}: {answer}");
+    }
+    lab.finish(None);
 }

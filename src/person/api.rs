@@ -147,18 +147,23 @@ impl Refusal {
 /// Where a request's answer goes.
 pub type Reply<T> = tokio::sync::oneshot::Sender<T>;
 
+/// Which page asks: its `dagger_lab_client` cookie, set when it was opened ("" for a script
+/// without one: every such script is one asker). Two pages labelling at once get frames of
+/// their own, and each undoes its own labels.
+pub type Client = String;
+
 /// What the page asks of the run.
 pub enum Work {
     /// The frame that needs an action next (or that the run needs none).
-    Next(Reply<Value>),
+    Next(Client, Reply<Value>),
     /// Every frame of the open request, with the labels given so far (the scrub bar).
     Frames(Reply<Value>),
     /// A frame's picture, as PNG.
     Image(u64, Reply<Result<Vec<u8>, Refusal>>),
     /// A label.
-    Label(LabelPost, Reply<Result<Value, Refusal>>),
-    /// Withdraw the last label given in the open request.
-    Undo(Reply<Result<Value, Refusal>>),
+    Label(LabelPost, Client, Reply<Result<Value, Refusal>>),
+    /// Withdraw the last label the asker gave in the open request.
+    Undo(Client, Reply<Result<Value, Refusal>>),
     /// The machine expert's action on a frame (only with `--serve-expert-answers`).
     MachineAnswer(u64, Reply<Result<Value, Refusal>>),
 }
@@ -167,9 +172,9 @@ impl Work {
     /// Whether its asker has stopped waiting for the answer.
     pub fn abandoned(&self) -> bool {
         match self {
-            Work::Next(reply) | Work::Frames(reply) => reply.is_closed(),
+            Work::Next(_, reply) | Work::Frames(reply) => reply.is_closed(),
             Work::Image(_, reply) => reply.is_closed(),
-            Work::Label(_, reply) | Work::Undo(reply) | Work::MachineAnswer(_, reply) => {
+            Work::Label(_, _, reply) | Work::Undo(_, reply) | Work::MachineAnswer(_, reply) => {
                 reply.is_closed()
             }
         }

@@ -14,9 +14,13 @@ use anyhow::Result;
 use imitation::{Action, ActionSpace, Ask, Env, Expert, Query, Split};
 use serde_json::{json, Value};
 
-use super::api::{mode_name, split_name, ActionKind, LabelPost, Refusal, Work};
+use super::api::{mode_name, split_name, ActionKind, Client, LabelPost, Refusal, Work};
 use super::store::{Key, Row, Store};
 use super::{fingerprint, Person, PersonOptions};
+
+/// How long a frame given to one page is kept from the others (a page that stopped answering
+/// gives its frames back after it).
+pub const LEASE: std::time::Duration = std::time::Duration::from_secs(60);
 
 /// A state the run asks the person about.
 pub struct Asked<'a, S> {
@@ -168,8 +172,11 @@ impl Desk {
             });
             self.next_id += 1;
         }
-        let mut given: Vec<u64> = Vec::new();
-        while let Some(waiting) = frames.iter().position(|f| f.label.is_none()) {
+        // Who labelled each label given in this request, in order, for each asker's undo; and
+        // which page each frame was last given to, and when (two pages get frames of their own).
+        let mut given: Vec<(Client, u64)> = Vec::new();
+        let mut leases: Vec<Option<(Client, Instant)>> = vec![None; frames.len()];
+        while frames.iter().any(|f| f.label.is_none()) {
             let work = self
                 .work
                 .recv()
@@ -180,8 +187,28 @@ impl Desk {
                 continue;
             }
             match work {
-                Work::Next(reply) => {
-                    let _ = reply.send(self.next_json(asked, &frames, waiting, drives));
+                Work::Next(client, reply) => {
+                    let free = |k: usize| match &leases[k] {
+                        Some((other, at)) => *other == client || at.elapsed() > LEASE,
+                        None => true,
+                    };
+                    let answer =
+                        match (0..frames.len()).find(|&k| frames[k].label.is_none() && free(k)) {
+                            Some(k) => {
+                                // A script without a page's cookie takes no frame from
+                                // the pages.
+                                if !client.is_empty() {
+                                    leases[k] = Some((client, Instant::now()));
+                                }
+                                self.next_json(asked, &frames, k, drives)
+                            }
+                            None => json!({
+                                "done": false,
+                                "busy": true,
+                                "error": "the frames left are another page's: ask again",
+                            }),
+                        };
+                    let _ = reply.send(answer);
                 }
                 Work::Frames(reply) => {
                     let _ = reply.send(self.frames_json(&frames, drives));
@@ -196,15 +223,18 @@ impl Desk {
                     });
                     let _ = reply.send(picture);
                 }
-                Work::Label(post, reply) => {
-                    let answer = self.label(env, person, asked, &mut frames, &post, drives);
+                Work::Label(post, client, reply) => {
+                    let answer = self
+                        .claim(&frames, &leases, &given, &post, &client)
+                        .and_then(|()| self.label(env, person, asked, &mut frames, &post, drives));
                     if answer.is_ok() {
-                        given.push(post.id);
+                        given.push((client, post.id));
                     }
                     let _ = reply.send(answer);
                 }
-                Work::Undo(reply) => {
-                    let _ = reply.send(self.undo(asked, &mut frames, &mut given, drives));
+                Work::Undo(client, reply) => {
+                    let answer = self.undo(asked, &mut frames, &mut given, &client, drives);
+                    let _ = reply.send(answer);
                 }
                 Work::MachineAnswer(id, reply) => {
                     let answer = self.open_frame(&frames, id).map(|k| {
@@ -402,11 +432,50 @@ impl Desk {
         )
     }
 
+    /// Whether `client` may label the frame `post` names: not one given to another page
+    /// within [`LEASE`], nor one another page labelled in this request.
+    fn claim(
+        &self,
+        frames: &[Open],
+        leases: &[Option<(Client, Instant)>],
+        given: &[(Client, u64)],
+        post: &LabelPost,
+        client: &Client,
+    ) -> Result<(), Refusal> {
+        let Some(k) = frames.iter().position(|f| f.id == post.id) else {
+            return Ok(()); // `label` says why there is no such frame
+        };
+        let labelled_by = given
+            .iter()
+            .rev()
+            .find(|(_, id)| *id == post.id)
+            .map(|(c, _)| c);
+        if frames[k].label.is_some() && labelled_by.is_some_and(|c| c != client) {
+            return Err(Refusal::new(
+                409,
+                format!("frame {} was labelled at another page", post.id),
+            ));
+        }
+        match &leases[k] {
+            Some((other, at)) if other != client && at.elapsed() <= LEASE => Err(Refusal::new(
+                409,
+                format!(
+                    "frame {} is another page's (given to it {:.0} s ago): ask /api/next for \
+                     one of yours",
+                    post.id,
+                    at.elapsed().as_secs_f64()
+                ),
+            )),
+            _ => Ok(()),
+        }
+    }
+
     fn undo<S>(
         &mut self,
         asked: &[Asked<'_, S>],
         frames: &mut [Open],
-        given: &mut Vec<u64>,
+        given: &mut Vec<(Client, u64)>,
+        client: &Client,
         drives: bool,
     ) -> Result<Value, Refusal> {
         if drives {
@@ -419,9 +488,13 @@ impl Desk {
         // The last label given in this batch that still stands (a frame labelled twice is
         // in the list twice).
         let k = loop {
-            let id = given.pop().ok_or_else(|| {
-                Refusal::new(409, "no label you gave in this batch is left to undo")
-            })?;
+            let place = given
+                .iter()
+                .rposition(|(c, _)| c == client)
+                .ok_or_else(|| {
+                    Refusal::new(409, "no label you gave in this batch is left to undo")
+                })?;
+            let (_, id) = given.remove(place);
             if let Some(k) = frames.iter().position(|f| f.id == id && f.label.is_some()) {
                 break k;
             }

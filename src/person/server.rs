@@ -144,12 +144,7 @@ async fn only_with_the_token(
             .and_then(|h: &header::HeaderValue| h.to_str().ok())
     };
     let bearer = text(header::AUTHORIZATION).and_then(|a| a.strip_prefix("Bearer "));
-    let cookie = text(header::COOKIE).and_then(|c| {
-        c.split(';')
-            .filter_map(|kv| kv.trim().split_once('='))
-            .find(|(k, _)| *k == TOKEN_COOKIE)
-            .map(|(_, v)| v)
-    });
+    let cookie = cookie(headers, TOKEN_COOKIE);
     let query = request.uri().query().and_then(|q| {
         q.split('&')
             .filter_map(|kv| kv.split_once('='))
@@ -164,7 +159,7 @@ async fn only_with_the_token(
         let mut response = next.run(request).await;
         let cookie = format!("{TOKEN_COOKIE}={token}; Path=/; HttpOnly; SameSite=Strict");
         if let Ok(value) = header::HeaderValue::from_str(&cookie) {
-            response.headers_mut().insert(header::SET_COOKIE, value);
+            response.headers_mut().append(header::SET_COOKIE, value);
         }
         return response;
     }
@@ -380,12 +375,25 @@ async fn no_such_method(method: axum::http::Method, uri: axum::http::Uri) -> Res
     })
 }
 
-async fn page() -> Response {
-    ([(header::CONTENT_TYPE, "text/html; charset=utf-8")], PAGE).into_response()
+async fn page(headers: axum::http::HeaderMap) -> Response {
+    let mut response = ([(header::CONTENT_TYPE, "text/html; charset=utf-8")], PAGE).into_response();
+    // Each page opened is a client of its own, for the frames it is given and its undo.
+    if cookie(&headers, CLIENT_COOKIE).is_none() {
+        let mut bytes = [0u8; 8];
+        if getrandom::fill(&mut bytes).is_ok() {
+            let id: String = bytes.iter().map(|b| format!("{b:02x}")).collect();
+            let value = format!("{CLIENT_COOKIE}={id}; Path=/; HttpOnly; SameSite=Strict");
+            if let Ok(value) = header::HeaderValue::from_str(&value) {
+                response.headers_mut().append(header::SET_COOKIE, value);
+            }
+        }
+    }
+    response
 }
 
-async fn next(State(work): State<Sender<Work>>) -> Response {
-    match ask(&work, Work::Next).await {
+async fn next(State(work): State<Sender<Work>>, headers: axum::http::HeaderMap) -> Response {
+    let client = client_of(&headers);
+    match ask(&work, |reply| Work::Next(client, reply)).await {
         Answer::Given(value) => Json(value).into_response(),
         Answer::Busy => Json(json!({ "done": false, "busy": true })).into_response(),
         Answer::Done => done(),
@@ -430,10 +438,12 @@ async fn frame(State(work): State<Sender<Work>>, Path(file): Path<String>) -> Re
 
 async fn label(
     State(work): State<Sender<Work>>,
+    headers: axum::http::HeaderMap,
     body: Result<Json<LabelPost>, axum::extract::rejection::JsonRejection>,
 ) -> Response {
+    let client = client_of(&headers);
     match body {
-        Ok(Json(post)) => answered(ask(&work, |reply| Work::Label(post, reply)).await),
+        Ok(Json(post)) => answered(ask(&work, |reply| Work::Label(post, client, reply)).await),
         // A body past the limit is 413 (axum's own status for it), anything else 400.
         Err(rejection) => refused(Refusal {
             status: match rejection.status() {
@@ -445,8 +455,31 @@ async fn label(
     }
 }
 
-async fn undo(State(work): State<Sender<Work>>) -> Response {
-    answered(ask(&work, Work::Undo).await)
+async fn undo(State(work): State<Sender<Work>>, headers: axum::http::HeaderMap) -> Response {
+    let client = client_of(&headers);
+    answered(ask(&work, |reply| Work::Undo(client, reply)).await)
+}
+
+/// The cookie that tells two pages apart ([`super::api::Client`]).
+const CLIENT_COOKIE: &str = "dagger_lab_client";
+
+/// The value of the cookie `name` in `headers`, if it is there.
+fn cookie<'a>(headers: &'a axum::http::HeaderMap, name: &str) -> Option<&'a str> {
+    headers
+        .get_all(header::COOKIE)
+        .iter()
+        .filter_map(|h| h.to_str().ok())
+        .flat_map(|c| c.split(';'))
+        .filter_map(|kv| kv.trim().split_once('='))
+        .find(|(k, _)| *k == name)
+        .map(|(_, v)| v)
+}
+
+/// Which page a request comes from (its client cookie; "" without one).
+fn client_of(headers: &axum::http::HeaderMap) -> super::api::Client {
+    cookie(headers, CLIENT_COOKIE)
+        .unwrap_or_default()
+        .to_string()
 }
 
 /// `?id=N`.
