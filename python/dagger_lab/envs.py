@@ -117,14 +117,14 @@ class PlatformerEnv(_Episodes, gym.Env):
 
     def __init__(
         self,
-        difficulty: int = 1,
+        difficulty: int = _core.Platformer.DEFAULT_DIFFICULTY,
         level: Optional[str | os.PathLike] = None,
-        time_limit: int = 60,
+        time_limit: int = _core.Platformer.DEFAULT_TIME_LIMIT,
         observation: str = "multibinary",
         planner_budget: Optional[int] = None,
         render_mode: Optional[str] = None,
-        start_power: str = "fire",
-        game: str = "framework",
+        start_power: str = _core.Platformer.DEFAULT_START_POWER,
+        game: str = _core.Platformer.DEFAULT_GAME,
     ):
         if observation not in ("multibinary", "sparse"):
             raise ValueError(f"observation must be 'multibinary' or 'sparse', got {observation!r}")

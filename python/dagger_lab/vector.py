@@ -27,11 +27,11 @@ class PlatformerVec:
     def __init__(
         self,
         n: int,
-        difficulty: int = 1,
+        difficulty: int = _core.Platformer.DEFAULT_DIFFICULTY,
         level: Optional[str | os.PathLike] = None,
-        time_limit: int = 60,
-        start_power: str = "fire",
-        game: str = "framework",
+        time_limit: int = _core.Platformer.DEFAULT_TIME_LIMIT,
+        start_power: str = _core.Platformer.DEFAULT_START_POWER,
+        game: str = _core.Platformer.DEFAULT_GAME,
     ):
         if level is not None and not isinstance(level, (str, os.PathLike)):
             raise ValueError(f"level must be a path to a level file, got {level!r}")

@@ -7,7 +7,7 @@
 use std::path::PathBuf;
 
 use imitation::{Action, Env, EpisodeSpec, Expert, Features, Progress, Split};
-use kart::{KartState, KartEnv, PurePursuit, Track};
+use kart::{KartEnv, KartState, PurePursuit, Track};
 use numpy::{
     PyArray1, PyArray3, PyArrayMethods, PyReadonlyArray2, PyReadwriteArray1, PyReadwriteArray2,
     PyUntypedArrayMethods,
@@ -50,6 +50,12 @@ const START_POWER: &str = "fire";
 /// The game played unless `game` says otherwise: the Mario AI Framework's, as the lab's
 /// `mario` experiment's default.
 const GAME: &str = "framework";
+
+/// The stages' difficulty unless `difficulty` says otherwise, as the lab's `mario` default.
+const DIFFICULTY: i64 = 1;
+
+/// Game seconds a stage lasts unless `time_limit` says otherwise, as the lab's `mario` default.
+const TIME_LIMIT: i64 = 60;
 
 /// The power states `start_power` names, weakest first, as the games number them (0 to 2).
 const POWERS: [&str; 3] = ["small", "big", "fire"];
@@ -205,9 +211,19 @@ impl Platformer {
     /// Binary features of a state.
     #[classattr]
     const FEATURES: usize = platformer::features::DIM;
+    /// The keyword arguments' defaults, for the Python classes' signatures (declared once,
+    /// here).
+    #[classattr]
+    const DEFAULT_DIFFICULTY: i64 = DIFFICULTY;
+    #[classattr]
+    const DEFAULT_TIME_LIMIT: i64 = TIME_LIMIT;
+    #[classattr]
+    const DEFAULT_START_POWER: &'static str = START_POWER;
+    #[classattr]
+    const DEFAULT_GAME: &'static str = GAME;
 
     #[new]
-    #[pyo3(signature = (difficulty = 1, level = None, time_limit = 60, planner_budget = None, start_power = START_POWER, game = GAME))]
+    #[pyo3(signature = (difficulty = DIFFICULTY, level = None, time_limit = TIME_LIMIT, planner_budget = None, start_power = START_POWER, game = GAME))]
     fn new(
         difficulty: i64,
         level: Option<PathBuf>,
@@ -317,7 +333,7 @@ impl PlatformerVec {
 #[pymethods]
 impl PlatformerVec {
     #[new]
-    #[pyo3(signature = (n, difficulty = 1, level = None, time_limit = 60, start_power = START_POWER, game = GAME))]
+    #[pyo3(signature = (n, difficulty = DIFFICULTY, level = None, time_limit = TIME_LIMIT, start_power = START_POWER, game = GAME))]
     fn new(
         n: i64,
         difficulty: i64,

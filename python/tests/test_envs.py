@@ -360,3 +360,16 @@ def test_a_fifo_as_a_level_or_track_is_refused_as_not_a_regular_file(tmp_path):
     ):
         with pytest.raises(ValueError, match="not a regular file"):
             make()
+
+
+def test_the_defaults_are_the_rust_cores_own():
+    import inspect
+
+    from dagger_lab import _core
+
+    for cls in (dagger_lab.PlatformerEnv, PlatformerVec):
+        params = inspect.signature(cls.__init__).parameters
+        assert params["difficulty"].default == _core.Platformer.DEFAULT_DIFFICULTY == 1
+        assert params["time_limit"].default == _core.Platformer.DEFAULT_TIME_LIMIT == 60
+        assert params["start_power"].default == _core.Platformer.DEFAULT_START_POWER == "fire"
+        assert params["game"].default == _core.Platformer.DEFAULT_GAME == "framework"
