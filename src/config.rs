@@ -41,10 +41,14 @@ pub fn parse<T: DeserializeOwned>(text: &str, source: &str) -> Result<T> {
 /// Reads a configuration file as [`read`] does, then refuses it for a field of `required` it
 /// leaves out (see [`parse_requiring`]).
 pub fn read_requiring<T: DeserializeOwned>(path: &Path, required: &[Required]) -> Result<T> {
-    let text = imitation::files::read_text_bounded(path, imitation::files::MAX_INPUT_BYTES)
+    parse_requiring(&read_text(path)?, &path.display().to_string(), required)
+}
+
+/// A configuration file's text, bounded in bytes; the error names the file.
+fn read_text(path: &Path) -> Result<String> {
+    imitation::files::read_text_bounded(path, imitation::files::MAX_INPUT_BYTES)
         .map_err(anyhow::Error::msg)
-        .with_context(|| format!("cannot read the configuration {}", path.display()))?;
-    parse_requiring(&text, &path.display().to_string(), required)
+        .with_context(|| format!("cannot read the configuration {}", path.display()))
 }
 
 /// A field a configuration file must set, and why: what a file without it meant, a default of
@@ -221,7 +225,7 @@ impl RunFlags {
     /// top (`apply` copies them and says whether there were any; `more_given` says whether a
     /// sweep's own flags were given). A file, saved or given, must set every field of
     /// `required` ([`parse_requiring`]).
-    pub fn resolve<C: Clone + Default + Serialize + DeserializeOwned>(
+    pub fn resolve<C: Default + Serialize + DeserializeOwned>(
         &self,
         more_given: bool,
         read_saved: bool,
@@ -305,46 +309,34 @@ impl<C: Serialize> OtherDefaults<C> {
 /// The settings of `file` (or none) and the flags `apply` copies on top, over the plain
 /// defaults or, where the settings so chosen make one of `alternatives`' choices, over its
 /// defaults; and where they came from, for errors.
-pub fn chosen<C: Clone + Default + Serialize + DeserializeOwned>(
+pub fn chosen<C: Default + Serialize + DeserializeOwned>(
     file: Option<&Path>,
     required: &[Required],
     alternatives: &[OtherDefaults<C>],
     apply: impl Fn(&mut C) -> bool,
 ) -> Result<(C, String)> {
-    let text = match file {
-        Some(path) => Some(
-            imitation::files::read_text_bounded(path, imitation::files::MAX_INPUT_BYTES)
-                .map_err(anyhow::Error::msg)
-                .with_context(|| format!("cannot read the configuration {}", path.display()))?,
-        ),
-        None => None,
-    };
+    let text = file.map(read_text).transpose()?;
     let source = file.map_or(COMMAND_LINE.to_string(), |p| p.display().to_string());
-    let over = |base: Option<&C>| -> Result<C> {
-        let mut config = match (&text, base) {
-            (Some(text), None) => parse_requiring::<C>(text, &source, required)?,
-            (Some(text), Some(base)) => {
-                // Checked whole first, for its errors' lines; then its fields over `base`'s.
-                parse_requiring::<C>(text, &source, required)?;
-                let mut table: toml::Table =
-                    toml::from_str(&write(base)).expect("a written configuration reads back");
-                let given: toml::Table = toml::from_str(text)
-                    .map_err(|e| anyhow::anyhow!("{source}: {}", e.message()))?;
-                table.extend(given);
-                table
-                    .try_into()
-                    .map_err(|e: toml::de::Error| anyhow::anyhow!("{source}: {}", e.message()))?
-            }
-            (None, base) => base.cloned().unwrap_or_default(),
-        };
-        apply(&mut config);
-        Ok(config)
+    let mut plain = match &text {
+        Some(text) => parse_requiring::<C>(text, &source, required)?,
+        None => C::default(),
     };
-    let plain = over(None)?;
-    match alternatives.iter().find(|a| a.applies(&plain)) {
-        Some(other) => Ok((over(Some(&other.config))?, source)),
-        None => Ok((plain, source)),
+    apply(&mut plain);
+    let Some(other) = alternatives.iter().find(|a| a.applies(&plain)) else {
+        return Ok((plain, source));
+    };
+    // The file's fields (checked whole above) over the choice's defaults, then the flags.
+    let mut table = toml::Table::try_from(&other.config).expect("configurations are plain tables");
+    if let Some(text) = &text {
+        let given: toml::Table =
+            toml::from_str(text).map_err(|e| anyhow::anyhow!("{source}: {}", e.message()))?;
+        table.extend(given);
     }
+    let mut config: C = table
+        .try_into()
+        .map_err(|e: toml::de::Error| anyhow::anyhow!("{source}: {}", e.message()))?;
+    apply(&mut config);
+    Ok((config, source))
 }
 
 /// The settings (dotted names, `level_split.test`) whose values differ between two
