@@ -10,21 +10,78 @@ use plotters::prelude::*;
 
 use crate::results::OutcomeRow;
 
-/// The table a run prints at its end: wall-clock seconds per phase, and the thread seconds
-/// spent in the expert and the features.
-pub fn time_table(time: &TimeSpent, total: std::time::Duration) -> Vec<Vec<String>> {
-    let row = |what: &str, d: std::time::Duration| {
-        vec![what.to_string(), format!("{:.1}", d.as_secs_f64())]
+/// One phase of a [`TimeSpent`], as every table and file of the lab names it.
+pub struct Phase {
+    /// Its key in `timings.json`.
+    pub key: &'static str,
+    /// Its column in `--verbose`'s table of the algorithms.
+    pub column: &'static str,
+    /// Its row in `timings.csv` and the table a run prints at its end.
+    pub row: &'static str,
+    /// The time.
+    pub time: std::time::Duration,
+}
+
+/// The phases of `t`, in the order every table and file gives them: wall-clock time of the
+/// roll-outs, fits, evaluation and disagreement roll-outs, then the thread time of the
+/// expert's labels and of the features.
+pub fn phases(t: &TimeSpent) -> [Phase; 6] {
+    let phase = |key, column, row, time| Phase {
+        key,
+        column,
+        row,
+        time,
     };
-    vec![
-        row("training roll-outs and labels (wall)", time.roll_in),
-        row("fits (wall)", time.fit),
-        row("evaluation (wall)", time.evaluation),
-        row("disagreement roll-outs (wall)", time.diagnostics),
-        row("all algorithms (wall)", total),
-        row("expert labels (thread s, every phase)", time.expert_threads),
-        row("features (thread s, every phase)", time.features_threads),
+    [
+        phase(
+            "rollouts_and_labels_s",
+            "roll-outs+labels",
+            "training roll-outs and labels (wall)",
+            t.roll_in,
+        ),
+        phase("fits_s", "fits", "fits (wall)", t.fit),
+        phase(
+            "evaluation_s",
+            "evaluation",
+            "evaluation (wall)",
+            t.evaluation,
+        ),
+        phase(
+            "disagreement_s",
+            "disagreement",
+            "disagreement roll-outs (wall)",
+            t.diagnostics,
+        ),
+        phase(
+            "expert_labels_thread_s",
+            "expert thread s",
+            "expert labels (thread s, every phase)",
+            t.expert_threads,
+        ),
+        phase(
+            "features_thread_s",
+            "features thread s",
+            "features (thread s, every phase)",
+            t.features_threads,
+        ),
     ]
+}
+
+/// Seconds as the tables show them.
+pub fn seconds(d: std::time::Duration) -> String {
+    format!("{:.1}", d.as_secs_f64())
+}
+
+/// The table a run prints at its end: wall-clock seconds per phase, the algorithms' wall time
+/// in all after the wall-clock phases, and the thread seconds spent in the expert and the
+/// features.
+pub fn time_table(time: &TimeSpent, total: std::time::Duration) -> Vec<Vec<String>> {
+    let mut rows: Vec<Vec<String>> = phases(time)
+        .iter()
+        .map(|p| vec![p.row.to_string(), seconds(p.time)])
+        .collect();
+    rows.insert(4, vec!["all algorithms (wall)".into(), seconds(total)]);
+    rows
 }
 
 /// Colours in the order outcomes are stacked: win green, time-outs yellow and red, the rest.

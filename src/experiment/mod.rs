@@ -36,7 +36,7 @@ use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
 
-use crate::diagnostics::time_table;
+use crate::diagnostics::{phases, seconds, time_table};
 use crate::results::{summary_table, Finished, ResultRow, SUMMARY_HEADER};
 use crate::run_folder::{EXPERT_FILE, TIMINGS_FILE, TIMINGS_JSON};
 use crate::tasks::{Plan, Task};
@@ -202,16 +202,13 @@ fn write_timings_json(
     let algorithms: Vec<serde_json::Value> = finished
         .iter()
         .map(|f| match &f.time {
-            Some(t) => serde_json::json!({
-                "algo": f.algo,
-                "kept": false,
-                "rollouts_and_labels_s": t.roll_in.as_secs_f64(),
-                "fits_s": t.fit.as_secs_f64(),
-                "evaluation_s": t.evaluation.as_secs_f64(),
-                "disagreement_s": t.diagnostics.as_secs_f64(),
-                "expert_labels_thread_s": t.expert_threads.as_secs_f64(),
-                "features_thread_s": t.features_threads.as_secs_f64(),
-            }),
+            Some(t) => {
+                let mut entry = serde_json::json!({ "algo": f.algo, "kept": false });
+                for p in phases(t) {
+                    entry[p.key] = p.time.as_secs_f64().into();
+                }
+                entry
+            }
             None => serde_json::json!({ "algo": f.algo, "kept": true }),
         })
         .collect();
@@ -229,43 +226,26 @@ fn write_timings_json(
 }
 
 /// Each algorithm trained in this run (from [`Finished::time`]) as a row of the table
-/// `--verbose` prints: its phases, wall seconds, and its thread seconds.
+/// `--verbose` prints: its name, then its [`phases`].
 pub fn algorithm_time_rows(finished: &[Finished]) -> Vec<Vec<String>> {
     finished
         .iter()
         .filter_map(|f| {
             let t = f.time.as_ref()?;
-            let s = |d: std::time::Duration| format!("{:.1}", d.as_secs_f64());
-            Some(vec![
-                f.algo.clone(),
-                s(t.roll_in),
-                s(t.fit),
-                s(t.evaluation),
-                s(t.diagnostics),
-                s(t.expert_threads),
-                s(t.features_threads),
-            ])
+            let times = phases(t).map(|p| seconds(p.time));
+            Some(std::iter::once(f.algo.clone()).chain(times).collect())
         })
         .collect()
 }
-
-/// The columns of [`algorithm_time_rows`].
-pub const ALGORITHM_TIME_HEADER: [&str; 7] = [
-    "algo",
-    "roll-outs+labels",
-    "fits",
-    "evaluation",
-    "disagreement",
-    "expert thread s",
-    "features thread s",
-];
 
 /// Prints, for `--verbose`, where each algorithm trained in this run spent its time.
 pub fn print_algorithm_times(finished: &[Finished]) {
     let rows = algorithm_time_rows(finished);
     if !rows.is_empty() {
         println!("each algorithm's time (wall s, and thread s of the expert and the features):");
-        crate::results::print_table(&ALGORITHM_TIME_HEADER, &rows);
+        let columns = phases(&imitation::TimeSpent::default()).map(|p| p.column);
+        let header: Vec<&str> = std::iter::once("algo").chain(columns).collect();
+        crate::results::print_table(&header, &rows);
     }
 }
 
