@@ -188,26 +188,23 @@ impl Desk {
             }
             match work {
                 Work::Next(client, reply) => {
-                    let free = |k: usize| match &leases[k] {
-                        Some((other, at)) => *other == client || at.elapsed() > LEASE,
-                        None => true,
-                    };
-                    let answer =
-                        match (0..frames.len()).find(|&k| frames[k].label.is_none() && free(k)) {
-                            Some(k) => {
-                                // A script without a page's cookie takes no frame from
-                                // the pages.
-                                if !client.is_empty() {
-                                    leases[k] = Some((client, Instant::now()));
-                                }
-                                self.next_json(asked, &frames, k, drives)
+                    let free =
+                        |k: usize| frames[k].label.is_none() && !other_page(&leases[k], &client);
+                    let answer = match (0..frames.len()).find(|&k| free(k)) {
+                        Some(k) => {
+                            // A script without a page's cookie takes no frame from
+                            // the pages.
+                            if !client.is_empty() {
+                                leases[k] = Some((client, Instant::now()));
                             }
-                            None => json!({
-                                "done": false,
-                                "busy": true,
-                                "error": "the frames left are another page's: ask again",
-                            }),
-                        };
+                            self.next_json(asked, &frames, k, drives)
+                        }
+                        None => json!({
+                            "done": false,
+                            "busy": true,
+                            "error": "the frames left are another page's: ask again",
+                        }),
+                    };
                     let _ = reply.send(answer);
                 }
                 Work::Frames(reply) => {
@@ -225,7 +222,8 @@ impl Desk {
                 }
                 Work::Label(post, client, reply) => {
                     let answer = self
-                        .claim(&frames, &leases, &given, &post, &client)
+                        .open_frame(&frames, post.id)
+                        .and_then(|k| claim(&frames[k], &leases[k], &given, &client))
                         .and_then(|()| self.label(env, person, asked, &mut frames, &post, drives));
                     if answer.is_ok() {
                         given.push((client, post.id));
@@ -432,44 +430,6 @@ impl Desk {
         )
     }
 
-    /// Whether `client` may label the frame `post` names: not one given to another page
-    /// within [`LEASE`], nor one another page labelled in this request.
-    fn claim(
-        &self,
-        frames: &[Open],
-        leases: &[Option<(Client, Instant)>],
-        given: &[(Client, u64)],
-        post: &LabelPost,
-        client: &Client,
-    ) -> Result<(), Refusal> {
-        let Some(k) = frames.iter().position(|f| f.id == post.id) else {
-            return Ok(()); // `label` says why there is no such frame
-        };
-        let labelled_by = given
-            .iter()
-            .rev()
-            .find(|(_, id)| *id == post.id)
-            .map(|(c, _)| c);
-        if frames[k].label.is_some() && labelled_by.is_some_and(|c| c != client) {
-            return Err(Refusal::new(
-                409,
-                format!("frame {} was labelled at another page", post.id),
-            ));
-        }
-        match &leases[k] {
-            Some((other, at)) if other != client && at.elapsed() <= LEASE => Err(Refusal::new(
-                409,
-                format!(
-                    "frame {} is another page's (given to it {:.0} s ago): ask /api/next for \
-                     one of yours",
-                    post.id,
-                    at.elapsed().as_secs_f64()
-                ),
-            )),
-            _ => Ok(()),
-        }
-    }
-
     fn undo<S>(
         &mut self,
         asked: &[Asked<'_, S>],
@@ -507,6 +467,47 @@ impl Desk {
             f.label = None;
         }
         Ok(json!({ "ok": true, "id": id }))
+    }
+}
+
+/// Whether `lease` keeps a frame for a page other than `client`'s (given to it within
+/// [`LEASE`]).
+fn other_page(lease: &Option<(Client, Instant)>, client: &Client) -> bool {
+    lease
+        .as_ref()
+        .is_some_and(|(page, at)| page != client && at.elapsed() <= LEASE)
+}
+
+/// Whether `client` may label `frame`: not one given to another page within [`LEASE`], nor
+/// one another page labelled in this request (`given`, who labelled what, in order).
+fn claim(
+    frame: &Open,
+    lease: &Option<(Client, Instant)>,
+    given: &[(Client, u64)],
+    client: &Client,
+) -> Result<(), Refusal> {
+    let labelled_by = given
+        .iter()
+        .rev()
+        .find(|(_, id)| *id == frame.id)
+        .map(|(c, _)| c);
+    if frame.label.is_some() && labelled_by.is_some_and(|c| c != client) {
+        return Err(Refusal::new(
+            409,
+            format!("frame {} was labelled at another page", frame.id),
+        ));
+    }
+    match lease {
+        Some((_, at)) if other_page(lease, client) => Err(Refusal::new(
+            409,
+            format!(
+                "frame {} is another page's (given to it {:.0} s ago): ask /api/next for one \
+                 of yours",
+                frame.id,
+                at.elapsed().as_secs_f64()
+            ),
+        )),
+        _ => Ok(()),
     }
 }
 
