@@ -613,6 +613,16 @@ fn a_person_run_whose_address_is_taken_writes_nothing() {
     assert!(written.is_empty(), "a refused run wrote {written:?}");
 }
 
+/// The label of frame `id` that the machine expert gives (`--serve-expert-answers`), as a
+/// body for `POST /api/label`.
+fn expert_label(address: &str, id: u64) -> String {
+    let (status, answer) = api(address, "GET", &format!("/api/expert?id={id}"), "");
+    assert_eq!(status, 200, "the expert's answer to frame {id}: {answer}");
+    let mut body = answer["action"].clone();
+    body["id"] = id.into();
+    body.to_string()
+}
+
 /// Answers every frame `lab` asks for with the machine expert's action, over the API (a
 /// script as the person, as docs/person.md shows); returns the labels given.
 fn script_person(lab: &mut Lab) -> usize {
@@ -633,12 +643,8 @@ fn script_person(lab: &mut Lab) -> usize {
         if next["done"] == true {
             return given;
         }
-        let id = next["id"].as_u64().unwrap();
-        let (status, answer) = api(address, "GET", &format!("/api/expert?id={id}"), "");
-        assert_eq!(status, 200, "{answer}");
-        let mut body = answer["action"].clone();
-        body["id"] = id.into();
-        let (status, answer) = api(address, "POST", "/api/label", &body.to_string());
+        let body = expert_label(address, next["id"].as_u64().unwrap());
+        let (status, answer) = api(address, "POST", "/api/label", &body);
         assert_eq!(status, 200, "{body}: {answer}");
         given += 1;
     }
@@ -983,10 +989,8 @@ fn two_pages_labelling_at_once_get_frames_of_their_own_and_undo_their_own() {
         if next["mode"] == "label" && next["left"].as_u64().unwrap() >= 4 {
             break id;
         }
-        let (_, answer) = api(address, "GET", &format!("/api/expert?id={id}"), "");
-        let mut body = answer["action"].clone();
-        body["id"] = id.into();
-        let (status, answer) = as_page(address, "a", "POST", "/api/label", &body.to_string());
+        let body = expert_label(address, id);
+        let (status, answer) = as_page(address, "a", "POST", "/api/label", &body);
         assert_eq!(status, 200, "{answer}");
     };
     let label = |id: u64| format!("{{\"id\": {id}, \"steering\": 0.25}}");
@@ -1035,11 +1039,8 @@ fn two_pages_labelling_at_once_get_frames_of_their_own_and_undo_their_own() {
         if next["done"] == true {
             break 'run;
         }
-        let id = next["id"].as_u64().unwrap();
-        let (_, answer) = api(address, "GET", &format!("/api/expert?id={id}"), "");
-        let mut body = answer["action"].clone();
-        body["id"] = id.into();
-        let (status, answer) = as_page(address, page, "POST", "/api/label", &body.to_string());
+        let body = expert_label(address, next["id"].as_u64().unwrap());
+        let (status, answer) = as_page(address, page, "POST", "/api/label", &body);
         assert!(status == 200 || status == 409, "{page}: {body}: {answer}");
     }
     lab.finish(None);

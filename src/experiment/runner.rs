@@ -344,3 +344,40 @@ impl Experiment<'_> {
         Ok(())
     }
 }
+
+/// Why the run folder's `config.toml` (`saved`) is not the configuration read from it, written
+/// back whole (`written`): the fields it lacks (a file cut short) or holds otherwise.
+fn config_mismatch(path: &Path, saved: &str, written: &str) -> String {
+    let changed = crate::config::changed_fields(saved, written);
+    let saved_keys: Option<toml::Table> = saved.parse().ok();
+    let (missing, other): (Vec<String>, Vec<String>) = changed.into_iter().partition(|field| {
+        let top = field.split('.').next().unwrap_or(field);
+        saved_keys.as_ref().is_some_and(|t| !t.contains_key(top))
+    });
+    let quoted = |fields: &[String]| {
+        fields
+            .iter()
+            .map(|f| format!("`{f}`"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let mut why = Vec::new();
+    if !missing.is_empty() {
+        why.push(format!(
+            "it lacks the field(s) {} (cut short? a run's config.toml holds every setting)",
+            quoted(&missing)
+        ));
+    }
+    if !other.is_empty() {
+        why.push(format!(
+            "it writes {} otherwise than the lab does",
+            quoted(&other)
+        ));
+    }
+    format!(
+        "{} is not the whole configuration this run wrote: {}; put back the file the run \
+         wrote, or start a fresh run",
+        path.display(),
+        why.join("; ")
+    )
+}
