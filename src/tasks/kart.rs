@@ -122,8 +122,10 @@ impl Task for Kart {
     }
 
     fn check(c: &KartConfig, source: &str) -> Result<()> {
-        let names: Vec<&str> = kart::track::BUILT_IN_TRACKS.iter().map(|(n, _)| *n).collect();
-        let expected = format!("a built-in track ({}) or a track file", names.join(", "));
+        let expected = format!(
+            "a built-in track ({}) or a track file",
+            kart::track::built_in_names()
+        );
         if c.track.trim().is_empty() {
             return Err(config::out_of_range(source, "track", &expected, "nothing"));
         }

@@ -91,6 +91,11 @@ pub const BUILT_IN_TRACKS: [(&str, &str); 3] = [
     ("star", include_str!("../tracks/star.txt")),
 ];
 
+/// The built-in tracks' names, as errors and help list them: `oval, kidney, star`.
+pub fn built_in_names() -> String {
+    BUILT_IN_TRACKS.map(|(name, _)| name).join(", ")
+}
+
 /// A track file that does not follow the format; `line` counts from 1.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{source_name}{}: {problem}", at_line(*.line))]
@@ -276,11 +281,10 @@ impl Track {
             Some((name, text)) => Track::parse(text, &format!("built-in track {name}")),
             None => Track::load(Path::new(name_or_path)).map_err(|mut e| {
                 if e.line == 0 {
-                    let names: Vec<&str> = BUILT_IN_TRACKS.iter().map(|(n, _)| *n).collect();
                     e.problem = format!(
                         "{} (and it is not a built-in track: {})",
                         e.problem,
-                        names.join(", ")
+                        built_in_names()
                     );
                 }
                 e
