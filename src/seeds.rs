@@ -134,11 +134,7 @@ pub fn run_seeds<T: Task>(resolved: Resolved<T::Config>, seeds: u32, verbose: bo
         resume,
         overwrite,
     } = resolved;
-    let base = if resume {
-        Plan::<T>::new(config, &source)?
-    } else {
-        Plan::<T>::fresh(config, &source)?
-    };
+    let base = Plan::<T>::for_run(config, &source, resume)?;
     let first_seed = T::protocol(base.config()).seed;
     check_seed_range(first_seed, seeds)?;
     let eval_seed = T::protocol(base.config()).eval_seed.unwrap_or(first_seed);

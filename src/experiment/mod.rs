@@ -265,11 +265,7 @@ pub fn run_and_report<T: Task>(
         resume,
         overwrite,
     } = resolved;
-    let plan = if resume {
-        Plan::<T>::new(config, &source)?
-    } else {
-        Plan::<T>::fresh(config, &source)?
-    };
+    let plan = Plan::<T>::for_run(config, &source, resume)?;
     // The expert's level on a few of the test episodes, for the plot's reference line.
     let expert_episodes = (T::protocol(plan.config()).test.value as usize).min(REFERENCE_EPISODES);
     if person_given && T::person(&plan.parts().expert).is_none() {

@@ -55,6 +55,16 @@ impl<T: Task> Plan<T> {
         Plan::new(config, source)
     }
 
+    /// The plan of a run's settings: a resumed run's as saved ([`Plan::new`]), a fresh one's
+    /// with its input files recorded ([`Plan::fresh`]).
+    pub fn for_run(config: T::Config, source: &str, resume: bool) -> Result<Plan<T>> {
+        if resume {
+            Plan::new(config, source)
+        } else {
+            Plan::fresh(config, source)
+        }
+    }
+
     /// The settings it was made from.
     pub fn config(&self) -> &T::Config {
         &self.config
