@@ -11,6 +11,7 @@ pub mod check;
 pub mod dataset;
 pub mod env;
 pub mod files;
+pub mod gate;
 pub mod policy;
 pub mod rollout;
 pub mod seed;
@@ -28,6 +29,7 @@ pub use env::{
     Ask, Env, EpisodeMetric, EpisodeSpec, Expert, LearnError, Learner, Policy, Progress, Query,
     Split,
 };
+pub use gate::Gate;
 pub use policy::LearnedPolicy;
 pub use rollout::{Budget, Clock, Controller, Episode, Labels, MixtureDraw};
 pub use space::{Action, ActionSpace, FeatureRow, FeatureSpace, Features};

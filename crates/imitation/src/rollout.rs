@@ -13,6 +13,7 @@ use rayon::prelude::*;
 
 use crate::dataset::{Actor, Dataset, Provenance};
 use crate::env::{Ask, Env, EpisodeMetric, EpisodeSpec, Expert, Policy, Progress, Query, Split};
+use crate::gate::{action_gap, ensemble_spread, most_disputed, Gate};
 use crate::policy::LearnedPolicy;
 use crate::seed;
 use crate::space::Action;
@@ -69,6 +70,9 @@ pub struct Controller<'a, M> {
     /// Whether who acts (the expert or a mixture's member) is drawn once per episode rather
     /// than at each decision.
     pub draw: MixtureDraw,
+    /// Which of the learner's states the expert labels, for the gated trainers (`None`: as
+    /// `labels` says). Under a gate a point budget counts the states visited, labelled or not.
+    pub gate: Option<Gate<'a, M>>,
 }
 
 /// When a stochastic mixture (the mixing policy's expert-or-learner, SMILe's and SEARN's
@@ -93,6 +97,9 @@ pub struct Episode {
     pub outcome: Option<&'static str>,
     /// Labelled states, when the controller asked for any.
     pub samples: Option<Dataset>,
+    /// The states counted against a point budget: the labelled ones, or under a gate every
+    /// state visited until the budget was met.
+    pub counted: usize,
 }
 
 /// An episode whose learner-acted states still wait for the expert's label.
@@ -101,6 +108,17 @@ struct Unlabelled<S> {
     /// Each state to label: its row in the samples, the state, its step and the learned
     /// policy's action there.
     pending: Vec<(usize, S, u32, Action)>,
+    /// Under a gate, which rows of the samples are the gate's to keep: the takeover states,
+    /// or each row's ensemble spread, from which [`label`] picks the most disputed.
+    gated: Option<Gated>,
+}
+
+/// What a gate made of an episode's rows (every visited state has one, labelled or not).
+enum Gated {
+    /// The rows where the expert took over, in order.
+    Takeovers(Vec<usize>),
+    /// Each row's ensemble spread, and the share of rows to label.
+    Spread(Vec<f64>, f64),
 }
 
 /// The expert's answer at `query` (its step of its episode): its randomness depends on the
@@ -165,6 +183,18 @@ where
     let mut pending = Vec::new();
     let mut step: u32 = 0;
     let space = env.action_space();
+    // A gate acts only where a learned policy drives and every state is a candidate label.
+    let gate = match (controller.gate, controller.learned, controller.labels) {
+        (Some(gate), Some(_), Labels::Every) => Some(gate),
+        _ => None,
+    };
+    let mut gated = gate.map(|g| match g {
+        Gate::Takeover { .. } => Gated::Takeovers(Vec::new()),
+        Gate::Uncertain { share, .. } => Gated::Spread(Vec::new(), share),
+    });
+    // The ensemble's members are single fits; a stream of their own keeps the mixing draws
+    // as they would be without a gate.
+    let mut members_rng = seed::rng(spec.seed, &[seed::salt::GATE]);
     loop {
         match controller.clock {
             Some(clock) => Clock::time(&clock.features_ns, || env.observe(&state, &mut features)),
@@ -188,6 +218,7 @@ where
             Labels::Every => true,
             Labels::AtStep(t) => step == t,
         };
+        let mut expert_acts = expert_acts;
         let action = match controller.learned {
             Some(policy) if !expert_acts => {
                 let action = match &sticky {
@@ -201,7 +232,34 @@ where
                     "{}",
                     action_outside("the learned policy", action, space)
                 );
-                action
+                match (gate, gated.as_mut()) {
+                    (Some(Gate::Takeover { margin }), Some(Gated::Takeovers(rows))) => {
+                        // The expert watches: asked at every decision, it drives (and labels)
+                        // only where the learner is off by more than the margin.
+                        let query = Query {
+                            episode: *spec,
+                            step,
+                            drives: true,
+                        };
+                        let expert_action = ask(env, expert, &state, &query, controller.clock);
+                        if action_gap(action, expert_action, space) > margin {
+                            expert_acts = true;
+                            rows.push(samples.as_ref().map_or(0, Dataset::len));
+                            expert_action
+                        } else {
+                            action
+                        }
+                    }
+                    (Some(Gate::Uncertain { members, .. }), Some(Gated::Spread(spread, _))) => {
+                        let votes: Vec<Action> = members
+                            .iter()
+                            .map(|m| m.act(features.row(), step as usize, &mut members_rng))
+                            .collect();
+                        spread.push(ensemble_spread(&votes, space));
+                        action
+                    }
+                    _ => action,
+                }
             }
             _ => {
                 let query = Query {
@@ -224,8 +282,10 @@ where
                 episode: spec.index,
                 step,
             };
-            if !expert_acts {
-                // The learner's action holds the row's place until the expert's label comes.
+            // The learner's action holds the row's place until the expert's label comes (for
+            // a takeover gate never: its learner rows are dropped unlabelled).
+            let takeover_gate = matches!(gated, Some(Gated::Takeovers(_)));
+            if !expert_acts && !takeover_gate {
                 pending.push((samples.len(), state.clone(), step, action));
             }
             samples.push(features.row(), action, provenance);
@@ -238,14 +298,17 @@ where
             break;
         }
     }
+    let counted = samples.as_ref().map_or(0, Dataset::len);
     Unlabelled {
         episode: Episode {
             metric: env.metric(&state),
             steps: step,
             outcome: env.outcome(&state),
             samples,
+            counted,
         },
         pending,
+        gated,
     }
 }
 
@@ -264,13 +327,29 @@ where
     E: Env,
     X: Expert<E>,
 {
+    // Under a gate, the rows of each episode's kept states that stay (in order); the others
+    // are dropped unlabelled.
+    let chosen: Vec<Option<Vec<usize>>> = episodes
+        .iter()
+        .enumerate()
+        .map(|(k, e)| {
+            e.gated.as_ref().map(|gated| match gated {
+                Gated::Takeovers(rows) => rows.iter().copied().filter(|&r| r < keep[k]).collect(),
+                Gated::Spread(spread, share) => most_disputed(spread, keep[k], *share),
+            })
+        })
+        .collect();
+    let wanted = |k: usize, row: usize| match &chosen[k] {
+        Some(rows) => rows.binary_search(&row).is_ok(),
+        None => row < keep[k],
+    };
     let asks: Vec<(usize, usize, Ask<'_, E::State>)> = episodes
         .iter()
         .enumerate()
         .flat_map(|(k, e)| {
             e.pending
                 .iter()
-                .filter(move |(row, _, _, _)| *row < keep[k])
+                .filter(move |(row, _, _, _)| wanted(k, *row))
                 .map(move |(row, state, step, learner)| {
                     let query = Query {
                         episode: specs[k],
@@ -317,10 +396,13 @@ where
             .expect("pending states belong to labelled episodes")
             .set_label(row, answer);
     }
-    for (episode, &keep) in out.iter_mut().zip(keep) {
+    for ((episode, &keep), chosen) in out.iter_mut().zip(keep).zip(chosen) {
         if let Some(samples) = episode.samples.as_mut() {
-            if samples.len() > keep {
-                *samples = samples.select(0..keep);
+            episode.counted = samples.len().min(keep);
+            match chosen {
+                Some(rows) => *samples = samples.select(rows),
+                None if samples.len() > keep => *samples = samples.select(0..keep),
+                None => {}
             }
         }
     }
@@ -396,10 +478,7 @@ where
                 .par_iter()
                 .map(|s| roll_out(env, expert, controller, s, cap))
                 .collect();
-            let sizes: Vec<usize> = played
-                .iter()
-                .map(|p| p.episode.samples.as_ref().map_or(0, Dataset::len))
-                .collect();
+            let sizes: Vec<usize> = played.iter().map(|p| p.episode.counted).collect();
             label(env, expert, controller.clock, &specs, played, &keep(&sizes))
         };
     let keep_all = |sizes: &[usize]| sizes.to_vec();
@@ -442,7 +521,7 @@ where
                     if have >= points {
                         break;
                     }
-                    let got = episode.samples.as_ref().map_or(0, Dataset::len);
+                    let got = episode.counted;
                     empty_run = if got == 0 { empty_run + 1 } else { 0 };
                     have += got;
                     episodes.push(episode);

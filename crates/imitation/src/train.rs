@@ -135,6 +135,10 @@ pub struct IterationRecord {
     pub new_points: usize,
     /// Rows in the data the iteration's policy was fitted on.
     pub data_points: usize,
+    /// Labels the expert gave in this iteration and the ones before it: every state labelled
+    /// for training (the validation, test and diagnostic episodes are measurements, not
+    /// counted). For DAgger it equals the states labelled; the gated variants give fewer.
+    pub expert_labels: usize,
     /// The iteration's policy on the validation episodes (DAgger with validation only).
     pub validation: Option<Summary>,
     /// The iteration's policy on the test episodes.
@@ -316,6 +320,7 @@ fn alone<'a, M>(
         labels,
         clock,
         draw,
+        gate: None,
     }
 }
 
@@ -461,6 +466,7 @@ where
         },
     };
     let mut aggregate = Dataset::new(env.feature_space(), env.action_space());
+    let mut expert_labels = 0usize;
     // The learner's latest policy, which the next iteration rolls in with.
     let mut current: Option<LearnedPolicy<L::Model>> = None;
     let mut records = Vec::new();
@@ -495,6 +501,7 @@ where
             labels,
             clock: Some(&clock),
             draw,
+            gate: current.as_ref().and(procedure.gate()),
         };
         let started = Instant::now();
         let episodes = run_split(
@@ -511,6 +518,7 @@ where
             batch.append(samples);
         }
         let new_points = batch.len();
+        expert_labels += new_points;
         aggregate.append(&batch);
         time.roll_in += started.elapsed();
         let started = Instant::now();
@@ -566,6 +574,7 @@ where
             beta,
             new_points,
             data_points: aggregate.len(),
+            expert_labels,
             validation,
             test,
             test_values: metrics.iter().map(|m| m.value).collect(),

@@ -596,7 +596,15 @@ fn records_on(threads: usize, algo: &str) -> Vec<imitation::IterationRecord> {
 
 #[test]
 fn same_seed_same_results_whatever_the_thread_count() {
-    for algo in ["sup", "dagger:0.5", "smile:0.1", "searn:0.4", "forward"] {
+    for algo in [
+        "sup",
+        "dagger:0.5",
+        "smile:0.1",
+        "searn:0.4",
+        "forward",
+        "hg-dagger:0",
+        "ensemble-dagger:0.5",
+    ] {
         let one = records_on(1, algo);
         assert_eq!(one, records_on(2, algo), "{algo}: 1 vs 2 threads");
         assert_eq!(one, records_on(3, algo), "{algo}: 1 vs 3 threads");
@@ -653,4 +661,150 @@ fn theory_slopes_and_closed_forms() {
         (0.85..1.15).contains(&slope_dagger),
         "dagger slope {slope_dagger}"
     );
+}
+
+/// Rows of `data` from `iteration`.
+fn rows_of(data: &Dataset, iteration: u32) -> Vec<usize> {
+    (0..data.len())
+        .filter(|&i| data.provenance(i).iteration == iteration)
+        .collect()
+}
+
+#[test]
+fn hg_dagger_labels_only_the_states_where_the_expert_took_over() {
+    // On Parity the learner sees only the step, so it is off the expert at about half the
+    // states: there the expert takes over, acts and labels; elsewhere nothing is labelled.
+    let expert = ParityExpert::default();
+    let mut asked_after = Vec::new();
+    let trained = train_with(
+        &Parity,
+        &expert,
+        &MajorityLearner,
+        &"hg-dagger".parse().unwrap(),
+        &config(3, 40),
+        &mut |_| asked_after.push(expert.asked.load(Ordering::Relaxed)),
+    )
+    .unwrap();
+    let data = &trained.dataset;
+    let visited = 40 * PARITY_STEPS as usize;
+    assert_eq!(
+        rows_of(data, 1).len(),
+        visited,
+        "the first roll-in is the expert's, whole"
+    );
+    for iteration in [2, 3] {
+        let rows = rows_of(data, iteration);
+        assert!(
+            rows.len() > visited / 4 && rows.len() < visited * 3 / 4,
+            "iteration {iteration}: {} takeovers of {visited} states",
+            rows.len()
+        );
+        for &i in &rows {
+            let p = data.provenance(i);
+            assert_eq!(
+                p.actor,
+                Actor::Expert,
+                "row {i}: a takeover is the expert's"
+            );
+            let expected = Action::Class(((p.episode + u64::from(p.step)) % 2) as u32);
+            assert_eq!(data.label(i), expected);
+        }
+    }
+    // The expert watched every decision, labelled or not (plus the validation and test
+    // episodes, where it is never asked).
+    assert_eq!(asked_after[1] - asked_after[0], visited);
+    let labels: Vec<usize> = trained.records.iter().map(|r| r.expert_labels).collect();
+    let points: Vec<usize> = trained.records.iter().map(|r| r.data_points).collect();
+    assert_eq!(labels, points);
+    assert!(
+        labels[2] < 3 * visited,
+        "DAgger labels {}: {labels:?}",
+        3 * visited
+    );
+}
+
+#[test]
+fn a_margin_wider_than_any_gap_never_takes_over_and_zero_takes_over_at_every_difference() {
+    let run = |algo: &str| {
+        train(
+            &Parity,
+            &ParityExpert::default(),
+            &MajorityLearner,
+            &algo.parse().unwrap(),
+            &config(3, 40),
+        )
+        .unwrap()
+    };
+    let never = run("hg-dagger:1");
+    let new: Vec<usize> = never.records.iter().map(|r| r.new_points).collect();
+    assert_eq!(new, [400, 0, 0], "a class gap is at most 1");
+    let always = run("hg-dagger:0");
+    assert!(always.records[1].new_points > 0);
+    assert_eq!(
+        always.records[1].new_points,
+        run("hg-dagger:0.99").records[1].new_points,
+        "on classes any margin below 1 is the same gate"
+    );
+}
+
+#[test]
+fn ensemble_dagger_labels_at_most_its_share_of_each_roll_out() {
+    let expert = ParityExpert::default();
+    let mut c = config(3, 0);
+    c.budget = Budget::Points(400);
+    let trained = train(
+        &Parity,
+        &expert,
+        &MajorityLearner,
+        &"ensemble-dagger:0.2".parse().unwrap(),
+        &c,
+    )
+    .unwrap();
+    let new: Vec<usize> = trained.records.iter().map(|r| r.new_points).collect();
+    assert_eq!(new[0], 400, "the first roll-in labels all it visits");
+    for (k, &n) in new.iter().enumerate().skip(1) {
+        // 40 roll-outs of 10 states, at most ceil(0.2 * 10) = 2 labels each.
+        assert!(n <= 80, "iteration {}: {n} labels", k + 1);
+        assert!(n > 0, "the members disagree on a parity they cannot see");
+    }
+    for i in rows_of(&trained.dataset, 2) {
+        let p = trained.dataset.provenance(i);
+        assert_eq!(
+            p.actor,
+            Actor::Learner,
+            "the learner drives; the gate only asks"
+        );
+        let expected = Action::Class(((p.episode + u64::from(p.step)) % 2) as u32);
+        assert_eq!(trained.dataset.label(i), expected, "row {i}");
+    }
+    assert_eq!(trained.records[2].expert_labels, new.iter().sum::<usize>());
+}
+
+#[test]
+fn under_a_gate_a_point_budget_counts_the_states_visited() {
+    // One thread plays one roll-out at a time, so none is played past the budget: the expert,
+    // watching every decision, is asked exactly once per state counted.
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let expert = ParityExpert::default();
+    let mut c = config(2, 0);
+    c.budget = Budget::Points(123);
+    c.validation = Budget::Episodes(0);
+    let mut asked_after = Vec::new();
+    let trained = pool.install(|| {
+        train_with(
+            &Parity,
+            &expert,
+            &MajorityLearner,
+            &"hg-dagger".parse().unwrap(),
+            &c,
+            &mut |_| asked_after.push(expert.asked.load(Ordering::Relaxed)),
+        )
+        .unwrap()
+    });
+    assert_eq!(trained.records[0].new_points, 123);
+    assert_eq!(asked_after[1] - asked_after[0], 123);
+    assert!(trained.records[1].new_points < 123);
 }

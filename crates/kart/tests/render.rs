@@ -299,6 +299,7 @@ fn the_kart_task_drives_laps_with_the_expert_and_scores_falls_per_lap() {
         labels: Labels::Every,
         clock: None,
         draw: Default::default(),
+        gate: None,
     };
     let episode = run_episode(&task, &PurePursuit::default(), &controller, &spec);
     assert_eq!(episode.metric.value, 0.0, "the expert does not fall");

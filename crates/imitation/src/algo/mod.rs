@@ -1,10 +1,12 @@
 //! The paper's algorithms, by name (`sup`, `dagger`, `dagger:0.5`, `smile:0.1`, `searn:0.4`,
-//! `forward`), checked when parsed, and what each does in an iteration: one module each
-//! (`supervised.rs`, `dagger.rs`, `mixture.rs` for SMILe and SEARN, `forward.rs`) behind one
-//! internal trait, `Procedure`, over which [`crate::train_with`] is a plain loop.
+//! `forward`), and the gated DAgger variants that ask for fewer labels (`hg-dagger`,
+//! `ensemble-dagger`), checked when parsed, and what each does in an iteration: one module each
+//! (`supervised.rs`, `dagger.rs`, `mixture.rs` for SMILe and SEARN, `forward.rs`, `gated.rs`)
+//! behind one internal trait, `Procedure`, over which [`crate::train_with`] is a plain loop.
 
 mod dagger;
 mod forward;
+mod gated;
 mod mixture;
 mod supervised;
 
@@ -16,6 +18,7 @@ use std::sync::Arc;
 
 use crate::dataset::Dataset;
 use crate::env::{LearnError, Learner};
+use crate::gate::Gate;
 use crate::policy::LearnedPolicy;
 use crate::rollout::{Labels, MixtureDraw};
 
@@ -44,6 +47,11 @@ pub(crate) trait Procedure<L: Learner> {
     /// SMILe and SEARN under another [`MixtureRule`]).
     fn draw(&self) -> MixtureDraw {
         MixtureDraw::Decision
+    }
+    /// Which of the learner's states the expert labels in the next roll-in (`None`: as
+    /// [`roll_in`](Procedure::roll_in)'s labels say): the gated variants' rule.
+    fn gate(&self) -> Option<Gate<'_, L::Model>> {
+        None
     }
 }
 
@@ -83,8 +91,24 @@ pub(crate) fn procedure<'a, L: Learner + 'a>(
             mixture,
         )),
         Algorithm::Forward => Box::new(forward::Forward::<L>::default()),
+        Algorithm::HgDagger { margin } => Box::new(gated::HgDagger::<L>::new(*margin, update)),
+        Algorithm::EnsembleDagger { share } => Box::new(gated::EnsembleDagger::<L>::new(
+            *share,
+            ENSEMBLE_MEMBERS,
+            update,
+        )),
     }
 }
+
+/// HG-DAgger's margin when its name gives none (`hg-dagger`): the expert takes over where the
+/// learner's action is off by more than this ([`crate::gate::action_gap`]: a third of the
+/// buttons, another class, or steering 0.3 of a full lock away).
+pub const HG_MARGIN: f64 = 0.3;
+/// EnsembleDAgger's label share when its name gives none (`ensemble-dagger`): at most this share
+/// of each roll-out's states is labelled after the first iteration.
+pub const ENSEMBLE_SHARE: f64 = 0.2;
+/// The fits in EnsembleDAgger's ensemble, each on its own bootstrap resample of the aggregate.
+pub const ENSEMBLE_MEMBERS: usize = 5;
 
 /// How supervised learning and DAgger bring their policy up to date with an iteration's data.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -157,13 +181,27 @@ pub enum Algorithm {
     /// One policy per time step, step `t`'s trained on states reached by the policies of steps
     /// before it (iteration `t` trains step `t - 1`, counted from 0).
     Forward,
+    /// HG-DAgger: after the first iteration the learner drives and the expert takes over, and
+    /// labels, only where the learner's action is off by more than `margin`.
+    HgDagger {
+        /// The gap the expert lets pass ([`crate::gate::action_gap`]), at least 0.
+        margin: f64,
+    },
+    /// EnsembleDAgger's query rule: after the first iteration the learner drives and the expert
+    /// labels only the states where [`ENSEMBLE_MEMBERS`] bootstrap fits disagree most, at most
+    /// `share` of each roll-out.
+    EnsembleDagger {
+        /// The most of a roll-out's states that are labelled, in (0, 1].
+        share: f64,
+    },
 }
 
 /// Why an algorithm name was refused.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum AlgorithmError {
     #[error(
-        "unknown algorithm `{0}` (expected sup, dagger, dagger:P, smile:A, searn:A or forward)"
+        "unknown algorithm `{0}` (expected sup, dagger, dagger:P, smile:A, searn:A, forward, \
+         hg-dagger, hg-dagger:M, ensemble-dagger or ensemble-dagger:S)"
     )]
     /// A name that is none of the algorithms.
     Unknown(String),
@@ -232,6 +270,18 @@ impl FromStr for Algorithm {
                 })
                 .map(|p| Algorithm::Dagger(BetaSchedule::Decay(p))),
             },
+            "hg-dagger" => match param {
+                None => Ok(Algorithm::HgDagger { margin: HG_MARGIN }),
+                Some(p) => parse_in(text, p, "margin", "[0, 2]", |m| (0.0..=2.0).contains(&m))
+                    .map(|margin| Algorithm::HgDagger { margin }),
+            },
+            "ensemble-dagger" => match param {
+                None => Ok(Algorithm::EnsembleDagger {
+                    share: ENSEMBLE_SHARE,
+                }),
+                Some(p) => parse_in(text, p, "label share", "(0, 1]", |a| a > 0.0 && a <= 1.0)
+                    .map(|share| Algorithm::EnsembleDagger { share }),
+            },
             "smile" => alpha(param).map(|alpha| Algorithm::Smile { alpha }),
             "searn" => alpha(param).map(|alpha| Algorithm::Searn { alpha }),
             _ => Err(AlgorithmError::Unknown(text.to_string())),
@@ -250,6 +300,12 @@ impl fmt::Display for Algorithm {
             Algorithm::Smile { alpha } => write!(f, "smile:{alpha}"),
             Algorithm::Searn { alpha } => write!(f, "searn:{alpha}"),
             Algorithm::Forward => write!(f, "forward"),
+            Algorithm::HgDagger { margin } if *margin == HG_MARGIN => write!(f, "hg-dagger"),
+            Algorithm::HgDagger { margin } => write!(f, "hg-dagger:{margin}"),
+            Algorithm::EnsembleDagger { share } if *share == ENSEMBLE_SHARE => {
+                write!(f, "ensemble-dagger")
+            }
+            Algorithm::EnsembleDagger { share } => write!(f, "ensemble-dagger:{share}"),
         }
     }
 }
@@ -277,6 +333,10 @@ mod tests {
             "searn:0.4",
             "searn:1",
             "forward",
+            "hg-dagger",
+            "hg-dagger:0.5",
+            "ensemble-dagger",
+            "ensemble-dagger:0.1",
         ] {
             let algo: Algorithm = name.parse().unwrap();
             assert_eq!(algo.to_string(), name);
@@ -308,6 +368,13 @@ mod tests {
         assert!(err("smile").contains("takes a parameter"));
         assert!(err("sup:3").contains("takes no parameter"));
         assert!(err("dogger").contains("unknown algorithm `dogger`"));
+        assert!(err("hg-dagger:-1").contains("margin must be a number in [0, 2]"));
+        assert!(err("ensemble-dagger:0").contains("label share must be a number in (0, 1]"));
+        assert!(err("ensemble-dagger:x").contains("(0, 1]"));
+        assert_eq!(
+            "hg-dagger:0.3".parse::<Algorithm>().unwrap().to_string(),
+            "hg-dagger"
+        );
         assert_eq!(parse_list("sup, dagger:0.5").unwrap().len(), 2);
     }
 }
