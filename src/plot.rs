@@ -15,6 +15,9 @@ use crate::results::ResultRow;
 pub enum XAxis {
     Iteration,
     DataPoints,
+    /// The labels the expert gave so far (the same as the data points for the paper's
+    /// algorithms; fewer for the gated ones).
+    ExpertLabels,
     /// Another whole number carried in the rows' `iteration` field, with its axis name
     /// (sweeps: the difficulty, or the track's place in the list).
     Other(&'static str),
@@ -98,6 +101,36 @@ fn legend_corner(points: &[(f64, f64)], entries: usize) -> SeriesLabelPosition {
         .expect("four corners")
 }
 
+/// The run folder's second learning-curve plot: the metric against the iteration.
+pub const BY_ITERATION_FILE: &str = "curves-by-iteration.png";
+
+/// A run's two learning-curve plots in `dir`: `curves.png`, the metric against the labels the
+/// expert gave (the paper's training data, for its algorithms), and [`BY_ITERATION_FILE`].
+pub fn run_curves(
+    dir: &Path,
+    rows: &[ResultRow],
+    title: &str,
+    y_label: &str,
+    marks: &Marks,
+) -> Result<()> {
+    learning_curves(
+        &dir.join("curves.png"),
+        rows,
+        XAxis::ExpertLabels,
+        title,
+        y_label,
+        marks,
+    )?;
+    learning_curves(
+        &dir.join(BY_ITERATION_FILE),
+        rows,
+        XAxis::Iteration,
+        title,
+        y_label,
+        marks,
+    )
+}
+
 /// Draws `rows` (one series per algorithm, in order of first appearance) to a PNG at `path`,
 /// with `marks`.
 pub fn learning_curves(
@@ -118,6 +151,7 @@ pub fn learning_curves(
     let x_of = |r: &ResultRow| match x_axis {
         XAxis::Iteration | XAxis::Other(_) => f64::from(r.iteration),
         XAxis::DataPoints => r.data_points as f64,
+        XAxis::ExpertLabels => r.expert_labels as f64,
     };
     let finite = |v: f64| v.is_finite();
     let xs: Vec<f64> = rows.iter().map(x_of).collect();
@@ -170,10 +204,11 @@ pub fn learning_curves(
             .x_label_area_size(48)
             .y_label_area_size(72)
             .build_cartesian_2d(x0..x1, (y0 - pad)..(y1 + pad))?;
-        let whole_x = !matches!(x_axis, XAxis::DataPoints);
+        let whole_x = !matches!(x_axis, XAxis::DataPoints | XAxis::ExpertLabels);
         let x_desc = match x_axis {
             XAxis::Iteration => "iteration",
             XAxis::DataPoints => "training data (samples)",
+            XAxis::ExpertLabels => "expert labels",
             XAxis::Other(name) => name,
         };
         chart

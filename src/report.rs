@@ -145,8 +145,14 @@ pub fn write_report<T: Task>(
     body += "<h2>Learning curves</h2>\n";
     body += &figure(
         "curves.png",
-        "the metric against training data, 95% intervals",
+        "the metric against the labels the expert gave (the paper's training data), 95% intervals",
     );
+    if out.join(crate::plot::BY_ITERATION_FILE).exists() {
+        body += &figure(
+            crate::plot::BY_ITERATION_FILE,
+            "the metric against the iteration, 95% intervals",
+        );
+    }
     body += "<h2>Results</h2>\n";
     body += &table(&SUMMARY_HEADER, &summary_table(finished));
     if out.join("outcomes.png").exists() {

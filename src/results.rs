@@ -15,6 +15,9 @@ pub struct ResultRow {
     pub iteration: u32,
     /// Training samples used so far.
     pub data_points: usize,
+    /// Labels the expert gave so far ([`IterationRecord::expert_labels`]): the cost of a run
+    /// whose expert is a person, and the unit the gated trainers save on.
+    pub expert_labels: usize,
     pub metric: String,
     pub mean: f64,
     pub ci_low: f64,
@@ -27,7 +30,7 @@ impl ResultRow {
     pub fn new(
         algo: &str,
         iteration: u32,
-        data_points: usize,
+        (data_points, expert_labels): (usize, usize),
         metric: &str,
         summary: &Summary,
     ) -> ResultRow {
@@ -35,6 +38,7 @@ impl ResultRow {
             algo: algo.to_string(),
             iteration,
             data_points,
+            expert_labels,
             metric: metric.to_string(),
             mean: summary.mean,
             ci_low: summary.ci_low,
@@ -47,7 +51,7 @@ impl ResultRow {
         ResultRow::new(
             algo,
             record.iteration,
-            record.data_points,
+            (record.data_points, record.expert_labels),
             metric,
             &record.test,
         )

@@ -12,7 +12,7 @@ pub const CONFIG_FILE: &str = "config.toml";
 
 /// What a run writes in its folder (names, or `prefix*suffix` patterns): what `--overwrite`
 /// removes.
-pub const RUN_FILES: [&str; 17] = [
+pub const RUN_FILES: [&str; 18] = [
     REPORT_FILE,
     PERSON_FOLDER,
     TIMINGS_FILE,
@@ -22,6 +22,7 @@ pub const RUN_FILES: [&str; 17] = [
     "checkpoints",
     "results.csv",
     "curves.png",
+    crate::plot::BY_ITERATION_FILE,
     "outcomes.csv",
     "outcomes.png",
     "disagreement.csv",

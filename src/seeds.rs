@@ -25,7 +25,7 @@ use crate::config::Resolved;
 use crate::experiment::{
     expert_reference, paired_differences, paired_row, paired_rows, run_plan, PairedRow, RunOptions,
 };
-use crate::plot::{learning_curves, Marks, XAxis};
+use crate::plot::{run_curves, Marks, BY_ITERATION_FILE};
 use crate::results::{print_table, write_csv, Finished, ResultRow};
 use crate::run_folder::{claim_out_dir, create_out_dir, CONFIG_FILE, PAIRED_FILE};
 use crate::tasks::{Plan, Task};
@@ -37,12 +37,13 @@ pub const SEEDS_FILE: &str = "seeds.toml";
 pub const MAX_SEEDS: u32 = 100;
 
 /// What a run over seeds writes in its folder, for `--overwrite`.
-const SEEDS_RUN_FILES: [&str; 6] = [
+const SEEDS_RUN_FILES: [&str; 7] = [
     CONFIG_FILE,
     SEEDS_FILE,
     "seed-*",
     "results.csv",
     "curves.png",
+    BY_ITERATION_FILE,
     PAIRED_FILE,
 ];
 
@@ -60,6 +61,7 @@ struct SeedRow {
     algo: String,
     iteration: u32,
     data_points: usize,
+    expert_labels: usize,
     metric: String,
     mean: f64,
     ci_low: f64,
@@ -77,6 +79,7 @@ impl SeedRow {
             algo: row.algo.clone(),
             iteration: row.iteration,
             data_points: row.data_points,
+            expert_labels: row.expert_labels,
             metric: row.metric.clone(),
             mean: row.mean,
             ci_low: row.ci_low,
@@ -286,10 +289,9 @@ fn write_pooled(
     let label = expert
         .as_ref()
         .map(|e| format!("expert (first {} test episodes)", e.n));
-    learning_curves(
-        &out.join("curves.png"),
+    run_curves(
+        out,
         &means,
-        XAxis::DataPoints,
         title,
         y_label,
         &Marks {
@@ -303,12 +305,13 @@ fn write_pooled(
 /// The mean over seeds of one iteration's rows, its interval a t interval over the seeds.
 fn mean_row(algo: &str, iteration: u32, rows: &[&ResultRow]) -> ResultRow {
     let means: Vec<f64> = rows.iter().map(|r| r.mean).collect();
-    let data_points =
-        (rows.iter().map(|r| r.data_points as f64).sum::<f64>() / rows.len() as f64).round();
+    let mean_of = |count: fn(&ResultRow) -> usize| {
+        (rows.iter().map(|r| count(r) as f64).sum::<f64>() / rows.len() as f64).round() as usize
+    };
     ResultRow::new(
         algo,
         iteration,
-        data_points as usize,
+        (mean_of(|r| r.data_points), mean_of(|r| r.expert_labels)),
         &rows[0].metric,
         &imitation::Summary::of(&means),
     )

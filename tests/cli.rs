@@ -88,7 +88,7 @@ fn chain_results_are_byte_identical_across_runs_and_thread_counts() {
     let mut lines = text.lines();
     assert_eq!(
         lines.next(),
-        Some("algo,iteration,data_points,metric,mean,ci_low,ci_high,n")
+        Some("algo,iteration,data_points,expert_labels,metric,mean,ci_low,ci_high,n")
     );
     let rows: Vec<&str> = lines.collect();
     assert_eq!(rows.len(), 7 * 3, "seven algorithms, three iterations");
@@ -167,7 +167,7 @@ fn ocr_writes_results_and_curves_on_a_short_run() {
     let mut lines = csv.lines();
     assert_eq!(
         lines.next(),
-        Some("algo,iteration,data_points,metric,mean,ci_low,ci_high,n")
+        Some("algo,iteration,data_points,expert_labels,metric,mean,ci_low,ci_high,n")
     );
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     assert_eq!(rows.len(), 6);

@@ -49,7 +49,7 @@ fn mario_writes_results_curves_policies_and_its_configuration() {
     let lines: Vec<&str> = results.lines().collect();
     assert_eq!(
         lines[0],
-        "algo,iteration,data_points,metric,mean,ci_low,ci_high,n"
+        "algo,iteration,data_points,expert_labels,metric,mean,ci_low,ci_high,n"
     );
     assert_eq!(lines.len(), 1 + 2 * 2);
     assert!(lines[1].starts_with("sup,1,60,distance,"), "{}", lines[1]);
@@ -481,7 +481,7 @@ fn sweep_adds_the_difficulty_column_and_plots_the_final_metric() {
     let lines: Vec<&str> = results.lines().collect();
     assert_eq!(
         lines[0],
-        "difficulty,algo,iteration,data_points,metric,mean,ci_low,ci_high,n"
+        "difficulty,algo,iteration,data_points,expert_labels,metric,mean,ci_low,ci_high,n"
     );
     assert_eq!(lines.len(), 1 + 2 * 2 * 2);
     assert!(lines[1].starts_with("0,sup,1,"));
@@ -795,7 +795,7 @@ fn sweep_kart_adds_the_track_column() {
     let lines: Vec<&str> = results.lines().collect();
     assert_eq!(
         lines[0],
-        "track,algo,iteration,data_points,metric,mean,ci_low,ci_high,n"
+        "track,algo,iteration,data_points,expert_labels,metric,mean,ci_low,ci_high,n"
     );
     assert_eq!(lines.len(), 1 + 2 * 2);
     assert!(lines[1].starts_with("oval,dagger,1,"), "{}", lines[1]);
@@ -1251,7 +1251,7 @@ fn mario_over_seeds_pools_the_runs_and_pairs_them_on_the_same_test_stages() {
     let lines: Vec<&str> = results.lines().collect();
     assert_eq!(
         lines[0],
-        "seed,algo,iteration,data_points,metric,mean,ci_low,ci_high,n,returned"
+        "seed,algo,iteration,data_points,expert_labels,metric,mean,ci_low,ci_high,n,returned"
     );
     // 2 seeds x 2 algorithms x 2 iterations, the means of each iteration and of the returned
     // policies.

@@ -276,7 +276,7 @@ fn a_sweep_over_gravity_adds_its_column() {
     let lines: Vec<&str> = results.lines().collect();
     assert_eq!(
         lines[0],
-        "gravity,algo,iteration,data_points,metric,mean,ci_low,ci_high,n"
+        "gravity,algo,iteration,data_points,expert_labels,metric,mean,ci_low,ci_high,n"
     );
     assert_eq!(lines.len(), 1 + 2 * 2 * 2);
     assert!(lines[1].starts_with("0.75,sup,1,"), "{}", lines[1]);

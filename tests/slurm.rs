@@ -348,7 +348,7 @@ fn a_sweep_through_a_slurm_job_array_merges_to_the_local_sweep_byte_for_byte() {
     let header = results.lines().next().unwrap();
     assert_eq!(
         header,
-        "difficulty,seed,algo,iteration,data_points,metric,mean,ci_low,ci_high,n"
+        "difficulty,seed,algo,iteration,data_points,expert_labels,metric,mean,ci_low,ci_high,n"
     );
     // 2 difficulties x 2 seeds x 2 algorithms x 3 iterations.
     assert_eq!(results.lines().count(), 1 + 24);

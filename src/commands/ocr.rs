@@ -99,13 +99,13 @@ fn parse_positive(text: &str) -> Result<f64, String> {
     }
 }
 
-/// One algorithm on one fold: per iteration, (data points, character accuracy).
+/// One algorithm on one fold: per iteration, (data points, expert labels, character accuracy).
 fn run_fold(
     letters: &Arc<ocr::Letters>,
     fold: u8,
     algo: &OcrAlgorithm,
     args: &OcrArgs,
-) -> Result<Vec<(usize, f64)>> {
+) -> Result<Vec<(usize, usize, f64)>> {
     let (algorithm, structured) = match algo {
         OcrAlgorithm::NoStructure => (Algorithm::Supervised, false),
         OcrAlgorithm::Imitation(a) => (a.clone(), true),
@@ -139,7 +139,7 @@ fn run_fold(
     Ok(trained
         .records
         .iter()
-        .map(|r| (r.data_points, r.test.mean))
+        .map(|r| (r.data_points, r.expert_labels, r.test.mean))
         .collect())
 }
 
@@ -183,18 +183,19 @@ pub fn run(args: &OcrArgs) -> Result<()> {
     let mut table = Vec::new();
     for algo in &args.algos {
         let algo_started = Instant::now();
-        let per_fold: Vec<Vec<(usize, f64)>> = (0..args.folds)
+        let per_fold: Vec<Vec<(usize, usize, f64)>> = (0..args.folds)
             .into_par_iter()
             .map(|fold| run_fold(&letters, fold, algo, args))
             .collect::<Result<_>>()?;
         let name = algo.to_string();
         for it in 0..args.iterations as usize {
-            let accuracies: Vec<f64> = per_fold.iter().map(|f| f[it].1).collect();
+            let accuracies: Vec<f64> = per_fold.iter().map(|f| f[it].2).collect();
             let points = per_fold.iter().map(|f| f[it].0).sum::<usize>() / per_fold.len();
+            let labels = per_fold.iter().map(|f| f[it].1).sum::<usize>() / per_fold.len();
             rows.push(ResultRow::new(
                 &name,
                 it as u32 + 1,
-                points,
+                (points, labels),
                 "char_accuracy",
                 &Summary::of(&accuracies),
             ));

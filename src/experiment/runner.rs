@@ -10,7 +10,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use learners::{model_file, SavedModel, SavedPolicy};
 
 use crate::diagnostics::outcome_bars;
-use crate::plot::{learning_curves, Marks, XAxis};
+use crate::plot::{run_curves, Marks};
 use crate::results::{
     disagreement_rows, outcome_rows, write_csv, write_results, DisagreementRow, Finished,
     OutcomeRow, ResultRow,
@@ -168,7 +168,7 @@ impl Experiment<'_> {
             let summary = imitation::summarise(&metrics);
             write_csv(
                 &expert_file,
-                &[ResultRow::new("expert", 0, 0, metric, &summary)],
+                &[ResultRow::new("expert", 0, (0, 0), metric, &summary)],
             )?;
             self.record_settings("expert")?;
             write_expert_record(self.out)?;
@@ -310,10 +310,9 @@ impl Experiment<'_> {
         let label = expert
             .as_ref()
             .map(|e| format!("expert (first {} test episodes)", e.n));
-        learning_curves(
-            &self.out.join("curves.png"),
+        run_curves(
+            self.out,
             &rows,
-            XAxis::DataPoints,
             &self.title,
             self.y_label,
             &Marks {

@@ -224,6 +224,13 @@ where
         }
     }
 
+    fn intends(&self, env: &E, state: &E::State, query: &Query) -> Option<Action> {
+        match self {
+            Teacher::Machine(x) => x.intends(env, state, query),
+            Teacher::Person(_) => None,
+        }
+    }
+
     fn labels_in_batches(&self) -> bool {
         match self {
             Teacher::Machine(x) => x.labels_in_batches(),

@@ -135,6 +135,15 @@ pub trait Expert<E: Env + ?Sized>: Sync {
         self.act(env, state, rng)
     }
 
+    /// What the expert means to do at `query`, where that differs from what its hand does
+    /// (`None`: the same as [`Expert::act_at`]): a noisy demonstrator's aim without its noise.
+    /// HG-DAgger's gate compares the learner's action with this, for a person judges what
+    /// they see, not their own tremor.
+    fn intends(&self, env: &E, state: &E::State, query: &Query) -> Option<Action> {
+        let _ = (env, state, query);
+        None
+    }
+
     /// Whether the roll-outs should hand the learner's visited states of a batch of episodes
     /// to [`Expert::label_all`] at once (in the order visited) rather than ask
     /// [`Expert::act_at`] for each, in parallel.

@@ -15,17 +15,19 @@ pub enum Gate<'a, M> {
     /// labelled.
     Takeover {
         /// The largest gap between the learner's and the expert's action that the expert lets
-        /// pass.
-        margin: f64,
+        /// pass (`None`: [`default_margin`] of the action space).
+        margin: Option<f64>,
     },
-    /// EnsembleDAgger's query rule: the learner drives; each visited state is scored by how
-    /// much `members` (fits on resamples of the data) disagree there ([`ensemble_spread`]), and
-    /// only each episode's `share` most disputed states (those whose spread is above zero) are
-    /// labelled, so that the threshold follows the label budget the share sets.
+    /// EnsembleDAgger: at each decision `members` (fits on resamples of the data) vote, and
+    /// where they disagree ([`ensemble_spread`] above zero) among the most of the episode so
+    /// far, the expert drives and labels; elsewhere the learner drives. The threshold follows
+    /// the label budget: a state is the expert's while its spread ranks within the episode's
+    /// top `share` of spreads so far and the episode has labelled fewer than `share` of its
+    /// states (rounded up).
     Uncertain {
         /// The ensemble's fits.
         members: &'a [LearnedPolicy<M>],
-        /// The most states of an episode that are labelled, as a share of the states visited.
+        /// The most of an episode's states that are labelled, as a share of those visited.
         share: f64,
     },
 }
@@ -38,6 +40,17 @@ impl<M> Clone for Gate<'_, M> {
 }
 
 impl<M> Copy for Gate<'_, M> {}
+
+/// HG-DAgger's margin where its name gives none: for buttons and classes none at all (the
+/// expert takes over wherever the learner would press another button or pick another class:
+/// one wrong button is a missed jump), for a real action 0.3 (steering 0.3 of a full lock
+/// away, beyond a person's own unsteadiness).
+pub fn default_margin(space: ActionSpace) -> f64 {
+    match space {
+        ActionSpace::Buttons(_) | ActionSpace::Classes(_) => 0.0,
+        ActionSpace::Continuous => 0.3,
+    }
+}
 
 /// How far apart two actions are, on a scale where 1 is "wholly different": the share of
 /// buttons that differ, 1 for another class, the absolute difference of real actions (steering
@@ -102,18 +115,79 @@ pub fn ensemble_spread(actions: &[Action], space: ActionSpace) -> f64 {
     }
 }
 
-/// The rows of an episode's first `kept` states that an [`Gate::Uncertain`] gate labels: the
-/// `ceil(share * kept)` with the largest `spread`, of those above zero, in row order (ties go
-/// to the earlier state).
-pub fn most_disputed(spread: &[f64], kept: usize, share: f64) -> Vec<usize> {
-    let kept = kept.min(spread.len());
-    let wanted = (share * kept as f64).ceil() as usize;
-    let mut rows: Vec<usize> = (0..kept).filter(|&r| spread[r] > 0.0).collect();
-    // Stable: equal spreads keep row order, so the earlier state wins a tie.
-    rows.sort_by(|&a, &b| spread[b].total_cmp(&spread[a]));
-    rows.truncate(wanted);
-    rows.sort_unstable();
-    rows
+/// A gate's memory over one episode: who drives at each decision.
+pub(crate) struct EpisodeGate<'a, M> {
+    gate: Gate<'a, M>,
+    /// Takeover: whether the expert holds the wheel since the last decision.
+    holding: bool,
+    /// Uncertain: the episode's spreads so far, sorted, and the states labelled.
+    spreads: Vec<f64>,
+    labelled: usize,
+    /// Uncertain: a stream for the members' `act`, never drawn from (they are single fits).
+    unused: crate::seed::Rng,
+}
+
+impl<'a, M: crate::env::Policy> EpisodeGate<'a, M> {
+    pub(crate) fn new(gate: Gate<'a, M>) -> Self {
+        EpisodeGate {
+            gate,
+            holding: false,
+            spreads: Vec::new(),
+            labelled: 0,
+            unused: crate::seed::rng(0, &[crate::seed::salt::GATE]),
+        }
+    }
+
+    /// The expert's action where it takes this decision over (it drives, and the state is
+    /// labelled with it), `None` where the learner's `proposed` action stands. `expert` asks
+    /// the expert for its action, `intended` for its aim ([`crate::Expert::intends`]): a
+    /// takeover gate watches every decision (the aim where the expert has one of its own,
+    /// else the action), an ensemble asks only where it needs the expert.
+    pub(crate) fn takes_over(
+        &mut self,
+        proposed: Action,
+        features: crate::space::FeatureRow<'_>,
+        space: ActionSpace,
+        intended: impl FnOnce() -> Option<Action>,
+        expert: impl FnOnce() -> Action,
+    ) -> Option<Action> {
+        match self.gate {
+            Gate::Takeover { margin } => {
+                let margin = margin.unwrap_or_else(|| default_margin(space));
+                // The action is asked for only where the aim says "take over", or where the
+                // aim is the action.
+                let aim = intended();
+                let mut answer = None;
+                let mut expert = Some(expert);
+                let mut answer_now = || {
+                    *answer.get_or_insert_with(|| (expert.take().expect("asked once"))())
+                };
+                let gap = action_gap(proposed, aim.unwrap_or_else(&mut answer_now), space);
+                // Once it has the wheel the expert keeps it until the learner would be back
+                // within half the margin: a takeover is a recovery, not one decision.
+                let limit = if self.holding { margin / 2.0 } else { margin };
+                self.holding = gap > limit;
+                self.holding.then(answer_now)
+            }
+            Gate::Uncertain { members, share } => {
+                let votes: Vec<Action> = members
+                    .iter()
+                    .map(|m| m.act(features, 0, &mut self.unused))
+                    .collect();
+                let spread = ensemble_spread(&votes, space);
+                let place = self.spreads.partition_point(|&s| s < spread);
+                self.spreads.insert(place, spread);
+                let seen = self.spreads.len();
+                let wanted = (share * seen as f64).ceil() as usize;
+                let above = seen - self.spreads.partition_point(|&s| s <= spread);
+                let asked = spread > 0.0 && above < wanted && self.labelled < wanted;
+                if asked {
+                    self.labelled += 1;
+                }
+                asked.then(expert)
+            }
+        }
+    }
 }
 
 #[cfg(test)]
@@ -162,15 +236,5 @@ mod tests {
         let steering = [Action::Continuous(0.0), Action::Continuous(1.0)];
         let sd = ensemble_spread(&steering, ActionSpace::Continuous);
         assert!((sd - 0.5f64.sqrt()).abs() < 1e-6);
-    }
-
-    #[test]
-    fn the_most_disputed_share_of_the_kept_states_is_labelled_in_row_order() {
-        let spread = [0.1, 0.0, 0.9, 0.5, 0.5, 0.7, 0.0, 1.0];
-        // Six kept, a half of them: 0.9, 0.7 and the first 0.5.
-        assert_eq!(most_disputed(&spread, 6, 0.5), vec![2, 3, 5]);
-        // States all members agree on are never asked for, whatever the share.
-        assert_eq!(most_disputed(&spread, 8, 1.0), vec![0, 2, 3, 4, 5, 7]);
-        assert_eq!(most_disputed(&spread, 0, 0.5), Vec::<usize>::new());
     }
 }

@@ -13,7 +13,7 @@ use rayon::prelude::*;
 
 use crate::dataset::{Actor, Dataset, Provenance};
 use crate::env::{Ask, Env, EpisodeMetric, EpisodeSpec, Expert, Policy, Progress, Query, Split};
-use crate::gate::{action_gap, ensemble_spread, most_disputed, Gate};
+use crate::gate::{EpisodeGate, Gate};
 use crate::policy::LearnedPolicy;
 use crate::seed;
 use crate::space::Action;
@@ -108,17 +108,9 @@ struct Unlabelled<S> {
     /// Each state to label: its row in the samples, the state, its step and the learned
     /// policy's action there.
     pending: Vec<(usize, S, u32, Action)>,
-    /// Under a gate, which rows of the samples are the gate's to keep: the takeover states,
-    /// or each row's ensemble spread, from which [`label`] picks the most disputed.
-    gated: Option<Gated>,
-}
-
-/// What a gate made of an episode's rows (every visited state has one, labelled or not).
-enum Gated {
-    /// The rows where the expert took over, in order.
-    Takeovers(Vec<usize>),
-    /// Each row's ensemble spread, and the share of rows to label.
-    Spread(Vec<f64>, f64),
+    /// Under a gate, the rows of the samples where the expert took over, in order: the rows
+    /// kept (every visited state has a row, so that a point budget counts it).
+    takeovers: Option<Vec<usize>>,
 }
 
 /// The expert's answer at `query` (its step of its episode): its randomness depends on the
@@ -188,13 +180,8 @@ where
         (Some(gate), Some(_), Labels::Every) => Some(gate),
         _ => None,
     };
-    let mut gated = gate.map(|g| match g {
-        Gate::Takeover { .. } => Gated::Takeovers(Vec::new()),
-        Gate::Uncertain { share, .. } => Gated::Spread(Vec::new(), share),
-    });
-    // The ensemble's members are single fits; a stream of their own keeps the mixing draws
-    // as they would be without a gate.
-    let mut members_rng = seed::rng(spec.seed, &[seed::salt::GATE]);
+    let mut watch = gate.map(EpisodeGate::new);
+    let mut takeovers = gate.map(|_| Vec::new());
     loop {
         match controller.clock {
             Some(clock) => Clock::time(&clock.features_ns, || env.observe(&state, &mut features)),
@@ -232,31 +219,23 @@ where
                     "{}",
                     action_outside("the learned policy", action, space)
                 );
-                match (gate, gated.as_mut()) {
-                    (Some(Gate::Takeover { margin }), Some(Gated::Takeovers(rows))) => {
-                        // The expert watches: asked at every decision, it drives (and labels)
-                        // only where the learner is off by more than the margin.
+                match (watch.as_mut(), takeovers.as_mut()) {
+                    (Some(watch), Some(rows)) => {
                         let query = Query {
                             episode: *spec,
                             step,
                             drives: true,
                         };
-                        let expert_action = ask(env, expert, &state, &query, controller.clock);
-                        if action_gap(action, expert_action, space) > margin {
-                            expert_acts = true;
-                            rows.push(samples.as_ref().map_or(0, Dataset::len));
-                            expert_action
-                        } else {
-                            action
+                        let asked = || ask(env, expert, &state, &query, controller.clock);
+                        let aim = || expert.intends(env, &state, &query);
+                        match watch.takes_over(action, features.row(), space, aim, asked) {
+                            Some(answer) => {
+                                expert_acts = true;
+                                rows.push(samples.as_ref().map_or(0, Dataset::len));
+                                answer
+                            }
+                            None => action,
                         }
-                    }
-                    (Some(Gate::Uncertain { members, .. }), Some(Gated::Spread(spread, _))) => {
-                        let votes: Vec<Action> = members
-                            .iter()
-                            .map(|m| m.act(features.row(), step as usize, &mut members_rng))
-                            .collect();
-                        spread.push(ensemble_spread(&votes, space));
-                        action
                     }
                     _ => action,
                 }
@@ -282,10 +261,9 @@ where
                 episode: spec.index,
                 step,
             };
-            // The learner's action holds the row's place until the expert's label comes (for
-            // a takeover gate never: its learner rows are dropped unlabelled).
-            let takeover_gate = matches!(gated, Some(Gated::Takeovers(_)));
-            if !expert_acts && !takeover_gate {
+            // The learner's action holds the row's place until the expert's label comes (under
+            // a gate never: its learner rows are dropped unlabelled).
+            if !expert_acts && takeovers.is_none() {
                 pending.push((samples.len(), state.clone(), step, action));
             }
             samples.push(features.row(), action, provenance);
@@ -308,7 +286,7 @@ where
             counted,
         },
         pending,
-        gated,
+        takeovers,
     }
 }
 
@@ -333,10 +311,9 @@ where
         .iter()
         .enumerate()
         .map(|(k, e)| {
-            e.gated.as_ref().map(|gated| match gated {
-                Gated::Takeovers(rows) => rows.iter().copied().filter(|&r| r < keep[k]).collect(),
-                Gated::Spread(spread, share) => most_disputed(spread, keep[k], *share),
-            })
+            e.takeovers
+                .as_ref()
+                .map(|rows| rows.iter().copied().filter(|&r| r < keep[k]).collect())
         })
         .collect();
     let wanted = |k: usize, row: usize| match &chosen[k] {

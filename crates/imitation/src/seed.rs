@@ -47,7 +47,7 @@ pub mod salt {
     pub const DISAGREEMENT: u64 = 0xd15a;
     /// A learner's fit, per iteration.
     pub const FIT: u64 = 0xf17;
-    /// A gated roll-out's draws for its ensemble's members, per episode.
+    /// The stream an ensemble's members are handed to act (single fits never draw from it).
     pub const GATE: u64 = 0x6a7e;
     /// An ensemble's resamples: how often each row enters each member, per row.
     pub const RESAMPLE: u64 = 0x7e5a;

@@ -769,11 +769,7 @@ fn ensemble_dagger_labels_at_most_its_share_of_each_roll_out() {
     }
     for i in rows_of(&trained.dataset, 2) {
         let p = trained.dataset.provenance(i);
-        assert_eq!(
-            p.actor,
-            Actor::Learner,
-            "the learner drives; the gate only asks"
-        );
+        assert_eq!(p.actor, Actor::Expert, "where the gate asks, the expert drives");
         let expected = Action::Class(((p.episode + u64::from(p.step)) % 2) as u32);
         assert_eq!(trained.dataset.label(i), expected, "row {i}");
     }
@@ -807,4 +803,44 @@ fn under_a_gate_a_point_budget_counts_the_states_visited() {
     assert_eq!(trained.records[0].new_points, 123);
     assert_eq!(asked_after[1] - asked_after[0], 123);
     assert!(trained.records[1].new_points < 123);
+}
+
+/// The parity expert whose aim is always class 0: its hand gives the parity, but it judges
+/// the learner against class 0 ([`Expert::intends`]).
+struct AimsAtZero;
+
+impl Expert<Parity> for AimsAtZero {
+    fn act(&self, _: &Parity, state: &ParityState, _: &mut Rng) -> Action {
+        Action::Class(((state.index + u64::from(state.step)) % 2) as u32)
+    }
+
+    fn intends(&self, _: &Parity, _: &ParityState, _: &imitation::Query) -> Option<Action> {
+        Some(Action::Class(0))
+    }
+}
+
+#[test]
+fn a_takeover_is_judged_on_the_experts_aim_and_labelled_with_its_action() {
+    let trained = train(
+        &Parity,
+        &AimsAtZero,
+        &MajorityLearner,
+        &"hg-dagger".parse().unwrap(),
+        &config(2, 41),
+    )
+    .unwrap();
+    let data = &trained.dataset;
+    // The learner sees only the step, and the parity of 41 episodes has a majority at every
+    // step (class 1 at the odd ones): exactly there, in all 41 episodes, the expert takes over.
+    let mut per_step = [0usize; PARITY_STEPS as usize];
+    for i in rows_of(data, 2) {
+        per_step[data.provenance(i).step as usize] += 1;
+    }
+    assert_eq!(per_step, [0, 41, 0, 41, 0, 41, 0, 41, 0, 41]);
+    // The labels are what its hand does, not its aim.
+    let ones = rows_of(data, 2)
+        .into_iter()
+        .filter(|&i| data.label(i) == Action::Class(1))
+        .count();
+    assert!(ones > 0);
 }

@@ -207,6 +207,14 @@ impl Expert<KartEnv> for HumanLike {
         let seen = state.seen(self.delay);
         Action::Continuous(self.steer(&env.track, &env.dynamics, seen, gauss) as f32)
     }
+
+    /// Its aim: the steering of what it sees (late), before the hand's noise.
+    fn intends(&self, env: &KartEnv, state: &KartState, _: &imitation::Query) -> Option<Action> {
+        let seen = state.seen(self.delay);
+        Some(Action::Continuous(
+            self.steer(&env.track, &env.dynamics, seen, 0.0) as f32,
+        ))
+    }
 }
 
 /// Who labels the kart's states: the pure-pursuit controller (noise-free, the same lap every
@@ -224,6 +232,13 @@ impl Expert<KartEnv> for Demonstrator {
         match self {
             Demonstrator::Pursuit(pursuit) => pursuit.act(env, state, rng),
             Demonstrator::Human(human) => human.act(env, state, rng),
+        }
+    }
+
+    fn intends(&self, env: &KartEnv, state: &KartState, query: &imitation::Query) -> Option<Action> {
+        match self {
+            Demonstrator::Pursuit(_) => None,
+            Demonstrator::Human(human) => human.intends(env, state, query),
         }
     }
 }

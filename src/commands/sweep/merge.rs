@@ -125,6 +125,7 @@ pub(super) fn merge<T: Task>(dir: &Path) -> Result<()> {
             "algo",
             "iteration",
             "data_points",
+            "expert_labels",
             "metric",
             "mean",
             "ci_low",

@@ -5,9 +5,9 @@
 //!
 //! - HG-DAgger (Kelly et al., 2019): the expert watches and takes over where the learner's
 //!   action is off by more than a margin; the takeover states are the labels.
-//! - EnsembleDAgger (Menda et al., 2019), as a query rule: K fits on bootstrap resamples of the
-//!   aggregate vote at each visited state, and the expert labels the states where they
-//!   disagree most, at most a share of each roll-out.
+//! - EnsembleDAgger (Menda et al., 2019): K fits on bootstrap resamples of the aggregate vote
+//!   at each decision, and the expert drives, and labels, where they disagree most, at most a
+//!   share of each roll-out.
 
 use rand::Rng as _;
 use rayon::prelude::*;
@@ -23,12 +23,12 @@ use crate::seed;
 
 /// HG-DAgger's state: its margin and the learner's warm start.
 pub(super) struct HgDagger<L: Learner> {
-    margin: f64,
+    margin: Option<f64>,
     fit: OnAggregate<L>,
 }
 
 impl<L: Learner> HgDagger<L> {
-    pub(super) fn new(margin: f64, update: Update) -> Self {
+    pub(super) fn new(margin: Option<f64>, update: Update) -> Self {
         HgDagger {
             margin,
             fit: OnAggregate::new(update),

@@ -100,10 +100,6 @@ pub(crate) fn procedure<'a, L: Learner + 'a>(
     }
 }
 
-/// HG-DAgger's margin when its name gives none (`hg-dagger`): the expert takes over where the
-/// learner's action is off by more than this ([`crate::gate::action_gap`]: a third of the
-/// buttons, another class, or steering 0.3 of a full lock away).
-pub const HG_MARGIN: f64 = 0.3;
 /// EnsembleDAgger's label share when its name gives none (`ensemble-dagger`): at most this share
 /// of each roll-out's states is labelled after the first iteration.
 pub const ENSEMBLE_SHARE: f64 = 0.2;
@@ -184,12 +180,13 @@ pub enum Algorithm {
     /// HG-DAgger: after the first iteration the learner drives and the expert takes over, and
     /// labels, only where the learner's action is off by more than `margin`.
     HgDagger {
-        /// The gap the expert lets pass ([`crate::gate::action_gap`]), at least 0.
-        margin: f64,
+        /// The gap the expert lets pass ([`crate::gate::action_gap`]), at least 0; `None`: the
+        /// action space's default ([`crate::gate::default_margin`]).
+        margin: Option<f64>,
     },
-    /// EnsembleDAgger's query rule: after the first iteration the learner drives and the expert
-    /// labels only the states where [`ENSEMBLE_MEMBERS`] bootstrap fits disagree most, at most
-    /// `share` of each roll-out.
+    /// EnsembleDAgger: after the first iteration the learner drives but where
+    /// [`ENSEMBLE_MEMBERS`] bootstrap fits disagree most, at most `share` of each roll-out: there
+    /// the expert drives, and labels.
     EnsembleDagger {
         /// The most of a roll-out's states that are labelled, in (0, 1].
         share: f64,
@@ -271,9 +268,11 @@ impl FromStr for Algorithm {
                 .map(|p| Algorithm::Dagger(BetaSchedule::Decay(p))),
             },
             "hg-dagger" => match param {
-                None => Ok(Algorithm::HgDagger { margin: HG_MARGIN }),
+                None => Ok(Algorithm::HgDagger { margin: None }),
                 Some(p) => parse_in(text, p, "margin", "[0, 2]", |m| (0.0..=2.0).contains(&m))
-                    .map(|margin| Algorithm::HgDagger { margin }),
+                    .map(|margin| Algorithm::HgDagger {
+                        margin: Some(margin),
+                    }),
             },
             "ensemble-dagger" => match param {
                 None => Ok(Algorithm::EnsembleDagger {
@@ -300,8 +299,10 @@ impl fmt::Display for Algorithm {
             Algorithm::Smile { alpha } => write!(f, "smile:{alpha}"),
             Algorithm::Searn { alpha } => write!(f, "searn:{alpha}"),
             Algorithm::Forward => write!(f, "forward"),
-            Algorithm::HgDagger { margin } if *margin == HG_MARGIN => write!(f, "hg-dagger"),
-            Algorithm::HgDagger { margin } => write!(f, "hg-dagger:{margin}"),
+            Algorithm::HgDagger { margin: None } => write!(f, "hg-dagger"),
+            Algorithm::HgDagger {
+                margin: Some(margin),
+            } => write!(f, "hg-dagger:{margin}"),
             Algorithm::EnsembleDagger { share } if *share == ENSEMBLE_SHARE => {
                 write!(f, "ensemble-dagger")
             }
@@ -372,8 +373,8 @@ mod tests {
         assert!(err("ensemble-dagger:0").contains("label share must be a number in (0, 1]"));
         assert!(err("ensemble-dagger:x").contains("(0, 1]"));
         assert_eq!(
-            "hg-dagger:0.3".parse::<Algorithm>().unwrap().to_string(),
-            "hg-dagger"
+            "ensemble-dagger:0.2".parse::<Algorithm>().unwrap().to_string(),
+            "ensemble-dagger"
         );
         assert_eq!(parse_list("sup, dagger:0.5").unwrap().len(), 2);
     }
