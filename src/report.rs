@@ -13,7 +13,7 @@ use imitation::{Env, Split};
 use rayon::prelude::*;
 
 use crate::pictures::{play, GifWriter, Player};
-use crate::results::{summary_table, Finished, SUMMARY_HEADER};
+use crate::results::{summary_table, Finished};
 use crate::run_folder::{file_stem, policy_path, GIF_FOLDER, REPORT_FILE};
 use crate::tasks::{Plan, Task};
 
@@ -154,7 +154,9 @@ pub fn write_report<T: Task>(
         );
     }
     body += "<h2>Results</h2>\n";
-    body += &table(&SUMMARY_HEADER, &summary_table(finished));
+    let (header, rows) = summary_table(finished, T::protocol(plan.config()).seconds_per_label);
+    let header: Vec<&str> = header.iter().map(String::as_str).collect();
+    body += &table(&header, &rows);
     if out.join("outcomes.png").exists() {
         body += "<h2>How the test episodes ended</h2>\n";
         body += &figure(

@@ -89,12 +89,12 @@ pub fn write_results(dir: &Path, rows: &[ResultRow]) -> Result<PathBuf> {
 }
 
 /// Prints rows as an aligned table, the way every command shows its results.
-pub fn print_table(header: &[&str], rows: &[Vec<String>]) {
+pub fn print_table<S: AsRef<str>>(header: &[S], rows: &[Vec<String>]) {
     let widths: Vec<usize> = (0..header.len())
         .map(|c| {
             rows.iter()
                 .map(|r| r[c].len())
-                .chain([header[c].len()])
+                .chain([header[c].as_ref().len()])
                 .max()
                 .unwrap_or(0)
         })
@@ -107,7 +107,7 @@ pub fn print_table(header: &[&str], rows: &[Vec<String>]) {
             .collect();
         println!("{}", padded.join("  "));
     };
-    line(header.to_vec());
+    line(header.iter().map(AsRef::as_ref).collect());
     for row in rows {
         line(row.iter().map(String::as_str).collect());
     }
@@ -210,15 +210,34 @@ impl Finished {
     }
 }
 
-/// The summary table every experiment prints: first, last and returned iteration's metric.
-pub fn summary_table(finished: &[Finished]) -> Vec<Vec<String>> {
-    finished
+/// The summary table every experiment prints, its header and rows: first, last and returned
+/// iteration's metric, the data and the expert's labels at the end (and, where a machine
+/// stands in for a person who would spend `seconds_per_label` a label, their person-minutes).
+pub fn summary_table(
+    finished: &[Finished],
+    seconds_per_label: Option<f64>,
+) -> (Vec<String>, Vec<Vec<String>>) {
+    let mut header: Vec<String> = [
+        "algo",
+        "iteration 1",
+        "last (95% CI)",
+        "returned (95% CI)",
+        "returned iteration",
+        "data points",
+        "expert labels",
+    ]
+    .map(String::from)
+    .to_vec();
+    if let Some(s) = seconds_per_label {
+        header.push(format!("person-minutes ({s} s a label)"));
+    }
+    let rows = finished
         .iter()
         .map(|f| {
             let first = &f.rows[0];
             let last = f.rows.last().expect("rows");
             let returned = f.returned();
-            vec![
+            let mut row = vec![
                 f.algo.clone(),
                 format!("{:.2}", first.mean),
                 format!("{:.2} [{:.2}, {:.2}]", last.mean, last.ci_low, last.ci_high),
@@ -228,16 +247,13 @@ pub fn summary_table(finished: &[Finished]) -> Vec<Vec<String>> {
                 ),
                 f.selected_iteration.to_string(),
                 last.data_points.to_string(),
-            ]
+                last.expert_labels.to_string(),
+            ];
+            if let Some(s) = seconds_per_label {
+                row.push(format!("{:.1}", last.expert_labels as f64 * s / 60.0));
+            }
+            row
         })
-        .collect()
+        .collect();
+    (header, rows)
 }
-
-pub const SUMMARY_HEADER: [&str; 6] = [
-    "algo",
-    "iteration 1",
-    "last (95% CI)",
-    "returned (95% CI)",
-    "returned iteration",
-    "data points",
-];

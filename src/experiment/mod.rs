@@ -37,7 +37,7 @@ use std::time::Instant;
 use anyhow::{bail, Context, Result};
 
 use crate::diagnostics::{phases, seconds, time_table};
-use crate::results::{summary_table, Finished, ResultRow, SUMMARY_HEADER};
+use crate::results::{summary_table, Finished, ResultRow};
 use crate::run_folder::{EXPERT_FILE, TIMINGS_FILE, TIMINGS_JSON};
 use crate::tasks::{Plan, Task};
 
@@ -289,7 +289,9 @@ pub fn run_and_report<T: Task>(
     };
     let Ran { finished, time } = run_plan(&plan, &out, options)?;
     println!("{}", plan.headline());
-    crate::results::print_table(&SUMMARY_HEADER, &summary_table(&finished));
+    let seconds_per_label = T::protocol(plan.config()).seconds_per_label;
+    let (header, rows) = summary_table(&finished, seconds_per_label);
+    crate::results::print_table(&header, &rows);
     // The table timings.csv and the report hold, measured once.
     if !time.is_empty() {
         let trained = finished.iter().filter(|f| f.time.is_some()).count();

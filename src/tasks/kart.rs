@@ -75,6 +75,10 @@ pub struct KartConfig {
     /// The human-like driver's reaction time, in decisions of 0.2 s.
     #[setting(default = 0)]
     pub human_delay: u32,
+    /// The seconds a person would spend on a label, where the human-like driver stands in for
+    /// one: the report's person-minutes (0.2: a person drives at the 5 Hz the kart decides).
+    #[setting(default = 0.2)]
+    pub seconds_per_label: f64,
     /// How supervised learning and DAgger fit each iteration: refit (on all the data so far)
     /// or online (the last model updated with the new iteration's data alone).
     #[setting(default = UpdateChoice::default(), arg(value_enum))]
@@ -114,6 +118,7 @@ impl Task for Kart {
             eval_seed: c.eval_seed,
             mixture: imitation::MixtureRule::default(),
             update: c.update.update(),
+            seconds_per_label: (c.expert == KartExpert::Human).then_some(c.seconds_per_label),
         }
     }
 
@@ -155,6 +160,14 @@ impl Task for Kart {
                 "human_noise",
                 "0 to 1",
                 c.human_noise,
+            ));
+        }
+        if !(c.seconds_per_label.is_finite() && c.seconds_per_label > 0.0 && c.seconds_per_label <= 3600.0) {
+            return Err(config::out_of_range(
+                source,
+                "seconds_per_label",
+                "more than 0 and at most 3600 seconds",
+                c.seconds_per_label,
             ));
         }
         if c.human_delay as usize > MAX_HUMAN_DELAY {

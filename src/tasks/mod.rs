@@ -208,6 +208,9 @@ pub struct Protocol<'a> {
     pub mixture: imitation::MixtureRule,
     /// How supervised learning and DAgger fit each iteration.
     pub update: imitation::Update,
+    /// Where a machine stands in for a person (the kart's human-like driver): the seconds a
+    /// person would spend a label, which turn the run's expert labels into person-minutes.
+    pub seconds_per_label: Option<f64>,
 }
 
 /// How supervised learning and DAgger fit each iteration (`--update`).

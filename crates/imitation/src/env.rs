@@ -187,6 +187,9 @@ pub struct Ask<'a, S> {
     pub query: Query,
     /// What the learned policy did there.
     pub learner: Action,
+    /// How much an ensemble of the learner's fits disagreed there, where a gate asked for the
+    /// label because of it (EnsembleDAgger's), for a person to see.
+    pub uncertainty: Option<f64>,
 }
 
 // By hand: a derive would ask the state itself to be `Copy`, not just its reference.

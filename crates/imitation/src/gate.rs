@@ -18,12 +18,12 @@ pub enum Gate<'a, M> {
         /// pass (`None`: [`default_margin`] of the action space).
         margin: Option<f64>,
     },
-    /// EnsembleDAgger: at each decision `members` (fits on resamples of the data) vote, and
-    /// where they disagree ([`ensemble_spread`] above zero) among the most of the episode so
-    /// far, the expert drives and labels; elsewhere the learner drives. The threshold follows
-    /// the label budget: a state is the expert's while its spread ranks within the episode's
-    /// top `share` of spreads so far and the episode has labelled fewer than `share` of its
-    /// states (rounded up).
+    /// EnsembleDAgger's query rule: the learner drives; at each decision `members` (fits on
+    /// resamples of the data) vote, and where they disagree ([`ensemble_spread`] above zero)
+    /// among the most of the episode so far, the expert is asked for the state's label after
+    /// the roll-out. The threshold follows the label budget: a state is asked for while its
+    /// spread ranks within the episode's top `share` of spreads so far and the episode has
+    /// asked for fewer than `share` of its states (rounded up).
     Uncertain {
         /// The ensemble's fits.
         members: &'a [LearnedPolicy<M>],
@@ -138,19 +138,18 @@ impl<'a, M: crate::env::Policy> EpisodeGate<'a, M> {
         }
     }
 
-    /// The expert's action where it takes this decision over (it drives, and the state is
-    /// labelled with it), `None` where the learner's `proposed` action stands. `expert` asks
-    /// the expert for its action, `intended` for its aim ([`crate::Expert::intends`]): a
-    /// takeover gate watches every decision (the aim where the expert has one of its own,
-    /// else the action), an ensemble asks only where it needs the expert.
-    pub(crate) fn takes_over(
+    /// What happens at a decision where the learner proposes `proposed`. `expert` asks the
+    /// expert for its action, `intended` for its aim ([`crate::Expert::intends`]): a takeover
+    /// gate watches every decision (on the aim where the expert has one of its own, else on
+    /// the action); an ensemble never asks during the roll-out.
+    pub(crate) fn verdict(
         &mut self,
         proposed: Action,
         features: crate::space::FeatureRow<'_>,
         space: ActionSpace,
         intended: impl FnOnce() -> Option<Action>,
         expert: impl FnOnce() -> Action,
-    ) -> Option<Action> {
+    ) -> Verdict {
         match self.gate {
             Gate::Takeover { margin } => {
                 let margin = margin.unwrap_or_else(|| default_margin(space));
@@ -159,15 +158,17 @@ impl<'a, M: crate::env::Policy> EpisodeGate<'a, M> {
                 let aim = intended();
                 let mut answer = None;
                 let mut expert = Some(expert);
-                let mut answer_now = || {
-                    *answer.get_or_insert_with(|| (expert.take().expect("asked once"))())
-                };
+                let mut answer_now =
+                    || *answer.get_or_insert_with(|| (expert.take().expect("asked once"))());
                 let gap = action_gap(proposed, aim.unwrap_or_else(&mut answer_now), space);
                 // Once it has the wheel the expert keeps it until the learner would be back
                 // within half the margin: a takeover is a recovery, not one decision.
                 let limit = if self.holding { margin / 2.0 } else { margin };
                 self.holding = gap > limit;
-                self.holding.then(answer_now)
+                match self.holding {
+                    true => Verdict::TakenOver(answer_now()),
+                    false => Verdict::Passed,
+                }
             }
             Gate::Uncertain { members, share } => {
                 let votes: Vec<Action> = members
@@ -180,14 +181,27 @@ impl<'a, M: crate::env::Policy> EpisodeGate<'a, M> {
                 let seen = self.spreads.len();
                 let wanted = (share * seen as f64).ceil() as usize;
                 let above = seen - self.spreads.partition_point(|&s| s <= spread);
-                let asked = spread > 0.0 && above < wanted && self.labelled < wanted;
-                if asked {
+                if spread > 0.0 && above < wanted && self.labelled < wanted {
                     self.labelled += 1;
+                    Verdict::Ask(spread)
+                } else {
+                    Verdict::Passed
                 }
-                asked.then(expert)
             }
         }
     }
+}
+
+/// What a gate makes of one of the learner's decisions.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Verdict {
+    /// The learner's action stands and the state is not labelled.
+    Passed,
+    /// The expert took over: this, its action, is played and is the state's label.
+    TakenOver(Action),
+    /// The learner's action stands and the expert labels the state after the roll-out; the
+    /// ensemble's spread there, for a person to see.
+    Ask(f64),
 }
 
 #[cfg(test)]

@@ -13,7 +13,7 @@ use rayon::prelude::*;
 
 use crate::dataset::{Actor, Dataset, Provenance};
 use crate::env::{Ask, Env, EpisodeMetric, EpisodeSpec, Expert, Policy, Progress, Query, Split};
-use crate::gate::{EpisodeGate, Gate};
+use crate::gate::{EpisodeGate, Gate, Verdict};
 use crate::policy::LearnedPolicy;
 use crate::seed;
 use crate::space::Action;
@@ -105,12 +105,12 @@ pub struct Episode {
 /// An episode whose learner-acted states still wait for the expert's label.
 struct Unlabelled<S> {
     episode: Episode,
-    /// Each state to label: its row in the samples, the state, its step and the learned
-    /// policy's action there.
-    pending: Vec<(usize, S, u32, Action)>,
-    /// Under a gate, the rows of the samples where the expert took over, in order: the rows
-    /// kept (every visited state has a row, so that a point budget counts it).
-    takeovers: Option<Vec<usize>>,
+    /// Each state to label: its row in the samples, the state, its step, the learned
+    /// policy's action there and, under an ensemble's gate, the members' spread.
+    pending: Vec<(usize, S, u32, Action, Option<f64>)>,
+    /// Under a gate, the rows of the samples it keeps, in order: where the expert took over or
+    /// is asked (every visited state has a row, so that a point budget counts it).
+    gated: Option<Vec<usize>>,
 }
 
 /// The expert's answer at `query` (its step of its episode): its randomness depends on the
@@ -181,7 +181,7 @@ where
         _ => None,
     };
     let mut watch = gate.map(EpisodeGate::new);
-    let mut takeovers = gate.map(|_| Vec::new());
+    let mut gated = gate.map(|_| Vec::new());
     loop {
         match controller.clock {
             Some(clock) => Clock::time(&clock.features_ns, || env.observe(&state, &mut features)),
@@ -206,6 +206,8 @@ where
             Labels::AtStep(t) => step == t,
         };
         let mut expert_acts = expert_acts;
+        // An ensemble's spread where its gate asks for the state's label.
+        let mut uncertainty = None;
         let action = match controller.learned {
             Some(policy) if !expert_acts => {
                 let action = match &sticky {
@@ -219,7 +221,7 @@ where
                     "{}",
                     action_outside("the learned policy", action, space)
                 );
-                match (watch.as_mut(), takeovers.as_mut()) {
+                match (watch.as_mut(), gated.as_mut()) {
                     (Some(watch), Some(rows)) => {
                         let query = Query {
                             episode: *spec,
@@ -228,13 +230,19 @@ where
                         };
                         let asked = || ask(env, expert, &state, &query, controller.clock);
                         let aim = || expert.intends(env, &state, &query);
-                        match watch.takes_over(action, features.row(), space, aim, asked) {
-                            Some(answer) => {
+                        let row = samples.as_ref().map_or(0, Dataset::len);
+                        match watch.verdict(action, features.row(), space, aim, asked) {
+                            Verdict::Passed => action,
+                            Verdict::TakenOver(answer) => {
                                 expert_acts = true;
-                                rows.push(samples.as_ref().map_or(0, Dataset::len));
+                                rows.push(row);
                                 answer
                             }
-                            None => action,
+                            Verdict::Ask(spread) => {
+                                rows.push(row);
+                                uncertainty = Some(spread);
+                                action
+                            }
                         }
                     }
                     _ => action,
@@ -262,9 +270,9 @@ where
                 step,
             };
             // The learner's action holds the row's place until the expert's label comes (under
-            // a gate never: its learner rows are dropped unlabelled).
-            if !expert_acts && takeovers.is_none() {
-                pending.push((samples.len(), state.clone(), step, action));
+            // a gate only where it asks; its other learner rows are dropped unlabelled).
+            if !expert_acts && (gated.is_none() || uncertainty.is_some()) {
+                pending.push((samples.len(), state.clone(), step, action, uncertainty));
             }
             samples.push(features.row(), action, provenance);
         }
@@ -286,7 +294,7 @@ where
             counted,
         },
         pending,
-        takeovers,
+        gated,
     }
 }
 
@@ -311,23 +319,20 @@ where
         .iter()
         .enumerate()
         .map(|(k, e)| {
-            e.takeovers
+            e.gated
                 .as_ref()
                 .map(|rows| rows.iter().copied().filter(|&r| r < keep[k]).collect())
         })
         .collect();
-    let wanted = |k: usize, row: usize| match &chosen[k] {
-        Some(rows) => rows.binary_search(&row).is_ok(),
-        None => row < keep[k],
-    };
     let asks: Vec<(usize, usize, Ask<'_, E::State>)> = episodes
         .iter()
         .enumerate()
         .flat_map(|(k, e)| {
             e.pending
                 .iter()
-                .filter(move |(row, _, _, _)| wanted(k, *row))
-                .map(move |(row, state, step, learner)| {
+                // Under a gate only the states it asks for wait for a label.
+                .filter(move |(row, ..)| *row < keep[k])
+                .map(move |(row, state, step, learner, uncertainty)| {
                     let query = Query {
                         episode: specs[k],
                         step: *step,
@@ -337,6 +342,7 @@ where
                         state,
                         query,
                         learner: *learner,
+                        uncertainty: *uncertainty,
                     };
                     (k, *row, ask)
                 })

@@ -769,7 +769,11 @@ fn ensemble_dagger_labels_at_most_its_share_of_each_roll_out() {
     }
     for i in rows_of(&trained.dataset, 2) {
         let p = trained.dataset.provenance(i);
-        assert_eq!(p.actor, Actor::Expert, "where the gate asks, the expert drives");
+        assert_eq!(
+            p.actor,
+            Actor::Learner,
+            "the learner drives; the gate only asks"
+        );
         let expected = Action::Class(((p.episode + u64::from(p.step)) % 2) as u32);
         assert_eq!(trained.dataset.label(i), expected, "row {i}");
     }

@@ -235,7 +235,12 @@ impl Expert<KartEnv> for Demonstrator {
         }
     }
 
-    fn intends(&self, env: &KartEnv, state: &KartState, query: &imitation::Query) -> Option<Action> {
+    fn intends(
+        &self,
+        env: &KartEnv,
+        state: &KartState,
+        query: &imitation::Query,
+    ) -> Option<Action> {
         match self {
             Demonstrator::Pursuit(_) => None,
             Demonstrator::Human(human) => human.intends(env, state, query),

@@ -76,6 +76,7 @@ impl Task for Mario {
                 fit_on_aggregate: c.mixture_fit == MixtureFitChoice::Aggregate,
             },
             update: c.update.update(),
+            seconds_per_label: None,
         }
     }
 

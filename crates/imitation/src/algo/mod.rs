@@ -269,10 +269,11 @@ impl FromStr for Algorithm {
             },
             "hg-dagger" => match param {
                 None => Ok(Algorithm::HgDagger { margin: None }),
-                Some(p) => parse_in(text, p, "margin", "[0, 2]", |m| (0.0..=2.0).contains(&m))
-                    .map(|margin| Algorithm::HgDagger {
+                Some(p) => parse_in(text, p, "margin", "[0, 2]", |m| (0.0..=2.0).contains(&m)).map(
+                    |margin| Algorithm::HgDagger {
                         margin: Some(margin),
-                    }),
+                    },
+                ),
             },
             "ensemble-dagger" => match param {
                 None => Ok(Algorithm::EnsembleDagger {
@@ -373,7 +374,10 @@ mod tests {
         assert!(err("ensemble-dagger:0").contains("label share must be a number in (0, 1]"));
         assert!(err("ensemble-dagger:x").contains("(0, 1]"));
         assert_eq!(
-            "ensemble-dagger:0.2".parse::<Algorithm>().unwrap().to_string(),
+            "ensemble-dagger:0.2"
+                .parse::<Algorithm>()
+                .unwrap()
+                .to_string(),
             "ensemble-dagger"
         );
         assert_eq!(parse_list("sup, dagger:0.5").unwrap().len(), 2);
