@@ -208,7 +208,13 @@ pub fn run_seeds<T: Task>(resolved: Resolved<T::Config>, seeds: u32, verbose: bo
     println!("{}", base.headline());
     println!("returned policies, {seeds} training seeds (95% CI over seeds):");
     print_table(
-        &["algo", "per seed", "mean (95% CI)"],
+        &[
+            "algo",
+            "per seed",
+            "mean (95% CI)",
+            "expert labels, returned",
+            "expert labels, all",
+        ],
         &returned_table(&runs, &mean_rows),
     );
     if !paired.is_empty() {
@@ -355,15 +361,26 @@ fn returned_table(runs: &[(u64, Vec<Finished>)], means: &[ResultRow]) -> Vec<Vec
     means
         .iter()
         .map(|m| {
-            let per_seed: Vec<String> = runs
+            let of_algo: Vec<&Finished> = runs
                 .iter()
                 .filter_map(|(_, fs)| fs.iter().find(|f| f.algo == m.algo))
+                .collect();
+            let per_seed: Vec<String> = of_algo
+                .iter()
                 .map(|f| format!("{:.2}", f.returned().mean))
                 .collect();
+            let all_labels = of_algo
+                .iter()
+                .filter_map(|f| f.rows.last())
+                .map(|r| r.expert_labels as f64)
+                .sum::<f64>()
+                / of_algo.len().max(1) as f64;
             vec![
                 m.algo.clone(),
                 per_seed.join(" "),
                 format!("{:.2} [{:.2}, {:.2}]", m.mean, m.ci_low, m.ci_high),
+                m.expert_labels.to_string(),
+                format!("{all_labels:.0}"),
             ]
         })
         .collect()

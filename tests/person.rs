@@ -1045,3 +1045,90 @@ fn two_pages_labelling_at_once_get_frames_of_their_own_and_undo_their_own() {
     }
     lab.finish(None);
 }
+
+/// HG-DAgger with a person: after the first iteration (which the person drives) the page shows
+/// the learner driving, its steering on every frame (`mode: watch`); a frame answered with the
+/// learner's own steering lets it pass, one answered otherwise is the person's takeover. Only
+/// the takeovers are expert labels (results.csv's `expert_labels`).
+#[test]
+fn a_person_watching_hg_dagger_labels_only_the_frames_they_take_over() {
+    let settings = [
+        "kart",
+        "--track",
+        "oval",
+        "--iterations",
+        "2",
+        "--algos",
+        "hg-dagger",
+        "--eval-laps",
+        "2",
+        "--validation-laps",
+        "1",
+    ];
+    let (dir, lab) = start_person_run("person-hg", "person-hg", &settings);
+    let address = lab.address.clone();
+    let address = address.as_str();
+    let (mut driven, mut watched, mut takeovers) = (0usize, 0usize, 0usize);
+    let started = Instant::now();
+    loop {
+        assert!(started.elapsed() < PATIENCE, "the run asked for too long");
+        let (status, next) = api(address, "GET", "/api/next", "");
+        if status != 200 || next["busy"] == true {
+            std::thread::sleep(Duration::from_millis(20));
+            continue;
+        }
+        if next["done"] == true {
+            break;
+        }
+        let id = next["id"].as_u64().unwrap();
+        let body = match next["mode"].as_str() {
+            Some("drive") => {
+                driven += 1;
+                expert_label(address, id)
+            }
+            Some("watch") => {
+                watched += 1;
+                assert_eq!(next["iteration"], 2, "{next}");
+                let learner = next["learner"]["steering"]
+                    .as_f64()
+                    .unwrap_or_else(|| panic!("a watched frame shows the learner: {next}"));
+                // Every seventh frame a hard turn the other way: a takeover.
+                let steering = if watched % 7 == 0 {
+                    takeovers += 1;
+                    if learner > 0.0 {
+                        -1.0
+                    } else {
+                        1.0
+                    }
+                } else {
+                    learner
+                };
+                format!("{{\"id\": {id}, \"steering\": {steering}}}")
+            }
+            other => panic!("mode {other:?} in an hg-dagger run: {next}"),
+        };
+        let (status, answer) = api(address, "POST", "/api/label", &body);
+        assert_eq!(status, 200, "{body}: {answer}");
+    }
+    lab.finish(None);
+    assert!(
+        watched > 100 && takeovers > 10,
+        "{watched} watched, {takeovers} taken over"
+    );
+    let results = std::fs::read_to_string(dir.join("results.csv")).unwrap();
+    let labels: Vec<usize> = results
+        .lines()
+        .skip(1)
+        .map(|line| line.split(',').nth(3).unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(labels.len(), 2, "{results}");
+    assert_eq!(
+        labels[1] - labels[0],
+        takeovers,
+        "each takeover (and nothing else) of iteration 2 is a label: {results}"
+    );
+    assert!(
+        driven > labels[0],
+        "the person drove the expert's laps and iteration 1"
+    );
+}

@@ -28,8 +28,11 @@ pub struct Asked<'a, S> {
     pub state: &'a S,
     /// Where in the run (`None`: outside the roll-outs, such as the report's animation).
     pub query: Option<Query>,
-    /// The learned policy's action there, for a state it visited.
+    /// The learned policy's action there, for a state it visited (or, where the person
+    /// watches it drive, the action it proposes).
     pub learner: Option<Action>,
+    /// How much the learner's ensemble disagreed there, where that is why it is asked.
+    pub uncertainty: Option<f64>,
 }
 
 impl<'a, S> Asked<'a, S> {
@@ -39,6 +42,18 @@ impl<'a, S> Asked<'a, S> {
             state,
             query,
             learner: None,
+            uncertainty: None,
+        }
+    }
+
+    /// A state where the learned policy proposes `proposed` and the person's action is played
+    /// (their takeover, or the learner's action handed back).
+    pub fn watching(state: &'a S, query: Query, proposed: Action) -> Self {
+        Asked {
+            state,
+            query: Some(query),
+            learner: Some(proposed),
+            uncertainty: None,
         }
     }
 
@@ -48,6 +63,7 @@ impl<'a, S> Asked<'a, S> {
             state: ask.state,
             query: Some(ask.query),
             learner: Some(ask.learner),
+            uncertainty: ask.uncertainty,
         }
     }
 }
@@ -268,10 +284,12 @@ impl Desk {
             ),
             None => ("report", 0, None, None),
         };
+        // The learner drives and the person may take over: the page must show its action.
+        let watching = drives && a.learner.is_some();
         let mut next = json!({
             "done": false,
             "id": f.id,
-            "mode": mode_name(drives),
+            "mode": if watching { "watch" } else { mode_name(drives) },
             "algorithm": self.algorithm,
             "split": split,
             "iteration": iteration,
@@ -287,10 +305,13 @@ impl Desk {
             "labels": self.store.labelled(),
             "seconds": self.opened.elapsed().as_secs_f64(),
         });
-        if self.options.show_learner {
+        if self.options.show_learner || watching {
             if let Some(learner) = a.learner {
                 next["learner"] = self.kind.to_json(learner);
             }
+        }
+        if let Some(spread) = a.uncertainty {
+            next["uncertainty"] = json!(spread);
         }
         next
     }

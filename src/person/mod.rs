@@ -224,6 +224,22 @@ where
         }
     }
 
+    fn watch(
+        &self,
+        env: &E,
+        state: &E::State,
+        rng: &mut Rng,
+        query: &Query,
+        proposed: Action,
+    ) -> Action {
+        match self {
+            Teacher::Machine(x) => x.watch(env, state, rng, query, proposed),
+            Teacher::Person(p) => {
+                p.answer(env, &[desk::Asked::watching(state, *query, proposed)])[0]
+            }
+        }
+    }
+
     fn intends(&self, env: &E, state: &E::State, query: &Query) -> Option<Action> {
         match self {
             Teacher::Machine(x) => x.intends(env, state, query),

@@ -135,6 +135,22 @@ pub trait Expert<E: Env + ?Sized>: Sync {
         self.act(env, state, rng)
     }
 
+    /// [`Expert::act_at`] where the expert watches the learner drive and may take over
+    /// (HG-DAgger's gate), the learner proposing `proposed`: a person at the page sees the
+    /// learner's action and answers it back unless they take over. A machine expert answers
+    /// as ever (the default).
+    fn watch(
+        &self,
+        env: &E,
+        state: &E::State,
+        rng: &mut Rng,
+        query: &Query,
+        proposed: Action,
+    ) -> Action {
+        let _ = proposed;
+        self.act_at(env, state, rng, query)
+    }
+
     /// What the expert means to do at `query`, where that differs from what its hand does
     /// (`None`: the same as [`Expert::act_at`]): a noisy demonstrator's aim without its noise.
     /// HG-DAgger's gate compares the learner's action with this, for a person judges what

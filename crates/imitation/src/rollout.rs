@@ -122,12 +122,26 @@ fn ask<E: Env, X: Expert<E>>(
     query: &Query,
     clock: Option<&Clock>,
 ) -> Action {
+    ask_watching(env, expert, state, query, clock, None)
+}
+
+/// [`ask`], where the expert watches the learner propose `proposed` ([`Expert::watch`]).
+fn ask_watching<E: Env, X: Expert<E>>(
+    env: &E,
+    expert: &X,
+    state: &E::State,
+    query: &Query,
+    clock: Option<&Clock>,
+    proposed: Option<Action>,
+) -> Action {
     let mut rng = seed::expert_rng(query.episode.seed, query.step);
-    let action = match clock {
-        Some(clock) => Clock::time(&clock.expert_ns, || {
-            expert.act_at(env, state, &mut rng, query)
-        }),
+    let mut answer = || match proposed {
+        Some(proposed) => expert.watch(env, state, &mut rng, query, proposed),
         None => expert.act_at(env, state, &mut rng, query),
+    };
+    let action = match clock {
+        Some(clock) => Clock::time(&clock.expert_ns, answer),
+        None => answer(),
     };
     check_expert_action(env, action);
     action
@@ -228,7 +242,10 @@ where
                             step,
                             drives: true,
                         };
-                        let asked = || ask(env, expert, &state, &query, controller.clock);
+                        let asked = || {
+                            let proposed = Some(action);
+                            ask_watching(env, expert, &state, &query, controller.clock, proposed)
+                        };
                         let aim = || expert.intends(env, &state, &query);
                         let row = samples.as_ref().map_or(0, Dataset::len);
                         match watch.verdict(action, features.row(), space, aim, asked) {
