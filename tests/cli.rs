@@ -79,6 +79,46 @@ fn chain_results(threads: &str, name: &str) -> Vec<u8> {
     std::fs::read(dir.join("results.csv")).unwrap()
 }
 
+/// The gated trainers on the chain, at 1, 2 and 3 threads: the same files, and fewer labels
+/// than DAgger's from the second iteration on.
+#[test]
+fn gated_trainers_are_byte_identical_at_1_2_and_3_threads_and_ask_for_fewer_labels() {
+    let run = |threads: &str| {
+        let dir = out_dir(&format!("chain-gated-{threads}"));
+        ok(&dagger_lab(&[
+            "--threads",
+            threads,
+            "chain",
+            "--algos",
+            "dagger,hg-dagger,ensemble-dagger",
+            "--iterations",
+            "3",
+            "--points",
+            "2000",
+            "--test-episodes",
+            "300",
+            "--out",
+            dir.to_str().unwrap(),
+        ]));
+        std::fs::read_to_string(dir.join("results.csv")).unwrap()
+    };
+    let one = run("1");
+    assert_eq!(one, run("2"), "1 vs 2 threads");
+    assert_eq!(one, run("3"), "1 vs 3 threads");
+    let labels = |algo: &str| -> Vec<usize> {
+        one.lines()
+            .filter(|l| l.split(',').next() == Some(algo))
+            .map(|l| l.split(',').nth(3).unwrap().parse().unwrap())
+            .collect()
+    };
+    assert_eq!(labels("dagger"), [2000, 4000, 6000]);
+    for gated in ["hg-dagger", "ensemble-dagger"] {
+        let got = labels(gated);
+        assert_eq!(got[0], 2000, "{gated}: the first iteration is DAgger's");
+        assert!(got[2] < 6000 && got[2] > got[0], "{gated}: {got:?}");
+    }
+}
+
 #[test]
 fn chain_results_are_byte_identical_across_runs_and_thread_counts() {
     let one = chain_results("1", "chain-1");

@@ -850,7 +850,7 @@ fn run_files(dir: &Path) -> Vec<(String, Vec<u8>)> {
 /// (faer's Cholesky factorisation split its sums by the thread count).
 #[test]
 fn kart_mario_and_the_human_demonstrator_are_byte_identical_at_1_2_and_3_threads() {
-    let runs: [(&str, Vec<&str>); 4] = [
+    let runs: [(&str, Vec<&str>); 6] = [
         ("mario", [&["mario"][..], &SMALL_MARIO[..]].concat()),
         (
             "kart",
@@ -882,6 +882,25 @@ fn kart_mario_and_the_human_demonstrator_are_byte_identical_at_1_2_and_3_threads
                 &["kart"][..],
                 &SMALL_KART[..],
                 &["--expert", "human", "--human-delay", "1"],
+            ]
+            .concat(),
+        ),
+        // The gated trainers: the ensemble's members are fitted in parallel, and the
+        // takeover gate asks the expert mid roll-out (on its aim, for the noisy driver).
+        (
+            "kart-gated",
+            [
+                &["kart", "--algos", "hg-dagger,ensemble-dagger"][..],
+                &SMALL_KART[2..],
+                &["--expert", "human"],
+            ]
+            .concat(),
+        ),
+        (
+            "mario-gated",
+            [
+                &["mario", "--algos", "hg-dagger,ensemble-dagger:0.5"][..],
+                &SMALL_MARIO[2..],
             ]
             .concat(),
         ),

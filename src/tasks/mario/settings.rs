@@ -322,8 +322,8 @@ impl MarioConfig {
 #[settings(flags = MarioFlags)]
 #[serde(deny_unknown_fields, default)]
 pub struct MarioConfig {
-    /// Algorithms, comma-separated: sup, dagger, dagger:P, smile:A, searn:A, forward, hg-dagger[:M],
-    /// ensemble-dagger[:S] (docs/algorithms.md)
+    /// Algorithms, comma-separated: sup, dagger, dagger:P, smile:A, searn:A, forward, hg-dagger,
+    /// hg-dagger:M, ensemble-dagger, ensemble-dagger:S (docs/algorithms.md)
     #[setting(
         default = "sup,smile:0.1,searn:0.4,searn:1.0,dagger,dagger:0.5,dagger:0.9"
             .split(',')
