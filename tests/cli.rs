@@ -146,8 +146,16 @@ fn chain_results_are_byte_identical_across_runs_and_thread_counts() {
             "{algo} missing"
         );
     }
-    assert!(rows[0].starts_with("sup,1,3000,mistakes,"), "{}", rows[0]);
-    assert!(rows[2].starts_with("sup,3,9000,mistakes,"), "{}", rows[2]);
+    assert!(
+        rows[0].starts_with("sup,1,3000,3000,mistakes,"),
+        "{}",
+        rows[0]
+    );
+    assert!(
+        rows[2].starts_with("sup,3,9000,9000,mistakes,"),
+        "{}",
+        rows[2]
+    );
 }
 
 #[test]
@@ -214,12 +222,16 @@ fn ocr_writes_results_and_curves_on_a_short_run() {
     let accuracy = |algo: &str, it: &str| -> f64 {
         rows.iter()
             .find(|r| r[0] == algo && r[1] == it)
-            .map(|r| r[4].parse().unwrap())
+            .map(|r| r[5].parse().unwrap())
             .unwrap()
     };
     for r in &rows {
-        assert_eq!(r[3], "char_accuracy");
-        assert_eq!(r[7], "1", "one fold");
+        assert_eq!(
+            r[3], r[2],
+            "every letter of the training split is an expert label"
+        );
+        assert_eq!(r[4], "char_accuracy");
+        assert_eq!(r[8], "1", "one fold");
     }
     let page = std::fs::read_to_string(dir.join("report.html")).unwrap();
     assert!(

@@ -52,9 +52,13 @@ fn mario_writes_results_curves_policies_and_its_configuration() {
         "algo,iteration,data_points,expert_labels,metric,mean,ci_low,ci_high,n"
     );
     assert_eq!(lines.len(), 1 + 2 * 2);
-    assert!(lines[1].starts_with("sup,1,60,distance,"), "{}", lines[1]);
     assert!(
-        lines[4].starts_with("dagger,2,120,distance,"),
+        lines[1].starts_with("sup,1,60,60,distance,"),
+        "{}",
+        lines[1]
+    );
+    assert!(
+        lines[4].starts_with("dagger,2,120,120,distance,"),
         "{}",
         lines[4]
     );
@@ -511,7 +515,7 @@ fn sweep_adds_the_difficulty_column_and_plots_the_final_metric() {
                 .lines()
                 .nth(1)
                 .unwrap()
-                .starts_with("expert,0,0,distance,"),
+                .starts_with("expert,0,0,0,distance,"),
             "{expert}"
         );
         assert!(expert.lines().nth(1).unwrap().ends_with(",2"), "{expert}");
@@ -524,7 +528,7 @@ fn sweep_adds_the_difficulty_column_and_plots_the_final_metric() {
     std::fs::write(&expert, kept.lines().next().unwrap().to_string() + "\n").unwrap();
     let err = refused(&["sweep", "merge", dir.to_str().unwrap()]);
     assert!(
-        err.contains("expert.csv: 56 bytes where") && err.contains("expert.record recorded"),
+        err.contains("expert.csv: 70 bytes where") && err.contains("expert.record recorded"),
         "{err}"
     );
     std::fs::remove_file(&expert).unwrap();

@@ -41,13 +41,16 @@ impl<M> Clone for Gate<'_, M> {
 
 impl<M> Copy for Gate<'_, M> {}
 
-/// HG-DAgger's margin where its name gives none: for buttons and classes none at all (the
-/// expert takes over wherever the learner would press another button or pick another class:
-/// one wrong button is a missed jump), for a real action 0.3 (steering 0.3 of a full lock
-/// away, beyond a person's own unsteadiness).
+/// HG-DAgger's margin where its name gives none: for buttons a quarter (the expert takes over
+/// where more than a quarter of them differ: two of Mario's four; at none, where any one
+/// differs, it took over so often that its labels were nearly all corrections and its
+/// policies got stuck, docs/algorithms.md), for classes none (another class is the one
+/// mistake there is), for a real action 0.3 (steering 0.3 of a full lock away, beyond a
+/// person's own unsteadiness).
 pub fn default_margin(space: ActionSpace) -> f64 {
     match space {
-        ActionSpace::Buttons(_) | ActionSpace::Classes(_) => 0.0,
+        ActionSpace::Buttons(_) => 0.25,
+        ActionSpace::Classes(_) => 0.0,
         ActionSpace::Continuous => 0.3,
     }
 }

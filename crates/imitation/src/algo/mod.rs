@@ -101,8 +101,9 @@ pub(crate) fn procedure<'a, L: Learner + 'a>(
 }
 
 /// EnsembleDAgger's label share when its name gives none (`ensemble-dagger`): at most this share
-/// of each roll-out's states is labelled after the first iteration.
-pub const ENSEMBLE_SHARE: f64 = 0.2;
+/// of each roll-out's states is labelled after the first iteration (0.4: on Mario the share at
+/// which it reached DAgger's interval, docs/algorithms.md).
+pub const ENSEMBLE_SHARE: f64 = 0.4;
 /// The fits in EnsembleDAgger's ensemble, each on its own bootstrap resample of the aggregate.
 pub const ENSEMBLE_MEMBERS: usize = 5;
 
@@ -374,7 +375,7 @@ mod tests {
         assert!(err("ensemble-dagger:0").contains("label share must be a number in (0, 1]"));
         assert!(err("ensemble-dagger:x").contains("(0, 1]"));
         assert_eq!(
-            "ensemble-dagger:0.2"
+            "ensemble-dagger:0.4"
                 .parse::<Algorithm>()
                 .unwrap()
                 .to_string(),
