@@ -1132,3 +1132,56 @@ fn a_person_watching_hg_dagger_labels_only_the_frames_they_take_over() {
         "the person drove the expert's laps and iteration 1"
     );
 }
+
+/// The page itself through an `hg-dagger` run: headless Chromium's scripted person answers
+/// every frame, the watched ones too (with the machine expert's action, so a takeover wherever
+/// it is off the learner's), and the run ends with takeovers as its only later labels.
+#[test]
+fn the_page_watches_an_hg_dagger_run_to_its_end() {
+    let settings = [
+        "kart",
+        "--track",
+        "oval",
+        "--iterations",
+        "2",
+        "--algos",
+        "hg-dagger",
+        "--eval-laps",
+        "2",
+        "--validation-laps",
+        "1",
+    ];
+    let (dir, lab) = start_person_run("person-hg-page", "person-hg-page", &settings);
+    let mut chromium = browser(&lab, "person-hg-page-profile");
+    lab.finish(Some(&mut chromium));
+    let results = std::fs::read_to_string(dir.join("results.csv")).unwrap();
+    let labels: Vec<usize> = results
+        .lines()
+        .skip(1)
+        .map(|line| line.split(',').nth(3).unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(labels.len(), 2, "{results}");
+    assert!(
+        labels[1] < 2 * labels[0],
+        "iteration 2 labels its takeovers only: {results}"
+    );
+    // Every frame of iteration 2's lap went through the page (watched, answered), though
+    // only the takeovers among them are labels.
+    let watched = std::fs::read_dir(dir.join("person"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| {
+            p.extension().is_some_and(|x| x == "csv") && p.to_string_lossy().contains("labels-")
+        })
+        .flat_map(|p| {
+            std::fs::read_to_string(p)
+                .unwrap()
+                .lines()
+                .skip(1)
+                .map(String::from)
+                .collect::<Vec<_>>()
+        })
+        .filter(|row| row.split(',').nth(2) == Some("train") && row.split(',').nth(3) == Some("2"))
+        .count();
+    assert_eq!(watched, labels[0], "one lap watched, frame by frame");
+}
