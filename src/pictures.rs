@@ -239,6 +239,29 @@ impl std::io::Write for SharedBytes {
 /// The widest frame a GIF keeps (wider ones are halved).
 pub const GIF_MAX_WIDTH: u32 = 400;
 
+/// `frame` at half its width and height, each pixel the mean of the 2x2 it covers (rounded
+/// half up; an odd last row or column is dropped): a GIF frame's downscale, several times
+/// faster than a general resampling filter.
+fn halve(frame: &Frame) -> Frame {
+    let (w, h) = (frame.width() / 2, frame.height() / 2);
+    let (stride, src) = (frame.width() as usize * 4, frame.as_raw());
+    let mut out = vec![0u8; w as usize * h as usize * 4];
+    for (y, row) in out.chunks_exact_mut(w as usize * 4).enumerate() {
+        let (top, bottom) = (&src[2 * y * stride..], &src[(2 * y + 1) * stride..]);
+        for (x, pixel) in row.chunks_exact_mut(4).enumerate() {
+            for (c, value) in pixel.iter_mut().enumerate() {
+                let at = 8 * x + c;
+                let sum = u16::from(top[at])
+                    + u16::from(top[at + 4])
+                    + u16::from(bottom[at])
+                    + u16::from(bottom[at + 4]);
+                *value = ((sum + 2) / 4) as u8;
+            }
+        }
+    }
+    Frame::from_raw(w, h, out).expect("a buffer of the frame's size")
+}
+
 impl GifWriter {
     /// An empty animation of `rate` frames a second (a game's
     /// [`decisions_per_second`](imitation::Env::decisions_per_second) for one a decision) that
@@ -265,8 +288,7 @@ impl GifWriter {
     pub fn push(&mut self, frame: &Frame) -> Result<()> {
         let mut buffer = frame.clone();
         while buffer.width() > GIF_MAX_WIDTH {
-            let (w, h) = (buffer.width() / 2, buffer.height() / 2);
-            buffer = image::imageops::resize(&buffer, w, h, image::imageops::FilterType::Triangle);
+            buffer = halve(&buffer);
         }
         // GIF delays count hundredths of a second: frame k ends at round(100 (k+1) / rate),
         // so that 30 frames a second alternate 3, 3 and 4 and keep time (and the framework's
@@ -296,5 +318,28 @@ impl GifWriter {
         imitation::files::write_atomically(path, &bytes)
             .with_context(|| format!("cannot write {}", path.display()))?;
         Ok(frames)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn halving_averages_each_two_by_two_block_rounding_half_up() {
+        // 4 x 2 pixels: the left block's red 0, 1, 2, 3 (mean 1.5: 2), the right one's 10s.
+        let mut frame = Frame::new(5, 3);
+        for (x, y, pixel) in frame.enumerate_pixels_mut() {
+            let red = if x < 2 { (x + 2 * y) as u8 } else { 10 };
+            *pixel = image::Rgba([red, 7, 255, 255]);
+        }
+        let half = halve(&frame);
+        assert_eq!(
+            half.dimensions(),
+            (2, 1),
+            "the odd column and row are dropped"
+        );
+        assert_eq!(half.get_pixel(0, 0).0, [2, 7, 255, 255]);
+        assert_eq!(half.get_pixel(1, 0).0, [10, 7, 255, 255]);
     }
 }
