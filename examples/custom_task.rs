@@ -13,8 +13,8 @@
 
 use imitation::seed::{derive, Rng};
 use imitation::{
-    Action, ActionSpace, Algorithm, Budget, Env, EpisodeMetric, EpisodeSpec, Expert, FeatureSpace,
-    Features, Progress, Summary, TrainConfig,
+    Action, ActionSpace, Budget, Env, EpisodeMetric, EpisodeSpec, Expert, FeatureSpace, Features,
+    Progress, Summary, TrainConfig,
 };
 
 /// Steps of a walk, and how far off the middle is a fall.
@@ -25,7 +25,7 @@ const EDGE: i32 = 4;
 struct CliffPath;
 
 /// One walk: where you stand, how far you got, and the seed its bends and gusts come from.
-#[derive(Clone)]
+#[derive(Clone, Default)]
 struct Walk {
     offset: i32,
     step: u32,
@@ -41,11 +41,7 @@ impl Walk {
 
     /// The gust at step `step`: one time in three, a step left or right.
     fn gust(&self, step: u32) -> i32 {
-        match derive(self.seed, &[u64::from(step), 2]) % 6 {
-            0 => -1,
-            1 => 1,
-            _ => 0,
-        }
+        [-1, 1, 0, 0, 0, 0][(derive(self.seed, &[u64::from(step), 2]) % 6) as usize]
     }
 }
 
@@ -53,8 +49,10 @@ impl Env for CliffPath {
     type State = Walk;
 
     fn feature_space(&self) -> FeatureSpace {
-        let offsets = (2 * EDGE - 1) as usize;
-        FeatureSpace::SparseBinary { dim: offsets * 3 }
+        // A feature for each pair of offset (off the edge is a fall) and bend.
+        FeatureSpace::SparseBinary {
+            dim: (2 * EDGE - 1) as usize * 3,
+        }
     }
 
     fn action_space(&self) -> ActionSpace {
@@ -70,29 +68,23 @@ impl Env for CliffPath {
     }
 
     fn reset(&self, episode: &EpisodeSpec) -> Walk {
+        let seed = episode.seed;
         Walk {
-            offset: 0,
-            step: 0,
-            seed: episode.seed,
-            fell: false,
+            seed,
+            ..Walk::default()
         }
     }
 
     fn observe(&self, walk: &Walk, features: &mut Features) {
-        let Features::Sparse(set) = features else {
-            unreachable!("sparse features")
-        };
         // One feature for the pair (where you stand, the next bend).
         let cell = (walk.offset + EDGE - 1) as u32 * 3 + (walk.bend(walk.step) + 1) as u32;
-        set.clear();
-        set.push(cell);
+        if let Features::Sparse(set) = features {
+            *set = vec![cell];
+        }
     }
 
     fn step(&self, walk: &mut Walk, action: Action) -> Progress {
-        let Action::Class(class) = action else {
-            panic!("a class action, not {action:?}")
-        };
-        let moved = class as i32 - 2;
+        let moved = action.as_class().expect("a class action") as i32 - 2;
         walk.offset += moved - walk.bend(walk.step) + walk.gust(walk.step);
         walk.step += 1;
         walk.fell = walk.offset.abs() >= EDGE;
@@ -104,10 +96,7 @@ impl Env for CliffPath {
     }
 
     fn metric(&self, walk: &Walk) -> EpisodeMetric {
-        EpisodeMetric {
-            value: f64::from(walk.step),
-            weight: 1.0,
-        }
+        EpisodeMetric::of(f64::from(walk.step))
     }
 
     fn outcome(&self, walk: &Walk) -> Option<&'static str> {
@@ -130,37 +119,31 @@ impl Expert<CliffPath> for Guide {
 fn results() -> anyhow::Result<Vec<(&'static str, [Summary; 3], u32)>> {
     let (env, expert) = (CliffPath, Guide);
     imitation::check_env(&env, &expert, imitation::CheckSize::default())?;
-    let learner = learners::Multiclass::default();
     let config = TrainConfig {
         iterations: 8,
         budget: Budget::Points(300),
         validation: Budget::Episodes(50),
         test: Budget::Episodes(200),
-        diagnostics: Budget::Episodes(0),
-        seed: 1,
-        eval_seed: None,
-        mixture: Default::default(),
-        update: imitation::Update::Refit,
+        ..TrainConfig::default()
     };
-    let mut rows = Vec::new();
-    for name in ["sup", "dagger"] {
-        let algorithm: Algorithm = name.parse()?;
-        let trained = imitation::train(&env, &expert, &learner, &algorithm, &config)?;
-        let test = |k: usize| trained.records[k].test;
-        let picked = trained.selected_iteration;
-        let scores = [
-            test(0),
-            test(trained.records.len() - 1),
-            test(picked as usize - 1),
-        ];
-        rows.push((name, scores, picked));
-    }
-    Ok(rows)
+    let learner = learners::Multiclass::default();
+    ["sup", "dagger"]
+        .into_iter()
+        .map(|name| {
+            let trained = imitation::train(&env, &expert, &learner, &name.parse()?, &config)?;
+            let (tests, picked) = (&trained.records, trained.selected_iteration);
+            let at = |k: usize| tests[k].test;
+            Ok((
+                name,
+                [at(0), at(tests.len() - 1), at(picked as usize - 1)],
+                picked,
+            ))
+        })
+        .collect()
 }
 
 fn main() -> anyhow::Result<()> {
-    println!("| algorithm | iteration 1 | last iteration | returned (95% CI) |");
-    println!("|---|---|---|---|");
+    println!("| algorithm | iteration 1 | last iteration | returned (95% CI) |\n|---|---|---|---|");
     for (name, [first, last, returned], picked) in results()? {
         let (low, high) = (returned.ci_low, returned.ci_high);
         println!(

@@ -75,6 +75,13 @@ pub struct EpisodeMetric {
     pub weight: f64,
 }
 
+impl EpisodeMetric {
+    /// A score of weight 1, as most games' are.
+    pub fn of(value: f64) -> EpisodeMetric {
+        EpisodeMetric { value, weight: 1.0 }
+    }
+}
+
 /// A task to imitate on: it makes episodes, shows features, applies actions and scores episodes.
 ///
 /// Implementations hold only read-only data (levels, tracks, words); everything that changes in an

@@ -42,6 +42,25 @@ pub struct TrainConfig {
     pub update: Update,
 }
 
+impl Default for TrainConfig {
+    /// 10 iterations of 10 episodes, 100 test episodes, no validation (the last policy is
+    /// returned) and no disagreement roll-outs, seed 1; the mixtures as defined, fits on the
+    /// aggregate. A starting point: set the budgets a task needs.
+    fn default() -> Self {
+        TrainConfig {
+            iterations: 10,
+            budget: Budget::Episodes(10),
+            validation: Budget::Episodes(0),
+            test: Budget::Episodes(100),
+            diagnostics: Budget::Episodes(0),
+            seed: 1,
+            eval_seed: None,
+            mixture: MixtureRule::default(),
+            update: Update::Refit,
+        }
+    }
+}
+
 /// A parameter out of range; the name is the config field's.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ConfigError {
