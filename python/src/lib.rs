@@ -142,8 +142,8 @@ fn rapier_task(
     }))
 }
 
-/// The expert for `task`: `budget` children a decision, or the game's own number (6000 on the
-/// framework's game, 800 on the Rapier game).
+/// The expert for `task`: `budget` children a decision, or the game's own number
+/// (`platformer::planner::FRAMEWORK_BUDGET`, `platformer::rapier::env::RAPIER_BUDGET`).
 fn planner(budget: Option<i64>, task: &MarioEnv) -> PyResult<Planner> {
     let planner = match task {
         MarioEnv::Framework(_) => Planner::default(),
@@ -221,6 +221,11 @@ impl Platformer {
     const DEFAULT_START_POWER: &'static str = START_POWER;
     #[classattr]
     const DEFAULT_GAME: &'static str = GAME;
+    /// The planner's children a decision when `planner_budget` is `None`, per game.
+    #[classattr]
+    const FRAMEWORK_PLANNER_BUDGET: usize = platformer::planner::FRAMEWORK_BUDGET;
+    #[classattr]
+    const RAPIER_PLANNER_BUDGET: usize = platformer::rapier::env::RAPIER_BUDGET;
 
     #[new]
     #[pyo3(signature = (difficulty = DIFFICULTY, level = None, time_limit = TIME_LIMIT, planner_budget = None, start_power = START_POWER, game = GAME))]

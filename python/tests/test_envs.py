@@ -373,3 +373,8 @@ def test_the_defaults_are_the_rust_cores_own():
         assert params["time_limit"].default == _core.Platformer.DEFAULT_TIME_LIMIT == 60
         assert params["start_power"].default == _core.Platformer.DEFAULT_START_POWER == "fire"
         assert params["game"].default == _core.Platformer.DEFAULT_GAME == "framework"
+    # The docstring's planner budgets are the Rust core's.
+    framework = _core.Platformer.FRAMEWORK_PLANNER_BUDGET
+    rapier = _core.Platformer.RAPIER_PLANNER_BUDGET
+    doc = " ".join(dagger_lab.PlatformerEnv.__doc__.split())
+    assert f"{framework} on the framework's game, {rapier} on the Rapier game" in doc, doc

@@ -60,9 +60,12 @@ pub struct MarioExpertArgs {
     /// Leave out level files that cannot be read (each named on stderr) instead of stopping.
     #[arg(long)]
     pub skip_unreadable: bool,
-    /// Children the planner simulates per decision, at most [default: the game's own, 6000 on
-    /// the framework's game, 800 on the Rapier game].
-    #[arg(long, value_parser = clap::value_parser!(u64).range(platformer::planner::BUDGET_RANGE))]
+    /// Children the planner simulates per decision, at most (unset: the game's own).
+    #[arg(
+        long,
+        help = crate::tasks::mario::planner_budget_help("Children the planner simulates per decision, at most"),
+        value_parser = clap::value_parser!(u64).range(platformer::planner::BUDGET_RANGE)
+    )]
     pub budget: Option<u64>,
     /// The game: framework (the Mario AI Framework's, `platformer::framework`, tick for tick;
     /// a decision is 7 of its ticks, and `--time-limit` is on its timer) or rapier (the lab's

@@ -107,10 +107,13 @@ pub struct Planner {
 /// Python's `planner_budget`.
 pub const BUDGET_RANGE: std::ops::RangeInclusive<u64> = 10..=10_000_000;
 
+/// The planner's children a decision on the framework's game (its default, [`Planner::default`]).
+pub const FRAMEWORK_BUDGET: usize = 6000;
+
 impl Default for Planner {
     fn default() -> Planner {
         Planner {
-            budget: 6000,
+            budget: FRAMEWORK_BUDGET,
             horizon: 8,
             greed: 1.5,
             hit_penalty: 600.0,

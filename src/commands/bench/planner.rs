@@ -36,9 +36,12 @@ pub struct PlannerBenchArgs {
     /// physics platformer; the lab's old platformer, `ours`, was removed).
     #[arg(long, default_value = "framework", value_parser = Game::parser())]
     pub game: Game,
-    /// Children the planner simulates per decision, at most [default: the game's own, 6000 on
-    /// the framework's game, 800 on the Rapier game].
-    #[arg(long, value_parser = clap::value_parser!(u64).range(platformer::planner::BUDGET_RANGE))]
+    /// Children the planner simulates per decision, at most (unset: the game's own).
+    #[arg(
+        long,
+        help = crate::tasks::mario::planner_budget_help("Children the planner simulates per decision, at most"),
+        value_parser = clap::value_parser!(u64).range(platformer::planner::BUDGET_RANGE)
+    )]
     pub budget: Option<u64>,
 }
 

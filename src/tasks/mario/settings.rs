@@ -77,9 +77,19 @@ impl Game {
     }
 }
 
-/// The planner for `game`: `budget` children a decision, or the game's own number (6000 on
-/// the framework's game, 800 on the Rapier game, whose clone and step cost about a hundred
-/// times more; docs/platformer.md).
+/// The planner for `game`: `budget` children a decision, or the game's own number
+/// ([`platformer::planner::FRAMEWORK_BUDGET`], [`platformer::rapier::env::RAPIER_BUDGET`];
+/// docs/platformer.md).
+pub fn planner_budget_help(lead: &str) -> String {
+    use platformer::{planner::FRAMEWORK_BUDGET, rapier::env::RAPIER_BUDGET};
+    format!(
+        "{lead} [default: the game's own, {FRAMEWORK_BUDGET} on the framework's game, \
+         {RAPIER_BUDGET} on the Rapier game]"
+    )
+}
+
+/// The planner for `game`: `budget` children a decision, or the game's own number
+/// ([`planner_budget_help`] says which).
 pub fn game_planner(game: Game, budget: Option<u64>) -> Planner {
     let planner = match game {
         Game::Framework => Planner::default(),
@@ -418,9 +428,8 @@ pub struct MarioConfig {
     /// the policies came out the same with 1 (docs/paper-stages.md).
     #[setting(default = 4.0)]
     pub svm_jump_weight: f64,
-    /// The planner's children simulated per decision (unset: the game's own, 6000 on the
-    /// framework's game, 800 on the Rapier game).
-    #[setting(default = None, optional)]
+    /// The planner's children simulated per decision (unset: the game's own).
+    #[setting(default = None, optional, arg(help = planner_budget_help("The planner's children simulated per decision")))]
     pub planner_budget: Option<u64>,
     /// The Rapier game's gravity, a scale of its default (0.25 to 4).
     #[setting(default = 1.0)]

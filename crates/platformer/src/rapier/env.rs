@@ -277,13 +277,17 @@ impl Plannable for World {
     }
 }
 
+/// The planner's children a decision on the Rapier game ([`planner`]): its clone and step cost
+/// about a hundred times the framework's.
+pub const RAPIER_BUDGET: usize = 800;
+
 /// The planner's settings for the Rapier game: a world's clone and decision cost about a
 /// hundred times a framework state's, so the search is smaller (800 children, 6 decisions
 /// ahead; 300 and 5 lost half the stages of difficulty 5, 600 and 6 three of difficulty 10:
 /// docs/platformer.md).
 pub fn planner() -> Planner {
     Planner {
-        budget: 800,
+        budget: RAPIER_BUDGET,
         horizon: 6,
         climb: 1.0,
         ..Planner::default()
