@@ -83,8 +83,8 @@ impl Game {
 pub fn planner_budget_help(lead: &str) -> String {
     use platformer::{planner::FRAMEWORK_BUDGET, rapier::env::RAPIER_BUDGET};
     format!(
-        "{lead} [default: the game's own, {FRAMEWORK_BUDGET} on the framework's game, \
-         {RAPIER_BUDGET} on the Rapier game]"
+        "{lead} (unset: the game's own, {FRAMEWORK_BUDGET} on the framework's game, \
+         {RAPIER_BUDGET} on the Rapier game)"
     )
 }
 
