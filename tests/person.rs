@@ -1046,26 +1046,40 @@ fn two_pages_labelling_at_once_get_frames_of_their_own_and_undo_their_own() {
     lab.finish(None);
 }
 
+/// A small kart run of HG-DAgger: the expert's laps and iteration 1 driven, iteration 2's lap
+/// watched.
+const HG_KART: [&str; 11] = [
+    "kart",
+    "--track",
+    "oval",
+    "--iterations",
+    "2",
+    "--algos",
+    "hg-dagger",
+    "--eval-laps",
+    "2",
+    "--validation-laps",
+    "1",
+];
+
+/// A run's results.csv, and its `expert_labels` column, row by row.
+fn expert_labels(dir: &Path) -> (String, Vec<usize>) {
+    let results = std::fs::read_to_string(dir.join("results.csv")).unwrap();
+    let labels = results
+        .lines()
+        .skip(1)
+        .map(|line| line.split(',').nth(3).unwrap().parse().unwrap())
+        .collect();
+    (results, labels)
+}
+
 /// HG-DAgger with a person: after the first iteration (which the person drives) the page shows
 /// the learner driving, its steering on every frame (`mode: watch`); a frame answered with the
 /// learner's own steering lets it pass, one answered otherwise is the person's takeover. Only
 /// the takeovers are expert labels (results.csv's `expert_labels`).
 #[test]
 fn a_person_watching_hg_dagger_labels_only_the_frames_they_take_over() {
-    let settings = [
-        "kart",
-        "--track",
-        "oval",
-        "--iterations",
-        "2",
-        "--algos",
-        "hg-dagger",
-        "--eval-laps",
-        "2",
-        "--validation-laps",
-        "1",
-    ];
-    let (dir, lab) = start_person_run("person-hg", "person-hg", &settings);
+    let (dir, lab) = start_person_run("person-hg", "person-hg", &HG_KART);
     let address = lab.address.clone();
     let address = address.as_str();
     let (mut driven, mut watched, mut takeovers) = (0usize, 0usize, 0usize);
@@ -1115,12 +1129,7 @@ fn a_person_watching_hg_dagger_labels_only_the_frames_they_take_over() {
         watched > 100 && takeovers > 10,
         "{watched} watched, {takeovers} taken over"
     );
-    let results = std::fs::read_to_string(dir.join("results.csv")).unwrap();
-    let labels: Vec<usize> = results
-        .lines()
-        .skip(1)
-        .map(|line| line.split(',').nth(3).unwrap().parse().unwrap())
-        .collect();
+    let (results, labels) = expert_labels(&dir);
     assert_eq!(labels.len(), 2, "{results}");
     assert_eq!(
         labels[1] - labels[0],
@@ -1138,28 +1147,10 @@ fn a_person_watching_hg_dagger_labels_only_the_frames_they_take_over() {
 /// it is off the learner's), and the run ends with takeovers as its only later labels.
 #[test]
 fn the_page_watches_an_hg_dagger_run_to_its_end() {
-    let settings = [
-        "kart",
-        "--track",
-        "oval",
-        "--iterations",
-        "2",
-        "--algos",
-        "hg-dagger",
-        "--eval-laps",
-        "2",
-        "--validation-laps",
-        "1",
-    ];
-    let (dir, lab) = start_person_run("person-hg-page", "person-hg-page", &settings);
+    let (dir, lab) = start_person_run("person-hg-page", "person-hg-page", &HG_KART);
     let mut chromium = browser(&lab, "person-hg-page-profile");
     lab.finish(Some(&mut chromium));
-    let results = std::fs::read_to_string(dir.join("results.csv")).unwrap();
-    let labels: Vec<usize> = results
-        .lines()
-        .skip(1)
-        .map(|line| line.split(',').nth(3).unwrap().parse().unwrap())
-        .collect();
+    let (results, labels) = expert_labels(&dir);
     assert_eq!(labels.len(), 2, "{results}");
     assert!(
         labels[1] < 2 * labels[0],

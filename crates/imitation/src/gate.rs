@@ -151,25 +151,26 @@ impl<'a, M: crate::env::Policy> EpisodeGate<'a, M> {
         features: crate::space::FeatureRow<'_>,
         space: ActionSpace,
         intended: impl FnOnce() -> Option<Action>,
-        expert: impl FnOnce() -> Action,
+        mut expert: impl FnMut() -> Action,
     ) -> Verdict {
         match self.gate {
             Gate::Takeover { margin } => {
                 let margin = margin.unwrap_or_else(|| default_margin(space));
-                // The action is asked for only where the aim says "take over", or where the
-                // aim is the action.
-                let aim = intended();
-                let mut answer = None;
-                let mut expert = Some(expert);
-                let mut answer_now =
-                    || *answer.get_or_insert_with(|| (expert.take().expect("asked once"))());
-                let gap = action_gap(proposed, aim.unwrap_or_else(&mut answer_now), space);
+                // The expert is asked once at most: for its action where that is its aim, or
+                // (an aim of its own) only where the aim says "take over".
+                let (aim, answer) = match intended() {
+                    Some(aim) => (aim, None),
+                    None => {
+                        let answer = expert();
+                        (answer, Some(answer))
+                    }
+                };
                 // Once it has the wheel the expert keeps it until the learner would be back
                 // within half the margin: a takeover is a recovery, not one decision.
                 let limit = if self.holding { margin / 2.0 } else { margin };
-                self.holding = gap > limit;
+                self.holding = action_gap(proposed, aim, space) > limit;
                 match self.holding {
-                    true => Verdict::TakenOver(answer_now()),
+                    true => Verdict::TakenOver(answer.unwrap_or_else(expert)),
                     false => Verdict::Passed,
                 }
             }

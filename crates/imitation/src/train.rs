@@ -520,7 +520,8 @@ where
             labels,
             clock: Some(&clock),
             draw,
-            gate: current.as_ref().and(procedure.gate()),
+            // The roll-out applies it only where a learned policy drives.
+            gate: procedure.gate(),
         };
         let started = Instant::now();
         let episodes = run_split(

@@ -5,9 +5,9 @@
 //!
 //! - HG-DAgger (Kelly et al., 2019): the expert watches and takes over where the learner's
 //!   action is off by more than a margin; the takeover states are the labels.
-//! - EnsembleDAgger (Menda et al., 2019): K fits on bootstrap resamples of the aggregate vote
-//!   at each decision, and the expert drives, and labels, where they disagree most, at most a
-//!   share of each roll-out.
+//! - EnsembleDAgger's query rule (Menda et al., 2019): K fits on bootstrap resamples of the
+//!   aggregate vote at each decision, and the expert labels, after the roll-out, the states
+//!   where they disagree most, at most a share of each roll-out.
 
 use rand::Rng as _;
 use rayon::prelude::*;
@@ -36,10 +36,15 @@ impl<L: Learner> HgDagger<L> {
     }
 }
 
+/// Both gated variants' roll-in: the expert drives the first (no learned policy yet), the
+/// learner every later one, its gate deciding where the expert takes over or is asked.
+fn learner_drives_once_learned(learned: bool) -> Result<(f64, Labels), StepError> {
+    Ok((if learned { 0.0 } else { 1.0 }, Labels::Every))
+}
+
 impl<L: Learner> Procedure<L> for HgDagger<L> {
     fn roll_in(&self, _iteration: u32, learned: bool) -> Result<(f64, Labels), StepError> {
-        // The learner drives; the gate hands the wheel to the expert where it must.
-        Ok((if learned { 0.0 } else { 1.0 }, Labels::Every))
+        learner_drives_once_learned(learned)
     }
 
     fn fit(
@@ -64,11 +69,10 @@ impl<L: Learner> Procedure<L> for HgDagger<L> {
 }
 
 /// One member of the ensemble: its resample of the aggregate, grown by appending as the
-/// aggregate grows (so the learner's warm start stays valid), its warm start and its last fit.
+/// aggregate grows (so the learner's warm start stays valid), and its warm start.
 struct Member<L: Learner> {
     data: Option<Dataset>,
     warm: L::Warm,
-    fitted: Option<LearnedPolicy<L::Model>>,
 }
 
 /// EnsembleDAgger's state: the policy's fit on the aggregate and the ensemble's members.
@@ -77,7 +81,7 @@ pub(super) struct EnsembleDagger<L: Learner> {
     fit: OnAggregate<L>,
     update: Update,
     members: Vec<Member<L>>,
-    /// The members' latest fits, for the gate.
+    /// The members' latest fits, in member order (empty before the first fit), for the gate.
     fitted: Vec<LearnedPolicy<L::Model>>,
 }
 
@@ -91,7 +95,6 @@ impl<L: Learner> EnsembleDagger<L> {
                 .map(|_| Member {
                     data: None,
                     warm: L::Warm::default(),
-                    fitted: None,
                 })
                 .collect(),
             fitted: Vec::new(),
@@ -127,7 +130,7 @@ fn resample_count(batch: &Dataset, row: usize, member: usize, seed: u64) -> usiz
 
 impl<L: Learner> Procedure<L> for EnsembleDagger<L> {
     fn roll_in(&self, _iteration: u32, learned: bool) -> Result<(f64, Labels), StepError> {
-        Ok((if learned { 0.0 } else { 1.0 }, Labels::Every))
+        learner_drives_once_learned(learned)
     }
 
     fn fit(
@@ -138,7 +141,7 @@ impl<L: Learner> Procedure<L> for EnsembleDagger<L> {
         seed: u64,
     ) -> Result<LearnedPolicy<L::Model>, StepError> {
         let policy = self.fit.fit(learner, batch, aggregate, seed)?;
-        let update = self.update;
+        let (update, last_fits) = (self.update, &self.fitted);
         let fitted: Vec<Result<LearnedPolicy<L::Model>, StepError>> = self
             .members
             .par_iter_mut()
@@ -155,7 +158,7 @@ impl<L: Learner> Procedure<L> for EnsembleDagger<L> {
                 let member_seed = seed::derive(seed, &[seed::salt::RESAMPLE, k as u64]);
                 // A resample that drew nothing new keeps the member's last fit (an online
                 // learner refuses an empty batch; a refit would fit the same rows again).
-                if let (true, Some(last)) = (drawn.is_empty(), &member.fitted) {
+                if let (true, Some(last)) = (drawn.is_empty(), last_fits.get(k)) {
                     return Ok(last.clone());
                 }
                 if data.is_empty() {
@@ -165,9 +168,7 @@ impl<L: Learner> Procedure<L> for EnsembleDagger<L> {
                     Update::Refit => learner.fit(data, &mut member.warm, member_seed)?,
                     Update::Online => learner.update(&drawn, &mut member.warm, member_seed)?,
                 };
-                let fit = LearnedPolicy::Single(std::sync::Arc::new(model));
-                member.fitted = Some(fit.clone());
-                Ok(fit)
+                Ok(LearnedPolicy::Single(std::sync::Arc::new(model)))
             })
             .collect();
         self.fitted = fitted.into_iter().collect::<Result<_, _>>()?;

@@ -185,9 +185,9 @@ pub enum Algorithm {
         /// action space's default ([`crate::gate::default_margin`]).
         margin: Option<f64>,
     },
-    /// EnsembleDAgger: after the first iteration the learner drives but where
-    /// [`ENSEMBLE_MEMBERS`] bootstrap fits disagree most, at most `share` of each roll-out: there
-    /// the expert drives, and labels.
+    /// EnsembleDAgger's query rule: after the first iteration the learner drives, and the
+    /// expert labels (after the roll-out) the states where [`ENSEMBLE_MEMBERS`] bootstrap fits
+    /// disagree most, at most `share` of each roll-out.
     EnsembleDagger {
         /// The most of a roll-out's states that are labelled, in (0, 1].
         share: f64,
