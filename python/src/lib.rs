@@ -4,6 +4,9 @@
 //! beside this crate (`dagger_lab`) only wraps them in Gymnasium's API. Everything a game does
 //! runs here: no game logic is copied into Python.
 
+mod gym;
+mod train;
+
 use std::path::PathBuf;
 
 use imitation::{Action, Env, EpisodeSpec, Expert, Features, Progress, Split};
@@ -640,5 +643,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Platformer>()?;
     m.add_class::<PlatformerVec>()?;
     m.add_class::<Kart>()?;
+    train::register(m)?;
     Ok(())
 }

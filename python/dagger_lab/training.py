@@ -1,0 +1,390 @@
+"""Training from Python: the lab's trainers and learners on any Gymnasium env.
+
+``train(env, expert, ...)`` runs each algorithm (the CLI's names: ``sup``, ``dagger``,
+``dagger:0.5``, ``smile:0.1``, ``searn:0.4``, ``forward``, ``hg-dagger``, ...) on each seed, in
+Rust with the GIL released; the env and the expert are called from Python. It returns a
+:class:`Result`: each algorithm's learning curve and returned policy.
+
+Observations become one feature row, in this order:
+
+=============================  ==============================================================
+space                          features
+=============================  ==============================================================
+``Box``                        its values, flattened in C order (float32)
+``Discrete(n)``                ``n`` values, one-hot
+``MultiBinary(n)``             its 0/1 values, flattened
+``Dict``                       each sub-space's features in the space's key order (Gymnasium
+                               sorts a plain ``dict``'s keys)
+``Tuple``                      each sub-space's features in order
+``Sequence(Discrete(n))``      sparse binary: the indices set, of ``n`` (the platformer's
+                               ``sparse=True``)
+=============================  ==============================================================
+
+or whatever ``features(obs)`` returns (a float array of a fixed length, or with
+``sparse_features=n`` a list of indices below ``n``). Actions: ``Discrete`` (all-pairs SVMs,
+or one-vs-rest), ``MultiBinary`` (one linear SVM per button), a ``Box`` of one number (ridge
+regression).
+"""
+
+from __future__ import annotations
+
+import inspect
+from dataclasses import dataclass, field
+from typing import Any, Callable, Dict, List, Optional, Sequence, Union
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from dagger_lab import _core
+
+TrainingError = _core.TrainingError
+Policy = _core.Policy
+
+#: Decisions after which an episode is cut when the env sets no limit of its own.
+MAX_STEPS = 10_000
+
+
+def _space_error(space: spaces.Space, what: str) -> ValueError:
+    return ValueError(
+        f"the {what} space {space} is not supported: observations may be Box, Discrete, "
+        "MultiBinary, Dict and Tuple of these, or Sequence(Discrete(n)) (sparse); actions "
+        "Discrete, MultiBinary or a Box of one number; or give features=callable"
+    )
+
+
+def _leaf(space: spaces.Space, path: str):
+    """(size, encoder of one observation into a float32 vector) for a leaf space."""
+    if isinstance(space, spaces.Box):
+        shape = tuple(space.shape)
+        size = int(np.prod(shape, dtype=np.int64))
+
+        def box(x):
+            a = np.asarray(x, dtype=np.float32)
+            if a.shape != shape:
+                raise ValueError(f"observation{path} has shape {a.shape}, the space {space} {shape}")
+            return a.reshape(-1)
+
+        return size, box
+    if isinstance(space, spaces.Discrete):
+        n, start = int(space.n), int(space.start)
+
+        def one_hot(x):
+            k = int(x) - start
+            if not 0 <= k < n:
+                raise ValueError(f"observation{path} is {x!r}, outside {space}")
+            v = np.zeros(n, dtype=np.float32)
+            v[k] = 1.0
+            return v
+
+        return n, one_hot
+    if isinstance(space, spaces.MultiBinary):
+        shape = tuple(np.atleast_1d(space.n))
+        size = int(np.prod(shape, dtype=np.int64))
+
+        def bits(x):
+            a = np.asarray(x, dtype=np.float32)
+            if a.shape != shape:
+                raise ValueError(f"observation{path} has shape {a.shape}, the space {space} {shape}")
+            return a.reshape(-1)
+
+        return size, bits
+    if isinstance(space, (spaces.Dict, spaces.Tuple)):
+        items = list(space.spaces.items()) if isinstance(space, spaces.Dict) else list(enumerate(space.spaces))
+        parts = [(key, *_leaf(sub, f"{path}[{key!r}]")) for key, sub in items]
+        size = sum(p[1] for p in parts)
+
+        def joined(x):
+            return np.concatenate([encode(x[key]) for key, _, encode in parts]) if parts else np.zeros(0, np.float32)
+
+        return size, joined
+    raise _space_error(space, "observation")
+
+
+def observation_encoder(space: spaces.Space):
+    """``(n_features, sparse, encode)`` for observations of ``space``: ``encode(obs)`` gives the
+    feature row the learners read (see the module's table)."""
+    if isinstance(space, spaces.Sequence) and isinstance(space.feature_space, spaces.Discrete):
+        n = int(space.feature_space.n)
+        return n, True, lambda x: np.asarray(x, dtype=np.int64).tolist()
+    size, encode = _leaf(space, "")
+    if size == 0:
+        raise ValueError(f"the observation space {space} has no features")
+    return size, False, encode
+
+
+def action_kind(space: spaces.Space) -> tuple:
+    """The action space as the core takes it."""
+    if isinstance(space, spaces.Discrete):
+        return ("discrete", int(space.n), int(space.start))
+    if isinstance(space, spaces.MultiBinary) and np.ndim(space.n) == 0 and 1 <= int(space.n) <= 32:
+        return ("multibinary", int(space.n))
+    if isinstance(space, spaces.Box) and int(np.prod(space.shape)) == 1:
+        return ("box", float(space.low.reshape(-1)[0]), float(space.high.reshape(-1)[0]), space.shape == ())
+    raise _space_error(space, "action")
+
+
+def _reads_env(expert: Callable) -> bool:
+    """Whether ``expert`` takes the env too (``expert(obs, env)``)."""
+    try:
+        params = inspect.signature(expert).parameters.values()
+    except (TypeError, ValueError):
+        return False
+    positional = [p for p in params if p.kind in (p.POSITIONAL_ONLY, p.POSITIONAL_OR_KEYWORD)]
+    return len(positional) >= 2 or any(p.kind == p.VAR_POSITIONAL for p in params)
+
+
+def builtin_expert(obs: Any, env: gym.Env) -> Any:
+    """The expert of the lab's own games: the platformer's planner, the kart's pure pursuit
+    (``env.unwrapped.expert_action()``)."""
+    return env.unwrapped.expert_action()
+
+
+@dataclass
+class Curve:
+    """One algorithm's learning curve: per iteration, the mean test score over the seeds and its
+    95% interval (over the seeds where there are several, else over the test episodes)."""
+
+    algorithm: str
+    iteration: np.ndarray
+    expert_labels: np.ndarray
+    mean: np.ndarray
+    ci_low: np.ndarray
+    ci_high: np.ndarray
+    #: Every test episode's score: ``scores[seed, iteration, episode]``.
+    scores: np.ndarray
+
+
+@dataclass
+class Run:
+    """One algorithm's run on one seed."""
+
+    algorithm: str
+    seed: int
+    #: Per iteration (arrays): iteration, beta, data_points, expert_labels, mean, ci_low,
+    #: ci_high, validation (NaN without validation), scores (iteration x episode).
+    iterations: Dict[str, np.ndarray]
+    selected_iteration: int
+    policy: Policy
+    seconds: float
+
+
+def _interval(values: np.ndarray):
+    """Mean and two-sided 95% Student-t interval of ``values`` (the value itself for one)."""
+    n = len(values)
+    mean = float(np.mean(values))
+    if n < 2:
+        return mean, mean, mean
+    from math import sqrt
+
+    half = _t975(n - 1) * float(np.std(values, ddof=1)) / sqrt(n)
+    return mean, mean - half, mean + half
+
+
+def _t975(dof: int) -> float:
+    # The 97.5% quantile of Student's t: scipy where installed, else a table and its limit.
+    try:
+        from scipy.stats import t
+
+        return float(t.ppf(0.975, dof))
+    except ImportError:
+        table = [12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228]
+        return table[dof - 1] if dof <= len(table) else 1.96 + 2.4 / dof
+
+
+@dataclass
+class Result:
+    """What :func:`train` returns: every run, and per algorithm its curve and policy."""
+
+    runs: List[Run] = field(default_factory=list)
+
+    @property
+    def algorithms(self) -> List[str]:
+        """The algorithms, in the order trained."""
+        return list(dict.fromkeys(r.algorithm for r in self.runs))
+
+    def _runs(self, algorithm: str) -> List[Run]:
+        runs = [r for r in self.runs if r.algorithm == algorithm]
+        if not runs:
+            raise KeyError(f"no run of {algorithm!r}; the result has {self.algorithms}")
+        return runs
+
+    def policy(self, algorithm: str, seed: Optional[int] = None) -> Policy:
+        """The policy ``algorithm`` returned (DAgger's best on validation, the others' last),
+        for ``seed`` (the first seed's unless given)."""
+        runs = self._runs(algorithm)
+        if seed is None:
+            return runs[0].policy
+        for r in runs:
+            if r.seed == seed:
+                return r.policy
+        raise KeyError(f"no run of {algorithm!r} with seed {seed}; seeds {[r.seed for r in runs]}")
+
+    def curve(self, algorithm: str) -> Curve:
+        """The learning curve of ``algorithm`` (see :class:`Curve`)."""
+        runs = self._runs(algorithm)
+        means = np.array([r.iterations["mean"] for r in runs])
+        if len(runs) > 1:
+            rows = [_interval(means[:, k]) for k in range(means.shape[1])]
+            mean, low, high = (np.array(c) for c in zip(*rows))
+        else:
+            mean, low, high = (runs[0].iterations[k] for k in ("mean", "ci_low", "ci_high"))
+        return Curve(
+            algorithm=algorithm,
+            iteration=runs[0].iterations["iteration"].astype(int),
+            expert_labels=runs[0].iterations["expert_labels"].astype(int),
+            mean=mean,
+            ci_low=low,
+            ci_high=high,
+            scores=np.array([r.iterations["scores"] for r in runs]),
+        )
+
+    def summary(self) -> str:
+        """A table: each algorithm's returned policies' test score, its 95% interval over the seeds
+        (over the test episodes for one seed) and the expert's labels."""
+        lines = ["| algorithm | returned (95% CI) | expert labels |", "|---|---|---|"]
+        for name in self.algorithms:
+            runs = self._runs(name)
+            at = [r.selected_iteration - 1 for r in runs]
+            if len(runs) == 1:  # one seed: the interval over its test episodes
+                mean, low, high = (runs[0].iterations[k][at[0]] for k in ("mean", "ci_low", "ci_high"))
+            else:
+                mean, low, high = _interval(np.array([r.iterations["mean"][k] for r, k in zip(runs, at)]))
+            labels = int(np.mean([r.iterations["expert_labels"][-1] for r in runs]))
+            lines.append(f"| {name} | {mean:.1f} [{low:.1f}, {high:.1f}] | {labels} |")
+        return "\n".join(lines)
+
+
+def _run_of(raw: dict) -> Run:
+    iterations = {k: np.asarray(v, dtype=float) for k, v in raw["iterations"].items()}
+    return Run(
+        algorithm=raw["algorithm"],
+        seed=int(raw["seed"]),
+        iterations=iterations,
+        selected_iteration=int(raw["selected_iteration"]),
+        policy=raw["policy"],
+        seconds=float(raw["seconds"]),
+    )
+
+
+def _factory(env: Union[str, gym.Env, Callable[[], gym.Env]], env_kwargs: dict):
+    """(factory or None, first env)."""
+    if isinstance(env, str):
+        make = lambda: gym.make(env, **env_kwargs)  # noqa: E731
+        return make, make()
+    if isinstance(env, gym.Env):
+        if env_kwargs:
+            raise ValueError("env_kwargs go with an env id, not an env instance")
+        return None, env
+    if callable(env):
+        first = env(**env_kwargs)
+        if not isinstance(first, gym.Env):
+            raise TypeError(f"the env factory returned {type(first).__name__}, not a gymnasium.Env")
+        return (lambda: env(**env_kwargs)), first
+    raise TypeError(f"env must be a Gymnasium env, an env id or a factory, got {type(env).__name__}")
+
+
+def _check_whole(name: str, value: Any, low: int = 1) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or int(value) < low:
+        raise ValueError(f"{name} must be a whole number of at least {low}, got {value!r}")
+    return int(value)
+
+
+def train(
+    env: Union[str, gym.Env, Callable[..., gym.Env]],
+    expert: Optional[Callable] = None,
+    algos: Sequence[str] = ("sup", "dagger"),
+    *,
+    learner: Optional[str] = None,
+    lambda_: Optional[float] = None,
+    iterations: int = 8,
+    points: Optional[int] = 500,
+    episodes: Optional[int] = None,
+    validation: int = 10,
+    test: int = 20,
+    seeds: Union[int, Sequence[int]] = 1,
+    update: str = "refit",
+    features: Optional[Callable[[Any], Any]] = None,
+    n_features: Optional[int] = None,
+    sparse_features: Optional[int] = None,
+    max_steps: Optional[int] = None,
+    threads: Optional[int] = None,
+    env_kwargs: Optional[dict] = None,
+) -> Result:
+    """Trains each of ``algos`` on ``env`` with ``expert`` as the teacher.
+
+    ``env``: a Gymnasium env id, a factory (called with ``env_kwargs``; episodes then run on
+    several envs at once, one per thread), or an env instance (one episode at a time).
+    ``expert``: ``expert(obs)`` or ``expert(obs, env)`` (an expert that reads the env's state
+    is asked at every state reached, as the state will not come back); ``None`` uses the lab's
+    own games' experts (``env.unwrapped.expert_action()``). ``algos``: the CLI's names.
+    ``learner``: ``"ridge"``, ``"svm"``, ``"all-pairs"`` or ``"one-vs-rest"`` (``None``: the
+    action space's own), ``lambda_`` its regulariser (``None``: the CLI's default). Each
+    iteration collects ``points`` labelled states (or ``episodes`` episodes); ``validation``
+    episodes pick DAgger's returned policy, ``test`` episodes score every iteration. ``seeds``:
+    a count (seeds 1 to n) or the seeds. ``update``: ``"refit"`` on the aggregate or
+    ``"online"``. An episode's score is its return; an episode is cut after ``max_steps``
+    decisions where the env sets no limit. ``threads`` (default 1, and always 1 for an env
+    instance) step that many envs at once: worth it only where the env or the expert releases
+    the GIL (the lab's platformer's planner does); the same seed gives the same result,
+    whatever ``threads``.
+
+    A failure (the env or expert raising, a NaN, an action outside the space, an observation
+    of the wrong shape) raises :class:`TrainingError` naming the algorithm, seed, iteration,
+    episode and step; its ``result`` attribute holds the runs finished before it.
+    """
+    factory, first = _factory(env, dict(env_kwargs or {}))
+    if expert is None:
+        if not hasattr(first.unwrapped, "expert_action"):
+            raise ValueError(
+                f"{type(first.unwrapped).__name__} has no built-in expert (expert_action): "
+                "give expert=callable(obs) or callable(obs, env)"
+            )
+        expert = builtin_expert
+    if not callable(expert):
+        raise TypeError(f"expert must be callable, got {type(expert).__name__}")
+    if features is not None:
+        if (n_features is None) == (sparse_features is None):
+            raise ValueError("with features=callable give n_features (a dense row) or sparse_features (indices below it)")
+        dim = _check_whole("n_features" if sparse_features is None else "sparse_features", n_features or sparse_features)
+        sparse = sparse_features is not None
+        encode = features
+    else:
+        dim, sparse, encode = observation_encoder(first.observation_space)
+    actions = action_kind(first.action_space)
+    if isinstance(algos, str):
+        algos = [a for a in algos.split(",") if a]
+    seed_list = list(range(1, _check_whole("seeds", seeds) + 1)) if isinstance(seeds, (int, np.integer)) else [int(s) for s in seeds]
+    if not seed_list or any(s < 0 for s in seed_list):
+        raise ValueError(f"seeds must be a count or non-negative seeds, got {seeds!r}")
+    if max_steps is None:
+        spec = getattr(first, "spec", None)
+        limit = getattr(spec, "max_episode_steps", None) if spec is not None else None
+        max_steps = MAX_STEPS if limit is None else max(int(limit), 1) + 1
+    try:
+        raw = _core.train_gym(
+            factory, first, encode, dim, sparse, actions, expert, _reads_env(expert),
+            list(algos), learner, lambda_,
+            _check_whole("iterations", iterations),
+            None if points is None else _check_whole("points", points),
+            None if episodes is None else _check_whole("episodes", episodes),
+            _check_whole("validation", validation, 0), _check_whole("test", test),
+            seed_list, update, _check_whole("max_steps", max_steps), threads,
+        )  # fmt: skip
+    except TrainingError as error:
+        error.result = Result([_run_of(r) for r in getattr(error, "runs", [])])
+        raise
+    return Result([_run_of(r) for r in raw])
+
+
+def load(path: str, env: Optional[gym.Env] = None) -> Policy:
+    """A policy file (``Policy.save``'s or the CLI's). Given an env (for its observation and
+    action spaces), ``predict`` takes its observations; without one ``predict_features``
+    takes feature rows."""
+    if env is None:
+        return _core.load_policy(str(path))
+    dim, sparse, encode = observation_encoder(env.observation_space)
+    policy = _core.load_policy(str(path), encode, action_kind(env.action_space), sparse)
+    if policy.n_features != dim:
+        raise ValueError(f"{path}: the policy reads {policy.n_features} features, the env's observations give {dim}")
+    return policy

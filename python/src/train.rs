@@ -1,0 +1,500 @@
+//! `dagger_lab.train`'s core: the lab's trainers and learners on a Gymnasium env (see
+//! [`crate::gym`]), each run's records and returned policy handed back to Python, and the
+//! policies' `predict`, `save` and `load` (the CLI's policy files).
+
+use std::path::PathBuf;
+use std::sync::Mutex;
+
+use imitation::{
+    Algorithm, Budget, FeatureSpace, Features, LearnedPolicy, Learner, TrainConfig, Update,
+};
+use learners::model_file::{self, SavedModel, SavedPolicy};
+use learners::{LinearSvm, Multiclass, Reduction, Ridge, SvmParams};
+use numpy::{AllowTypeChange, PyArrayLike1};
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::gym::{ActionKind, GymEnv, PyExpert, Stopped};
+
+pyo3::create_exception!(
+    _core,
+    TrainingError,
+    PyRuntimeError,
+    "A run stopped by its env, its expert or its data: the message names the algorithm, seed, \
+     iteration, episode, step and the offending value; `result` holds the runs finished before."
+);
+
+/// The learners by the names `train(learner=...)` takes.
+#[derive(Clone, Copy, Debug)]
+enum LearnerChoice {
+    Ridge(Ridge),
+    Svm(LinearSvm),
+    Multiclass(Multiclass),
+}
+
+impl LearnerChoice {
+    /// The learner `name` names (`None`: the action space's own), `lambda` its regulariser.
+    fn of(name: Option<&str>, lambda: Option<f64>, actions: ActionKind) -> PyResult<Self> {
+        let name = name.unwrap_or(match actions {
+            ActionKind::Discrete { .. } => "all-pairs",
+            ActionKind::MultiBinary(_) => "svm",
+            ActionKind::Real { .. } => "ridge",
+        });
+        let svm = |lambda: Option<f64>| SvmParams {
+            lambda: lambda.unwrap_or(SvmParams::default().lambda),
+            ..SvmParams::default()
+        };
+        let choice = match name {
+            "ridge" => LearnerChoice::Ridge(Ridge {
+                lambda: lambda.unwrap_or(Ridge::default().lambda),
+            }),
+            "svm" => LearnerChoice::Svm(LinearSvm {
+                params: svm(lambda),
+                ..LinearSvm::default()
+            }),
+            "all-pairs" | "one-vs-rest" => LearnerChoice::Multiclass(Multiclass {
+                reduction: if name == "all-pairs" {
+                    Reduction::OneVsOne
+                } else {
+                    Reduction::OneVsRest
+                },
+                params: svm(lambda),
+                ..Multiclass::default()
+            }),
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "learner must be 'ridge', 'svm', 'all-pairs' or 'one-vs-rest', got {other:?}"
+                )))
+            }
+        };
+        let fits = matches!(
+            (choice, actions),
+            (LearnerChoice::Ridge(_), ActionKind::Real { .. })
+                | (LearnerChoice::Svm(_), ActionKind::MultiBinary(_))
+                | (LearnerChoice::Multiclass(_), ActionKind::Discrete { .. })
+        );
+        if !fits {
+            return Err(PyValueError::new_err(format!(
+                "learner {name:?} does not fit the action space {:?}: ridge fits a Box of one \
+                 number, svm a MultiBinary, all-pairs and one-vs-rest a Discrete",
+                actions.space()
+            )));
+        }
+        let checked = match choice {
+            LearnerChoice::Ridge(l) => Learner::check(&l),
+            LearnerChoice::Svm(l) => Learner::check(&l),
+            LearnerChoice::Multiclass(l) => Learner::check(&l),
+        };
+        checked.map_err(|e| PyValueError::new_err(format!("learner {name:?}: {e}")))?;
+        Ok(choice)
+    }
+}
+
+/// The action kind Python describes: `("discrete", n, start)`, `("multibinary", n)` or
+/// `("box", low, high, scalar)`.
+fn action_kind(spec: &Bound<'_, PyAny>) -> PyResult<ActionKind> {
+    let kind: String = spec.get_item(0)?.extract()?;
+    Ok(match kind.as_str() {
+        "discrete" => ActionKind::Discrete {
+            n: spec.get_item(1)?.extract()?,
+            start: spec.get_item(2)?.extract()?,
+        },
+        "multibinary" => ActionKind::MultiBinary(spec.get_item(1)?.extract()?),
+        "box" => ActionKind::Real {
+            low: spec.get_item(1)?.extract()?,
+            high: spec.get_item(2)?.extract()?,
+            scalar: spec.get_item(3)?.extract()?,
+        },
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "unknown action kind {other:?}"
+            )))
+        }
+    })
+}
+
+/// A returned policy: it acts on observations (encoded as in training) or on feature rows.
+#[pyclass(module = "dagger_lab._core")]
+pub(crate) struct Policy {
+    saved: SavedPolicy,
+    policy: LearnedPolicy<SavedModel>,
+    /// Observation to features, where the policy came from a run (a loaded one has none:
+    /// `dagger_lab.load` gives it the env's encoder).
+    encode: Option<Py<PyAny>>,
+    features: FeatureSpace,
+    actions: Option<ActionKind>,
+    /// Draws the member of a mixture (SMILe, SEARN) at each decision.
+    rng: Mutex<imitation::seed::Rng>,
+}
+
+impl Policy {
+    fn new(
+        saved: SavedPolicy,
+        encode: Option<Py<PyAny>>,
+        features: FeatureSpace,
+        actions: Option<ActionKind>,
+    ) -> Policy {
+        Policy {
+            policy: saved.to_policy(),
+            saved,
+            encode,
+            features,
+            actions,
+            rng: Mutex::new(imitation::seed::rng(0, &[])),
+        }
+    }
+
+    fn act(&self, features: &Features, step: usize) -> imitation::Action {
+        let mut rng = self.rng.lock().expect("rng lock");
+        self.policy.act(features.row(), step, &mut rng)
+    }
+}
+
+#[pymethods]
+impl Policy {
+    /// The algorithm that trained it, as results files write it (`dagger`, `smile:0.1`).
+    #[getter]
+    fn algorithm(&self) -> String {
+        self.saved.algorithm.clone()
+    }
+
+    /// The number of features it reads.
+    #[getter]
+    fn n_features(&self) -> usize {
+        self.features.dim()
+    }
+
+    /// The action for observation `obs` (at decision `step` of an episode: forward
+    /// training's policy is one per step).
+    #[pyo3(signature = (obs, step = 0))]
+    fn predict(&self, py: Python<'_>, obs: &Bound<'_, PyAny>, step: usize) -> PyResult<Py<PyAny>> {
+        let Some(encode) = &self.encode else {
+            return Err(PyRuntimeError::new_err(
+                "this policy knows no observation space: load it with dagger_lab.load(path, env) \
+                 or call predict_features",
+            ));
+        };
+        let encoded = encode.call1(py, (obs,))?;
+        self.predict_features(py, encoded.bind(py), step)
+    }
+
+    /// The action for a feature row: a float array (dense features) or the indices set
+    /// (sparse ones).
+    #[pyo3(signature = (row, step = 0))]
+    fn predict_features(
+        &self,
+        py: Python<'_>,
+        row: &Bound<'_, PyAny>,
+        step: usize,
+    ) -> PyResult<Py<PyAny>> {
+        let features = match self.features {
+            FeatureSpace::Dense { dim } => {
+                let values: PyArrayLike1<'_, f32, AllowTypeChange> = row.extract()?;
+                let values = values.as_array().to_vec();
+                if values.len() != dim {
+                    return Err(PyValueError::new_err(format!(
+                        "the policy reads {dim} features, got {}",
+                        values.len()
+                    )));
+                }
+                Features::Dense(values)
+            }
+            FeatureSpace::SparseBinary { dim } => {
+                let mut set: Vec<u32> = row.extract()?;
+                if let Some(j) = set.iter().find(|&&j| j as usize >= dim) {
+                    return Err(PyValueError::new_err(format!(
+                        "feature index {j} is outside the policy's 0 to {}",
+                        dim - 1
+                    )));
+                }
+                set.sort_unstable();
+                set.dedup();
+                Features::Sparse(set)
+            }
+        };
+        let action = self.act(&features, step);
+        match self.actions {
+            Some(kind) => kind.to_python(py, action),
+            None => Ok(match action {
+                imitation::Action::Class(c) => c.into_pyobject(py)?.into_any().unbind(),
+                imitation::Action::Buttons(b) => b.into_pyobject(py)?.into_any().unbind(),
+                imitation::Action::Continuous(v) => v.into_pyobject(py)?.into_any().unbind(),
+            }),
+        }
+    }
+
+    /// Writes the policy as the CLI's policy file (atomically): `dagger-lab` loads it too.
+    fn save(&self, path: PathBuf) -> PyResult<()> {
+        model_file::save_policy(&path, &self.saved)
+            .map_err(|e| PyValueError::new_err(e.to_string()))
+    }
+}
+
+/// Reads a policy file (the CLI's or `Policy.save`'s); `encode`, `actions` as `train` gives
+/// them, for `predict` on observations; `sparse` where its features are the indices set (the
+/// file does not say).
+#[pyfunction]
+#[pyo3(signature = (path, encode = None, actions = None, sparse = false))]
+fn load_policy(
+    path: PathBuf,
+    encode: Option<Py<PyAny>>,
+    actions: Option<&Bound<'_, PyAny>>,
+    sparse: bool,
+) -> PyResult<Policy> {
+    let saved = model_file::load_policy(&path).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let model = match &saved.policy {
+        learners::PolicyParts::Single { model } => model,
+        learners::PolicyParts::Mixture { models, .. }
+        | learners::PolicyParts::PerStep { models } => models.first().ok_or_else(|| {
+            PyValueError::new_err(format!("{}: a policy of no models", path.display()))
+        })?,
+    };
+    let dim = model.features();
+    let features = if sparse {
+        FeatureSpace::SparseBinary { dim }
+    } else {
+        FeatureSpace::Dense { dim }
+    };
+    let actions = actions.map(action_kind).transpose()?;
+    if let Some(kind) = actions {
+        if kind.space() != model.action_space() {
+            return Err(PyValueError::new_err(format!(
+                "{}: the policy acts in {:?}, the env in {:?}",
+                path.display(),
+                model.action_space(),
+                kind.space()
+            )));
+        }
+    }
+    Ok(Policy::new(saved, encode, features, actions))
+}
+
+/// One algorithm's run on one seed, as Python receives it.
+fn record(
+    py: Python<'_>,
+    name: &str,
+    seed: u64,
+    run: &Run,
+    policy: Policy,
+) -> PyResult<Py<PyDict>> {
+    let out = PyDict::new(py);
+    out.set_item("algorithm", name)?;
+    out.set_item("seed", seed)?;
+    out.set_item("selected_iteration", run.selected_iteration)?;
+    let iterations = PyDict::new(py);
+    let column = |f: &dyn Fn(&imitation::IterationRecord) -> f64| -> Vec<f64> {
+        run.records.iter().map(f).collect()
+    };
+    iterations.set_item("iteration", column(&|r| f64::from(r.iteration)))?;
+    iterations.set_item("beta", column(&|r| r.beta))?;
+    iterations.set_item("data_points", column(&|r| r.data_points as f64))?;
+    iterations.set_item("expert_labels", column(&|r| r.expert_labels as f64))?;
+    iterations.set_item("mean", column(&|r| r.test.mean))?;
+    iterations.set_item("ci_low", column(&|r| r.test.ci_low))?;
+    iterations.set_item("ci_high", column(&|r| r.test.ci_high))?;
+    iterations.set_item(
+        "validation",
+        column(&|r| r.validation.map_or(f64::NAN, |v| v.mean)),
+    )?;
+    let scores: Vec<Vec<f64>> = run.records.iter().map(|r| r.test_values.clone()).collect();
+    iterations.set_item("scores", scores)?;
+    out.set_item("iterations", iterations)?;
+    out.set_item("policy", Py::new(py, policy)?)?;
+    out.set_item("seconds", {
+        let t = &run.time;
+        (t.roll_in + t.fit + t.evaluation + t.diagnostics).as_secs_f64()
+    })?;
+    Ok(out.unbind())
+}
+
+/// What a finished run keeps: its records and its returned policy, saved.
+struct Run {
+    records: Vec<imitation::IterationRecord>,
+    selected_iteration: u32,
+    time: imitation::TimeSpent,
+    saved: SavedPolicy,
+}
+
+/// Trains `learner` with `algorithm` on the env.
+fn run_one<L>(
+    env: &GymEnv,
+    expert: &PyExpert,
+    learner: &L,
+    algorithm: &Algorithm,
+    config: &TrainConfig,
+) -> Result<Run, String>
+where
+    L: Learner,
+    L::Model: Into<SavedModel>,
+{
+    let trained =
+        imitation::train(env, expert, learner, algorithm, config).map_err(|e| e.to_string())?;
+    Ok(Run {
+        saved: SavedPolicy::of(&algorithm.to_string(), &trained.policy),
+        records: trained.records,
+        selected_iteration: trained.selected_iteration,
+        time: trained.time,
+    })
+}
+
+/// The runs of `train`: every algorithm on every seed, in order. A failure raises
+/// [`TrainingError`] naming where it happened, with the finished runs as its `result`.
+#[pyfunction]
+#[pyo3(signature = (factory, first, encode, dim, sparse, actions, expert, expert_reads_env, algos, learner, lambda_, iterations, points, episodes, validation, test, seeds, update, max_steps, threads))]
+#[allow(clippy::too_many_arguments)]
+fn train_gym(
+    py: Python<'_>,
+    factory: Option<Py<PyAny>>,
+    first: Py<PyAny>,
+    encode: Py<PyAny>,
+    dim: usize,
+    sparse: bool,
+    actions: &Bound<'_, PyAny>,
+    expert: Py<PyAny>,
+    expert_reads_env: bool,
+    algos: Vec<String>,
+    learner: Option<String>,
+    lambda_: Option<f64>,
+    iterations: u32,
+    points: Option<usize>,
+    episodes: Option<usize>,
+    validation: usize,
+    test: usize,
+    seeds: Vec<u64>,
+    update: &str,
+    max_steps: u32,
+    threads: Option<usize>,
+) -> PyResult<Vec<Py<PyDict>>> {
+    let actions = action_kind(actions)?;
+    let choice = LearnerChoice::of(learner.as_deref(), lambda_, actions)?;
+    let algorithms: Vec<Algorithm> = algos
+        .iter()
+        .map(|name| {
+            name.parse()
+                .map_err(|e| PyValueError::new_err(format!("algos: {e}")))
+        })
+        .collect::<PyResult<_>>()?;
+    let update = match update {
+        "refit" => Update::Refit,
+        "online" => Update::Online,
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "update must be 'refit' or 'online', got {other:?}"
+            )))
+        }
+    };
+    let budget = match (points, episodes) {
+        (Some(p), None) if p > 0 => Budget::Points(p),
+        (None, Some(e)) if e > 0 => Budget::Episodes(e),
+        (None, None) => {
+            return Err(PyValueError::new_err(
+                "give points or episodes (data a training iteration collects)",
+            ))
+        }
+        (Some(_), Some(_)) => {
+            return Err(PyValueError::new_err("give points or episodes, not both"))
+        }
+        _ => {
+            return Err(PyValueError::new_err(
+                "points and episodes must be at least 1",
+            ))
+        }
+    };
+    let features = if sparse {
+        FeatureSpace::SparseBinary { dim }
+    } else {
+        FeatureSpace::Dense { dim }
+    };
+    let threads = match (threads, factory.is_some()) {
+        (_, false) => 1,
+        (Some(0), _) => return Err(PyValueError::new_err("threads must be at least 1")),
+        (Some(n), _) => n,
+        // The env's steps take the GIL: one thread is the fastest unless the env or expert
+        // releases it (the lab's own games' planner does).
+        (None, _) => 1,
+    };
+    // Each worker keeps one Python thread state for its life (attached once, then detached):
+    // without it every call into the env would make and drop a thread state, which cost
+    // more than CartPole's step.
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .spawn_handler(|worker| {
+            std::thread::Builder::new()
+                .spawn(move || Python::attach(|py| py.detach(|| worker.run())))
+                .map(|_| ())
+        })
+        .build()
+        .map_err(|e| PyRuntimeError::new_err(format!("cannot start {threads} threads: {e}")))?;
+    let encode_for_policies = encode.clone_ref(py);
+    let env = GymEnv::new(
+        factory,
+        first,
+        encode,
+        features,
+        actions,
+        max_steps,
+        expert_reads_env.then(|| expert.clone_ref(py)),
+    );
+    let expert = PyExpert {
+        call: (!expert_reads_env).then_some(expert),
+    };
+    let mut runs = Vec::new();
+    for algorithm in &algorithms {
+        for &seed in &seeds {
+            let config = TrainConfig {
+                iterations,
+                budget,
+                validation: Budget::Episodes(validation),
+                test: Budget::Episodes(test),
+                seed,
+                update,
+                ..TrainConfig::default()
+            };
+            let name = algorithm.to_string();
+            let outcome = py.detach(|| {
+                std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    pool.install(|| match choice {
+                        LearnerChoice::Ridge(l) => run_one(&env, &expert, &l, algorithm, &config),
+                        LearnerChoice::Svm(l) => run_one(&env, &expert, &l, algorithm, &config),
+                        LearnerChoice::Multiclass(l) => {
+                            run_one(&env, &expert, &l, algorithm, &config)
+                        }
+                    })
+                }))
+            });
+            let stopped = |message: String, cause: Option<PyErr>, runs: Vec<Py<PyDict>>| -> PyErr {
+                let error = TrainingError::new_err(format!("{name}, seed {seed}: {message}"));
+                if let Some(cause) = cause {
+                    error.set_cause(py, Some(cause));
+                }
+                let _ = error.value(py).setattr("runs", runs);
+                error
+            };
+            match outcome {
+                Ok(Ok(run)) => {
+                    let encode = Some(encode_for_policies.clone_ref(py));
+                    let policy = Policy::new(run.saved.clone(), encode, features, Some(actions));
+                    runs.push(record(py, &name, seed, &run, policy)?);
+                }
+                Ok(Err(message)) => return Err(stopped(message, None, runs)),
+                Err(payload) => match (payload.downcast_ref::<Stopped>(), env.take_failure()) {
+                    (Some(_), Some(failure)) => {
+                        return Err(stopped(failure.message, failure.cause, runs))
+                    }
+                    _ => std::panic::resume_unwind(payload),
+                },
+            }
+        }
+    }
+    Ok(runs)
+}
+
+/// Adds the training functions and classes to the module.
+pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<Policy>()?;
+    m.add_function(wrap_pyfunction!(train_gym, m)?)?;
+    m.add_function(wrap_pyfunction!(load_policy, m)?)?;
+    m.add("TrainingError", m.py().get_type::<TrainingError>())?;
+    Ok(())
+}

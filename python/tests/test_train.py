@@ -1,0 +1,258 @@
+"""dagger_lab.train: the lab's trainers and learners on Gymnasium envs written in Python."""
+
+import json
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium import spaces
+
+import dagger_lab
+
+GAINS = np.array([0.5, 1.0, 20.0, 3.0])
+
+
+def cartpole_expert(obs):
+    """A linear controller that balances CartPole-v1's 500 steps."""
+    return int(np.dot(GAINS, obs) > 0)
+
+
+class SplitCartPole(gym.ObservationWrapper):
+    """CartPole with a Dict observation: the cart's two values and the pole's two."""
+
+    def __init__(self, env):
+        super().__init__(env)
+        box = lambda: spaces.Box(-np.inf, np.inf, shape=(2,), dtype=np.float32)  # noqa: E731
+        self.observation_space = spaces.Dict({"cart": box(), "pole": box()})
+
+    def observation(self, obs):
+        return {"cart": obs[:2], "pole": obs[2:]}
+
+
+def split_cartpole():
+    return SplitCartPole(gym.make("CartPole-v1"))
+
+
+def dict_expert(obs):
+    return cartpole_expert(np.concatenate([obs["cart"], obs["pole"]]))
+
+
+def fresh_return(policy, make, episodes=30, first_seed=900_000):
+    """The policy's mean return over episodes no run trained, validated or tested on."""
+    env, total = make(), []
+    for seed in range(first_seed, first_seed + episodes):
+        obs, _ = env.reset(seed=seed)
+        ret, done = 0.0, False
+        while not done:
+            obs, reward, terminated, truncated, _ = env.step(policy.predict(obs))
+            ret, done = ret + reward, terminated or truncated
+        total.append(ret)
+    return float(np.mean(total))
+
+
+@pytest.mark.parametrize("make,expert", [(lambda: gym.make("CartPole-v1"), cartpole_expert), (split_cartpole, dict_expert)])
+def test_dagger_balances_cartpole_with_a_linear_expert(make, expert):
+    result = dagger_lab.train(make, expert, ["sup", "dagger"], iterations=8, points=500)
+    assert fresh_return(result.policy("dagger"), make) >= 475
+    curve = result.curve("dagger")
+    assert list(curve.iteration) == list(range(1, 9))
+    assert list(curve.expert_labels) == [500 * i for i in range(1, 9)]
+    assert curve.scores.shape == (1, 8, 20)
+    assert np.allclose(curve.mean, curve.scores[0].mean(axis=1))
+    assert "| dagger |" in result.summary()
+
+
+class Line(gym.Env):
+    """A walk on a line: start somewhere in -5..5, 20 steps, reward 1 a step at 0. Actions
+    (Discrete(3, start=-1), MultiBinary(2) left/right, or Box(1) a move) step towards 0."""
+
+    def __init__(self, action="discrete", observation="box", fail_on_reset=None, nan_at=None):
+        self.kind, self.fail_on_reset, self.nan_at, self.resets = action, fail_on_reset, nan_at, 0
+        self.action_space = {
+            "discrete": spaces.Discrete(3, start=-1),
+            "multibinary": spaces.MultiBinary(2),
+            "box": spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32),
+        }[action]
+        self.observation_space = {
+            "box": spaces.Box(-10, 10, shape=(1,), dtype=np.float32),
+            "discrete": spaces.Discrete(21, start=-10),
+            "tuple": spaces.Tuple((spaces.Discrete(21, start=-10), spaces.MultiBinary(1))),
+        }[observation]
+        self.obs_kind, self.steps = observation, 0
+
+    def _obs(self):
+        x = int(round(self.x))
+        if self.obs_kind == "box":
+            return np.array([self.x], dtype=np.float32)
+        if self.obs_kind == "discrete":
+            return x
+        return (x, np.array([x > 0], dtype=np.int8))
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        self.x, self.steps = float(self.np_random.integers(-5, 6)), 0
+        self.resets += 1
+        return self._obs(), {}
+
+    def step(self, action):
+        if self.resets == self.fail_on_reset and self.steps == 3:
+            raise RuntimeError("the line broke")
+        move = {"discrete": lambda a: int(a), "multibinary": lambda a: int(a[1]) - int(a[0]), "box": lambda a: float(np.asarray(a).reshape(-1)[0])}[self.kind](action)
+        self.x = float(np.clip(self.x + move + self.np_random.choice([-1, 0, 0, 0, 1]), -10, 10))
+        self.steps += 1
+        obs = self._obs()
+        if self.nan_at is not None and self.steps == self.nan_at:
+            obs = np.array([np.nan], dtype=np.float32)
+        return obs, float(abs(self.x) < 0.5), False, self.steps >= 20, {}
+
+
+def line_expert(kind):
+    def expert(obs):
+        x = obs[0] if isinstance(obs, tuple) or np.ndim(obs) == 1 else obs
+        step = -int(np.sign(x))
+        if kind == "discrete":
+            return step
+        if kind == "multibinary":
+            return np.array([step < 0, step > 0], dtype=np.int8)
+        return np.array([-np.clip(float(x), -1, 1)], dtype=np.float32)
+
+    return expert
+
+
+ALGORITHMS = ["sup", "dagger", "dagger:0.5", "smile:0.1", "searn:0.4", "forward", "hg-dagger", "ensemble-dagger"]
+
+
+@pytest.mark.parametrize("action,observation", [("discrete", "box"), ("multibinary", "discrete"), ("box", "tuple")])
+def test_every_algorithm_learns_each_action_space(action, observation):
+    make = lambda: Line(action, observation)  # noqa: E731
+    result = dagger_lab.train(make, line_expert(action), ALGORITHMS, iterations=4, points=200, test=30)
+    assert result.algorithms == ALGORITHMS
+    for name in ALGORITHMS:
+        assert len(result.curve(name).iteration) == 4, name
+    # DAgger's policy comes near the expert (about 11 of 20: the line's noise), whatever the space.
+    expert = line_expert(action)
+    by_hand = type("ByHand", (), {"predict": staticmethod(expert)})()
+    dagger = result.curve("dagger")
+    assert dagger.mean[result.runs[1].selected_iteration - 1] > 0.85 * fresh_return(by_hand, make, 100), dagger.mean
+    assert result.policy("dagger").algorithm == "dagger"
+
+
+def test_the_same_seed_gives_the_same_run_on_1_2_and_3_threads():
+    def run(threads):
+        result = dagger_lab.train(lambda: Line(), line_expert("discrete"), ["dagger", "smile:0.1"], iterations=3, points=150, test=10, threads=threads, seeds=[4, 5])
+        return [(r.algorithm, r.seed, r.iterations["scores"].tolist(), r.selected_iteration) for r in result.runs]
+
+    one = run(1)
+    assert run(2) == one and run(3) == one
+
+
+def test_a_saved_policy_loads_and_acts_the_same(tmp_path):
+    result = dagger_lab.train(lambda: Line(), line_expert("discrete"), ["dagger"], iterations=2, points=100)
+    policy, path = result.policy("dagger"), tmp_path / "dagger.json"
+    policy.save(path)
+    document = json.loads(path.read_text())
+    assert document["format"] == "dagger-lab policy" and document["algorithm"] == "dagger"
+    loaded = dagger_lab.load(path, Line())
+    for x in range(-10, 11):
+        obs = np.array([x], dtype=np.float32)
+        assert loaded.predict(obs) == policy.predict(obs)
+    bare = dagger_lab.load(path)
+    assert bare.predict_features(np.array([3.0])) == policy.predict(np.array([3.0], dtype=np.float32)) + 1
+    with pytest.raises(RuntimeError, match="knows no observation space"):
+        bare.predict(np.array([3.0]))
+    with pytest.raises(ValueError, match="reads 1 features, the env's observations give 21"):
+        dagger_lab.load(path, Line(observation="discrete"))
+    path.write_text("{}")
+    with pytest.raises(ValueError, match="dagger.json: not a dagger-lab policy file"):
+        dagger_lab.load(path)
+
+
+def test_the_lab_s_platformer_trains_with_its_planner():
+    result = dagger_lab.train("dagger_lab/Platformer-v0", None, ["dagger"], iterations=2, points=60, validation=0, test=2, env_kwargs={"observation": "sparse", "time_limit": 10})
+    curve = result.curve("dagger")
+    assert curve.mean[-1] > 0 and result.policy("dagger").n_features == dagger_lab.PlatformerEnv().observation_space.n
+
+
+def test_a_failing_env_names_the_algorithm_iteration_episode_and_step():
+    # sup plays 20 episodes (2 iterations of 5 episodes' points, 5 test episodes each); the
+    # env breaks at step 3 of the 25th: DAgger's first iteration.
+    with pytest.raises(dagger_lab.TrainingError, match=r"dagger, seed 1: env.step raised at training iteration 1, episode \d+, step 3") as caught:
+        dagger_lab.train(lambda: Line(fail_on_reset=25), line_expert("discrete"), ["sup", "dagger"], iterations=2, points=100, test=5, validation=0)
+    assert isinstance(caught.value.__cause__, RuntimeError) and "the line broke" in str(caught.value.__cause__)
+    assert caught.value.result.algorithms == ["sup"]
+
+
+@pytest.mark.parametrize(
+    "env,expert,message",
+    [
+        (lambda: Line(nan_at=4), line_expert("discrete"), r"sup, seed 1: the observation at training iteration 1, episode 0, step 4 holds NaN"),
+        (lambda: Line(), lambda obs: 7, r"the expert's action at training iteration 1, episode 0, step 0 is 7: 7 is outside Discrete\(3, start=-1\)"),
+        (lambda: Line(), lambda obs: 0.5, r"is 0.5: not a whole number"),
+        (lambda: Line(), lambda obs: 1 / 0, r"the expert raised at training iteration 1, episode 0, step 0"),
+    ],
+)
+def test_bad_values_raise_naming_where_and_what(env, expert, message):
+    with pytest.raises(dagger_lab.TrainingError, match=message) as caught:
+        dagger_lab.train(env, expert, ["sup", "dagger"], iterations=1, points=30, test=1, validation=0)
+    assert caught.value.result.runs == []
+
+
+def test_runs_finished_before_a_failure_are_kept():
+    def expert(obs):
+        expert.calls += 1
+        if expert.calls > 250:  # sup asks 200 times
+            raise ValueError("tired")
+        return line_expert("discrete")(obs)
+
+    expert.calls = 0
+    with pytest.raises(dagger_lab.TrainingError, match="dagger, seed 1: the expert raised") as caught:
+        dagger_lab.train(lambda: Line(), expert, ["sup", "dagger"], iterations=2, points=100, test=5, validation=0)
+    kept = caught.value.result
+    assert kept.algorithms == ["sup"] and len(kept.curve("sup").iteration) == 2
+
+
+@pytest.mark.parametrize(
+    "kwargs,message",
+    [
+        ({"env": lambda: Line(action="box"), "learner": "svm"}, r'learner "svm" does not fit the action space Continuous'),
+        ({"learner": "forest"}, r"learner must be 'ridge', 'svm', 'all-pairs' or 'one-vs-rest', got \"forest\""),
+        ({"algos": ["dagger:2"]}, r"algos: "),
+        ({"update": "sometimes"}, r"update must be 'refit' or 'online'"),
+        ({"points": 0}, r"points must be a whole number of at least 1, got 0"),
+        ({"lambda_": -1.0}, r"lambda"),
+    ],
+)
+def test_bad_settings_raise_before_any_episode(kwargs, message):
+    settings = {"env": lambda: Line(), "expert": line_expert("discrete"), "algos": ["dagger"], "iterations": 1, "points": 10, "test": 1, **kwargs}
+    with pytest.raises(ValueError, match=message):
+        dagger_lab.train(**settings)
+
+
+def test_unsupported_spaces_are_named():
+    class Wide(Line):
+        def __init__(self):
+            super().__init__()
+            self.action_space = spaces.Box(-1, 1, shape=(2,))
+
+    with pytest.raises(ValueError, match=r"the action space Box\(-1.0, 1.0, \(2,\), float32\) is not supported"):
+        dagger_lab.train(Wide, line_expert("discrete"), ["dagger"])
+
+    class Text(Line):
+        def __init__(self):
+            super().__init__()
+            self.observation_space = spaces.Text(5)
+
+    with pytest.raises(ValueError, match=r"the observation space Text\(1, 5, .*\) is not supported"):
+        dagger_lab.train(Text, line_expert("discrete"), ["dagger"])
+
+
+def test_a_features_callable_replaces_the_space():
+    seen = []
+
+    def features(obs):
+        seen.append(obs)
+        return [int(obs[0]) + 10]  # the index of x among 21 sparse features
+
+    result = dagger_lab.train(lambda: Line(), line_expert("discrete"), ["dagger"], iterations=3, points=100, features=features, sparse_features=21, test=20)
+    assert seen and result.policy("dagger").n_features == 21
+    assert result.curve("dagger").mean[-1] > 9
