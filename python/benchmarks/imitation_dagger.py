@@ -22,6 +22,7 @@ import torch as th
 from imitation.algorithms import bc
 from imitation.algorithms.dagger import SimpleDAggerTrainer
 from imitation.data.wrappers import RolloutInfoWrapper
+from imitation.util import logger as imitation_logger
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.vec_env import DummyVecEnv
 
@@ -54,11 +55,12 @@ def run(seed=1):
     venv = DummyVecEnv([lambda: RolloutInfoWrapper(gym.make("CartPole-v1"))])
     venv.seed(seed)
     expert = LinearExpert(venv.observation_space, venv.action_space)
-    learner = bc.BC(observation_space=venv.observation_space, action_space=venv.action_space, rng=rng)
+    quiet = imitation_logger.configure(format_strs=[])  # no tables on stdout
+    learner = bc.BC(observation_space=venv.observation_space, action_space=venv.action_space, rng=rng, custom_logger=quiet)
     env = gym.make("CartPole-v1")
     started = time.perf_counter()
     with tempfile.TemporaryDirectory() as scratch:
-        trainer = SimpleDAggerTrainer(venv=venv, scratch_dir=scratch, expert_policy=expert, bc_trainer=learner, rng=rng)
+        trainer = SimpleDAggerTrainer(venv=venv, scratch_dir=scratch, expert_policy=expert, bc_trainer=learner, rng=rng, custom_logger=quiet)
         best = (-np.inf, 0.0)
         for _ in range(ROUNDS):  # one round of at least POINTS timesteps a call
             trainer.train(POINTS, rollout_round_min_episodes=1, rollout_round_min_timesteps=POINTS, bc_train_kwargs={"progress_bar": False})

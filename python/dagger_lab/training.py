@@ -333,7 +333,22 @@ def train(
     of the wrong shape) raises :class:`TrainingError` naming the algorithm, seed, iteration,
     episode and step; its ``result`` attribute holds the runs finished before it.
     """
-    factory, first = _factory(env, dict(env_kwargs or {}))
+    algos = [a for a in algos.split(",") if a] if isinstance(algos, str) else list(algos)
+    seed_list = list(range(1, _check_whole("seeds", seeds) + 1)) if isinstance(seeds, (int, np.integer)) else [int(s) for s in seeds]
+    if not seed_list or any(s < 0 for s in seed_list):
+        raise ValueError(f"seeds must be a count or non-negative seeds, got {seeds!r}")
+    args = _core_arguments(env, expert, algos, seed_list, locals())
+    try:
+        raw = _core.train_gym(*args)
+    except TrainingError as error:
+        error.result = Result([_run_of(r) for r in getattr(error, "runs", [])])
+        raise
+    return Result([_run_of(r) for r in raw])
+
+
+def _core_arguments(env, expert, algos, seeds, settings: dict) -> tuple:
+    """The core's positional arguments for ``train``'s (or ``Trainer``'s) settings, checked."""
+    factory, first = _factory(env, dict(settings["env_kwargs"] or {}))
     if expert is None:
         if not hasattr(first.unwrapped, "expert_action"):
             raise ValueError(
@@ -343,38 +358,93 @@ def train(
         expert = builtin_expert
     if not callable(expert):
         raise TypeError(f"expert must be callable, got {type(expert).__name__}")
+    features, n_features, sparse_features = (settings[k] for k in ("features", "n_features", "sparse_features"))
     if features is not None:
         if (n_features is None) == (sparse_features is None):
             raise ValueError("with features=callable give n_features (a dense row) or sparse_features (indices below it)")
         dim = _check_whole("n_features" if sparse_features is None else "sparse_features", n_features or sparse_features)
-        sparse = sparse_features is not None
-        encode = features
+        sparse, encode = sparse_features is not None, features
     else:
         dim, sparse, encode = observation_encoder(first.observation_space)
-    actions = action_kind(first.action_space)
-    if isinstance(algos, str):
-        algos = [a for a in algos.split(",") if a]
-    seed_list = list(range(1, _check_whole("seeds", seeds) + 1)) if isinstance(seeds, (int, np.integer)) else [int(s) for s in seeds]
-    if not seed_list or any(s < 0 for s in seed_list):
-        raise ValueError(f"seeds must be a count or non-negative seeds, got {seeds!r}")
+    max_steps = settings["max_steps"]
     if max_steps is None:
         spec = getattr(first, "spec", None)
         limit = getattr(spec, "max_episode_steps", None) if spec is not None else None
         max_steps = MAX_STEPS if limit is None else max(int(limit), 1) + 1
-    try:
-        raw = _core.train_gym(
-            factory, first, encode, dim, sparse, actions, expert, _reads_env(expert),
-            list(algos), learner, lambda_,
-            _check_whole("iterations", iterations),
-            None if points is None else _check_whole("points", points),
-            None if episodes is None else _check_whole("episodes", episodes),
-            _check_whole("validation", validation, 0), _check_whole("test", test),
-            seed_list, update, _check_whole("max_steps", max_steps), threads,
-        )  # fmt: skip
-    except TrainingError as error:
-        error.result = Result([_run_of(r) for r in getattr(error, "runs", [])])
-        raise
-    return Result([_run_of(r) for r in raw])
+    points, episodes = settings["points"], settings["episodes"]
+    return (
+        factory, first, encode, dim, sparse, action_kind(first.action_space), expert, _reads_env(expert),
+        algos, settings["learner"], settings["lambda_"],
+        _check_whole("iterations", settings["iterations"]),
+        None if points is None else _check_whole("points", points),
+        None if episodes is None else _check_whole("episodes", episodes),
+        _check_whole("validation", settings["validation"], 0), _check_whole("test", settings["test"]),
+        seeds, settings["update"], _check_whole("max_steps", max_steps), settings["threads"],
+    )  # fmt: skip
+
+
+class Trainer:
+    """One algorithm on one seed, an iteration at a time (``train``'s settings, one
+    ``algorithm`` and one ``seed``)::
+
+        trainer = dagger_lab.Trainer("CartPole-v1", expert, "dagger", iterations=8, points=500)
+        while (record := trainer.iteration()) is not None:
+            print(record["iteration"][0], record["mean"][0])
+            obs_policy = trainer.policy      # the iteration's policy
+        trainer.policy                       # the returned one (DAgger's best on validation)
+
+    The run goes on in a thread of its own, waiting after each iteration; ``iteration()``
+    lets it run the next. ``records`` holds the iterations so far (``train``'s columns), and
+    ``run`` the finished :class:`Run`.
+    """
+
+    def __init__(
+        self,
+        env: Union[str, gym.Env, Callable[..., gym.Env]],
+        expert: Optional[Callable] = None,
+        algorithm: str = "dagger",
+        *,
+        seed: int = 1,
+        learner: Optional[str] = None,
+        lambda_: Optional[float] = None,
+        iterations: int = 8,
+        points: Optional[int] = 500,
+        episodes: Optional[int] = None,
+        validation: int = 10,
+        test: int = 20,
+        update: str = "refit",
+        features: Optional[Callable[[Any], Any]] = None,
+        n_features: Optional[int] = None,
+        sparse_features: Optional[int] = None,
+        max_steps: Optional[int] = None,
+        threads: Optional[int] = None,
+        env_kwargs: Optional[dict] = None,
+    ):
+        seed = _check_whole("seed", seed, 0)
+        args = list(_core_arguments(env, expert, algorithm, seed, locals()))
+        self._core = _core.Trainer(*args)
+
+    def iteration(self) -> Optional[Dict[str, np.ndarray]]:
+        """Runs the next iteration and returns its record (``train``'s columns, one value
+        each), or ``None`` once every iteration has run."""
+        record = self._core.iteration()
+        return None if record is None else {k: np.asarray(v) for k, v in record.items()}
+
+    @property
+    def policy(self) -> Optional[Policy]:
+        """The latest iteration's policy; after the last, the one the algorithm returns."""
+        return self._core.policy
+
+    @property
+    def records(self) -> Dict[str, np.ndarray]:
+        """Every iteration so far, as ``train``'s runs give them."""
+        return {k: np.asarray(v) for k, v in self._core.records.items()}
+
+    @property
+    def run(self) -> Optional[Run]:
+        """The finished run (``None`` until ``iteration()`` has returned ``None``)."""
+        raw = self._core.run
+        return None if raw is None else _run_of(raw)
 
 
 def load(path: str, env: Optional[gym.Env] = None) -> Policy:

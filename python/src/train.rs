@@ -2,11 +2,13 @@
 //! [`crate::gym`]), each run's records and returned policy handed back to Python, and the
 //! policies' `predict`, `save` and `load` (the CLI's policy files).
 
+use std::panic::AssertUnwindSafe;
 use std::path::PathBuf;
-use std::sync::Mutex;
+use std::sync::{mpsc, Arc, Mutex};
 
 use imitation::{
-    Algorithm, Budget, FeatureSpace, Features, LearnedPolicy, Learner, TrainConfig, Update,
+    Algorithm, Budget, FeatureSpace, Features, IterationRecord, LearnedPolicy, Learner,
+    TrainConfig, Update,
 };
 use learners::model_file::{self, SavedModel, SavedPolicy};
 use learners::{LinearSvm, Multiclass, Reduction, Ridge, SvmParams};
@@ -270,50 +272,125 @@ fn load_policy(
     Ok(Policy::new(saved, encode, features, actions))
 }
 
-/// One algorithm's run on one seed, as Python receives it.
-fn record(
-    py: Python<'_>,
-    name: &str,
-    seed: u64,
-    run: &Run,
-    policy: Policy,
-) -> PyResult<Py<PyDict>> {
-    let out = PyDict::new(py);
-    out.set_item("algorithm", name)?;
-    out.set_item("seed", seed)?;
-    out.set_item("selected_iteration", run.selected_iteration)?;
-    let iterations = PyDict::new(py);
-    let column = |f: &dyn Fn(&imitation::IterationRecord) -> f64| -> Vec<f64> {
-        run.records.iter().map(f).collect()
-    };
-    iterations.set_item("iteration", column(&|r| f64::from(r.iteration)))?;
-    iterations.set_item("beta", column(&|r| r.beta))?;
-    iterations.set_item("data_points", column(&|r| r.data_points as f64))?;
-    iterations.set_item("expert_labels", column(&|r| r.expert_labels as f64))?;
-    iterations.set_item("mean", column(&|r| r.test.mean))?;
-    iterations.set_item("ci_low", column(&|r| r.test.ci_low))?;
-    iterations.set_item("ci_high", column(&|r| r.test.ci_high))?;
-    iterations.set_item(
-        "validation",
-        column(&|r| r.validation.map_or(f64::NAN, |v| v.mean)),
-    )?;
-    let scores: Vec<Vec<f64>> = run.records.iter().map(|r| r.test_values.clone()).collect();
-    iterations.set_item("scores", scores)?;
-    out.set_item("iterations", iterations)?;
-    out.set_item("policy", Py::new(py, policy)?)?;
-    out.set_item("seconds", {
-        let t = &run.time;
-        (t.roll_in + t.fit + t.evaluation + t.diagnostics).as_secs_f64()
-    })?;
-    Ok(out.unbind())
-}
-
 /// What a finished run keeps: its records and its returned policy, saved.
 struct Run {
-    records: Vec<imitation::IterationRecord>,
+    records: Vec<IterationRecord>,
     selected_iteration: u32,
     time: imitation::TimeSpent,
     saved: SavedPolicy,
+}
+
+/// An iteration's record as Python receives it: one value per column.
+fn iteration_dict<'py>(
+    py: Python<'py>,
+    records: &[IterationRecord],
+) -> PyResult<Bound<'py, PyDict>> {
+    let out = PyDict::new(py);
+    let column =
+        |f: &dyn Fn(&IterationRecord) -> f64| -> Vec<f64> { records.iter().map(f).collect() };
+    out.set_item("iteration", column(&|r| f64::from(r.iteration)))?;
+    out.set_item("beta", column(&|r| r.beta))?;
+    out.set_item("data_points", column(&|r| r.data_points as f64))?;
+    out.set_item("expert_labels", column(&|r| r.expert_labels as f64))?;
+    out.set_item("mean", column(&|r| r.test.mean))?;
+    out.set_item("ci_low", column(&|r| r.test.ci_low))?;
+    out.set_item("ci_high", column(&|r| r.test.ci_high))?;
+    out.set_item(
+        "validation",
+        column(&|r| r.validation.map_or(f64::NAN, |v| v.mean)),
+    )?;
+    let scores: Vec<Vec<f64>> = records.iter().map(|r| r.test_values.clone()).collect();
+    out.set_item("scores", scores)?;
+    Ok(out)
+}
+
+/// What `train` and `Trainer` were asked for, checked: the env and expert, the learner, the
+/// algorithms and seeds, the configuration and the threads to run on.
+struct Plan {
+    env: Arc<GymEnv>,
+    expert: Arc<PyExpert>,
+    encode: Py<PyAny>,
+    features: FeatureSpace,
+    actions: ActionKind,
+    learner: LearnerChoice,
+    algorithms: Vec<Algorithm>,
+    seeds: Vec<u64>,
+    /// Every setting but the seed.
+    config: TrainConfig,
+    threads: usize,
+}
+
+impl Plan {
+    /// A policy of this plan's env, from its saved form.
+    fn policy(&self, py: Python<'_>, saved: SavedPolicy) -> Policy {
+        Policy::new(
+            saved,
+            Some(self.encode.clone_ref(py)),
+            self.features,
+            Some(self.actions),
+        )
+    }
+
+    /// The thread pool runs play on. Each worker keeps one Python thread state for its life
+    /// (attached once, then detached): without it every call into the env would make and drop
+    /// a thread state, which cost more than CartPole's step.
+    fn pool(&self) -> PyResult<rayon::ThreadPool> {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(self.threads)
+            .spawn_handler(|worker| {
+                std::thread::Builder::new()
+                    .spawn(move || Python::attach(|py| py.detach(|| worker.run())))
+                    .map(|_| ())
+            })
+            .build()
+            .map_err(|e| {
+                PyRuntimeError::new_err(format!("cannot start {} threads: {e}", self.threads))
+            })
+    }
+
+    /// Runs `algorithm` on `seed`, calling `on_iteration` with each iteration's record and
+    /// (when asked) policy; a failure in the env or expert unwinds with [`Stopped`].
+    fn run(
+        &self,
+        algorithm: &Algorithm,
+        seed: u64,
+        on_iteration: &mut dyn FnMut(&IterationRecord, &dyn Fn() -> SavedPolicy),
+    ) -> Result<Run, String> {
+        let config = TrainConfig {
+            seed,
+            ..self.config.clone()
+        };
+        let (env, expert) = (self.env.as_ref(), self.expert.as_ref());
+        match self.learner {
+            LearnerChoice::Ridge(l) => run_one(env, expert, &l, algorithm, &config, on_iteration),
+            LearnerChoice::Svm(l) => run_one(env, expert, &l, algorithm, &config, on_iteration),
+            LearnerChoice::Multiclass(l) => {
+                run_one(env, expert, &l, algorithm, &config, on_iteration)
+            }
+        }
+    }
+
+    /// The Python exception for a failure of `algorithm` on `seed` (the env's, if it recorded
+    /// one; else `message`), with `runs` finished before it.
+    fn stopped(
+        &self,
+        py: Python<'_>,
+        algorithm: &Algorithm,
+        seed: u64,
+        message: Option<String>,
+        runs: Vec<Py<PyDict>>,
+    ) -> PyErr {
+        let (message, cause) = match self.env.take_failure() {
+            Some(failure) => (failure.message, failure.cause),
+            None => (message.unwrap_or_else(|| "stopped".into()), None),
+        };
+        let error = TrainingError::new_err(format!("{algorithm}, seed {seed}: {message}"));
+        if let Some(cause) = cause {
+            error.set_cause(py, Some(cause));
+        }
+        let _ = error.value(py).setattr("runs", runs);
+        error
+    }
 }
 
 /// Trains `learner` with `algorithm` on the env.
@@ -323,27 +400,56 @@ fn run_one<L>(
     learner: &L,
     algorithm: &Algorithm,
     config: &TrainConfig,
+    on_iteration: &mut dyn FnMut(&IterationRecord, &dyn Fn() -> SavedPolicy),
 ) -> Result<Run, String>
 where
     L: Learner,
     L::Model: Into<SavedModel>,
 {
-    let trained =
-        imitation::train(env, expert, learner, algorithm, config).map_err(|e| e.to_string())?;
+    let name = algorithm.to_string();
+    let trained = imitation::train_with(
+        env,
+        expert,
+        learner,
+        algorithm,
+        config,
+        &mut |record, policy| on_iteration(record, &|| SavedPolicy::of(&name, policy)),
+    )
+    .map_err(|e| e.to_string())?;
     Ok(Run {
-        saved: SavedPolicy::of(&algorithm.to_string(), &trained.policy),
+        saved: SavedPolicy::of(&name, &trained.policy),
         records: trained.records,
         selected_iteration: trained.selected_iteration,
         time: trained.time,
     })
 }
 
-/// The runs of `train`: every algorithm on every seed, in order. A failure raises
-/// [`TrainingError`] naming where it happened, with the finished runs as its `result`.
-#[pyfunction]
-#[pyo3(signature = (factory, first, encode, dim, sparse, actions, expert, expert_reads_env, algos, learner, lambda_, iterations, points, episodes, validation, test, seeds, update, max_steps, threads))]
+/// One algorithm's run on one seed, as Python receives it, and its returned policy.
+fn run_dict(
+    py: Python<'_>,
+    plan: &Plan,
+    name: &str,
+    seed: u64,
+    run: Run,
+) -> PyResult<(Py<PyDict>, Py<Policy>)> {
+    let out = PyDict::new(py);
+    out.set_item("algorithm", name)?;
+    out.set_item("seed", seed)?;
+    out.set_item("selected_iteration", run.selected_iteration)?;
+    out.set_item("iterations", iteration_dict(py, &run.records)?)?;
+    let t = &run.time;
+    out.set_item(
+        "seconds",
+        (t.roll_in + t.fit + t.evaluation + t.diagnostics).as_secs_f64(),
+    )?;
+    let policy = Py::new(py, plan.policy(py, run.saved))?;
+    out.set_item("policy", policy.clone_ref(py))?;
+    Ok((out.unbind(), policy))
+}
+
+/// Checks `train`'s and `Trainer`'s settings into a [`Plan`].
 #[allow(clippy::too_many_arguments)]
-fn train_gym(
+fn plan(
     py: Python<'_>,
     factory: Option<Py<PyAny>>,
     first: Py<PyAny>,
@@ -365,9 +471,9 @@ fn train_gym(
     update: &str,
     max_steps: u32,
     threads: Option<usize>,
-) -> PyResult<Vec<Py<PyDict>>> {
+) -> PyResult<Plan> {
     let actions = action_kind(actions)?;
-    let choice = LearnerChoice::of(learner.as_deref(), lambda_, actions)?;
+    let learner = LearnerChoice::of(learner.as_deref(), lambda_, actions)?;
     let algorithms: Vec<Algorithm> = algos
         .iter()
         .map(|name| {
@@ -414,85 +520,315 @@ fn train_gym(
         // releases it (the lab's own games' planner does).
         (None, _) => 1,
     };
-    // Each worker keeps one Python thread state for its life (attached once, then detached):
-    // without it every call into the env would make and drop a thread state, which cost
-    // more than CartPole's step.
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .spawn_handler(|worker| {
-            std::thread::Builder::new()
-                .spawn(move || Python::attach(|py| py.detach(|| worker.run())))
-                .map(|_| ())
-        })
-        .build()
-        .map_err(|e| PyRuntimeError::new_err(format!("cannot start {threads} threads: {e}")))?;
-    let encode_for_policies = encode.clone_ref(py);
+    let config = TrainConfig {
+        iterations,
+        budget,
+        validation: Budget::Episodes(validation),
+        test: Budget::Episodes(test),
+        update,
+        ..TrainConfig::default()
+    };
+    config
+        .check()
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let reading = expert_reads_env.then(|| expert.clone_ref(py));
     let env = GymEnv::new(
         factory,
         first,
-        encode,
+        encode.clone_ref(py),
         features,
         actions,
         max_steps,
-        expert_reads_env.then(|| expert.clone_ref(py)),
+        reading,
     );
-    let expert = PyExpert {
-        call: (!expert_reads_env).then_some(expert),
-    };
+    Ok(Plan {
+        env: Arc::new(env),
+        expert: Arc::new(PyExpert {
+            call: (!expert_reads_env).then_some(expert),
+        }),
+        encode,
+        features,
+        actions,
+        learner,
+        algorithms,
+        seeds,
+        config,
+        threads,
+    })
+}
+
+/// The runs of `train`: every algorithm on every seed, in order. A failure raises
+/// [`TrainingError`] naming where it happened, with the finished runs as its `runs`.
+#[pyfunction]
+#[pyo3(signature = (factory, first, encode, dim, sparse, actions, expert, expert_reads_env, algos, learner, lambda_, iterations, points, episodes, validation, test, seeds, update, max_steps, threads))]
+#[allow(clippy::too_many_arguments)]
+fn train_gym(
+    py: Python<'_>,
+    factory: Option<Py<PyAny>>,
+    first: Py<PyAny>,
+    encode: Py<PyAny>,
+    dim: usize,
+    sparse: bool,
+    actions: &Bound<'_, PyAny>,
+    expert: Py<PyAny>,
+    expert_reads_env: bool,
+    algos: Vec<String>,
+    learner: Option<String>,
+    lambda_: Option<f64>,
+    iterations: u32,
+    points: Option<usize>,
+    episodes: Option<usize>,
+    validation: usize,
+    test: usize,
+    seeds: Vec<u64>,
+    update: &str,
+    max_steps: u32,
+    threads: Option<usize>,
+) -> PyResult<Vec<Py<PyDict>>> {
+    let plan = plan(
+        py,
+        factory,
+        first,
+        encode,
+        dim,
+        sparse,
+        actions,
+        expert,
+        expert_reads_env,
+        algos,
+        learner,
+        lambda_,
+        iterations,
+        points,
+        episodes,
+        validation,
+        test,
+        seeds,
+        update,
+        max_steps,
+        threads,
+    )?;
+    let pool = plan.pool()?;
     let mut runs = Vec::new();
-    for algorithm in &algorithms {
-        for &seed in &seeds {
-            let config = TrainConfig {
-                iterations,
-                budget,
-                validation: Budget::Episodes(validation),
-                test: Budget::Episodes(test),
-                seed,
-                update,
-                ..TrainConfig::default()
-            };
-            let name = algorithm.to_string();
+    for algorithm in &plan.algorithms {
+        for &seed in &plan.seeds {
             let outcome = py.detach(|| {
-                std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                    pool.install(|| match choice {
-                        LearnerChoice::Ridge(l) => run_one(&env, &expert, &l, algorithm, &config),
-                        LearnerChoice::Svm(l) => run_one(&env, &expert, &l, algorithm, &config),
-                        LearnerChoice::Multiclass(l) => {
-                            run_one(&env, &expert, &l, algorithm, &config)
-                        }
-                    })
+                std::panic::catch_unwind(AssertUnwindSafe(|| {
+                    pool.install(|| plan.run(algorithm, seed, &mut |_, _| {}))
                 }))
             });
-            let stopped = |message: String, cause: Option<PyErr>, runs: Vec<Py<PyDict>>| -> PyErr {
-                let error = TrainingError::new_err(format!("{name}, seed {seed}: {message}"));
-                if let Some(cause) = cause {
-                    error.set_cause(py, Some(cause));
-                }
-                let _ = error.value(py).setattr("runs", runs);
-                error
-            };
             match outcome {
-                Ok(Ok(run)) => {
-                    let encode = Some(encode_for_policies.clone_ref(py));
-                    let policy = Policy::new(run.saved.clone(), encode, features, Some(actions));
-                    runs.push(record(py, &name, seed, &run, policy)?);
+                Ok(Ok(run)) => runs.push(run_dict(py, &plan, &algorithm.to_string(), seed, run)?.0),
+                Ok(Err(message)) => {
+                    return Err(plan.stopped(py, algorithm, seed, Some(message), runs))
                 }
-                Ok(Err(message)) => return Err(stopped(message, None, runs)),
-                Err(payload) => match (payload.downcast_ref::<Stopped>(), env.take_failure()) {
-                    (Some(_), Some(failure)) => {
-                        return Err(stopped(failure.message, failure.cause, runs))
-                    }
-                    _ => std::panic::resume_unwind(payload),
-                },
+                Err(payload) if payload.is::<Stopped>() => {
+                    return Err(plan.stopped(py, algorithm, seed, None, runs))
+                }
+                Err(payload) => std::panic::resume_unwind(payload),
             }
         }
     }
     Ok(runs)
 }
 
+/// What a stepping run's thread reports.
+enum Report {
+    /// An iteration's record and policy.
+    Iteration(Box<IterationRecord>, SavedPolicy),
+    /// The run ended: its records and returned policy, or its failure's message.
+    Finished(Result<Run, Option<String>>),
+}
+
+/// One algorithm on one seed, an iteration at a time: the run goes on in its own thread,
+/// waiting after each iteration until `iteration()` asks for the next.
+#[pyclass(module = "dagger_lab._core")]
+struct Trainer {
+    plan: Arc<Plan>,
+    /// Lets the run go on for one iteration (dropped: the run stops).
+    go: Option<mpsc::SyncSender<()>>,
+    reports: Mutex<mpsc::Receiver<Report>>,
+    records: Vec<IterationRecord>,
+    policy: Option<Py<Policy>>,
+    finished: Option<Py<PyDict>>,
+}
+
+#[pymethods]
+impl Trainer {
+    #[new]
+    #[pyo3(signature = (factory, first, encode, dim, sparse, actions, expert, expert_reads_env, algorithm, learner, lambda_, iterations, points, episodes, validation, test, seed, update, max_steps, threads))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        factory: Option<Py<PyAny>>,
+        first: Py<PyAny>,
+        encode: Py<PyAny>,
+        dim: usize,
+        sparse: bool,
+        actions: &Bound<'_, PyAny>,
+        expert: Py<PyAny>,
+        expert_reads_env: bool,
+        algorithm: String,
+        learner: Option<String>,
+        lambda_: Option<f64>,
+        iterations: u32,
+        points: Option<usize>,
+        episodes: Option<usize>,
+        validation: usize,
+        test: usize,
+        seed: u64,
+        update: &str,
+        max_steps: u32,
+        threads: Option<usize>,
+    ) -> PyResult<Trainer> {
+        let plan = Arc::new(plan(
+            py,
+            factory,
+            first,
+            encode,
+            dim,
+            sparse,
+            actions,
+            expert,
+            expert_reads_env,
+            vec![algorithm],
+            learner,
+            lambda_,
+            iterations,
+            points,
+            episodes,
+            validation,
+            test,
+            vec![seed],
+            update,
+            max_steps,
+            threads,
+        )?);
+        let pool = plan.pool()?;
+        let (go, wait) = mpsc::sync_channel::<()>(0);
+        // Shared by reference with the pool's thread, which runs the iterations.
+        let wait = Mutex::new(wait);
+        let (report, reports) = mpsc::sync_channel::<Report>(0);
+        let shared = Arc::clone(&plan);
+        std::thread::Builder::new()
+            .name("dagger-lab trainer".into())
+            .spawn(move || {
+                let plan = shared;
+                // Not a step before the first `iteration()`.
+                if wait.lock().expect("wait lock").recv().is_err() {
+                    return;
+                }
+                let outcome = std::panic::catch_unwind(AssertUnwindSafe(|| {
+                    pool.install(|| {
+                        plan.run(&plan.algorithms[0], plan.seeds[0], &mut |record, policy| {
+                            let told =
+                                report.send(Report::Iteration(Box::new(record.clone()), policy()));
+                            // The trainer dropped: stop the run here.
+                            if told.is_err() || wait.lock().expect("wait lock").recv().is_err() {
+                                std::panic::resume_unwind(Box::new(Stopped));
+                            }
+                        })
+                    })
+                }));
+                let finished = match outcome {
+                    Ok(Ok(run)) => Ok(run),
+                    Ok(Err(message)) => Err(Some(message)),
+                    Err(payload) if payload.is::<Stopped>() => Err(None),
+                    Err(payload) => Err(Some(panic_message(&payload))),
+                };
+                let _ = report.send(Report::Finished(finished));
+            })
+            .map_err(|e| {
+                PyRuntimeError::new_err(format!("cannot start the trainer's thread: {e}"))
+            })?;
+        Ok(Trainer {
+            plan,
+            go: Some(go),
+            reports: Mutex::new(reports),
+            records: Vec::new(),
+            policy: None,
+            finished: None,
+        })
+    }
+
+    /// Runs the next iteration and returns its record (a dict of one-value columns), or
+    /// `None` once every iteration has run (`policy` is then the one the algorithm returns).
+    fn iteration(&mut self, py: Python<'_>) -> PyResult<Option<Py<PyDict>>> {
+        let Some(go) = &self.go else {
+            return Ok(None);
+        };
+        let report = py.detach(|| {
+            go.send(())
+                .ok()
+                .and_then(|()| self.reports.lock().expect("reports lock").recv().ok())
+        });
+        let (algorithm, seed) = (&self.plan.algorithms[0], self.plan.seeds[0]);
+        match report {
+            Some(Report::Iteration(record, saved)) => {
+                self.policy = Some(Py::new(py, self.plan.policy(py, saved))?);
+                self.records.push(*record);
+                let last = std::slice::from_ref(self.records.last().expect("just pushed"));
+                Ok(Some(iteration_dict(py, last)?.unbind()))
+            }
+            Some(Report::Finished(Ok(run))) => {
+                self.go = None;
+                let name = algorithm.to_string();
+                let (done, returned) = run_dict(py, &self.plan, &name, seed, run)?;
+                self.policy = Some(returned);
+                self.finished = Some(done);
+                Ok(None)
+            }
+            Some(Report::Finished(Err(message))) => {
+                self.go = None;
+                Err(self.plan.stopped(py, algorithm, seed, message, Vec::new()))
+            }
+            None => {
+                self.go = None;
+                Err(self.plan.stopped(
+                    py,
+                    algorithm,
+                    seed,
+                    Some("the trainer's thread ended".into()),
+                    Vec::new(),
+                ))
+            }
+        }
+    }
+
+    /// The latest iteration's policy; after the last, the one the algorithm returns (DAgger's
+    /// best on validation); `None` before the first iteration.
+    #[getter]
+    fn policy(&self, py: Python<'_>) -> Option<Py<Policy>> {
+        self.policy.as_ref().map(|p| p.clone_ref(py))
+    }
+
+    /// The records so far, as `train`'s runs give them.
+    #[getter]
+    fn records<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        iteration_dict(py, &self.records)
+    }
+
+    /// The finished run as `train` gives it (`None` until the last `iteration()` returned
+    /// `None`).
+    #[getter]
+    fn run(&self, py: Python<'_>) -> Option<Py<PyDict>> {
+        self.finished.as_ref().map(|d| d.clone_ref(py))
+    }
+}
+
+/// The text of a panic's payload.
+fn panic_message(payload: &Box<dyn std::any::Any + Send>) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "the run panicked".into())
+}
+
 /// Adds the training functions and classes to the module.
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Policy>()?;
+    m.add_class::<Trainer>()?;
     m.add_function(wrap_pyfunction!(train_gym, m)?)?;
     m.add_function(wrap_pyfunction!(load_policy, m)?)?;
     m.add("TrainingError", m.py().get_type::<TrainingError>())?;

@@ -256,3 +256,33 @@ def test_a_features_callable_replaces_the_space():
     result = dagger_lab.train(lambda: Line(), line_expert("discrete"), ["dagger"], iterations=3, points=100, features=features, sparse_features=21, test=20)
     assert seen and result.policy("dagger").n_features == 21
     assert result.curve("dagger").mean[-1] > 9
+
+
+def test_a_trainer_steps_through_the_run_train_makes():
+    settings = {"iterations": 3, "points": 150, "test": 10}
+    whole = dagger_lab.train(lambda: Line(), line_expert("discrete"), ["dagger"], seeds=[7], **settings).runs[0]
+    trainer = dagger_lab.Trainer(lambda: Line(), line_expert("discrete"), "dagger", seed=7, **settings)
+    assert trainer.policy is None and trainer.run is None
+    means = []
+    while (record := trainer.iteration()) is not None:
+        means.append(record["mean"][0])
+        assert trainer.policy.algorithm == "dagger"
+        assert len(trainer.records["iteration"]) == len(means)
+    assert means == list(whole.iterations["mean"])
+    assert trainer.iteration() is None
+    run = trainer.run
+    assert run.selected_iteration == whole.selected_iteration
+    assert np.array_equal(run.iterations["scores"], whole.iterations["scores"])
+    for x in range(-10, 11):
+        obs = np.array([x], dtype=np.float32)
+        assert trainer.policy.predict(obs) == whole.policy.predict(obs)
+
+
+def test_a_trainer_dropped_mid_run_stops_it_and_a_failure_raises():
+    trainer = dagger_lab.Trainer(lambda: Line(), line_expert("discrete"), "dagger", iterations=5, points=50, test=2)
+    trainer.iteration()
+    del trainer  # its thread stops at the next iteration's start; nothing hangs
+    failing = dagger_lab.Trainer(lambda: Line(nan_at=2), line_expert("discrete"), "sup", iterations=2, points=50, test=2)
+    with pytest.raises(dagger_lab.TrainingError, match="sup, seed 1: the observation at training iteration 1, episode 0, step 2 holds NaN"):
+        failing.iteration()
+    assert failing.iteration() is None

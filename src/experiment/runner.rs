@@ -211,7 +211,7 @@ impl Experiment<'_> {
             }
             let bar = self.bar(&name, config.iterations);
             let started = Instant::now();
-            let trained = imitation::train_with(env, expert, learner, algo, config, &mut |r| {
+            let trained = imitation::train_with(env, expert, learner, algo, config, &mut |r, _| {
                 bar.set_message(format!("{metric} {:.2}", r.test.mean));
                 bar.inc(1);
             })

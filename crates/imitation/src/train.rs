@@ -448,17 +448,19 @@ where
     X: Expert<E>,
     L: Learner,
 {
-    train_with(env, expert, learner, algorithm, config, &mut |_| {})
+    train_with(env, expert, learner, algorithm, config, &mut |_, _| {})
 }
 
-/// Trains with `algorithm`, calling `on_iteration` after each iteration (for progress display).
+/// Trains with `algorithm`, calling `on_iteration` after each iteration with its record and
+/// the policy it fitted (for progress display, or to hand each policy to a caller that steps
+/// through a run).
 pub fn train_with<E, X, L>(
     env: &E,
     expert: &X,
     learner: &L,
     algorithm: &Algorithm,
     config: &TrainConfig,
-    on_iteration: &mut dyn FnMut(&IterationRecord),
+    on_iteration: &mut dyn FnMut(&IterationRecord, &LearnedPolicy<L::Model>),
 ) -> Result<Trained<L::Model>, TrainError>
 where
     E: Env,
@@ -601,7 +603,7 @@ where
             outcomes: tally_outcomes(&test_episodes),
             disagreement,
         };
-        on_iteration(&record);
+        on_iteration(&record, &candidate);
         records.push(record);
         current = Some(candidate.clone());
         candidates.push(candidate);

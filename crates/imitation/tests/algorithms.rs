@@ -303,7 +303,7 @@ fn a_point_budget_asks_the_expert_only_for_the_states_it_keeps() {
         &MajorityLearner,
         &algo,
         &config,
-        &mut |_| asked_after.push(expert.asked.load(Ordering::Relaxed)),
+        &mut |_, _| asked_after.push(expert.asked.load(Ordering::Relaxed)),
     )
     .unwrap();
     assert_eq!(
@@ -682,7 +682,7 @@ fn hg_dagger_labels_only_the_states_where_the_expert_took_over() {
         &MajorityLearner,
         &"hg-dagger".parse().unwrap(),
         &config(3, 40),
-        &mut |_| asked_after.push(expert.asked.load(Ordering::Relaxed)),
+        &mut |_, _| asked_after.push(expert.asked.load(Ordering::Relaxed)),
     )
     .unwrap();
     let data = &trained.dataset;
@@ -800,7 +800,7 @@ fn under_a_gate_a_point_budget_counts_the_states_visited() {
             &MajorityLearner,
             &"hg-dagger".parse().unwrap(),
             &c,
-            &mut |_| asked_after.push(expert.asked.load(Ordering::Relaxed)),
+            &mut |_, _| asked_after.push(expert.asked.load(Ordering::Relaxed)),
         )
         .unwrap()
     });
