@@ -20,11 +20,11 @@ from gymnasium.envs.registration import register
 
 from dagger_lab.envs import KartEnv, PlatformerEnv
 from dagger_lab import vector
-from dagger_lab.training import Curve, Policy, Result, Run, Trainer, TrainingError, load, train
+from dagger_lab.training import Curve, Policy, Result, Run, Trainer, TrainingError, cli, load, train
 
 __all__ = [
     "PlatformerEnv", "KartEnv", "vector",
-    "train", "Trainer", "load", "Result", "Run", "Curve", "Policy", "TrainingError",
+    "train", "Trainer", "cli", "load", "Result", "Run", "Curve", "Policy", "TrainingError",
 ]
 
 register(id="dagger_lab/Platformer-v0", entry_point="dagger_lab.envs:PlatformerEnv")

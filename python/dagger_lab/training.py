@@ -151,8 +151,9 @@ class Curve:
     mean: np.ndarray
     ci_low: np.ndarray
     ci_high: np.ndarray
-    #: Every test episode's score: ``scores[seed, iteration, episode]``.
-    scores: np.ndarray
+    #: Every test episode's score: ``scores[seed, iteration, episode]`` (``None`` for the lab's
+    #: own tasks: their run folders keep the returned policy's episodes only).
+    scores: Optional[np.ndarray]
 
 
 @dataclass
@@ -197,6 +198,8 @@ class Result:
     """What :func:`train` returns: every run, and per algorithm its curve and policy."""
 
     runs: List[Run] = field(default_factory=list)
+    #: The run folder, for the lab's own tasks (``None`` for a Gymnasium env's run).
+    folder: Optional[Any] = None
 
     @property
     def algorithms(self) -> List[str]:
@@ -236,7 +239,7 @@ class Result:
             mean=mean,
             ci_low=low,
             ci_high=high,
-            scores=np.array([r.iterations["scores"] for r in runs]),
+            scores=np.array([r.iterations["scores"] for r in runs]) if "scores" in runs[0].iterations else None,
         )
 
     def summary(self) -> str:
@@ -297,11 +300,11 @@ def train(
     *,
     learner: Optional[str] = None,
     lambda_: Optional[float] = None,
-    iterations: int = 8,
-    points: Optional[int] = 500,
+    iterations: Optional[int] = None,
+    points: Optional[int] = None,
     episodes: Optional[int] = None,
-    validation: int = 10,
-    test: int = 20,
+    validation: Optional[int] = None,
+    test: Optional[int] = None,
     seeds: Union[int, Sequence[int]] = 1,
     update: str = "refit",
     features: Optional[Callable[[Any], Any]] = None,
@@ -310,6 +313,8 @@ def train(
     max_steps: Optional[int] = None,
     threads: Optional[int] = None,
     env_kwargs: Optional[dict] = None,
+    out: Optional[str] = None,
+    settings: Optional[dict] = None,
 ) -> Result:
     """Trains each of ``algos`` on ``env`` with ``expert`` as the teacher.
 
@@ -331,9 +336,36 @@ def train(
 
     A failure (the env or expert raising, a NaN, an action outside the space, an observation
     of the wrong shape) raises :class:`TrainingError` naming the algorithm, seed, iteration,
-    episode and step; its ``result`` attribute holds the runs finished before it.
+    episode and step; its ``result`` attribute holds the runs finished before it. Defaults:
+    8 iterations of 500 points, 10 validation and 20 test episodes.
+
+    ``env="mario"`` or ``"kart"`` runs the lab's own experiment, exactly as ``dagger-lab mario
+    --out OUT ...`` does (the same code, the same files byte for byte: config.toml,
+    results.csv, the policies, report.html): ``expert`` is then ``None`` or the CLI's
+    ``--expert`` name, ``iterations``, ``points`` (mario), ``seeds``, ``update`` and
+    ``threads`` map onto its flags, and ``settings`` gives any other flag by its name
+    (``{"difficulty": 2, "eval_stages": 50}``); ``out`` is the run folder (a new temporary
+    folder unless given; ``Result.folder`` names it).
     """
     algos = [a for a in algos.split(",") if a] if isinstance(algos, str) else list(algos)
+    if isinstance(env, str) and env in LAB_TASKS:
+        given = {k: v for k, v in locals().items() if k in _GYM_ONLY and v is not None}
+        if given:
+            raise ValueError(
+                f"{sorted(given)} are settings of a Gymnasium env's run; the lab's {env!r} takes "
+                "its own, by the command line's names, in settings={...} (dagger-lab "
+                f"{env} --help lists them)"
+            )
+        return _run_lab_task(env, expert, algos, iterations, points, seeds, update, threads, out, settings)
+    if out is not None or settings is not None:
+        raise ValueError(
+            "out= and settings= go with the lab's own tasks (train('mario', ...), train('kart', "
+            "...)); a Gymnasium env's run returns its results without a run folder"
+        )
+    iterations = 8 if iterations is None else iterations
+    points = 500 if points is None and episodes is None else points
+    validation = 10 if validation is None else validation
+    test = 20 if test is None else test
     seed_list = list(range(1, _check_whole("seeds", seeds) + 1)) if isinstance(seeds, (int, np.integer)) else [int(s) for s in seeds]
     if not seed_list or any(s < 0 for s in seed_list):
         raise ValueError(f"seeds must be a count or non-negative seeds, got {seeds!r}")
@@ -445,6 +477,76 @@ class Trainer:
         """The finished run (``None`` until ``iteration()`` has returned ``None``)."""
         raw = self._core.run
         return None if raw is None else _run_of(raw)
+
+
+#: The lab's own tasks that ``train`` runs through the command line's code.
+LAB_TASKS = ("mario", "kart")
+#: ``train``'s settings that only a Gymnasium env's run takes.
+_GYM_ONLY = ("learner", "lambda_", "episodes", "validation", "test", "features", "n_features", "sparse_features", "max_steps", "env_kwargs")
+
+
+def cli(*args: str) -> None:
+    """Runs the lab's command line in this process: ``dagger_lab.cli("kart", "--out", "runs/k")``
+    does what ``dagger-lab kart --out runs/k`` does (the GIL released while it runs). A bad
+    command line or a failed run raises ``RuntimeError`` with its message."""
+    _core.cli([str(a) for a in args])
+
+
+def _flag(name: str, value: Any) -> List[str]:
+    flag = "--" + name.replace("_", "-")
+    if isinstance(value, bool):
+        return [flag] if value else []
+    if isinstance(value, (list, tuple)):
+        value = ",".join(str(v) for v in value)
+    return [flag, str(value)]
+
+
+def _lab_policy(task: str, path) -> Policy:
+    """A policy of the lab's own task, acting on its Gymnasium env's observations."""
+    if task == "mario":  # the platformer's sparse observation: the indices set
+        space = spaces.Sequence(spaces.Discrete(_core.Platformer.FEATURES), stack=True)
+        actions = ("multibinary", 4)
+    else:
+        space = spaces.Box(-128.0, 128.0, shape=(_core.Kart.FEATURES,), dtype=np.float32)
+        actions = ("box", -1.0, 1.0, False)
+    _, sparse, encode = observation_encoder(space)
+    return _core.load_policy(str(path), encode, actions, sparse)
+
+
+def _run_lab_task(task, expert, algos, iterations, points, seeds, update, threads, out, settings) -> Result:
+    import csv
+    import pathlib
+    import tempfile
+
+    if expert is not None and not isinstance(expert, str):
+        raise ValueError(f"the lab's {task!r} uses its own experts: expert must be None or its --expert name, got {expert!r}")
+    if isinstance(seeds, (int, np.integer)):
+        count, first = _check_whole("seeds", seeds), None
+    elif len(list(seeds)) == 1:
+        count, first = 1, int(list(seeds)[0])
+    else:
+        raise ValueError(f"the lab's {task!r} runs seeds 1 to n (seeds=n) or one seed (seeds=[s]), got {seeds!r}")
+    folder = pathlib.Path(out) if out is not None else pathlib.Path(tempfile.mkdtemp(prefix=f"dagger-lab-{task}-"))
+    args = [task, "--algos", ",".join(algos), "--out", str(folder)]
+    for name, value in [("expert", expert), ("iterations", iterations), ("points", points), ("update", None if update == "refit" else update), ("threads", threads), ("seed", first)]:
+        if value is not None:
+            args += _flag(name, value)
+    if count > 1:
+        args += ["--seeds", str(count)]
+    for name, value in (settings or {}).items():
+        args += _flag(name, value)
+    cli(*args)
+    runs = []
+    for seed_folder, seed in ([(folder / f"seed-{k}", k) for k in range(1, count + 1)] if count > 1 else [(folder, first or 1)]):
+        with open(seed_folder / "results.csv", newline="") as f:
+            rows = list(csv.DictReader(f))
+        for name in algos:
+            mine = [r for r in rows if r["algo"] == name]
+            stem = "".join(c if c.isalnum() or c in "._" else "-" for c in name)
+            selected = int((seed_folder / "checkpoints" / f"{stem}.selected").read_text().split()[0])
+            columns = {k: np.array([float(r[k]) for r in mine]) for k in ("iteration", "data_points", "expert_labels", "mean", "ci_low", "ci_high")}
+            runs.append(Run(name, seed, columns, selected, _lab_policy(task, seed_folder / f"policy-{stem}.json"), float("nan")))
+    return Result(runs, folder)
 
 
 def load(path: str, env: Optional[gym.Env] = None) -> Policy:

@@ -637,6 +637,20 @@ fn rgb_of_rgba(rgba: &[u8]) -> Vec<u8> {
         .collect()
 }
 
+/// Runs the lab's command line (`args` without the program's name) in this process, the GIL
+/// released: what `dagger-lab ARGS...` does, the same files byte for byte. Its progress and
+/// tables go to the process's stdout and stderr; an error raises `RuntimeError` with the
+/// command line's message.
+#[pyfunction]
+fn cli(py: Python<'_>, args: Vec<String>) -> PyResult<()> {
+    dagger_lab::rasterise_on_the_calling_thread();
+    let line: Vec<String> = std::iter::once("dagger-lab".to_string())
+        .chain(args)
+        .collect();
+    py.detach(|| dagger_lab::run_from(line, dagger_lab::Workers::Own))
+        .map_err(|e| PyRuntimeError::new_err(format!("{e:#}")))
+}
+
 /// The module.
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -644,5 +658,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PlatformerVec>()?;
     m.add_class::<Kart>()?;
     train::register(m)?;
+    m.add_function(wrap_pyfunction!(cli, m)?)?;
     Ok(())
 }

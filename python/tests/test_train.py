@@ -286,3 +286,82 @@ def test_a_trainer_dropped_mid_run_stops_it_and_a_failure_raises():
     with pytest.raises(dagger_lab.TrainingError, match="sup, seed 1: the observation at training iteration 1, episode 0, step 2 holds NaN"):
         failing.iteration()
     assert failing.iteration() is None
+
+
+def test_the_stubs_name_every_public_name_of_the_core():
+    import ast
+    import pathlib
+
+    from dagger_lab import _core
+
+    stub = ast.parse((pathlib.Path(dagger_lab.__file__).parent / "_core.pyi").read_text())
+    declared = {}
+    for node in stub.body:
+        if isinstance(node, ast.ClassDef):
+            declared[node.name] = {n.name for n in node.body if isinstance(n, ast.FunctionDef)} | {
+                n.target.id for n in node.body if isinstance(n, ast.AnnAssign)
+            }
+        elif isinstance(node, ast.FunctionDef):
+            declared[node.name] = set()
+    public = [n for n in dir(_core) if not n.startswith("_")]
+    assert sorted(n for n in public if n not in declared) == []
+    for name in public:
+        obj = getattr(_core, name)
+        if isinstance(obj, type) and not issubclass(obj, BaseException):
+            members = {m for m in vars(obj) if not m.startswith("_")}
+            assert members <= declared[name], (name, members - declared[name])
+    for name in dagger_lab.__all__:
+        assert getattr(dagger_lab, name).__doc__, name
+
+
+def lab_binary():
+    """The `dagger-lab` binary to compare with: cargo's test of this suite names it."""
+    import os
+
+    path = os.environ.get("DAGGER_LAB_CLI")
+    if not path or not os.access(path, os.X_OK):
+        raise AssertionError(
+            f"DAGGER_LAB_CLI must name the dagger-lab binary (got {path!r}): `cargo test --test "
+            "python` sets it; by hand: cargo build --release && DAGGER_LAB_CLI=$PWD/target/release/"
+            "dagger-lab bash python/test.sh"
+        )
+    return path
+
+
+MARIO_SMALL = {"eval_stages": 3, "validation_stages": 2, "diagnostic_stages": 0, "time_limit": 10}
+
+
+def test_a_python_run_of_the_lab_s_mario_writes_what_the_command_line_writes(tmp_path):
+    import filecmp
+    import subprocess
+
+    flags = ["--eval-stages", "3", "--validation-stages", "2", "--diagnostic-stages", "0", "--time-limit", "10"]
+    by_cli = tmp_path / "cli"
+    subprocess.run(
+        [lab_binary(), "mario", "--algos", "sup,dagger", "--iterations", "2", "--points", "300", "--out", str(by_cli), *flags],
+        check=True, capture_output=True,
+    )  # fmt: skip
+    by_python = tmp_path / "python"
+    result = dagger_lab.train("mario", None, ["sup", "dagger"], iterations=2, points=300, out=str(by_python), settings=MARIO_SMALL)
+    assert result.folder == by_python
+    compared = ["config.toml", "results.csv", "outcomes.csv", "policy-sup.json", "policy-dagger.json", "expert.csv"]
+    for name in compared + [f"checkpoints/{n}" for n in ("sup.csv", "dagger.csv", "dagger.episodes.csv", "dagger.selected")]:
+        assert (by_cli / name).exists(), name
+        assert filecmp.cmp(by_cli / name, by_python / name, shallow=False), name
+    assert (by_python / "report.html").exists()
+    curve = result.curve("dagger")
+    assert list(curve.iteration) == [1, 2] and list(curve.expert_labels) == [300, 600]
+    # The returned policy acts on the Gymnasium env's observations.
+    env = gym.make("dagger_lab/Platformer-v0", observation="sparse")
+    obs, _ = env.reset(seed=3)
+    action = result.policy("dagger").predict(obs)
+    assert env.action_space.contains(action)
+
+
+def test_the_lab_s_tasks_refuse_settings_of_a_gymnasium_run():
+    with pytest.raises(ValueError, match=r"\['test'\] are settings of a Gymnasium env's run; the lab's 'mario' takes its own"):
+        dagger_lab.train("mario", algos=["dagger"], test=5)
+    with pytest.raises(RuntimeError, match="unexpected argument '--no-such-flag'"):
+        dagger_lab.train("kart", algos=["dagger"], settings={"no_such_flag": 1}, out="/nonexistent/never")
+    with pytest.raises(ValueError, match="out= and settings= go with the lab's own tasks"):
+        dagger_lab.train(lambda: Line(), line_expert("discrete"), ["dagger"], out="x")
