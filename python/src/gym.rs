@@ -142,8 +142,8 @@ fn at(episode: &EpisodeSpec, step: u32) -> String {
 struct Seen {
     obs: Py<PyAny>,
     features: Features,
-    /// The label of an expert that reads the live env, asked as the state was reached (it
-    /// cannot be asked later: the env has moved on).
+    /// The label of an expert that reads the live env, asked as a training episode's state
+    /// was reached (it cannot be asked later: the env has moved on).
     label: Option<Action>,
 }
 
@@ -353,7 +353,9 @@ impl GymEnv {
                 Features::Sparse(set)
             }
         };
-        let label = self.expert.as_ref().map(|expert| {
+        // Only training episodes are labelled (validation and test ones measure a policy).
+        let labelled = episode.split == Split::Train;
+        let label = self.expert.as_ref().filter(|_| labelled).map(|expert| {
             let answer = match expert.call1(py, (obs.bind(py), env.bind(py))) {
                 Ok(answer) => answer,
                 Err(e) => self.fail(format!("the expert raised at {}", place()), Some(e)),
@@ -512,10 +514,10 @@ impl PyExpert {
         if let Some(label) = state.seen.label {
             return label;
         }
-        let call = self
-            .call
-            .as_ref()
-            .expect("an expert of the observation alone");
+        let Some(call) = self.call.as_ref() else {
+            let place = at(&state.episode, step);
+            env.fail(format!("an expert that reads the env answers on training episodes only, asked at {place}"), None)
+        };
         Python::attach(|py| {
             let place = || at(&state.episode, step);
             let answer = match call.call1(py, (state.seen.obs.bind(py),)) {
