@@ -252,17 +252,25 @@ def test_the_dagger_example_runs_three_iterations():
         assert any(line.startswith(f"DAgger iteration {i}: ") for line in lines), done.stdout
 
 
-def test_the_python_page_example_runs_as_written():
+def test_the_python_page_examples_run_as_written():
     import contextlib
     import io
     import pathlib
 
     page = pathlib.Path(__file__).parent.parent.parent / "docs" / "python.md"
-    code = page.read_text().split("```python\n", 1)[1].split("```", 1)[0]
-    printed = io.StringIO()
-    with contextlib.redirect_stdout(printed):
-        exec(compile(code, "docs/python.md", "exec"), {})
-    assert printed.getvalue() == "4248.0 win\n"
+    blocks = [b.split("```", 1)[0] for b in page.read_text().split("```python\n")[1:]]
+    printed = []
+    for code in blocks:
+        out = io.StringIO()
+        with contextlib.redirect_stdout(out):
+            exec(compile(code, "docs/python.md", "exec"), {})
+        printed.append(out.getvalue())
+    # Training on CartPole: the table its comment quotes; then the planner playing a stage.
+    assert printed == [
+        "| algorithm | returned (95% CI) | expert labels |\n|---|---|---|\n"
+        "| sup | 191.5 [131.7, 251.3] | 4000 |\n| dagger | 500.0 [500.0, 500.0] | 4000 |\n",
+        "4248.0 win\n",
+    ]
 
 
 def test_start_power_sets_the_players_power_state_that_the_features_show():
