@@ -10,7 +10,7 @@ use image::ImageEncoder as _;
 use imitation::{Action, Env, EpisodeSpec, Expert, Features, LearnedPolicy, Progress, Split};
 use learners::{model_file, SavedModel};
 
-use crate::tasks::{Frame, State, Task};
+use crate::tasks::{Drawing, Frame, State, Task};
 
 /// Who plays a frames episode: a saved policy (on the features it sees) or the game's expert.
 pub struct Player<'a, E: Env> {
@@ -71,6 +71,7 @@ impl<'a, E: Env> Player<'a, E> {
 /// before each decision (and, `every_step`, of the game steps inside it) and one of where the
 /// episode ended; returns the last state.
 pub fn play<T: Task>(
+    drawing: &Drawing<T>,
     env: &T::Env,
     player: &mut Player<'_, T::Env>,
     mut state: State<T>,
@@ -79,10 +80,10 @@ pub fn play<T: Task>(
     sink: &mut dyn FnMut(Frame) -> Result<()>,
 ) -> Result<State<T>> {
     for step in 0..decisions as usize {
-        sink(T::picture(env, &state)?)?;
+        sink((drawing.picture)(env, &state)?)?;
         let action = player.act(&state, step);
         if every_step {
-            for picture in T::pictures_between(env, &state, &action)? {
+            for picture in (drawing.between)(env, &state, &action)? {
                 sink(picture)?;
             }
         }
@@ -90,7 +91,7 @@ pub fn play<T: Task>(
             break;
         }
     }
-    sink(T::picture(env, &state)?)?;
+    sink((drawing.picture)(env, &state)?)?;
     Ok(state)
 }
 

@@ -104,8 +104,13 @@ pub fn write_report<T: Task>(
 ) -> Result<PathBuf> {
     let parts = plan.parts();
     let seed = plan.train().seed;
-    let gifs = out.join(GIF_FOLDER);
-    std::fs::create_dir_all(&gifs).with_context(|| format!("cannot create {}", gifs.display()))?;
+    // A task that draws nothing has no animations (and no gifs/ folder).
+    let drawing = T::drawing();
+    if drawing.is_some() {
+        let gifs = out.join(GIF_FOLDER);
+        std::fs::create_dir_all(&gifs)
+            .with_context(|| format!("cannot create {}", gifs.display()))?;
+    }
     let episode = imitation::EpisodeSpec::new(seed, Split::Test, 0, 0);
     let mut players: Vec<(String, Option<PathBuf>)> = vec![("expert".into(), None)];
     players.extend(
@@ -116,11 +121,14 @@ pub fn write_report<T: Task>(
     // One animation a player, in parallel (the quantiser is the cost); each is deterministic.
     let figures: Vec<String> = players
         .par_iter()
+        .filter(|_| drawing.is_some())
         .map(|(name, policy)| -> Result<String> {
             let mut player = Player::new(&parts.env, policy.as_deref(), &parts.expert, seed)?;
             let mut gif = GifWriter::at_rate(crate::tasks::decision_rate::<T>(&parts.env)?)?;
             let start = parts.env.reset(&episode);
+            let drawing = drawing.as_ref().expect("filtered above");
             let end = play::<T>(
+                drawing,
                 &parts.env,
                 &mut player,
                 start,
@@ -130,7 +138,7 @@ pub fn write_report<T: Task>(
             )?;
             let file = format!("{GIF_FOLDER}/{}.gif", file_stem(name));
             gif.finish(&out.join(&file))?;
-            let report = T::frames_report(&parts.env, &end);
+            let report = (drawing.report)(&parts.env, &end);
             let who = if policy.is_none() {
                 T::EXPERT_NAME
             } else {
@@ -165,13 +173,15 @@ pub fn write_report<T: Task>(
         );
     }
     body += &person_section(out)?;
-    let _ = writeln!(
-        body,
-        "<h2>Behaviour</h2>\n<p>The first test episode, played by each returned policy and by \
-         the expert (at most {} s, a frame a decision).</p>",
-        REPORT_DECISIONS / 5
-    );
-    body += &animations;
+    if !animations.is_empty() {
+        let _ = writeln!(
+            body,
+            "<h2>Behaviour</h2>\n<p>The first test episode, played by each returned policy and \
+             by the expert (at most {} s, a frame a decision).</p>",
+            REPORT_DECISIONS / 5
+        );
+        body += &animations;
+    }
     if !time.is_empty() {
         body += "<h2>Where the time went</h2>\n";
         body += &table(&["phase", "seconds"], time);

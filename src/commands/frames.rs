@@ -11,7 +11,7 @@ use clap::Args;
 
 use crate::pictures::{play, FrameWriter, GifWriter, Player};
 use crate::run_folder::claim_out_dir;
-use crate::tasks::{decision_rate, Flags, Plan, Task};
+use crate::tasks::{decision_rate, drawing_of, Flags, Plan, Task};
 
 /// The animation `frames` writes beside the PNG frames.
 pub const GIF_FILE: &str = "episode.gif";
@@ -76,7 +76,8 @@ pub fn run<T: Task>(args: &FramesArgs<T>) -> Result<()> {
         "choose another folder",
     )?;
     let start = player.start(seed);
-    if args.every_step && T::FRAMES_PER_DECISION == 1 {
+    let drawing = drawing_of::<T>()?;
+    if args.every_step && drawing.per_decision == 1 {
         anyhow::bail!(
             "--every-step: the {} task draws only at its decisions",
             T::NAME
@@ -84,14 +85,15 @@ pub fn run<T: Task>(args: &FramesArgs<T>) -> Result<()> {
     }
     let per_decision = decision_rate::<T>(&parts.env)?;
     let rate = if args.every_step {
-        per_decision * f64::from(T::FRAMES_PER_DECISION)
+        per_decision * f64::from(drawing.per_decision)
     } else {
         per_decision
     };
     let (mut frames, mut gif) = (FrameWriter::new(&args.out), GifWriter::at_rate(rate)?);
-    let decisions = args.decisions.unwrap_or(T::FRAMES_DECISIONS);
+    let decisions = args.decisions.unwrap_or(drawing.decisions);
     let every = args.every_step;
     let state = play::<T>(
+        &drawing,
         &parts.env,
         &mut player,
         start,
@@ -104,7 +106,7 @@ pub fn run<T: Task>(args: &FramesArgs<T>) -> Result<()> {
     )?;
     let written = frames.finish()?;
     gif.finish(&args.out.join(GIF_FILE))?;
-    let report = T::frames_report(&parts.env, &state);
+    let report = (drawing.report)(&parts.env, &state);
     println!(
         "wrote {written} frames and {GIF_FILE} of {} {} by {} to {}{}",
         report.subject,

@@ -11,62 +11,17 @@ use std::sync::mpsc::{Receiver, Sender};
 use std::time::Instant;
 
 use anyhow::Result;
-use imitation::{Action, ActionSpace, Ask, Env, Expert, Query, Split};
+use imitation::{Action, ActionSpace, Env, Expert, Query, Split};
 use serde_json::{json, Value};
 
 use super::api::{mode_name, split_name, ActionKind, Client, LabelPost, Refusal, Work};
+use super::asked::Asked;
 use super::store::{Key, Row, Store};
 use super::{fingerprint, Person, PersonOptions};
 
 /// How long a frame given to one page is kept from the others (a page that stopped answering
 /// gives its frames back after it).
 pub const LEASE: std::time::Duration = std::time::Duration::from_secs(60);
-
-/// A state the run asks the person about.
-pub struct Asked<'a, S> {
-    /// The state.
-    pub state: &'a S,
-    /// Where in the run (`None`: outside the roll-outs, such as the report's animation).
-    pub query: Option<Query>,
-    /// The learned policy's action there, for a state it visited (or, where the person
-    /// watches it drive, the action it proposes).
-    pub learner: Option<Action>,
-    /// How much the learner's ensemble disagreed there, where that is why it is asked.
-    pub uncertainty: Option<f64>,
-}
-
-impl<'a, S> Asked<'a, S> {
-    /// A state where the person's action is played.
-    pub fn driving(state: &'a S, query: Option<Query>) -> Self {
-        Asked {
-            state,
-            query,
-            learner: None,
-            uncertainty: None,
-        }
-    }
-
-    /// A state where the learned policy proposes `proposed` and the person's action is played
-    /// (their takeover, or the learner's action handed back).
-    pub fn watching(state: &'a S, query: Query, proposed: Action) -> Self {
-        Asked {
-            state,
-            query: Some(query),
-            learner: Some(proposed),
-            uncertainty: None,
-        }
-    }
-
-    /// A state the learned policy visited.
-    pub fn labelling(ask: &Ask<'a, S>) -> Self {
-        Asked {
-            state: ask.state,
-            query: Some(ask.query),
-            learner: Some(ask.learner),
-            uncertainty: ask.uncertainty,
-        }
-    }
-}
 
 /// The run's end of the page: the work the server passes on, the labels kept, and what the
 /// page shows besides the frame.

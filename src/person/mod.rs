@@ -5,13 +5,15 @@
 //! asks again only for frames it has no label of.
 //!
 //! The parts: [`Teacher`] is a task's expert (a machine one, or a [`Person`] beside that
-//! machine one, whose answers the labels are compared with); [`desk`] is the run's side of a
+//! machine one, whose answers the labels are compared with); [`asked`] is what the run asks
+//! about (a state, where, the learner's action); [`desk`] is the run's side of a
 //! conversation with the page (everything that touches the game runs on the run's thread);
 //! [`server`] is the HTTP front (axum) that passes the page's requests to it; [`store`]
 //! keeps the labels on disk; [`summary`] writes the table and picture of the person against
 //! the machine expert.
 
 pub mod api;
+pub mod asked;
 pub mod desk;
 pub mod server;
 pub mod store;
@@ -213,14 +215,14 @@ where
     fn act(&self, env: &E, state: &E::State, rng: &mut Rng) -> Action {
         match self {
             Teacher::Machine(x) => x.act(env, state, rng),
-            Teacher::Person(p) => p.answer(env, &[desk::Asked::driving(state, None)])[0],
+            Teacher::Person(p) => p.answer(env, &[asked::Asked::driving(state, None)])[0],
         }
     }
 
     fn act_at(&self, env: &E, state: &E::State, rng: &mut Rng, query: &Query) -> Action {
         match self {
             Teacher::Machine(x) => x.act_at(env, state, rng, query),
-            Teacher::Person(p) => p.answer(env, &[desk::Asked::driving(state, Some(*query))])[0],
+            Teacher::Person(p) => p.answer(env, &[asked::Asked::driving(state, Some(*query))])[0],
         }
     }
 
@@ -235,7 +237,7 @@ where
         match self {
             Teacher::Machine(x) => x.watch(env, state, rng, query, proposed),
             Teacher::Person(p) => {
-                p.answer(env, &[desk::Asked::watching(state, *query, proposed)])[0]
+                p.answer(env, &[asked::Asked::watching(state, *query, proposed)])[0]
             }
         }
     }
@@ -258,8 +260,8 @@ where
         match self {
             Teacher::Machine(x) => x.label_all(env, asks),
             Teacher::Person(p) => {
-                let asked: Vec<desk::Asked<'_, E::State>> =
-                    asks.iter().map(desk::Asked::labelling).collect();
+                let asked: Vec<asked::Asked<'_, E::State>> =
+                    asks.iter().map(asked::Asked::labelling).collect();
                 p.answer(env, &asked)
             }
         }
@@ -297,7 +299,7 @@ where
 {
     /// The person's answers to `asked`, in order: from the labels kept in the run's folder
     /// where it has them, from the page for the others (this waits for the person).
-    fn answer(&self, env: &E, asked: &[desk::Asked<'_, E::State>]) -> Vec<Action> {
+    fn answer(&self, env: &E, asked: &[asked::Asked<'_, E::State>]) -> Vec<Action> {
         let mut desk = self.desk.lock().unwrap_or_else(|e| e.into_inner());
         let desk = desk.as_mut().expect(
             "the person expert was asked for an action without an open desk: only an \

@@ -85,10 +85,14 @@ pub fn with_task_defaults<T: Task>(command: clap::Command) -> clap::Command {
         })
         .mut_subcommand("frames", |frames| {
             frames.mut_subcommand(T::NAME, |c| {
-                with_defaults::<T>(c).mut_arg("decisions", |arg| {
-                    let help = arg.get_help().map(ToString::to_string).unwrap_or_default();
-                    arg.help(format!("{help} [default: {}]", T::FRAMES_DECISIONS))
-                })
+                let c = with_defaults::<T>(c);
+                match T::drawing() {
+                    Some(drawing) => c.mut_arg("decisions", |arg| {
+                        let help = arg.get_help().map(ToString::to_string).unwrap_or_default();
+                        arg.help(format!("{help} [default: {}]", drawing.decisions))
+                    }),
+                    None => c,
+                }
             })
         })
 }

@@ -9,7 +9,7 @@ use kart::{render, Demonstrator, HumanLike, KartEnv, KartState, PurePursuit, Tra
 use learners::Ridge;
 use serde::{Deserialize, Serialize};
 
-use super::{Axis, Count, Frame, FramesReport, Parts, Protocol, Task, UpdateChoice};
+use super::{Axis, Count, Drawing, Frame, FramesReport, Parts, Protocol, Task, UpdateChoice};
 use crate::config;
 use crate::person::{Person, Sitting, Teacher};
 
@@ -225,9 +225,22 @@ impl Task for Kart {
         format!("Kart, {}", c.track)
     }
 
-    const EXPERT_NAME: &'static str = "the expert";
-    const FRAMES_DECISIONS: u32 = 50;
+    fn axes() -> Vec<Axis<KartConfig>> {
+        vec![Kart::track_axis()]
+    }
 
+    fn drawing() -> Option<Drawing<Self>> {
+        Some(Drawing {
+            // `frames kart` records 10 s of driving unless told.
+            decisions: 50,
+            ..Drawing::at_decisions(Kart::picture, Kart::frames_report)
+        })
+    }
+
+}
+
+/// The kart's pictures and sweep axis, which its [`Task`] impl hands out.
+impl Kart {
     fn picture(env: &KartEnv, state: &KartState) -> Result<Frame> {
         let (w, h) = render::FRAME;
         let pixels = env
@@ -244,7 +257,7 @@ impl Task for Kart {
         }
     }
 
-    fn axis() -> Axis<KartConfig> {
+    fn track_axis() -> Axis<KartConfig> {
         Axis {
             column: "track",
             field: "track",

@@ -52,30 +52,19 @@ use serde::Serialize;
 
 use crate::config::{self};
 
-/// An experiment of the lab.
+/// An experiment of the lab: a core every task says (its names, settings, game, expert and
+/// learner: ten items), and capabilities with defaults that a task overrides where it has
+/// them (how its reports name things, sweep axes, pictures, a person as the expert, older
+/// files' defaults).
 pub trait Task: 'static {
+    // The core.
+
     /// The subcommand (`mario`).
     const NAME: &'static str;
     /// The subcommand's help line.
     const ABOUT: &'static str;
-    /// `sweep`'s help line for the task.
-    const SWEEP_ABOUT: &'static str;
-    /// `frames`' help line for the task.
-    const FRAMES_ABOUT: &'static str;
-    /// What the metric is called on plots (`distance travelled`).
-    const Y_LABEL: &'static str;
-    /// What a test episode is called in the headline (`test stages`).
-    const TEST_EPISODES: &'static str;
     /// The settings, as written to `config.toml`.
     type Config: Clone + Debug + Default + PartialEq + Serialize + DeserializeOwned + Send + Sync;
-    /// The fields a configuration file must set, each with what a file without it meant: a
-    /// default of an older lab that no longer exists (none unless the task had one).
-    const REQUIRED_FIELDS: &'static [config::Required] = &[];
-    /// Defaults of the task's own for some choices of its settings (Mario's Rapier game: a
-    /// smaller run): what neither a file nor a flag sets comes from the first that applies.
-    fn other_defaults() -> Vec<config::OtherDefaults<Self::Config>> {
-        Vec::new()
-    }
     /// The settings as flags: every field an `Option`, `None` when not given.
     type Flags: clap::Args + Debug + Default + Flags<Self::Config>;
     /// The game.
@@ -84,58 +73,118 @@ pub trait Task: 'static {
     type Expert: Expert<Self::Env>;
     /// The learner every algorithm fits.
     type Learner: Learner<Model: Into<SavedModel>>;
-
     /// The settings every experiment shares, read from a configuration.
     fn protocol(config: &Self::Config) -> Protocol<'_>;
     /// Sets the seed every episode and fit of a run derives from (a sweep's replicates), and
     /// the validation and test episodes' own seed (`None`: `seed`'s).
     fn set_seeds(config: &mut Self::Config, seed: u64, eval_seed: Option<u64>);
-    /// Checks the settings that are this task's own, naming `source` in errors.
-    fn check(config: &Self::Config, source: &str) -> Result<()>;
     /// The env, expert and learner of checked settings (refusing input files whose content
     /// is not the one [`Task::pin_inputs`] recorded).
     fn build(config: &Self::Config) -> Result<Parts<Self>>;
+
+    // Checking settings and reading older files.
+
+    /// Checks the settings that are this task's own, naming `source` in errors (beyond the
+    /// shared ones, which the plan checks: none unless the task has such).
+    fn check(_config: &Self::Config, _source: &str) -> Result<()> {
+        Ok(())
+    }
     /// Makes a fresh run's input files (a level, a track) safe to resume from: their paths
     /// absolute and their contents' hashes recorded in the settings.
     fn pin_inputs(_config: &mut Self::Config) -> Result<()> {
         Ok(())
     }
-    /// The plot's title.
-    fn title(config: &Self::Config) -> String;
+    /// The fields a configuration file must set, each with what a file without it meant: a
+    /// default of an older lab that no longer exists (none unless the task had one).
+    const REQUIRED_FIELDS: &'static [config::Required] = &[];
+    /// Defaults of the task's own for some choices of its settings (Mario's Rapier game: a
+    /// smaller run): what neither a file nor a flag sets comes from the first that applies.
+    fn other_defaults() -> Vec<config::OtherDefaults<Self::Config>> {
+        Vec::new()
+    }
+
+    // How reports name things.
+
+    /// The plot's title (the subcommand's name unless the task says more).
+    fn title(_config: &Self::Config) -> String {
+        Self::NAME.to_string()
+    }
+    /// What the metric is called on plots (`distance travelled`).
+    const Y_LABEL: &'static str = "score";
+    /// What a test episode is called in the headline (`test stages`).
+    const TEST_EPISODES: &'static str = "test episodes";
+    /// Who the expert is, in reports (`the planner`).
+    const EXPERT_NAME: &'static str = "the expert";
+
+    // Sweeps.
+
+    /// `sweep`'s help line for the task.
+    const SWEEP_ABOUT: &'static str = "The task over one of its settings and seeds";
+    /// Everything a sweep of this task can vary, its default first; a sweep takes one of
+    /// their flags (none: `sweep` refuses the task).
+    fn axes() -> Vec<Axis<Self::Config>> {
+        Vec::new()
+    }
+
+    // Pictures.
+
+    /// `frames`' help line for the task.
+    const FRAMES_ABOUT: &'static str = "PNG frames of an episode, headless";
+    /// How the task draws an episode, for `frames` and the report's animations (`None`: it
+    /// draws nothing; `frames` refuses it and its report has no animations).
+    fn drawing() -> Option<Drawing<Self>> {
+        None
+    }
+
+    // A person as the expert.
+
     /// The person, when the expert is one (`--expert person`): a run serves them the page.
     fn person(_expert: &Self::Expert) -> Option<&dyn crate::person::Sitting> {
         None
     }
-    /// What a sweep of this task varies.
-    fn axis() -> Axis<Self::Config>;
-    /// Everything a sweep of this task can vary, the default ([`Task::axis`]) first; a sweep
-    /// takes one of their flags.
-    fn axes() -> Vec<Axis<Self::Config>> {
-        vec![Self::axis()]
-    }
+}
 
-    /// Who the expert is, in reports (`the planner`).
-    const EXPERT_NAME: &'static str;
-    /// Decisions `frames` records unless told.
-    const FRAMES_DECISIONS: u32 = 400;
-    /// A picture of `state`, for `frames`.
-    fn picture(env: &Self::Env, state: &State<Self>) -> Result<Frame>;
+/// The pictures of the game steps inside a decision ([`Drawing::between`]).
+pub type PicturesBetween<T> =
+    fn(&<T as Task>::Env, &State<T>, &imitation::Action) -> Result<Vec<Frame>>;
+
+/// How a task draws its episodes ([`Task::drawing`]).
+pub struct Drawing<T: Task + ?Sized> {
+    /// A picture of a state.
+    pub picture: fn(&T::Env, &State<T>) -> Result<Frame>,
     /// How a `frames` episode stands at its end.
-    fn frames_report(env: &Self::Env, state: &State<Self>) -> FramesReport;
+    pub report: fn(&T::Env, &State<T>) -> FramesReport,
+    /// Decisions `frames` records unless told.
+    pub decisions: u32,
     /// Pictures a whole decision shows with `frames --every-step`: its start and the
-    /// [`Task::pictures_between`] it (so the GIF plays this many times the env's decision rate).
+    /// pictures `between` gives (so the GIF plays this many times the env's decision rate).
     /// 1: the task draws only at decisions.
-    const FRAMES_PER_DECISION: u32 = 1;
-    /// The pictures of the game steps inside the decision `action` takes from `state`, the
-    /// decision's own start excluded: [`Task::FRAMES_PER_DECISION`] less one of them (fewer
-    /// where the game ends inside the decision); none unless the task draws between decisions.
-    fn pictures_between(
-        _env: &Self::Env,
-        _state: &State<Self>,
-        _action: &imitation::Action,
-    ) -> Result<Vec<Frame>> {
-        Ok(Vec::new())
+    pub per_decision: u32,
+    /// The pictures of the game steps inside the decision an action takes from a state, the
+    /// decision's own start excluded: `per_decision` less one of them (fewer where the game
+    /// ends inside the decision).
+    pub between: PicturesBetween<T>,
+}
+
+impl<T: Task + ?Sized> Drawing<T> {
+    /// A task that draws only at decisions, `frames` recording 400 of them unless told.
+    pub fn at_decisions(
+        picture: fn(&T::Env, &State<T>) -> Result<Frame>,
+        report: fn(&T::Env, &State<T>) -> FramesReport,
+    ) -> Self {
+        Drawing {
+            picture,
+            report,
+            decisions: 400,
+            per_decision: 1,
+            between: |_, _, _| Ok(Vec::new()),
+        }
     }
+}
+
+/// The task's drawing, or an error naming the task where it draws nothing.
+pub fn drawing_of<T: Task>() -> Result<Drawing<T>> {
+    T::drawing().ok_or_else(|| anyhow::anyhow!("the {} task draws no pictures", T::NAME))
 }
 
 /// A task's live episode state.

@@ -69,10 +69,19 @@ pub struct SweepArgs<T: Task> {
 impl<T: Task> FromArgMatches for SweepArgs<T> {
     fn from_arg_matches(matches: &ArgMatches) -> Result<Self, clap::Error> {
         let axes = T::axes();
-        let axis = axes
+        let Some(axis) = axes
             .iter()
             .find(|a| matches.contains_id(a.flag))
-            .unwrap_or(&axes[0]);
+            .or(axes.first())
+        else {
+            return Err(clap::Error::raw(
+                clap::error::ErrorKind::InvalidSubcommand,
+                format!(
+                    "the {} task has nothing to sweep (Task::axes is empty)\n",
+                    T::NAME
+                ),
+            ));
+        };
         Ok(SweepArgs {
             column: axis.column,
             values: matches.get_one::<Vec<String>>(axis.flag).cloned(),

@@ -22,7 +22,7 @@ use platformer::planner::Planner;
 use platformer::games::{MarioEnv, MarioEpisode};
 
 use super::stages::parse_difficulties;
-use super::{Axis, Count, Frame, FramesReport, Parts, Protocol, Task};
+use super::{Axis, Count, Drawing, Frame, FramesReport, Parts, Protocol, Task};
 use crate::config::{self, OtherDefaults, Required};
 use crate::person::{Person, Sitting, Teacher};
 use envs::{framework_env, rapier_env, split_levels};
@@ -234,14 +234,33 @@ impl Task for Mario {
         expert.sitting()
     }
 
+
+    fn axes() -> Vec<Axis<MarioConfig>> {
+        vec![Mario::difficulty_axis(), gravity_axis()]
+    }
+
+    fn drawing() -> Option<Drawing<Self>> {
+        Some(Drawing {
+            picture: Mario::picture,
+            report: Mario::frames_report,
+            decisions: 400,
+            per_decision: FRAMES_PER_DECISION,
+            between: Mario::pictures_between,
+        })
+    }
+}
+
+/// Pictures a decision shows with `frames --every-step`: the framework's game 6 of its 7 ticks a
+/// decision, 28.6 frames a second; the Rapier game its 6 steps a decision, 30 a second.
+const FRAMES_PER_DECISION: u32 = 6;
+
+/// Mario's pictures and sweep axes, which its [`Task`] impl hands out.
+impl Mario {
     fn picture(_: &MarioEnv, state: &MarioEpisode) -> Result<Frame> {
         let image = state.draw();
         super::frame(image.width as u32, image.height as u32, image.pixels)
     }
 
-    // The framework's game: 6 of its 7 ticks a decision, 28.6 frames a second; the Rapier
-    // game: its 6 steps a decision, 30 a second.
-    const FRAMES_PER_DECISION: u32 = 6;
 
     fn pictures_between(
         _: &MarioEnv,
@@ -267,7 +286,7 @@ impl Task for Mario {
                 // FRAMES_PER_DECISION frames (in its 210 ms, 28.6 a second).
                 use platformer::framework::TICKS_PER_DECISION;
                 // The decision's own frame and all later ticks but one.
-                debug_assert_eq!(TICKS_PER_DECISION - 1, Self::FRAMES_PER_DECISION);
+                debug_assert_eq!(TICKS_PER_DECISION - 1, FRAMES_PER_DECISION);
                 let skipped = TICKS_PER_DECISION / 2;
                 let mut world = s.play.world;
                 let keys = platformer::framework::keys(buttons);
@@ -285,7 +304,7 @@ impl Task for Mario {
                 // The decision's later steps: with its own frame, its 6 steps in 6 frames (30
                 // a second).
                 use platformer::rapier::STEPS_PER_DECISION;
-                debug_assert_eq!(STEPS_PER_DECISION, Self::FRAMES_PER_DECISION);
+                debug_assert_eq!(STEPS_PER_DECISION, FRAMES_PER_DECISION);
                 let mut world = s.world.clone();
                 for _ in 1..STEPS_PER_DECISION {
                     world.step(buttons);
@@ -327,7 +346,7 @@ impl Task for Mario {
         }
     }
 
-    fn axis() -> Axis<MarioConfig> {
+    fn difficulty_axis() -> Axis<MarioConfig> {
         Axis {
             column: "difficulty",
             field: "difficulty",
@@ -359,10 +378,6 @@ impl Task for Mario {
                 }
             },
         }
-    }
-
-    fn axes() -> Vec<Axis<MarioConfig>> {
-        vec![Self::axis(), gravity_axis()]
     }
 }
 
