@@ -289,3 +289,65 @@ fn is_built_in(track: &str) -> bool {
         .iter()
         .any(|(name, _)| *name == track)
 }
+
+#[cfg(test)]
+mod core_alone {
+    use super::*;
+
+    /// A task of the core alone: the kart's settings, game and learner under another name,
+    /// every capability at its default.
+    #[derive(Debug)]
+    struct Bare;
+
+    impl Task for Bare {
+        const NAME: &'static str = "bare";
+        const ABOUT: &'static str = "A task of the core alone";
+        type Config = KartConfig;
+        type Flags = KartFlags;
+        type Env = <Kart as Task>::Env;
+        type Expert = <Kart as Task>::Expert;
+        type Learner = <Kart as Task>::Learner;
+
+        fn protocol(c: &Self::Config) -> Protocol<'_> {
+            Kart::protocol(c)
+        }
+
+        fn set_seeds(c: &mut Self::Config, seed: u64, eval_seed: Option<u64>) {
+            Kart::set_seeds(c, seed, eval_seed)
+        }
+
+        fn build(c: &Self::Config) -> Result<Parts<Self>> {
+            let parts = Kart::build(c)?;
+            Ok(Parts {
+                env: parts.env,
+                expert: parts.expert,
+                learner: parts.learner,
+            })
+        }
+    }
+
+    #[test]
+    fn a_task_of_the_core_alone_takes_every_capability_s_default() {
+        let config = KartConfig::default();
+        assert_eq!(Bare::title(&config), "bare");
+        assert_eq!(
+            (Bare::Y_LABEL, Bare::TEST_EPISODES, Bare::EXPERT_NAME),
+            ("score", "test episodes", "the expert")
+        );
+        assert!(Bare::check(&config, "config.toml").is_ok());
+        assert!(Bare::axes().is_empty() && Bare::drawing().is_none());
+        let refused = crate::tasks::drawing_of::<Bare>().err().expect("it draws nothing");
+        assert_eq!(refused.to_string(), "the bare task draws no pictures");
+        // `sweep bare` is refused, naming why (not a panic on an empty list of axes).
+        type Sweep = crate::commands::sweep::SweepArgs<Bare>;
+        let command = <Sweep as clap::Args>::augment_args(clap::Command::new("bare"));
+        let matches = command
+            .try_get_matches_from(["bare", "--out", "unused"])
+            .unwrap();
+        let error = <Sweep as clap::FromArgMatches>::from_arg_matches(&matches).unwrap_err();
+        assert!(
+            error.to_string().contains("the bare task has nothing to sweep"),
+            "{error}"
+        );
+    }
+}
