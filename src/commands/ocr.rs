@@ -64,7 +64,7 @@ pub struct OcrArgs {
     )]
     pub algos: Vec<OcrAlgorithm>,
     /// Regularisation of the SVMs.
-    #[arg(long, default_value_t = 1e-4, value_parser = parse_positive)]
+    #[arg(long, default_value_t = learners::SvmParams::DEFAULT_LAMBDA, value_parser = parse_positive)]
     pub lambda: f64,
     /// Most passes of the dual solver per binary SVM, 1 to 100000.
     #[arg(long, default_value_t = 1_000, value_parser = clap::value_parser!(u32).range(1..=100_000))]

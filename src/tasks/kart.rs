@@ -63,7 +63,7 @@ pub struct KartConfig {
     #[setting(default = None, optional)]
     pub eval_seed: Option<u64>,
     /// Ridge regularisation.
-    #[setting(default = 1e-3)]
+    #[setting(default = Ridge::DEFAULT_LAMBDA)]
     pub ridge_lambda: f64,
     /// Who labels the states: pursuit (noise-free), human (noisy, like a person) or person
     /// (you, at the page `--listen` serves).

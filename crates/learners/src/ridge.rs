@@ -34,9 +34,17 @@ pub struct Ridge {
     pub lambda: f64,
 }
 
+impl Ridge {
+    /// The regularisation unless a task says otherwise (the kart's `ridge_lambda`, Python's
+    /// `train(learner="ridge")`): declared once, here.
+    pub const DEFAULT_LAMBDA: f64 = 1e-3;
+}
+
 impl Default for Ridge {
     fn default() -> Self {
-        Ridge { lambda: 1e-3 }
+        Ridge {
+            lambda: Ridge::DEFAULT_LAMBDA,
+        }
     }
 }
 

@@ -46,7 +46,7 @@ fn default_online_replay() -> u32 {
 impl Default for SvmParams {
     fn default() -> Self {
         SvmParams {
-            lambda: 1e-4,
+            lambda: SvmParams::DEFAULT_LAMBDA,
             max_epochs: 100,
             tol: 1e-2,
             patience: 5,
@@ -57,6 +57,10 @@ impl Default for SvmParams {
 }
 
 impl SvmParams {
+    /// The regularisation unless a task says otherwise (Mario's `svm_lambda`, OCR's
+    /// `--lambda`, Python's `train` with an SVM): declared once, here.
+    pub const DEFAULT_LAMBDA: f64 = 1e-4;
+
     /// Checks every setting's range.
     pub fn check(&self) -> Result<(), LearnerError> {
         check_parameter(NAME, "lambda", "> 0", self.lambda, self.lambda > 0.0)?;

@@ -56,7 +56,7 @@ pub(super) fn learners_bench(args: &LearnerBenchArgs) -> Result<()> {
         let (data, _, _) = synthetic::regression(n + 2_000, d, 1.0, 1);
         let (fit, test) = split(data, n);
         let (seconds, model) = time(args.repeats, || {
-            Ridge { lambda: 1e-3 }.fit(&fit).expect("ridge fits")
+            Ridge::default().fit(&fit).expect("ridge fits")
         });
         let quality = synthetic::r2(&test, |x| model.predict(x));
         results.push(Measured {
@@ -73,7 +73,7 @@ pub(super) fn learners_bench(args: &LearnerBenchArgs) -> Result<()> {
         let (n, d) = (20_000 / shrink, 1_425);
         let (data, _, _) = synthetic::regression(n + 2_000, d, 1.0, 1);
         let (fit, test) = split(data, n);
-        let ridge = Ridge { lambda: 1e-3 };
+        let ridge = Ridge::default();
         let mut seen = RidgeStats::default();
         ridge
             .fit_incremental(&fit.select(0..n - n / 20), &mut seen)
@@ -98,10 +98,7 @@ pub(super) fn learners_bench(args: &LearnerBenchArgs) -> Result<()> {
         let (n, d) = (100_000 / shrink, 27_152);
         let (fit, test) = split(synthetic::buttons(n + 10_000, d, 200, 4, 2), n);
         let learner = LinearSvm {
-            params: SvmParams {
-                lambda: 1e-4,
-                ..SvmParams::default()
-            },
+            params: SvmParams::default(),
             solver: learners::Solver::Sgd,
             ..LinearSvm::default()
         };
@@ -123,10 +120,7 @@ pub(super) fn learners_bench(args: &LearnerBenchArgs) -> Result<()> {
         let (fit, test) = split(synthetic::classes(n + 5_000, d, 26, 0.3, 3), n);
         let learner = Multiclass {
             reduction: Reduction::OneVsOne,
-            params: SvmParams {
-                lambda: 1e-4,
-                ..SvmParams::default()
-            },
+            params: SvmParams::default(),
             solver: Solver::Sgd,
         };
         let (seconds, model) = time(args.repeats, || learner.fit(&fit, 1).expect("ovo fits"));

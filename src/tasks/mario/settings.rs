@@ -405,7 +405,7 @@ pub struct MarioConfig {
     #[setting(default = LevelFormatChoice::Auto, arg(value_parser = LevelFormatChoice::parser()))]
     pub level_format: LevelFormatChoice,
     /// The SVMs' regularisation.
-    #[setting(default = 1e-4)]
+    #[setting(default = SvmParams::DEFAULT_LAMBDA)]
     pub svm_lambda: f64,
     /// Start each SVM fit on a grown aggregate from the last fit's weights (SGD only; true or
     /// false).
