@@ -158,3 +158,58 @@ fn dispatch(cli: &Cli) -> Result<()> {
     eprintln!("done in {:.1} s", started.elapsed().as_secs_f64());
     Ok(())
 }
+
+/// One algorithm's finished run on an env the command line does not know (Python's
+/// `dagger_lab.train` on a Gymnasium env), for [`write_run`].
+pub struct ForeignRun<'a> {
+    /// The algorithm, as results files write it.
+    pub algo: &'a str,
+    /// Its iterations' records.
+    pub records: &'a [imitation::IterationRecord],
+    /// The iteration whose policy it returns.
+    pub selected_iteration: u32,
+    /// That policy.
+    pub policy: &'a learners::SavedPolicy,
+}
+
+/// Claims `out` for a fresh run of a library caller, as the command line claims its run
+/// folders: refused if it holds anything, unless `overwrite` (which removes only what a run
+/// writes), the refusal naming `overwrite_flag` as the caller's way to insist.
+pub fn claim_run_folder(
+    out: &std::path::Path,
+    overwrite: bool,
+    overwrite_flag: &str,
+) -> Result<()> {
+    run_folder::claim_out_dir_with(
+        out,
+        &run_folder::RUN_FILES,
+        overwrite,
+        "choose another folder",
+        overwrite_flag,
+    )?;
+    run_folder::create_out_dir(out)
+}
+
+/// Writes `runs` into the claimed folder `out` as the command line writes a run's results:
+/// `config.toml` (`settings`, as given), each algorithm's `policy-ALGO.json`, `results.csv`,
+/// the curves, the outcomes and the paired comparisons; every file atomically, all of them
+/// again after each algorithm, so that a run stopped part-way keeps what it finished.
+pub fn write_run(
+    out: &std::path::Path,
+    settings: &str,
+    title: &str,
+    metric: &str,
+    runs: &[ForeignRun<'_>],
+) -> Result<()> {
+    let config = out.join(run_folder::CONFIG_FILE);
+    imitation::files::write_atomically(&config, settings.as_bytes())
+        .with_context(|| format!("cannot write {}", config.display()))?;
+    for run in runs {
+        learners::model_file::save_policy(&run_folder::policy_path(out, run.algo), run.policy)?;
+    }
+    let finished: Vec<results::Finished> = runs
+        .iter()
+        .map(|r| results::Finished::of(r.algo, metric, r.records, r.selected_iteration))
+        .collect();
+    experiment::write_outputs(out, title, metric, &finished)
+}

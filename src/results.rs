@@ -200,6 +200,35 @@ pub struct Finished {
 }
 
 impl Finished {
+    /// An algorithm's finished run from its iterations' records (`metric`: the env's name
+    /// for its score), the iteration `selected_iteration` returned.
+    pub fn of(
+        algo: &str,
+        metric: &str,
+        records: &[IterationRecord],
+        selected_iteration: u32,
+    ) -> Finished {
+        Finished {
+            algo: algo.to_string(),
+            rows: records
+                .iter()
+                .map(|r| ResultRow::from_record(algo, metric, r))
+                .collect(),
+            outcomes: records.iter().flat_map(|r| outcome_rows(algo, r)).collect(),
+            disagreement: records
+                .iter()
+                .flat_map(|r| disagreement_rows(algo, r))
+                .collect(),
+            time: None,
+            selected_iteration,
+            test_values: records
+                .iter()
+                .find(|r| r.iteration == selected_iteration)
+                .map(|r| r.test_values.clone())
+                .unwrap_or_default(),
+        }
+    }
+
     /// The row of the iteration whose policy the algorithm returns (the last if it is missing).
     pub fn returned(&self) -> &ResultRow {
         self.rows

@@ -103,6 +103,18 @@ fn matches(name: &str, pattern: &str) -> bool {
 /// refused (`again` says how to go on with the run there) unless `overwrite`, which removes
 /// what the lab writes there (`ours`: names or `prefix*suffix` patterns) and keeps the rest.
 pub fn claim_out_dir(dir: &Path, ours: &[&str], overwrite: bool, again: &str) -> Result<()> {
+    claim_out_dir_with(dir, ours, overwrite, again, "--overwrite")
+}
+
+/// [`claim_out_dir`], its message naming `flag` as the way to overwrite (a library caller's
+/// own: Python's `overwrite=True`).
+pub fn claim_out_dir_with(
+    dir: &Path,
+    ours: &[&str],
+    overwrite: bool,
+    again: &str,
+    flag: &str,
+) -> Result<()> {
     let entries: Vec<std::fs::DirEntry> = match std::fs::read_dir(dir) {
         Ok(entries) => entries
             .collect::<std::io::Result<_>>()
@@ -119,8 +131,8 @@ pub fn claim_out_dir(dir: &Path, ours: &[&str], overwrite: bool, again: &str) ->
         let shown = names.iter().take(3).cloned().collect::<Vec<_>>().join(", ");
         let more = if names.len() > 3 { ", ..." } else { "" };
         anyhow::bail!(
-            "{} is not empty ({shown}{more}): {again}, or give --overwrite to replace what the \
-             lab wrote there",
+            "{} is not empty ({shown}{more}): {again}, or give {flag} to replace what the lab \
+             wrote there",
             dir.display()
         );
     }

@@ -169,6 +169,9 @@ def train_gym(
     update: str,
     max_steps: int,
     threads: Optional[int],
+    out: Optional[str] = None,
+    overwrite: bool = False,
+    env_name: str = "",
 ) -> List[Dict[str, Any]]:
     """Every algorithm on every seed, in order (dagger_lab.train's core)."""
 

@@ -29,6 +29,7 @@ regression).
 from __future__ import annotations
 
 import inspect
+import pathlib
 from dataclasses import dataclass, field
 from typing import Any, Callable, Dict, List, Optional, Sequence, Union
 
@@ -314,6 +315,7 @@ def train(
     threads: Optional[int] = None,
     env_kwargs: Optional[dict] = None,
     out: Optional[str] = None,
+    overwrite: bool = False,
     settings: Optional[dict] = None,
 ) -> Result:
     """Trains each of ``algos`` on ``env`` with ``expert`` as the teacher.
@@ -339,6 +341,11 @@ def train(
     episode and step; its ``result`` attribute holds the runs finished before it. Defaults:
     8 iterations of 500 points, 10 validation and 20 test episodes.
 
+    ``out``: a run folder, written as the command line writes one, after every finished run
+    (config.toml with these settings, results.csv, the curves, outcomes.csv and its bars,
+    paired.csv, each algorithm's policy-ALGO.json; ``out/seed-S`` for each of several seeds);
+    refused if it holds anything, unless ``overwrite``.
+
     ``env="mario"`` or ``"kart"`` runs the lab's own experiment, exactly as ``dagger-lab mario
     --out OUT ...`` does (the same code, the same files byte for byte: config.toml,
     results.csv, the policies, report.html): ``expert`` is then ``None`` or the CLI's
@@ -357,10 +364,10 @@ def train(
                 f"{env} --help lists them)"
             )
         return _run_lab_task(env, expert, algos, iterations, points, seeds, update, threads, out, settings)
-    if out is not None or settings is not None:
+    if settings is not None:
         raise ValueError(
-            "out= and settings= go with the lab's own tasks (train('mario', ...), train('kart', "
-            "...)); a Gymnasium env's run returns its results without a run folder"
+            "settings= goes with the lab's own tasks (train('mario', ...), train('kart', ...)): "
+            "a Gymnasium env's run takes train's own keyword arguments"
         )
     iterations = 8 if iterations is None else iterations
     points = 500 if points is None and episodes is None else points
@@ -370,12 +377,13 @@ def train(
     if not seed_list or any(s < 0 for s in seed_list):
         raise ValueError(f"seeds must be a count or non-negative seeds, got {seeds!r}")
     args = _core_arguments(env, expert, algos, seed_list, locals())
+    name = env if isinstance(env, str) else getattr(getattr(args[1], "spec", None), "id", None) or type(args[1]).__name__
     try:
-        raw = _core.train_gym(*args)
+        raw = _core.train_gym(*args, None if out is None else str(out), bool(overwrite), str(name))
     except TrainingError as error:
-        error.result = Result([_run_of(r) for r in getattr(error, "runs", [])])
+        error.result = Result([_run_of(r) for r in getattr(error, "runs", [])], out)
         raise
-    return Result([_run_of(r) for r in raw])
+    return Result([_run_of(r) for r in raw], None if out is None else pathlib.Path(out))
 
 
 def _core_arguments(env, expert, algos, seeds, settings: dict) -> tuple:

@@ -35,7 +35,34 @@ enum LearnerChoice {
     Multiclass(Multiclass),
 }
 
+/// The episodes a budget of episodes names (0 for any other budget).
+fn episodes_of(budget: Budget) -> usize {
+    match budget {
+        Budget::Episodes(n) => n,
+        _ => 0,
+    }
+}
+
 impl LearnerChoice {
+    /// Its name, as `train(learner=...)` takes it.
+    fn name(&self) -> &'static str {
+        match self {
+            LearnerChoice::Ridge(_) => "ridge",
+            LearnerChoice::Svm(_) => "svm",
+            LearnerChoice::Multiclass(m) if m.reduction == Reduction::OneVsOne => "all-pairs",
+            LearnerChoice::Multiclass(_) => "one-vs-rest",
+        }
+    }
+
+    /// Its regulariser.
+    fn lambda(&self) -> f64 {
+        match self {
+            LearnerChoice::Ridge(l) => l.lambda,
+            LearnerChoice::Svm(l) => l.params.lambda,
+            LearnerChoice::Multiclass(l) => l.params.lambda,
+        }
+    }
+
     /// The learner `name` names (`None`: the action space's own), `lambda` its regulariser.
     fn of(name: Option<&str>, lambda: Option<f64>, actions: ActionKind) -> PyResult<Self> {
         let name = name.unwrap_or(match actions {
@@ -273,6 +300,7 @@ fn load_policy(
 }
 
 /// What a finished run keeps: its records and its returned policy, saved.
+#[derive(Clone)]
 struct Run {
     records: Vec<IterationRecord>,
     selected_iteration: u32,
@@ -560,7 +588,7 @@ fn plan(
 /// The runs of `train`: every algorithm on every seed, in order. A failure raises
 /// [`TrainingError`] naming where it happened, with the finished runs as its `runs`.
 #[pyfunction]
-#[pyo3(signature = (factory, first, encode, dim, sparse, actions, expert, expert_reads_env, algos, learner, lambda_, iterations, points, episodes, validation, test, seeds, update, max_steps, threads))]
+#[pyo3(signature = (factory, first, encode, dim, sparse, actions, expert, expert_reads_env, algos, learner, lambda_, iterations, points, episodes, validation, test, seeds, update, max_steps, threads, out = None, overwrite = false, env_name = String::new()))]
 #[allow(clippy::too_many_arguments)]
 fn train_gym(
     py: Python<'_>,
@@ -584,6 +612,9 @@ fn train_gym(
     update: &str,
     max_steps: u32,
     threads: Option<usize>,
+    out: Option<PathBuf>,
+    overwrite: bool,
+    env_name: String,
 ) -> PyResult<Vec<Py<PyDict>>> {
     let plan = plan(
         py,
@@ -608,6 +639,11 @@ fn train_gym(
         max_steps,
         threads,
     )?;
+    let folders = out
+        .map(|out| RunFolders::claim(&out, &plan, &env_name, overwrite))
+        .transpose()?;
+    // The runs written so far, for the run folders (each rewritten after every run).
+    let mut written: Vec<(u64, String, Run)> = Vec::new();
     let pool = plan.pool()?;
     let mut runs = Vec::new();
     for algorithm in &plan.algorithms {
@@ -618,7 +654,19 @@ fn train_gym(
                 }))
             });
             match outcome {
-                Ok(Ok(run)) => runs.push(run_dict(py, &plan, &algorithm.to_string(), seed, run)?.0),
+                Ok(Ok(run)) => {
+                    let name = algorithm.to_string();
+                    let run = match &folders {
+                        Some(folders) => {
+                            written.push((seed, name.clone(), run));
+                            folders.write(seed, &written)?;
+                            let (_, _, run) = written.last().expect("just pushed");
+                            run.clone()
+                        }
+                        None => run,
+                    };
+                    runs.push(run_dict(py, &plan, &name, seed, run)?.0);
+                }
                 Ok(Err(message)) => {
                     return Err(plan.stopped(py, algorithm, seed, Some(message), runs))
                 }
@@ -630,6 +678,108 @@ fn train_gym(
         }
     }
     Ok(runs)
+}
+
+/// A Gymnasium run's folders: `out` itself for one seed, `out/seed-S` for each of several
+/// (as the command line's `--seeds`), written as the command line writes a run's results.
+struct RunFolders {
+    out: PathBuf,
+    several: bool,
+    /// `config.toml`: the settings `train` was given.
+    settings: String,
+    title: String,
+}
+
+/// The settings of a Gymnasium run, as its `config.toml` keeps them.
+#[derive(serde::Serialize)]
+struct GymSettings<'a> {
+    env: &'a str,
+    algos: Vec<String>,
+    learner: &'static str,
+    lambda: f64,
+    iterations: u32,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    points: Option<usize>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    episodes: Option<usize>,
+    validation: usize,
+    test: usize,
+    seeds: &'a [u64],
+    update: &'static str,
+    threads: usize,
+}
+
+impl RunFolders {
+    /// Claims the folders for `plan`'s run, refused where one holds anything unless
+    /// `overwrite`.
+    fn claim(out: &std::path::Path, plan: &Plan, env: &str, overwrite: bool) -> PyResult<Self> {
+        let fail = |e: String| PyValueError::new_err(e);
+        let several = plan.seeds.len() > 1;
+        let folders = RunFolders {
+            out: out.to_path_buf(),
+            several,
+            settings: toml::to_string(&GymSettings {
+                env,
+                algos: plan.algorithms.iter().map(ToString::to_string).collect(),
+                learner: plan.learner.name(),
+                lambda: plan.learner.lambda(),
+                iterations: plan.config.iterations,
+                points: match plan.config.budget {
+                    Budget::Points(p) => Some(p),
+                    _ => None,
+                },
+                episodes: match plan.config.budget {
+                    Budget::Episodes(e) => Some(e),
+                    _ => None,
+                },
+                validation: episodes_of(plan.config.validation),
+                test: episodes_of(plan.config.test),
+                seeds: &plan.seeds,
+                update: match plan.config.update {
+                    Update::Refit => "refit",
+                    Update::Online => "online",
+                },
+                threads: plan.threads,
+            })
+            .map_err(|e| PyRuntimeError::new_err(format!("cannot write the settings: {e}")))?,
+            title: format!("{env} (dagger_lab.train)"),
+        };
+        if several {
+            for &seed in &plan.seeds {
+                dagger_lab::claim_run_folder(&folders.folder(seed), overwrite, "overwrite=True")
+                    .map_err(|e| fail(format!("{e:#}")))?;
+            }
+        } else {
+            dagger_lab::claim_run_folder(out, overwrite, "overwrite=True")
+                .map_err(|e| fail(format!("{e:#}")))?;
+        }
+        Ok(folders)
+    }
+
+    fn folder(&self, seed: u64) -> PathBuf {
+        if self.several {
+            self.out.join(format!("seed-{seed}"))
+        } else {
+            self.out.clone()
+        }
+    }
+
+    /// Writes seed `seed`'s folder with its runs among `written`.
+    fn write(&self, seed: u64, written: &[(u64, String, Run)]) -> PyResult<()> {
+        let runs: Vec<dagger_lab::ForeignRun<'_>> = written
+            .iter()
+            .filter(|(s, _, _)| *s == seed)
+            .map(|(_, algo, run)| dagger_lab::ForeignRun {
+                algo,
+                records: &run.records,
+                selected_iteration: run.selected_iteration,
+                policy: &run.saved,
+            })
+            .collect();
+        let folder = self.folder(seed);
+        dagger_lab::write_run(&folder, &self.settings, &self.title, "return", &runs)
+            .map_err(|e| PyRuntimeError::new_err(format!("{}: {e:#}", folder.display())))
+    }
 }
 
 /// What a stepping run's thread reports.

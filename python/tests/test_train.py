@@ -363,5 +363,33 @@ def test_the_lab_s_tasks_refuse_settings_of_a_gymnasium_run():
         dagger_lab.train("mario", algos=["dagger"], test=5)
     with pytest.raises(RuntimeError, match="unexpected argument '--no-such-flag'"):
         dagger_lab.train("kart", algos=["dagger"], settings={"no_such_flag": 1}, out="/nonexistent/never")
-    with pytest.raises(ValueError, match="out= and settings= go with the lab's own tasks"):
-        dagger_lab.train(lambda: Line(), line_expert("discrete"), ["dagger"], out="x")
+    with pytest.raises(ValueError, match="settings= goes with the lab's own tasks"):
+        dagger_lab.train(lambda: Line(), line_expert("discrete"), ["dagger"], settings={"x": 1})
+
+
+def test_a_gymnasium_run_writes_its_folder_as_the_command_line_does(tmp_path):
+    import csv
+
+    out = tmp_path / "run"
+    result = dagger_lab.train(lambda: Line(), line_expert("discrete"), ["sup", "dagger"], iterations=3, points=100, test=10, out=out)
+    assert result.folder == out
+    for name in ["config.toml", "results.csv", "curves.png", "curves-by-iteration.png", "outcomes.csv", "paired.csv", "policy-sup.json", "policy-dagger.json"]:
+        assert (out / name).is_file(), name
+    rows = list(csv.DictReader(open(out / "results.csv")))
+    assert [r["algo"] for r in rows] == ["sup"] * 3 + ["dagger"] * 3 and {r["metric"] for r in rows} == {"return"}
+    assert [float(r["mean"]) for r in rows[3:]] == list(result.curve("dagger").mean)
+    assert 'learner = "all-pairs"' in (out / "config.toml").read_text()
+    loaded = dagger_lab.load(out / "policy-dagger.json", Line())
+    assert loaded.predict(np.array([4.0], dtype=np.float32)) == result.policy("dagger").predict(np.array([4.0], dtype=np.float32))
+    with pytest.raises(ValueError, match=r"run is not empty \(config.toml, .*\): choose another folder, or give overwrite=True"):
+        dagger_lab.train(lambda: Line(), line_expert("discrete"), ["sup"], iterations=1, points=10, test=1, out=out)
+    again = dagger_lab.train(lambda: Line(), line_expert("discrete"), ["dagger"], iterations=2, points=50, test=3, seeds=2, out=out, overwrite=True)
+    assert again.folder == out and (out / "seed-1" / "results.csv").is_file() and (out / "seed-2" / "policy-dagger.json").is_file()
+
+
+def test_a_failed_gymnasium_run_keeps_the_folder_of_what_it_finished(tmp_path):
+    out = tmp_path / "run"
+    with pytest.raises(dagger_lab.TrainingError, match="dagger, seed 1"):
+        dagger_lab.train(lambda: Line(fail_on_reset=25), line_expert("discrete"), ["sup", "dagger"], iterations=2, points=100, test=5, validation=0, out=out)
+    assert (out / "policy-sup.json").is_file() and not (out / "policy-dagger.json").exists()
+    assert open(out / "results.csv").read().count("\nsup,") == 2

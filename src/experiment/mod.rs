@@ -26,6 +26,7 @@
 mod checkpoints;
 mod paired;
 mod runner;
+pub use runner::write_outputs;
 
 use checkpoints::{check_expert_whole, expert_record_path, read_rows, settings_path};
 pub use checkpoints::{check_made_with, read_returned, read_test_values};

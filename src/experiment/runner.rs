@@ -11,10 +11,7 @@ use learners::{model_file, SavedModel, SavedPolicy};
 
 use crate::diagnostics::outcome_bars;
 use crate::plot::{run_curves, Marks};
-use crate::results::{
-    disagreement_rows, outcome_rows, write_csv, write_results, DisagreementRow, Finished,
-    OutcomeRow, ResultRow,
-};
+use crate::results::{write_csv, write_results, DisagreementRow, Finished, OutcomeRow, ResultRow};
 use crate::run_folder::{
     claim_out_dir, create_out_dir, policy_path, remove_partials, saved_config, CONFIG_FILE,
     EXPERT_FILE, PAIRED_FILE, RUN_FILES,
@@ -217,27 +214,9 @@ impl Experiment<'_> {
             })
             .with_context(|| format!("training {name}"))?;
             bar.finish_and_clear();
-            let rows: Vec<ResultRow> = trained
-                .records
-                .iter()
-                .map(|r| ResultRow::from_record(&name, metric, r))
-                .collect();
-            let outcomes: Vec<OutcomeRow> = trained
-                .records
-                .iter()
-                .flat_map(|r| outcome_rows(&name, r))
-                .collect();
-            let disagreement: Vec<DisagreementRow> = trained
-                .records
-                .iter()
-                .flat_map(|r| disagreement_rows(&name, r))
-                .collect();
-            let test_values = trained
-                .records
-                .iter()
-                .find(|r| r.iteration == trained.selected_iteration)
-                .map(|r| r.test_values.clone())
-                .unwrap_or_default();
+            let done = Finished::of(&name, metric, &trained.records, trained.selected_iteration);
+            let (rows, outcomes, disagreement) = (&done.rows, &done.outcomes, &done.disagreement);
+            let test_values = &done.test_values;
             let episodes: Vec<EpisodeValue> = test_values
                 .iter()
                 .enumerate()
@@ -249,9 +228,9 @@ impl Experiment<'_> {
             self.record_settings(&name)?;
             model_file::save_policy(&policy, &SavedPolicy::of(&name, &trained.policy))?;
             write_csv(&companion(&checkpoint, "episodes"), &episodes)?;
-            write_csv(&companion(&checkpoint, "outcomes"), &outcomes)?;
-            write_csv(&companion(&checkpoint, "disagreement"), &disagreement)?;
-            write_csv(&checkpoint, &rows)?;
+            write_csv(&companion(&checkpoint, "outcomes"), outcomes)?;
+            write_csv(&companion(&checkpoint, "disagreement"), disagreement)?;
+            write_csv(&checkpoint, rows)?;
             write_selected(self.out, &name, trained.selected_iteration)?;
             if self.options.progress {
                 eprintln!(
@@ -261,13 +240,8 @@ impl Experiment<'_> {
                 );
             }
             finished.push(Finished {
-                algo: name,
-                rows,
-                outcomes,
-                disagreement,
                 time: Some(trained.time),
-                selected_iteration: trained.selected_iteration,
-                test_values,
+                ..done
             });
             self.write_outputs(&finished)?;
             up_to_date = true;
@@ -300,48 +274,60 @@ impl Experiment<'_> {
     }
 
     fn write_outputs(&self, finished: &[Finished]) -> Result<()> {
-        let rows: Vec<ResultRow> = finished.iter().flat_map(|f| f.rows.clone()).collect();
-        write_results(self.out, &rows)?;
-        let returned: Vec<(String, u32)> = finished
-            .iter()
-            .map(|f| (f.algo.clone(), f.selected_iteration))
-            .collect();
-        let expert = expert_reference(self.out)?;
-        let label = expert
-            .as_ref()
-            .map(|e| format!("expert (first {} test episodes)", e.n));
-        run_curves(
-            self.out,
-            &rows,
-            &self.title,
-            self.y_label,
-            &Marks {
-                returned: &returned,
-                reference: label.as_deref().zip(expert.as_ref().map(|e| e.mean)),
-            },
-        )?;
-        let outcomes: Vec<OutcomeRow> = finished.iter().flat_map(|f| f.outcomes.clone()).collect();
-        if !outcomes.is_empty() {
-            write_csv(&self.out.join("outcomes.csv"), &outcomes)?;
-            outcome_bars(
-                &self.out.join("outcomes.png"),
-                &outcomes,
-                &format!("{}: how test episodes end", self.title),
-            )?;
-        }
-        let disagreement: Vec<DisagreementRow> = finished
-            .iter()
-            .flat_map(|f| f.disagreement.clone())
-            .collect();
-        if !disagreement.is_empty() {
-            write_csv(&self.out.join("disagreement.csv"), &disagreement)?;
-        }
-        let paired = paired_rows(finished, "run");
-        if !paired.is_empty() {
-            write_csv(&self.out.join(PAIRED_FILE), &paired)?;
-        }
-        Ok(())
+        write_outputs(self.out, &self.title, self.y_label, finished)
     }
+}
+
+/// Writes what a run's folder shows of its finished algorithms: `results.csv`, the curves
+/// (with the expert's reference line where `expert.csv` is there), the outcomes and their
+/// bars, the disagreement and the paired comparisons with supervised learning.
+pub fn write_outputs(
+    out: &std::path::Path,
+    title: &str,
+    y_label: &str,
+    finished: &[Finished],
+) -> Result<()> {
+    let rows: Vec<ResultRow> = finished.iter().flat_map(|f| f.rows.clone()).collect();
+    write_results(out, &rows)?;
+    let returned: Vec<(String, u32)> = finished
+        .iter()
+        .map(|f| (f.algo.clone(), f.selected_iteration))
+        .collect();
+    let expert = expert_reference(out)?;
+    let label = expert
+        .as_ref()
+        .map(|e| format!("expert (first {} test episodes)", e.n));
+    run_curves(
+        out,
+        &rows,
+        title,
+        y_label,
+        &Marks {
+            returned: &returned,
+            reference: label.as_deref().zip(expert.as_ref().map(|e| e.mean)),
+        },
+    )?;
+    let outcomes: Vec<OutcomeRow> = finished.iter().flat_map(|f| f.outcomes.clone()).collect();
+    if !outcomes.is_empty() {
+        write_csv(&out.join("outcomes.csv"), &outcomes)?;
+        outcome_bars(
+            &out.join("outcomes.png"),
+            &outcomes,
+            &format!("{title}: how test episodes end"),
+        )?;
+    }
+    let disagreement: Vec<DisagreementRow> = finished
+        .iter()
+        .flat_map(|f| f.disagreement.clone())
+        .collect();
+    if !disagreement.is_empty() {
+        write_csv(&out.join("disagreement.csv"), &disagreement)?;
+    }
+    let paired = paired_rows(finished, "run");
+    if !paired.is_empty() {
+        write_csv(&out.join(PAIRED_FILE), &paired)?;
+    }
+    Ok(())
 }
 
 /// Why the run folder's `config.toml` (`saved`) is not the configuration read from it, written
