@@ -23,7 +23,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::Resolved;
 use crate::experiment::{
-    expert_reference, paired_differences, paired_row, paired_rows, run_plan, PairedRow, RunOptions,
+    expert_line, paired_differences, paired_row, paired_rows, run_plan, PairedRow, RunOptions,
 };
 use crate::plot::{run_curves, Marks, BY_ITERATION_FILE};
 use crate::results::{print_table, write_csv, Finished, ResultRow};
@@ -291,10 +291,7 @@ fn write_pooled(
         rows.push(SeedRow::of("mean", m, true));
     }
     write_csv(&out.join("results.csv"), &rows)?;
-    let expert = expert_reference(&seed_folder(out, runs[0].0))?;
-    let label = expert
-        .as_ref()
-        .map(|e| format!("expert (first {} test episodes)", e.n));
+    let expert = expert_line(&seed_folder(out, runs[0].0))?;
     run_curves(
         out,
         &means,
@@ -302,7 +299,7 @@ fn write_pooled(
         y_label,
         &Marks {
             returned: &[],
-            reference: label.as_deref().zip(expert.as_ref().map(|e| e.mean)),
+            reference: expert.as_ref().map(|(label, mean)| (label.as_str(), *mean)),
         },
     )?;
     Ok(returned_means)

@@ -229,6 +229,12 @@ const TIMINGS_HEADER: [&str; 2] = ["phase", "seconds"];
 /// plays more: its figure compares the expert across difficulties).
 pub const REFERENCE_EPISODES: usize = 16;
 
+/// The curves' reference line for the expert in `out`: its legend and its score, if it
+/// played the first test episodes there.
+pub fn expert_line(out: &Path) -> Result<Option<(String, f64)>> {
+    Ok(expert_reference(out)?.map(|e| (format!("expert (first {} test episodes)", e.n), e.mean)))
+}
+
 /// The expert's score on the first test episodes of a run in `out`, if it played them.
 pub fn expert_reference(out: &Path) -> Result<Option<ResultRow>> {
     let path = out.join(EXPERT_FILE);

@@ -293,10 +293,7 @@ pub fn write_outputs(
         .iter()
         .map(|f| (f.algo.clone(), f.selected_iteration))
         .collect();
-    let expert = expert_reference(out)?;
-    let label = expert
-        .as_ref()
-        .map(|e| format!("expert (first {} test episodes)", e.n));
+    let expert = expert_line(out)?;
     run_curves(
         out,
         &rows,
@@ -304,7 +301,7 @@ pub fn write_outputs(
         y_label,
         &Marks {
             returned: &returned,
-            reference: label.as_deref().zip(expert.as_ref().map(|e| e.mean)),
+            reference: expert.as_ref().map(|(label, mean)| (label.as_str(), *mean)),
         },
     )?;
     let outcomes: Vec<OutcomeRow> = finished.iter().flat_map(|f| f.outcomes.clone()).collect();
