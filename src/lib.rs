@@ -13,6 +13,10 @@ mod plot;
 mod report;
 mod results;
 mod run_folder;
+
+/// A file-name-safe form of an algorithm's name, as a run's files use it (`smile:0.1` ->
+/// `smile-0.1`: `policy-smile-0.1.json`).
+pub use run_folder::file_stem;
 mod seeds;
 mod tasks;
 
@@ -96,8 +100,8 @@ pub enum Workers {
 }
 
 /// Runs the command line `args` (the program's name first, as `std::env::args_os` gives
-/// it). `--help` and `--version` print and return `Ok`; a bad command line is an error with
-/// clap's message.
+/// it). `--help` and `--version` print and return `Ok`; a bad command line is the
+/// `clap::Error` itself (its message; the binary prints it and exits with its status, 2).
 pub fn run_from<I, T>(args: I, workers: Workers) -> Result<()>
 where
     I: IntoIterator<Item = T>,
@@ -109,9 +113,10 @@ where
             e.print().context("cannot print the help")?;
             return Ok(());
         }
-        Err(e) => anyhow::bail!("{}", e.render().to_string().trim_end()),
+        // The clap error itself, so that the binary exits as clap makes it (status 2).
+        Err(e) => return Err(e.into()),
     };
-    let cli = Cli::from_arg_matches(&matches).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let cli = Cli::from_arg_matches(&matches)?;
     let cores = std::thread::available_parallelism().map_or(1, usize::from);
     if cli.threads > 4 * cores && !cli.allow_many_threads {
         anyhow::bail!(

@@ -113,8 +113,8 @@ class Policy:
 
 ActionKind = Tuple[Any, ...]
 
-class Trainer:
-    """One algorithm on one seed, an iteration at a time (see dagger_lab.Trainer)."""
+class Plan:
+    """train's and Trainer's settings, checked (see dagger_lab.training._core_arguments)."""
 
     def __init__(
         self,
@@ -126,7 +126,7 @@ class Trainer:
         actions: ActionKind,
         expert: Callable[..., Any],
         expert_reads_env: bool,
-        algorithm: str,
+        algos: List[str],
         learner: Optional[str],
         lambda_: Optional[float],
         iterations: int,
@@ -134,11 +134,16 @@ class Trainer:
         episodes: Optional[int],
         validation: int,
         test: int,
-        seed: int,
+        seeds: List[int],
         update: str,
         max_steps: int,
         threads: Optional[int],
     ) -> None: ...
+
+class Trainer:
+    """One algorithm on one seed, an iteration at a time (see dagger_lab.Trainer)."""
+
+    def __init__(self, plan: Plan) -> None: ...
     def iteration(self) -> Optional[Dict[str, List[Any]]]:
         """Runs the next iteration and returns its record, or None once all have run."""
     @property
@@ -149,26 +154,7 @@ class Trainer:
     def run(self) -> Optional[Dict[str, Any]]: ...
 
 def train_gym(
-    factory: Optional[Callable[[], Any]],
-    first: Any,
-    encode: Callable[[Any], Any],
-    dim: int,
-    sparse: bool,
-    actions: ActionKind,
-    expert: Callable[..., Any],
-    expert_reads_env: bool,
-    algos: List[str],
-    learner: Optional[str],
-    lambda_: Optional[float],
-    iterations: int,
-    points: Optional[int],
-    episodes: Optional[int],
-    validation: int,
-    test: int,
-    seeds: List[int],
-    update: str,
-    max_steps: int,
-    threads: Optional[int],
+    plan: Plan,
     out: Optional[str] = None,
     overwrite: bool = False,
     env_name: str = "",
@@ -185,3 +171,9 @@ def load_policy(
 
 def cli(args: List[str]) -> None:
     """Runs the lab's command line (without the program's name) in this process."""
+
+def summary(values: List[float]) -> Tuple[float, float, float]:
+    """The mean of values and its two-sided 95% Student-t interval, as results files give them."""
+
+def file_stem(algo: str) -> str:
+    """The file-name-safe form of an algorithm's name in a run's files (smile:0.1 -> smile-0.1)."""

@@ -56,17 +56,18 @@ def _space_error(space: spaces.Space, what: str) -> ValueError:
 
 def _leaf(space: spaces.Space, path: str):
     """(size, encoder of one observation into a float32 vector) for a leaf space."""
-    if isinstance(space, spaces.Box):
+    if isinstance(space, (spaces.Box, spaces.MultiBinary)):
+        # Their values, flattened: a MultiBinary's 0/1 as numbers.
         shape = tuple(space.shape)
         size = int(np.prod(shape, dtype=np.int64))
 
-        def box(x):
+        def flat(x):
             a = np.asarray(x, dtype=np.float32)
             if a.shape != shape:
                 raise ValueError(f"observation{path} has shape {a.shape}, the space {space} {shape}")
             return a.reshape(-1)
 
-        return size, box
+        return size, flat
     if isinstance(space, spaces.Discrete):
         n, start = int(space.n), int(space.start)
 
@@ -79,17 +80,6 @@ def _leaf(space: spaces.Space, path: str):
             return v
 
         return n, one_hot
-    if isinstance(space, spaces.MultiBinary):
-        shape = tuple(np.atleast_1d(space.n))
-        size = int(np.prod(shape, dtype=np.int64))
-
-        def bits(x):
-            a = np.asarray(x, dtype=np.float32)
-            if a.shape != shape:
-                raise ValueError(f"observation{path} has shape {a.shape}, the space {space} {shape}")
-            return a.reshape(-1)
-
-        return size, bits
     if isinstance(space, (spaces.Dict, spaces.Tuple)):
         items = list(space.spaces.items()) if isinstance(space, spaces.Dict) else list(enumerate(space.spaces))
         parts = [(key, *_leaf(sub, f"{path}[{key!r}]")) for key, sub in items]
@@ -172,26 +162,9 @@ class Run:
 
 
 def _interval(values: np.ndarray):
-    """Mean and two-sided 95% Student-t interval of ``values`` (the value itself for one)."""
-    n = len(values)
-    mean = float(np.mean(values))
-    if n < 2:
-        return mean, mean, mean
-    from math import sqrt
-
-    half = _t975(n - 1) * float(np.std(values, ddof=1)) / sqrt(n)
-    return mean, mean - half, mean + half
-
-
-def _t975(dof: int) -> float:
-    # The 97.5% quantile of Student's t: scipy where installed, else a table and its limit.
-    try:
-        from scipy.stats import t
-
-        return float(t.ppf(0.975, dof))
-    except ImportError:
-        table = [12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228]
-        return table[dof - 1] if dof <= len(table) else 1.96 + 2.4 / dof
+    """Mean and two-sided 95% Student-t interval of ``values`` (the value itself for one),
+    as the command line computes them (``imitation::Summary``)."""
+    return _core.summary([float(v) for v in values])
 
 
 @dataclass
@@ -379,7 +352,7 @@ def train(
     args = _core_arguments(env, expert, algos, seed_list, locals())
     name = env if isinstance(env, str) else getattr(getattr(args[1], "spec", None), "id", None) or type(args[1]).__name__
     try:
-        raw = _core.train_gym(*args, None if out is None else str(out), bool(overwrite), str(name))
+        raw = _core.train_gym(_core.Plan(*args), None if out is None else str(out), bool(overwrite), str(name))
     except TrainingError as error:
         error.result = Result([_run_of(r) for r in getattr(error, "runs", [])], out)
         raise
@@ -387,7 +360,7 @@ def train(
 
 
 def _core_arguments(env, expert, algos, seeds, settings: dict) -> tuple:
-    """The core's positional arguments for ``train``'s (or ``Trainer``'s) settings, checked."""
+    """``_core.Plan``'s arguments for ``train``'s (or ``Trainer``'s) settings, checked."""
     factory, first = _factory(env, dict(settings["env_kwargs"] or {}))
     if expert is None:
         if not hasattr(first.unwrapped, "expert_action"):
@@ -461,8 +434,7 @@ class Trainer:
         env_kwargs: Optional[dict] = None,
     ):
         seed = _check_whole("seed", seed, 0)
-        args = list(_core_arguments(env, expert, algorithm, seed, locals()))
-        self._core = _core.Trainer(*args)
+        self._core = _core.Trainer(_core.Plan(*_core_arguments(env, expert, [algorithm], [seed], locals())))
 
     def iteration(self) -> Optional[Dict[str, np.ndarray]]:
         """Runs the next iteration and returns its record (``train``'s columns, one value
@@ -550,7 +522,7 @@ def _run_lab_task(task, expert, algos, iterations, points, seeds, update, thread
             rows = list(csv.DictReader(f))
         for name in algos:
             mine = [r for r in rows if r["algo"] == name]
-            stem = "".join(c if c.isalnum() or c in "._" else "-" for c in name)
+            stem = _core.file_stem(name)
             selected = int((seed_folder / "checkpoints" / f"{stem}.selected").read_text().split()[0])
             columns = {k: np.array([float(r[k]) for r in mine]) for k in ("iteration", "data_points", "expert_labels", "mean", "ci_low", "ci_high")}
             runs.append(Run(name, seed, columns, selected, _lab_policy(task, seed_folder / f"policy-{stem}.json"), float("nan")))

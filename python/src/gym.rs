@@ -272,6 +272,25 @@ impl GymEnv {
         }
     }
 
+    /// The expert's `answer` at `place` as an action of the space; the run stops (naming the
+    /// place and the value) where the expert raised or answered outside the space.
+    fn expert_action(&self, py: Python<'_>, answer: PyResult<Py<PyAny>>, place: &str) -> Action {
+        let answer = match answer {
+            Ok(answer) => answer,
+            Err(e) => self.fail(format!("the expert raised at {place}"), Some(e)),
+        };
+        match self.actions.action_of(answer.bind(py)) {
+            Ok(action) => action,
+            Err(why) => self.fail(
+                format!(
+                    "the expert's action at {place} is {}: {why}",
+                    answer.bind(py)
+                ),
+                None,
+            ),
+        }
+    }
+
     /// The features (and an env-reading expert's label) of `obs`, checked.
     fn see(
         &self,
@@ -356,21 +375,8 @@ impl GymEnv {
         // Only training episodes are labelled (validation and test ones measure a policy).
         let labelled = episode.split == Split::Train;
         let label = self.expert.as_ref().filter(|_| labelled).map(|expert| {
-            let answer = match expert.call1(py, (obs.bind(py), env.bind(py))) {
-                Ok(answer) => answer,
-                Err(e) => self.fail(format!("the expert raised at {}", place()), Some(e)),
-            };
-            match self.actions.action_of(answer.bind(py)) {
-                Ok(action) => action,
-                Err(why) => self.fail(
-                    format!(
-                        "the expert's action at {} is {}: {why}",
-                        place(),
-                        answer.bind(py)
-                    ),
-                    None,
-                ),
-            }
+            let answer = expert.call1(py, (obs.bind(py), env.bind(py)));
+            self.expert_action(py, answer, &place())
         });
         Seen {
             obs,
@@ -519,22 +525,8 @@ impl PyExpert {
             env.fail(format!("an expert that reads the env answers on training episodes only, asked at {place}"), None)
         };
         Python::attach(|py| {
-            let place = || at(&state.episode, step);
-            let answer = match call.call1(py, (state.seen.obs.bind(py),)) {
-                Ok(answer) => answer,
-                Err(e) => env.fail(format!("the expert raised at {}", place()), Some(e)),
-            };
-            match env.actions.action_of(answer.bind(py)) {
-                Ok(action) => action,
-                Err(why) => env.fail(
-                    format!(
-                        "the expert's action at {} is {}: {why}",
-                        place(),
-                        answer.bind(py)
-                    ),
-                    None,
-                ),
-            }
+            let answer = call.call1(py, (state.seen.obs.bind(py),));
+            env.expert_action(py, answer, &at(&state.episode, step))
         })
     }
 }

@@ -651,6 +651,13 @@ fn cli(py: Python<'_>, args: Vec<String>) -> PyResult<()> {
         .map_err(|e| PyRuntimeError::new_err(format!("{e:#}")))
 }
 
+/// The file-name-safe form of an algorithm's name in a run's files (`smile:0.1` ->
+/// `smile-0.1`).
+#[pyfunction]
+fn file_stem(algo: &str) -> String {
+    dagger_lab::file_stem(algo)
+}
+
 /// The module.
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -659,5 +666,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Kart>()?;
     train::register(m)?;
     m.add_function(wrap_pyfunction!(cli, m)?)?;
+    m.add_function(wrap_pyfunction!(file_stem, m)?)?;
     Ok(())
 }

@@ -300,7 +300,6 @@ fn load_policy(
 }
 
 /// What a finished run keeps: its records and its returned policy, saved.
-#[derive(Clone)]
 struct Run {
     records: Vec<IterationRecord>,
     selected_iteration: u32,
@@ -458,7 +457,7 @@ fn run_dict(
     plan: &Plan,
     name: &str,
     seed: u64,
-    run: Run,
+    run: &Run,
 ) -> PyResult<(Py<PyDict>, Py<Policy>)> {
     let out = PyDict::new(py);
     out.set_item("algorithm", name)?;
@@ -470,175 +469,142 @@ fn run_dict(
         "seconds",
         (t.roll_in + t.fit + t.evaluation + t.diagnostics).as_secs_f64(),
     )?;
-    let policy = Py::new(py, plan.policy(py, run.saved))?;
+    let policy = Py::new(py, plan.policy(py, run.saved.clone()))?;
     out.set_item("policy", policy.clone_ref(py))?;
     Ok((out.unbind(), policy))
 }
 
-/// Checks `train`'s and `Trainer`'s settings into a [`Plan`].
-#[allow(clippy::too_many_arguments)]
-fn plan(
-    py: Python<'_>,
-    factory: Option<Py<PyAny>>,
-    first: Py<PyAny>,
-    encode: Py<PyAny>,
-    dim: usize,
-    sparse: bool,
-    actions: &Bound<'_, PyAny>,
-    expert: Py<PyAny>,
-    expert_reads_env: bool,
-    algos: Vec<String>,
-    learner: Option<String>,
-    lambda_: Option<f64>,
-    iterations: u32,
-    points: Option<usize>,
-    episodes: Option<usize>,
-    validation: usize,
-    test: usize,
-    seeds: Vec<u64>,
-    update: &str,
-    max_steps: u32,
-    threads: Option<usize>,
-) -> PyResult<Plan> {
-    let actions = action_kind(actions)?;
-    let learner = LearnerChoice::of(learner.as_deref(), lambda_, actions)?;
-    let algorithms: Vec<Algorithm> = algos
-        .iter()
-        .map(|name| {
-            name.parse()
-                .map_err(|e| PyValueError::new_err(format!("algos: {e}")))
-        })
-        .collect::<PyResult<_>>()?;
-    let update = match update {
-        "refit" => Update::Refit,
-        "online" => Update::Online,
-        other => {
-            return Err(PyValueError::new_err(format!(
-                "update must be 'refit' or 'online', got {other:?}"
-            )))
-        }
-    };
-    let budget = match (points, episodes) {
-        (Some(p), None) if p > 0 => Budget::Points(p),
-        (None, Some(e)) if e > 0 => Budget::Episodes(e),
-        (None, None) => {
-            return Err(PyValueError::new_err(
-                "give points or episodes (data a training iteration collects)",
-            ))
-        }
-        (Some(_), Some(_)) => {
-            return Err(PyValueError::new_err("give points or episodes, not both"))
-        }
-        _ => {
-            return Err(PyValueError::new_err(
-                "points and episodes must be at least 1",
-            ))
-        }
-    };
-    let features = if sparse {
-        FeatureSpace::SparseBinary { dim }
-    } else {
-        FeatureSpace::Dense { dim }
-    };
-    let threads = match (threads, factory.is_some()) {
-        (_, false) => 1,
-        (Some(0), _) => return Err(PyValueError::new_err("threads must be at least 1")),
-        (Some(n), _) => n,
-        // The env's steps take the GIL: one thread is the fastest unless the env or expert
-        // releases it (the lab's own games' planner does).
-        (None, _) => 1,
-    };
-    let config = TrainConfig {
-        iterations,
-        budget,
-        validation: Budget::Episodes(validation),
-        test: Budget::Episodes(test),
-        update,
-        ..TrainConfig::default()
-    };
-    config
-        .check()
-        .map_err(|e| PyValueError::new_err(e.to_string()))?;
-    let reading = expert_reads_env.then(|| expert.clone_ref(py));
-    let env = GymEnv::new(
-        factory,
-        first,
-        encode.clone_ref(py),
-        features,
-        actions,
-        max_steps,
-        reading,
-    );
-    Ok(Plan {
-        env: Arc::new(env),
-        expert: Arc::new(PyExpert {
-            call: (!expert_reads_env).then_some(expert),
-        }),
-        encode,
-        features,
-        actions,
-        learner,
-        algorithms,
-        seeds,
-        config,
-        threads,
-    })
+/// `train`'s and `Trainer`'s settings, checked: the one place the core takes them (Python's
+/// `dagger_lab._core.Plan`, handed to [`train_gym`] or [`Trainer`]).
+#[pyclass(name = "Plan", module = "dagger_lab._core")]
+struct CheckedPlan(Arc<Plan>);
+
+#[pymethods]
+impl CheckedPlan {
+    #[new]
+    #[pyo3(signature = (factory, first, encode, dim, sparse, actions, expert, expert_reads_env, algos, learner, lambda_, iterations, points, episodes, validation, test, seeds, update, max_steps, threads))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        factory: Option<Py<PyAny>>,
+        first: Py<PyAny>,
+        encode: Py<PyAny>,
+        dim: usize,
+        sparse: bool,
+        actions: &Bound<'_, PyAny>,
+        expert: Py<PyAny>,
+        expert_reads_env: bool,
+        algos: Vec<String>,
+        learner: Option<String>,
+        lambda_: Option<f64>,
+        iterations: u32,
+        points: Option<usize>,
+        episodes: Option<usize>,
+        validation: usize,
+        test: usize,
+        seeds: Vec<u64>,
+        update: &str,
+        max_steps: u32,
+        threads: Option<usize>,
+    ) -> PyResult<CheckedPlan> {
+        let actions = action_kind(actions)?;
+        let learner = LearnerChoice::of(learner.as_deref(), lambda_, actions)?;
+        let algorithms: Vec<Algorithm> = algos
+            .iter()
+            .map(|name| {
+                name.parse()
+                    .map_err(|e| PyValueError::new_err(format!("algos: {e}")))
+            })
+            .collect::<PyResult<_>>()?;
+        let update = match update {
+            "refit" => Update::Refit,
+            "online" => Update::Online,
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "update must be 'refit' or 'online', got {other:?}"
+                )))
+            }
+        };
+        let budget = match (points, episodes) {
+            (Some(p), None) if p > 0 => Budget::Points(p),
+            (None, Some(e)) if e > 0 => Budget::Episodes(e),
+            (None, None) => {
+                return Err(PyValueError::new_err(
+                    "give points or episodes (data a training iteration collects)",
+                ))
+            }
+            (Some(_), Some(_)) => {
+                return Err(PyValueError::new_err("give points or episodes, not both"))
+            }
+            _ => {
+                return Err(PyValueError::new_err(
+                    "points and episodes must be at least 1",
+                ))
+            }
+        };
+        let features = if sparse {
+            FeatureSpace::SparseBinary { dim }
+        } else {
+            FeatureSpace::Dense { dim }
+        };
+        let threads = match (threads, factory.is_some()) {
+            (_, false) => 1,
+            (Some(0), _) => return Err(PyValueError::new_err("threads must be at least 1")),
+            (Some(n), _) => n,
+            // The env's steps take the GIL: one thread is the fastest unless the env or expert
+            // releases it (the lab's own games' planner does).
+            (None, _) => 1,
+        };
+        let config = TrainConfig {
+            iterations,
+            budget,
+            validation: Budget::Episodes(validation),
+            test: Budget::Episodes(test),
+            update,
+            ..TrainConfig::default()
+        };
+        config
+            .check()
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let reading = expert_reads_env.then(|| expert.clone_ref(py));
+        let env = GymEnv::new(
+            factory,
+            first,
+            encode.clone_ref(py),
+            features,
+            actions,
+            max_steps,
+            reading,
+        );
+        Ok(CheckedPlan(Arc::new(Plan {
+            env: Arc::new(env),
+            expert: Arc::new(PyExpert {
+                call: (!expert_reads_env).then_some(expert),
+            }),
+            encode,
+            features,
+            actions,
+            learner,
+            algorithms,
+            seeds,
+            config,
+            threads,
+        })))
+    }
 }
 
 /// The runs of `train`: every algorithm on every seed, in order. A failure raises
 /// [`TrainingError`] naming where it happened, with the finished runs as its `runs`.
 #[pyfunction]
-#[pyo3(signature = (factory, first, encode, dim, sparse, actions, expert, expert_reads_env, algos, learner, lambda_, iterations, points, episodes, validation, test, seeds, update, max_steps, threads, out = None, overwrite = false, env_name = String::new()))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (plan, out = None, overwrite = false, env_name = String::new()))]
 fn train_gym(
     py: Python<'_>,
-    factory: Option<Py<PyAny>>,
-    first: Py<PyAny>,
-    encode: Py<PyAny>,
-    dim: usize,
-    sparse: bool,
-    actions: &Bound<'_, PyAny>,
-    expert: Py<PyAny>,
-    expert_reads_env: bool,
-    algos: Vec<String>,
-    learner: Option<String>,
-    lambda_: Option<f64>,
-    iterations: u32,
-    points: Option<usize>,
-    episodes: Option<usize>,
-    validation: usize,
-    test: usize,
-    seeds: Vec<u64>,
-    update: &str,
-    max_steps: u32,
-    threads: Option<usize>,
+    plan: PyRef<'_, CheckedPlan>,
     out: Option<PathBuf>,
     overwrite: bool,
     env_name: String,
 ) -> PyResult<Vec<Py<PyDict>>> {
-    let plan = plan(
-        py,
-        factory,
-        first,
-        encode,
-        dim,
-        sparse,
-        actions,
-        expert,
-        expert_reads_env,
-        algos,
-        learner,
-        lambda_,
-        iterations,
-        points,
-        episodes,
-        validation,
-        test,
-        seeds,
-        update,
-        max_steps,
-        threads,
-    )?;
+    let plan = Arc::clone(&plan.0);
     let folders = out
         .map(|out| RunFolders::claim(&out, &plan, &env_name, overwrite))
         .transpose()?;
@@ -656,16 +622,11 @@ fn train_gym(
             match outcome {
                 Ok(Ok(run)) => {
                     let name = algorithm.to_string();
-                    let run = match &folders {
-                        Some(folders) => {
-                            written.push((seed, name.clone(), run));
-                            folders.write(seed, &written)?;
-                            let (_, _, run) = written.last().expect("just pushed");
-                            run.clone()
-                        }
-                        None => run,
-                    };
-                    runs.push(run_dict(py, &plan, &name, seed, run)?.0);
+                    runs.push(run_dict(py, &plan, &name, seed, &run)?.0);
+                    if let Some(folders) = &folders {
+                        written.push((seed, name, run));
+                        folders.write(seed, &written)?;
+                    }
                 }
                 Ok(Err(message)) => {
                     return Err(plan.stopped(py, algorithm, seed, Some(message), runs))
@@ -805,55 +766,17 @@ struct Trainer {
 
 #[pymethods]
 impl Trainer {
+    /// A stepping run of `plan`, which names one algorithm and one seed.
     #[new]
-    #[pyo3(signature = (factory, first, encode, dim, sparse, actions, expert, expert_reads_env, algorithm, learner, lambda_, iterations, points, episodes, validation, test, seed, update, max_steps, threads))]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        py: Python<'_>,
-        factory: Option<Py<PyAny>>,
-        first: Py<PyAny>,
-        encode: Py<PyAny>,
-        dim: usize,
-        sparse: bool,
-        actions: &Bound<'_, PyAny>,
-        expert: Py<PyAny>,
-        expert_reads_env: bool,
-        algorithm: String,
-        learner: Option<String>,
-        lambda_: Option<f64>,
-        iterations: u32,
-        points: Option<usize>,
-        episodes: Option<usize>,
-        validation: usize,
-        test: usize,
-        seed: u64,
-        update: &str,
-        max_steps: u32,
-        threads: Option<usize>,
-    ) -> PyResult<Trainer> {
-        let plan = Arc::new(plan(
-            py,
-            factory,
-            first,
-            encode,
-            dim,
-            sparse,
-            actions,
-            expert,
-            expert_reads_env,
-            vec![algorithm],
-            learner,
-            lambda_,
-            iterations,
-            points,
-            episodes,
-            validation,
-            test,
-            vec![seed],
-            update,
-            max_steps,
-            threads,
-        )?);
+    fn new(plan: PyRef<'_, CheckedPlan>) -> PyResult<Trainer> {
+        let plan = Arc::clone(&plan.0);
+        if plan.algorithms.len() != 1 || plan.seeds.len() != 1 {
+            return Err(PyValueError::new_err(format!(
+                "a Trainer runs one algorithm on one seed, got {} and {}",
+                plan.algorithms.len(),
+                plan.seeds.len()
+            )));
+        }
         let pool = plan.pool()?;
         let (go, wait) = mpsc::sync_channel::<()>(0);
         // Shared by reference with the pool's thread, which runs the iterations.
@@ -923,7 +846,7 @@ impl Trainer {
             Some(Report::Finished(Ok(run))) => {
                 self.go = None;
                 let name = algorithm.to_string();
-                let (done, returned) = run_dict(py, &self.plan, &name, seed, run)?;
+                let (done, returned) = run_dict(py, &self.plan, &name, seed, &run)?;
                 self.policy = Some(returned);
                 self.finished = Some(done);
                 Ok(None)
@@ -975,12 +898,22 @@ fn panic_message(payload: &Box<dyn std::any::Any + Send>) -> String {
         .unwrap_or_else(|| "the run panicked".into())
 }
 
+/// The mean of `values` and its two-sided 95% Student-t interval, as results files give them
+/// (`imitation::Summary`): `(mean, low, high)`.
+#[pyfunction]
+fn summary(values: Vec<f64>) -> (f64, f64, f64) {
+    let s = imitation::Summary::of(&values);
+    (s.mean, s.ci_low, s.ci_high)
+}
+
 /// Adds the training functions and classes to the module.
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Policy>()?;
+    m.add_class::<CheckedPlan>()?;
     m.add_class::<Trainer>()?;
     m.add_function(wrap_pyfunction!(train_gym, m)?)?;
     m.add_function(wrap_pyfunction!(load_policy, m)?)?;
+    m.add_function(wrap_pyfunction!(summary, m)?)?;
     m.add("TrainingError", m.py().get_type::<TrainingError>())?;
     Ok(())
 }
