@@ -15,7 +15,7 @@ use rayon::prelude::*;
 use crate::pictures::{play, GifWriter, Player};
 use crate::results::{summary_table, Finished};
 use crate::run_folder::{file_stem, policy_path, GIF_FOLDER, REPORT_FILE};
-use crate::tasks::{Plan, Task};
+use crate::tasks::{Drawing, Plan, Task};
 
 /// Decisions each animation shows at most: 60 s of play.
 const REPORT_DECISIONS: u32 = 300;
@@ -102,52 +102,11 @@ pub fn write_report<T: Task>(
     finished: &[Finished],
     time: &[Vec<String>],
 ) -> Result<PathBuf> {
-    let parts = plan.parts();
-    let seed = plan.train().seed;
     // A task that draws nothing has no animations (and no gifs/ folder).
-    let drawing = T::drawing();
-    if drawing.is_some() {
-        let gifs = out.join(GIF_FOLDER);
-        std::fs::create_dir_all(&gifs)
-            .with_context(|| format!("cannot create {}", gifs.display()))?;
-    }
-    let episode = imitation::EpisodeSpec::new(seed, Split::Test, 0, 0);
-    let mut players: Vec<(String, Option<PathBuf>)> = vec![("expert".into(), None)];
-    players.extend(
-        finished
-            .iter()
-            .map(|f| (f.algo.clone(), Some(policy_path(out, &f.algo)))),
-    );
-    // One animation a player, in parallel (the quantiser is the cost); each is deterministic.
-    let figures: Vec<String> = players
-        .par_iter()
-        .filter(|_| drawing.is_some())
-        .map(|(name, policy)| -> Result<String> {
-            let mut player = Player::new(&parts.env, policy.as_deref(), &parts.expert, seed)?;
-            let mut gif = GifWriter::at_rate(crate::tasks::decision_rate::<T>(&parts.env)?)?;
-            let start = parts.env.reset(&episode);
-            let drawing = drawing.as_ref().expect("filtered above");
-            let end = play::<T>(
-                drawing,
-                &parts.env,
-                &mut player,
-                start,
-                REPORT_DECISIONS,
-                false,
-                &mut |frame| gif.push(&frame),
-            )?;
-            let file = format!("{GIF_FOLDER}/{}.gif", file_stem(name));
-            gif.finish(&out.join(&file))?;
-            let report = (drawing.report)(&parts.env, &end);
-            let who = if policy.is_none() {
-                T::EXPERT_NAME
-            } else {
-                name.as_str()
-            };
-            Ok(figure(&file, &format!("{who}{}", report.ending)))
-        })
-        .collect::<Result<_>>()?;
-    let animations = figures.concat();
+    let animations = match T::drawing() {
+        Some(drawing) => animations(&drawing, plan, out, finished)?,
+        None => String::new(),
+    };
     let mut body = String::new();
     let _ = writeln!(body, "<p>{}</p>", escape(&plan.headline()));
     body += "<h2>Learning curves</h2>\n";
@@ -192,6 +151,55 @@ pub fn write_report<T: Task>(
     imitation::files::write_atomically(&path, page(&T::title(plan.config()), &body).as_bytes())
         .with_context(|| format!("cannot write {}", path.display()))?;
     Ok(path)
+}
+
+/// The report's animations: the first test episode played by the expert and by each returned
+/// policy, one GIF each in `out/gifs/`, as figures.
+fn animations<T: Task>(
+    drawing: &Drawing<T>,
+    plan: &Plan<T>,
+    out: &Path,
+    finished: &[Finished],
+) -> Result<String> {
+    let parts = plan.parts();
+    let seed = plan.train().seed;
+    let gifs = out.join(GIF_FOLDER);
+    std::fs::create_dir_all(&gifs).with_context(|| format!("cannot create {}", gifs.display()))?;
+    let episode = imitation::EpisodeSpec::new(seed, Split::Test, 0, 0);
+    let mut players: Vec<(String, Option<PathBuf>)> = vec![("expert".into(), None)];
+    players.extend(
+        finished
+            .iter()
+            .map(|f| (f.algo.clone(), Some(policy_path(out, &f.algo)))),
+    );
+    // One animation a player, in parallel (the quantiser is the cost); each is deterministic.
+    let figures: Vec<String> = players
+        .par_iter()
+        .map(|(name, policy)| -> Result<String> {
+            let mut player = Player::new(&parts.env, policy.as_deref(), &parts.expert, seed)?;
+            let mut gif = GifWriter::at_rate(crate::tasks::decision_rate::<T>(&parts.env)?)?;
+            let start = parts.env.reset(&episode);
+            let end = play::<T>(
+                drawing,
+                &parts.env,
+                &mut player,
+                start,
+                REPORT_DECISIONS,
+                false,
+                &mut |frame| gif.push(&frame),
+            )?;
+            let file = format!("{GIF_FOLDER}/{}.gif", file_stem(name));
+            gif.finish(&out.join(&file))?;
+            let report = (drawing.report)(&parts.env, &end);
+            let who = if policy.is_none() {
+                T::EXPERT_NAME
+            } else {
+                name.as_str()
+            };
+            Ok(figure(&file, &format!("{who}{}", report.ending)))
+        })
+        .collect::<Result<_>>()?;
+    Ok(figures.concat())
 }
 
 /// The person against the machine expert, for a run with `--expert person`
