@@ -18,19 +18,24 @@ use common::{files_under, ok, out_dir, refused};
 /// A small kart run: the expert's 2 test laps, then supervised learning and DAgger for 2
 /// iterations each (DAgger's first is supervised learning's, answered from its labels), on
 /// the oval (137 decisions a lap, where the star has 317: the test asks fewer frames).
-const SMALL_KART: [&str; 11] = [
-    "kart",
-    "--track",
-    "oval",
-    "--iterations",
-    "2",
-    "--algos",
-    "sup,dagger",
-    "--eval-laps",
-    "2",
-    "--validation-laps",
-    "1",
-];
+const SMALL_KART: [&str; 11] = small_kart("sup,dagger");
+
+/// A small kart run of `algos`: 2 iterations on the oval, 2 test laps, 1 validation lap.
+const fn small_kart(algos: &'static str) -> [&'static str; 11] {
+    [
+        "kart",
+        "--track",
+        "oval",
+        "--iterations",
+        "2",
+        "--algos",
+        algos,
+        "--eval-laps",
+        "2",
+        "--validation-laps",
+        "1",
+    ]
+}
 
 /// How long a run with the scripted person may take before the test gives up on it.
 const PATIENCE: Duration = Duration::from_secs(600);
@@ -1048,19 +1053,7 @@ fn two_pages_labelling_at_once_get_frames_of_their_own_and_undo_their_own() {
 
 /// A small kart run of HG-DAgger: the expert's laps and iteration 1 driven, iteration 2's lap
 /// watched.
-const HG_KART: [&str; 11] = [
-    "kart",
-    "--track",
-    "oval",
-    "--iterations",
-    "2",
-    "--algos",
-    "hg-dagger",
-    "--eval-laps",
-    "2",
-    "--validation-laps",
-    "1",
-];
+const HG_KART: [&str; 11] = small_kart("hg-dagger");
 
 /// A run's results.csv, and its `expert_labels` column, row by row.
 fn expert_labels(dir: &Path) -> (String, Vec<usize>) {
