@@ -651,7 +651,8 @@ struct RunFolders {
     title: String,
 }
 
-/// The settings of a Gymnasium run, as its `config.toml` keeps them.
+/// The settings of a Gymnasium run, as its `config.toml` keeps them (not the threads, which
+/// change nothing in the results, as the command line's configuration does not).
 #[derive(serde::Serialize)]
 struct GymSettings<'a> {
     env: &'a str,
@@ -667,7 +668,6 @@ struct GymSettings<'a> {
     test: usize,
     seeds: &'a [u64],
     update: &'static str,
-    threads: usize,
 }
 
 impl RunFolders {
@@ -700,7 +700,6 @@ impl RunFolders {
                     Update::Refit => "refit",
                     Update::Online => "online",
                 },
-                threads: plan.threads,
             })
             .map_err(|e| PyRuntimeError::new_err(format!("cannot write the settings: {e}")))?,
             title: format!("{env} (dagger_lab.train)"),
