@@ -20,17 +20,19 @@ use imitation::{
 /// Steps of a walk, and how far off the middle is a fall.
 const STEPS: u32 = 60;
 const EDGE: i32 = 4;
+/// A feature for each pair of offset (off the edge is a fall) and bend.
+const CELLS: usize = (2 * EDGE as usize - 1) * 3;
 
 /// The game: no data of its own; everything about a walk is in its state.
 struct CliffPath;
 
-/// One walk: where you stand, how far you got, and the seed its bends and gusts come from.
+/// One walk: where you stand, how far you got, and the seed its bends and gusts come from
+/// (four steps off the middle, it has fallen).
 #[derive(Clone, Default)]
 struct Walk {
     offset: i32,
     step: u32,
     seed: u64,
-    fell: bool,
 }
 
 impl Walk {
@@ -49,28 +51,18 @@ impl Env for CliffPath {
     type State = Walk;
 
     fn feature_space(&self) -> FeatureSpace {
-        // A feature for each pair of offset (off the edge is a fall) and bend.
-        FeatureSpace::SparseBinary {
-            dim: (2 * EDGE - 1) as usize * 3,
-        }
+        FeatureSpace::SparseBinary { dim: CELLS }
     }
 
     fn action_space(&self) -> ActionSpace {
         ActionSpace::Classes(5)
     }
 
-    fn metric_name(&self) -> &'static str {
-        "steps"
-    }
-
-    fn higher_is_better(&self) -> bool {
-        true
-    }
-
+    // The score is the steps walked: `metric_name` and `higher_is_better` keep their defaults
+    // ("score", higher is better).
     fn reset(&self, episode: &EpisodeSpec) -> Walk {
-        let seed = episode.seed;
         Walk {
-            seed,
+            seed: episode.seed,
             ..Walk::default()
         }
     }
@@ -78,21 +70,14 @@ impl Env for CliffPath {
     fn observe(&self, walk: &Walk, features: &mut Features) {
         // One feature for the pair (where you stand, the next bend).
         let cell = (walk.offset + EDGE - 1) as u32 * 3 + (walk.bend(walk.step) + 1) as u32;
-        if let Features::Sparse(set) = features {
-            *set = vec![cell];
-        }
+        *features = Features::Sparse(vec![cell]);
     }
 
     fn step(&self, walk: &mut Walk, action: Action) -> Progress {
         let moved = action.as_class().expect("a class action") as i32 - 2;
         walk.offset += moved - walk.bend(walk.step) + walk.gust(walk.step);
         walk.step += 1;
-        walk.fell = walk.offset.abs() >= EDGE;
-        if walk.fell || walk.step == STEPS {
-            Progress::Done
-        } else {
-            Progress::Running
-        }
+        Progress::done_if(walk.offset.abs() >= EDGE || walk.step == STEPS)
     }
 
     fn metric(&self, walk: &Walk) -> EpisodeMetric {
@@ -100,7 +85,8 @@ impl Env for CliffPath {
     }
 
     fn outcome(&self, walk: &Walk) -> Option<&'static str> {
-        Some(if walk.fell { "fell" } else { "walked" })
+        let fell = walk.offset.abs() >= EDGE;
+        Some(if fell { "fell" } else { "walked" })
     }
 }
 
@@ -133,11 +119,8 @@ fn results() -> anyhow::Result<Vec<(&'static str, [Summary; 3], u32)>> {
             let trained = imitation::train(&env, &expert, &learner, &name.parse()?, &config)?;
             let (tests, picked) = (&trained.records, trained.selected_iteration);
             let at = |k: usize| tests[k].test;
-            Ok((
-                name,
-                [at(0), at(tests.len() - 1), at(picked as usize - 1)],
-                picked,
-            ))
+            let last = tests.len() - 1;
+            Ok((name, [at(0), at(last), at(picked as usize - 1)], picked))
         })
         .collect()
 }
@@ -145,10 +128,9 @@ fn results() -> anyhow::Result<Vec<(&'static str, [Summary; 3], u32)>> {
 fn main() -> anyhow::Result<()> {
     println!("| algorithm | iteration 1 | last iteration | returned (95% CI) |\n|---|---|---|---|");
     for (name, [first, last, returned], picked) in results()? {
-        let (low, high) = (returned.ci_low, returned.ci_high);
         println!(
-            "| {name} | {:.1} | {:.1} | {:.1} [{low:.1}, {high:.1}] (iteration {picked}) |",
-            first.mean, last.mean, returned.mean
+            "| {name} | {:.1} | {:.1} | {:.1} [{:.1}, {:.1}] (iteration {picked}) |",
+            first.mean, last.mean, returned.mean, returned.ci_low, returned.ci_high
         );
     }
     Ok(())
@@ -158,8 +140,5 @@ fn main() -> anyhow::Result<()> {
 fn dagger_walks_the_path_where_supervised_learning_falls() {
     let rows = results().unwrap();
     let (sup, dagger) = (rows[0].1[2], rows[1].1[2]);
-    assert!(
-        dagger.ci_low > sup.ci_high,
-        "sup {sup:?}, dagger {dagger:?}"
-    );
+    assert!(dagger.ci_low > sup.ci_high, "{sup:?} {dagger:?}");
 }

@@ -556,3 +556,37 @@ fn a_task_is_its_file_and_one_line_of_the_task_list() {
     expected.push("pong::Pong as Pong,".to_string());
     assert_eq!(list(&page), expected, "docs/adding-a-task.md's task list");
 }
+
+/// Lines of code in `text`: blank lines and lines that are only a `//` comment aside.
+fn lines_of_code(text: &str) -> usize {
+    text.lines()
+        .map(str::trim)
+        .filter(|line| !line.is_empty() && !line.starts_with("//"))
+        .count()
+}
+
+/// What docs/architecture.md and docs/adding-a-task.md promise of the code's size: no file of
+/// the binary over 550 lines (one concern a file), and a task of one's own in at most 100
+/// lines of code (`examples/custom_task.rs`, which the page quotes).
+#[test]
+fn files_of_the_binary_are_short_and_a_custom_task_is_small() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let mut files = BTreeMap::new();
+    modules(&root.join("src"), &root.join("src"), &mut files);
+    let long: Vec<String> = files
+        .values()
+        .filter_map(|path| {
+            let lines = fs::read_to_string(path).unwrap().lines().count();
+            (lines > 550).then(|| format!("{} ({lines} lines)", path.display()))
+        })
+        .collect();
+    assert!(long.is_empty(), "files of src/ over 550 lines: {long:?}");
+    let example = fs::read_to_string(root.join("examples").join("custom_task.rs")).unwrap();
+    let code = lines_of_code(&example);
+    assert!(code <= 100, "examples/custom_task.rs: {code} lines of code");
+    let page = fs::read_to_string(root.join("docs").join("adding-a-task.md")).unwrap();
+    assert!(
+        page.contains(&format!("({code} lines\nof code")),
+        "docs/adding-a-task.md quotes examples/custom_task.rs's {code} lines of code"
+    );
+}

@@ -65,6 +65,17 @@ pub enum Progress {
     Done,
 }
 
+impl Progress {
+    /// `Done` when `ended`, else `Running`: a step's answer from the one condition that ends it.
+    pub fn done_if(ended: bool) -> Progress {
+        if ended {
+            Progress::Done
+        } else {
+            Progress::Running
+        }
+    }
+}
+
 /// An episode's score: `value` with a `weight` (1 for most games; a word's length for OCR, so
 /// that the weighted mean over words is the character accuracy).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -94,10 +105,16 @@ pub trait Env: Sync {
     fn feature_space(&self) -> FeatureSpace;
     /// The kind of actions [`Env::step`] takes.
     fn action_space(&self) -> ActionSpace;
-    /// Name of the episode metric, as written in results files (`distance`, `falls_per_lap`).
-    fn metric_name(&self) -> &'static str;
-    /// Whether a higher metric is better (distance) or worse (falls).
-    fn higher_is_better(&self) -> bool;
+    /// Name of the episode metric, as written in results files (`distance`, `falls_per_lap`);
+    /// `score` unless the env names it.
+    fn metric_name(&self) -> &'static str {
+        "score"
+    }
+    /// Whether a higher metric is better (distance) or worse (falls); higher, unless the env
+    /// says otherwise (a metric of mistakes or falls must).
+    fn higher_is_better(&self) -> bool {
+        true
+    }
     /// Decisions a second of game time, where the env has a game clock (Gymnasium's
     /// `render_fps`): the rate a recorded episode plays back at. The one place a game's decision
     /// rate is declared; `None` (the default) for an env without a clock (a chain, OCR's words).
