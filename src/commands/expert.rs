@@ -11,7 +11,9 @@ use platformer::framework::{Map, Play, Status};
 use platformer::planner::{Plannable, Planner};
 use platformer::rapier::{self, Power as RapierPower, RapierState, Stage};
 
-use crate::tasks::mario::{game_planner, rapier_power, Game, GeneratorChoice, LevelFormatChoice};
+use crate::tasks::mario::{game_planner, generator_parser, rapier_power, read_format_parser, Game};
+use platformer::generator::StageGenerator;
+use platformer::level_file::ReadFormat;
 use rayon::prelude::*;
 
 use crate::results::{median, print_table};
@@ -49,8 +51,8 @@ pub struct MarioExpertArgs {
     #[arg(long)]
     pub levels_glob: Option<String>,
     /// The level files' format: auto (from each file's content), lab or marioai.
-    #[arg(long, default_value = "auto", value_parser = LevelFormatChoice::parser())]
-    pub level_format: LevelFormatChoice,
+    #[arg(long, default_value = "auto", value_parser = read_format_parser())]
+    pub level_format: ReadFormat,
     /// Game seconds a level file's stage lasts (its own `time`, or 60 for the framework's).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=999))]
     pub time_limit: Option<u32>,
@@ -74,8 +76,8 @@ pub struct MarioExpertArgs {
     #[arg(long, default_value = "framework", value_parser = Game::parser())]
     pub game: Game,
     /// The generated stages' generator: comp2009 (the 2009 Mario AI competition's).
-    #[arg(long, default_value = "comp2009", value_parser = GeneratorChoice::parser())]
-    pub generator: GeneratorChoice,
+    #[arg(long, default_value = "comp2009", value_parser = generator_parser())]
+    pub generator: StageGenerator,
     /// Output folder: writes expert.csv.
     #[arg(long)]
     pub out: PathBuf,
@@ -320,7 +322,7 @@ pub(crate) fn jobs(args: &MarioExpertArgs) -> Result<Jobs> {
 /// The planner on the Rapier game: its own stage files (each with its own time limit unless
 /// `--time-limit`), or its generator's stages.
 fn rapier_jobs(args: &MarioExpertArgs) -> Result<Vec<RapierJob>> {
-    if args.level_format == LevelFormatChoice::Marioai {
+    if args.level_format == ReadFormat::MarioAi {
         anyhow::bail!(
             "--level-format marioai: the Rapier game plays its own stage files (`level mario \
              --game rapier` writes one), not the Mario AI Framework's"
@@ -370,7 +372,7 @@ fn framework_jobs(args: &MarioExpertArgs) -> Result<Vec<FrameworkJob>> {
             for &d in &args.difficulty.0 {
                 for k in 0..args.stages {
                     let seed = args.seed + k;
-                    let level = args.generator.generator().generate(seed, d);
+                    let level = args.generator.generate(seed, d);
                     let seconds = args.time_limit.unwrap_or(level.time_limit);
                     let map = Map::from_level(&level)?;
                     jobs.push((

@@ -10,7 +10,9 @@ use clap::{Args, Subcommand};
 use platformer::framework::framework_text;
 use platformer::generator::TOP_DIFFICULTY;
 
-use crate::tasks::mario::{Game, GeneratorChoice, WrittenFormat};
+use crate::tasks::mario::{generator_parser, written_format_parser, Game};
+use platformer::generator::StageGenerator;
+use platformer::level_file::LevelFormat;
 
 /// `dagger-lab level`: which game.
 #[derive(Args, Debug)]
@@ -37,8 +39,8 @@ pub struct LevelArgs {
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// The generator: comp2009 (the 2009 Mario AI competition's, the paper's stages).
-    #[arg(long, default_value = "comp2009", value_parser = GeneratorChoice::parser())]
-    pub generator: GeneratorChoice,
+    #[arg(long, default_value = "comp2009", value_parser = generator_parser())]
+    pub generator: StageGenerator,
     /// The game whose generator draws it: framework (the 2009 competition's stages) or
     /// rapier (the Rapier game's, with its objects; written as its own stage file).
     #[arg(long, default_value = "framework", value_parser = Game::parser())]
@@ -46,8 +48,8 @@ pub struct LevelArgs {
     /// The file format: lab (the lab's own, `levels/README.md`) or marioai (the Mario AI
     /// Framework's text grid: rows top to bottom, `M` start, `F` exit, enemies as its letters);
     /// the Rapier game's stages are always its own format.
-    #[arg(long, default_value = "lab", value_parser = WrittenFormat::parser())]
-    pub format: WrittenFormat,
+    #[arg(long, default_value = "lab", value_parser = written_format_parser())]
+    pub format: LevelFormat,
     /// The level file, written atomically.
     #[arg(long)]
     pub out: PathBuf,
@@ -60,7 +62,7 @@ pub struct LevelArgs {
 pub fn run(command: &LevelCommand) -> Result<()> {
     let LevelGame::Mario(args) = &command.game;
     if args.game == Game::Rapier {
-        if args.format == WrittenFormat::Marioai {
+        if args.format == LevelFormat::MarioAi {
             anyhow::bail!(
                 "--format marioai: a Rapier stage has objects the Mario AI Framework's format \
                  cannot hold; it is written in its own format (leave --format out)"
@@ -80,13 +82,10 @@ pub fn run(command: &LevelCommand) -> Result<()> {
         return Ok(());
     }
     super::claim_out_file(&args.out, &[], args.overwrite)?;
-    let level = args
-        .generator
-        .generator()
-        .generate(args.seed, args.difficulty);
+    let level = args.generator.generate(args.seed, args.difficulty);
     let text = match args.format {
-        WrittenFormat::Lab => level.to_text(),
-        WrittenFormat::Marioai => framework_text(&level),
+        LevelFormat::Lab => level.to_text(),
+        LevelFormat::MarioAi => framework_text(&level),
     };
     super::write_out_file(&args.out, &text)?;
     eprintln!(

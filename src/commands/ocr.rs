@@ -14,7 +14,6 @@ use rayon::prelude::*;
 use crate::plot::{learning_curves, XAxis};
 use crate::results::{print_table, write_results, ResultRow};
 use crate::run_folder::claim_out_dir;
-use crate::tasks::UpdateChoice;
 
 /// An OCR algorithm: `none` (no structure: each letter alone) or one of the imitation algorithms.
 #[derive(Clone, Debug)]
@@ -77,8 +76,8 @@ pub struct OcrArgs {
     pub seed: u64,
     /// How supervised learning and DAgger fit each iteration: refit (on all the data so far)
     /// or online (the last models updated with the new iteration's data alone).
-    #[arg(long, value_enum, default_value_t = UpdateChoice::Refit)]
-    pub update: UpdateChoice,
+    #[arg(long, value_enum, default_value_t = imitation::Update::Refit)]
+    pub update: imitation::Update,
     /// Old rows the dual solver revisits per new row when it updates online (0: only the new
     /// rows).
     #[arg(long, default_value_t = SvmParams::default().online_replay)]
@@ -132,7 +131,7 @@ fn run_fold(
         seed: imitation::seed::derive(args.seed, &[u64::from(fold)]),
         eval_seed: None,
         mixture: Default::default(),
-        update: args.update.update(),
+        update: args.update,
     };
     let trained = imitation::train(&task, &TrueLabel, &learner, &algorithm, &config)
         .with_context(|| format!("{algo} on fold {fold}"))?;

@@ -9,7 +9,7 @@ use kart::{render, Demonstrator, HumanLike, KartEnv, KartState, PurePursuit, Tra
 use learners::Ridge;
 use serde::{Deserialize, Serialize};
 
-use super::{Axis, Count, Drawing, Frame, FramesReport, Parts, Protocol, Task, UpdateChoice};
+use super::{Axis, Count, Drawing, Frame, FramesReport, Parts, Protocol, Task};
 use crate::config;
 use crate::person::{Person, Sitting, Teacher};
 
@@ -81,8 +81,8 @@ pub struct KartConfig {
     pub seconds_per_label: f64,
     /// How supervised learning and DAgger fit each iteration: refit (on all the data so far)
     /// or online (the last model updated with the new iteration's data alone).
-    #[setting(default = UpdateChoice::default(), arg(value_enum))]
-    pub update: UpdateChoice,
+    #[setting(default = imitation::Update::default(), arg(value_enum))]
+    pub update: imitation::Update,
 }
 
 /// The paper's kart experiment.
@@ -117,7 +117,7 @@ impl Task for Kart {
             seed: c.seed,
             eval_seed: c.eval_seed,
             mixture: imitation::MixtureRule::default(),
-            update: c.update.update(),
+            update: c.update,
             seconds_per_label: (c.expert == KartExpert::Human).then_some(c.seconds_per_label),
         }
     }

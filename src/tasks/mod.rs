@@ -262,38 +262,6 @@ pub struct Protocol<'a> {
     pub seconds_per_label: Option<f64>,
 }
 
-/// How supervised learning and DAgger fit each iteration (`--update`).
-#[derive(
-    Clone,
-    Copy,
-    Debug,
-    Default,
-    PartialEq,
-    Eq,
-    serde::Serialize,
-    serde::Deserialize,
-    clap::ValueEnum,
-)]
-#[serde(rename_all = "lowercase")]
-pub enum UpdateChoice {
-    /// On every iteration's data so far (warm-started where the learner can).
-    #[default]
-    Refit,
-    /// The last model updated with the new iteration's data alone: the no-regret online
-    /// learner of the paper's reduction, each iteration costing what is new.
-    Online,
-}
-
-impl UpdateChoice {
-    /// The trainer's setting.
-    pub fn update(self) -> imitation::Update {
-        match self {
-            UpdateChoice::Refit => imitation::Update::Refit,
-            UpdateChoice::Online => imitation::Update::Online,
-        }
-    }
-}
-
 /// A size setting: its field, its value and its largest allowed value.
 #[derive(Clone, Copy)]
 pub struct Count {

@@ -77,7 +77,9 @@ pub struct Controller<'a, M> {
 
 /// When a stochastic mixture (the mixing policy's expert-or-learner, SMILe's and SEARN's
 /// members) draws who acts.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "settings", derive(clap::ValueEnum))]
+#[serde(rename_all = "lowercase")]
 pub enum MixtureDraw {
     /// At every decision, as SMILe and SEARN define their mixtures.
     #[default]

@@ -7,10 +7,16 @@ use crate::level::Level;
 /// Highest difficulty with its own settings; above it the settings stay as at this one.
 pub const TOP_DIFFICULTY: u32 = 10;
 
-/// Which generator draws a task's stages.
+/// Which generator draws a task's stages (named `comp2009` on a command line and in a
+/// configuration file).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[cfg_attr(
+    feature = "settings",
+    derive(clap::ValueEnum, serde::Serialize, serde::Deserialize),
+    serde(rename_all = "lowercase")
+)]
 pub enum StageGenerator {
-    /// The 2009 Mario AI competition's (the paper's stages): [`crate::comp2009`].
+    /// The 2009 Mario AI competition's (the paper's stages; `platformer::comp2009`).
     #[default]
     Comp2009,
 }

@@ -4,13 +4,51 @@
 
 use crate::level::{read_text, Level, LevelError, HEADER, LAB_PREFIX, MAX_LEVEL_BYTES};
 
-/// Which format a level file is written in.
+/// Which format a level file is written in (named `lab` and `marioai` on a command line and
+/// in a configuration file).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(
+    feature = "settings",
+    derive(clap::ValueEnum, serde::Serialize, serde::Deserialize),
+    serde(rename_all = "lowercase")
+)]
 pub enum LevelFormat {
     /// The lab's own (`dagger-lab level 1`, see `levels/README.md`).
     Lab,
-    /// The Mario AI Framework's.
+    /// The Mario AI Framework's text grid (rows top to bottom, `M` start, `F` exit, enemies as
+    /// its letters).
+    #[cfg_attr(feature = "settings", value(name = "marioai"))]
     MarioAi,
+}
+
+/// How to read a level file: in the format its content shows ([`LevelFormat::detect`]), or in
+/// a given one (named `auto`, `lab`, `marioai`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(
+    feature = "settings",
+    derive(clap::ValueEnum, serde::Serialize, serde::Deserialize),
+    serde(rename_all = "lowercase")
+)]
+pub enum ReadFormat {
+    /// Detected from the content: the lab's starts with `dagger-lab level 1`.
+    #[default]
+    Auto,
+    /// The lab's own (levels/README.md).
+    Lab,
+    /// The Mario AI Framework's.
+    #[cfg_attr(feature = "settings", value(name = "marioai"))]
+    MarioAi,
+}
+
+impl ReadFormat {
+    /// The format to read, `None` to tell it from the content.
+    pub fn format(self) -> Option<LevelFormat> {
+        match self {
+            ReadFormat::Auto => None,
+            ReadFormat::Lab => Some(LevelFormat::Lab),
+            ReadFormat::MarioAi => Some(LevelFormat::MarioAi),
+        }
+    }
 }
 
 impl LevelFormat {

@@ -9,8 +9,10 @@ use clap::Args;
 
 use crate::commands::expert::{jobs, summary_row, MarioExpertArgs, Played, SUMMARY_COLUMNS};
 use crate::results::{median, print_table};
-use crate::tasks::mario::{game_planner, Game, GeneratorChoice, LevelFormatChoice, StartPower};
+use crate::tasks::mario::{game_planner, Game, StartPower};
 use crate::tasks::stages::{parse_difficulties, Difficulties};
+use platformer::generator::StageGenerator;
+use platformer::level_file::ReadFormat;
 
 #[derive(Args, Debug)]
 pub struct PlannerBenchArgs {
@@ -56,7 +58,7 @@ fn expert_args(args: &PlannerBenchArgs, levels: Option<PathBuf>) -> MarioExpertA
         time_limit: files.then_some(args.time_limit),
         levels,
         levels_glob: None,
-        level_format: LevelFormatChoice::Auto,
+        level_format: ReadFormat::Auto,
         // Level files start small, as the framework's `PlayLevel` (and the A* beside) starts
         // them; generated stages as `mario` plays them.
         start_power: if files {
@@ -67,7 +69,7 @@ fn expert_args(args: &PlannerBenchArgs, levels: Option<PathBuf>) -> MarioExpertA
         skip_unreadable: false,
         budget: args.budget,
         game: args.game,
-        generator: GeneratorChoice::default(),
+        generator: StageGenerator::default(),
         out: PathBuf::new(),
         overwrite: false,
     }

@@ -79,7 +79,7 @@ pub(super) fn framework_env(c: &MarioConfig) -> Result<FrameworkEnv> {
         }
         None => Maps::Generated {
             difficulty: c.difficulty,
-            generator: c.generator.generator(),
+            generator: c.generator,
         },
     };
     Ok(FrameworkEnv {

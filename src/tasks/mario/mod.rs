@@ -16,7 +16,8 @@ pub use settings::*;
 use anyhow::{Context, Result};
 use learners::{LinearSvm, Solver, SvmParams};
 use platformer::draw;
-use platformer::generator::TOP_DIFFICULTY;
+use platformer::generator::{StageGenerator, TOP_DIFFICULTY};
+use platformer::level_file::ReadFormat;
 use platformer::planner::Planner;
 
 use platformer::games::{MarioEnv, MarioEpisode};
@@ -69,13 +70,10 @@ impl Task for Mario {
             seed: c.seed,
             eval_seed: c.eval_seed,
             mixture: imitation::MixtureRule {
-                draw: match c.mixture_draw {
-                    MixtureDrawChoice::Decision => imitation::MixtureDraw::Decision,
-                    MixtureDrawChoice::Episode => imitation::MixtureDraw::Episode,
-                },
+                draw: c.mixture_draw,
                 fit_on_aggregate: c.mixture_fit == MixtureFitChoice::Aggregate,
             },
-            update: c.update.update(),
+            update: c.update,
             seconds_per_label: None,
         }
     }
@@ -146,7 +144,7 @@ impl Task for Mario {
                 );
             }
         }
-        if c.game == Game::Rapier && c.level_format == LevelFormatChoice::Marioai {
+        if c.game == Game::Rapier && c.level_format == ReadFormat::MarioAi {
             return bad(
                 "level_format",
                 "auto or lab on the Rapier game (it plays its own stage files, not the Mario AI \
@@ -221,7 +219,7 @@ impl Task for Mario {
                 c.game.describe(),
                 match (c.game, c.generator) {
                     (Game::Rapier, _) => "generated",
-                    (Game::Framework, GeneratorChoice::Comp2009) => "2009",
+                    (Game::Framework, StageGenerator::Comp2009) => "2009",
                 },
                 c.difficulty
             ),

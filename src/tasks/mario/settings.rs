@@ -6,12 +6,13 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use learners::SvmParams;
-use platformer::generator::TOP_DIFFICULTY;
+use platformer::generator::{StageGenerator, TOP_DIFFICULTY};
+use platformer::level_file::{LevelFormat, ReadFormat};
 use platformer::planner::Planner;
 
 use serde::{Deserialize, Serialize};
 
-use crate::tasks::UpdateChoice;
+use imitation::{MixtureDraw, Update};
 use crate::config::{named_value, Required, Retired, RetiringParser};
 
 /// The games of the lab, as an error about an old name lists them.
@@ -109,36 +110,15 @@ pub fn rapier_power(power: StartPower) -> platformer::rapier::Power {
     }
 }
 
-/// Which generator draws the `mario` task's stages.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, clap::ValueEnum)]
-#[serde(rename_all = "lowercase")]
-pub enum GeneratorChoice {
-    /// The 2009 Mario AI competition's (the paper's stages; `platformer::comp2009`).
-    #[default]
-    Comp2009,
+/// The flag's parser of generators (`platformer`'s [`StageGenerator`]): their names, and a
+/// clear error for the old one's.
+pub fn generator_parser() -> RetiringParser<StageGenerator> {
+    RetiringParser::new(RETIRED_GENERATORS)
 }
 
-impl<'de> Deserialize<'de> for GeneratorChoice {
-    fn deserialize<D: serde::Deserializer<'de>>(
-        deserializer: D,
-    ) -> Result<GeneratorChoice, D::Error> {
-        named_value(deserializer, RETIRED_GENERATORS)
-    }
-}
-
-impl GeneratorChoice {
-    /// The platformer's generator.
-    pub fn generator(self) -> platformer::generator::StageGenerator {
-        use platformer::generator::StageGenerator;
-        match self {
-            GeneratorChoice::Comp2009 => StageGenerator::Comp2009,
-        }
-    }
-
-    /// The flag's parser: the generators' names, and a clear error for the old one's.
-    pub fn parser() -> RetiringParser<GeneratorChoice> {
-        RetiringParser::new(RETIRED_GENERATORS)
-    }
+/// A configuration file's generator, refusing the old one's name by its message.
+fn generator_named<'de, D: serde::Deserializer<'de>>(d: D) -> Result<StageGenerator, D::Error> {
+    named_value(d, RETIRED_GENERATORS)
 }
 
 /// Who labels the `mario` task's states.
@@ -150,17 +130,6 @@ pub enum MarioExpert {
     Planner,
     /// A person at a browser, with the planner beside them for comparison.
     Person,
-}
-
-/// When SMILe's and SEARN's mixtures draw who acts.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "lowercase")]
-pub enum MixtureDrawChoice {
-    /// At every decision, as the algorithms define their mixtures.
-    #[default]
-    Decision,
-    /// Once per episode (an experiment: docs/paper-stages.md).
-    Episode,
 }
 
 /// What each new member of SMILe's and SEARN's mixtures is fitted on.
@@ -234,61 +203,21 @@ impl StartPower {
     }
 }
 
-/// The format of a level file.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, clap::ValueEnum)]
-#[serde(rename_all = "lowercase")]
-pub enum LevelFormatChoice {
-    /// Detected from the content: the lab's starts with `dagger-lab level 1`.
-    #[default]
-    Auto,
-    /// The lab's own (levels/README.md).
-    Lab,
-    /// The Mario AI Framework's.
-    Marioai,
+/// The flag's parser of the formats to read a level file in (`platformer`'s [`ReadFormat`]):
+/// their names, and a clear error for the old name of the lab's.
+pub fn read_format_parser() -> RetiringParser<ReadFormat> {
+    RetiringParser::new(RETIRED_FORMATS)
 }
 
-impl<'de> Deserialize<'de> for LevelFormatChoice {
-    fn deserialize<D: serde::Deserializer<'de>>(
-        deserializer: D,
-    ) -> Result<LevelFormatChoice, D::Error> {
-        named_value(deserializer, RETIRED_FORMATS)
-    }
+/// A configuration file's level format, refusing the old name of the lab's by its message.
+fn read_format_named<'de, D: serde::Deserializer<'de>>(d: D) -> Result<ReadFormat, D::Error> {
+    named_value(d, RETIRED_FORMATS)
 }
 
-impl LevelFormatChoice {
-    /// The format to read, `None` to detect it.
-    pub fn format(self) -> Option<platformer::level_file::LevelFormat> {
-        use platformer::level_file::LevelFormat;
-        match self {
-            LevelFormatChoice::Auto => None,
-            LevelFormatChoice::Lab => Some(LevelFormat::Lab),
-            LevelFormatChoice::Marioai => Some(LevelFormat::MarioAi),
-        }
-    }
-
-    /// The flag's parser: the formats' names, and a clear error for the old name of the
-    /// lab's.
-    pub fn parser() -> RetiringParser<LevelFormatChoice> {
-        RetiringParser::new(RETIRED_FORMATS)
-    }
-}
-
-/// The format `level mario` writes a stage in.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum WrittenFormat {
-    /// The lab's own (`levels/README.md`).
-    Lab,
-    /// The Mario AI Framework's text grid (rows top to bottom, `M` start, `F` exit, enemies as
-    /// its letters).
-    Marioai,
-}
-
-impl WrittenFormat {
-    /// The flag's parser: the formats' names, and a clear error for the old name of the
-    /// lab's.
-    pub fn parser() -> RetiringParser<WrittenFormat> {
-        RetiringParser::new(RETIRED_FORMATS)
-    }
+/// The flag's parser of the formats `level mario` writes (`platformer`'s [`LevelFormat`]):
+/// their names, and a clear error for the old name of the lab's.
+pub fn written_format_parser() -> RetiringParser<LevelFormat> {
+    RetiringParser::new(RETIRED_FORMATS)
 }
 
 /// How `mario --levels DIR` split the folder's level files, recorded when the run started.
@@ -379,8 +308,9 @@ pub struct MarioConfig {
     /// lab's old generator, `ours`, was removed).
     // A configuration file must set it (`MARIO_REQUIRED`): one without it is from before the
     // 2009 generator, and meant the old one.
-    #[setting(default = GeneratorChoice::default(), arg(value_parser = GeneratorChoice::parser()))]
-    pub generator: GeneratorChoice,
+    #[setting(default = StageGenerator::default(), arg(value_parser = generator_parser()))]
+    #[serde(deserialize_with = "generator_named")]
+    pub generator: StageGenerator,
     /// The run's seed.
     #[setting(default = 1)]
     pub seed: u64,
@@ -402,8 +332,9 @@ pub struct MarioConfig {
     pub levels: Option<PathBuf>,
     /// The level file's format: auto (from its content), lab (the lab's own) or marioai (the
     /// Mario AI Framework's).
-    #[setting(default = LevelFormatChoice::Auto, arg(value_parser = LevelFormatChoice::parser()))]
-    pub level_format: LevelFormatChoice,
+    #[setting(default = ReadFormat::Auto, arg(value_parser = read_format_parser()))]
+    #[serde(deserialize_with = "read_format_named")]
+    pub level_format: ReadFormat,
     /// The SVMs' regularisation.
     #[setting(default = SvmParams::DEFAULT_LAMBDA)]
     pub svm_lambda: f64,
@@ -447,16 +378,16 @@ pub struct MarioConfig {
     pub expert: MarioExpert,
     /// When SMILe's and SEARN's mixtures draw who acts: decision (their definitions) or
     /// episode (an experiment).
-    #[setting(default = MixtureDrawChoice::default(), arg(value_enum))]
-    pub mixture_draw: MixtureDrawChoice,
+    #[setting(default = MixtureDraw::default(), arg(value_enum))]
+    pub mixture_draw: MixtureDraw,
     /// What their new members are fitted on: iteration (their definitions) or aggregate (an
     /// experiment).
     #[setting(default = MixtureFitChoice::default(), arg(value_enum))]
     pub mixture_fit: MixtureFitChoice,
     /// How supervised learning and DAgger fit each iteration: refit (on all the data so far)
     /// or online (the last model updated with the new iteration's data alone).
-    #[setting(default = UpdateChoice::default(), arg(value_enum))]
-    pub update: UpdateChoice,
+    #[setting(default = Update::default(), arg(value_enum))]
+    pub update: Update,
     /// How `levels` was split (recorded when the run starts).
     #[setting(default = None, no_flag)]
     pub level_split: Option<LevelSplit>,

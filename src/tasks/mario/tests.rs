@@ -196,7 +196,7 @@ fn the_old_game_s_names_in_a_configuration_are_refused_naming_file_line_and_fiel
     let lab: MarioConfig =
         read("game = \"framework\"\ngenerator = \"comp2009\"\nlevel_format = \"lab\"\n")
             .unwrap();
-    assert_eq!(lab.level_format, LevelFormatChoice::Lab);
+    assert_eq!(lab.level_format, ReadFormat::Lab);
 }
 
 #[test]

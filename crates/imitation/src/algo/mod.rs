@@ -107,13 +107,16 @@ pub const ENSEMBLE_SHARE: f64 = 0.4;
 /// The fits in EnsembleDAgger's ensemble, each on its own bootstrap resample of the aggregate.
 pub const ENSEMBLE_MEMBERS: usize = 5;
 
-/// How supervised learning and DAgger bring their policy up to date with an iteration's data.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+/// How supervised learning and DAgger bring their policy up to date with an iteration's data
+/// (named `refit` and `online` on a command line and in a configuration file).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "settings", derive(clap::ValueEnum))]
+#[serde(rename_all = "lowercase")]
 pub enum Update {
     /// Fit on the whole aggregate (warm-started where the learner can).
     #[default]
     Refit,
-    /// Update the last model with the new iteration's data alone ([`Learner::update`]): the
+    /// Update the last model with the new iteration's data alone (`Learner::update`): the
     /// no-regret online learner of the paper's reduction, each iteration costing what is new.
     Online,
 }
