@@ -20,6 +20,13 @@ pub use run_folder::file_stem;
 mod seeds;
 mod tasks;
 
+/// The `mario` task's settings and their choices, for front ends that take the same ones (the
+/// Python envs' keywords default to [`MarioConfig::default`]'s and take its ranges and names).
+pub use tasks::mario::{
+    choice_name, choice_named, choice_names, rapier_power, Game, MarioConfig, StartPower,
+    TIME_LIMIT_RANGE,
+};
+
 use anyhow::{Context, Result};
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 

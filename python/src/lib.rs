@@ -46,22 +46,29 @@ fn episode(seed: u64, split: Split) -> EpisodeSpec {
     }
 }
 
-/// The player's power state when a stage starts, unless `start_power` says otherwise: the
-/// lab's `mario` experiment's default.
-const START_POWER: &str = "fire";
+/// The lab's `mario` configuration's defaults, which the envs' keywords default to (declared
+/// once, in the lab's settings).
+fn mario_default() -> dagger_lab::MarioConfig {
+    dagger_lab::MarioConfig::default()
+}
 
-/// The game played unless `game` says otherwise: the Mario AI Framework's, as the lab's
-/// `mario` experiment's default.
-const GAME: &str = "framework";
+/// The stages' difficulty unless `difficulty` says otherwise.
+fn default_difficulty() -> i64 {
+    i64::from(mario_default().difficulty)
+}
 
-/// The stages' difficulty unless `difficulty` says otherwise, as the lab's `mario` default.
-const DIFFICULTY: i64 = 1;
+/// Game seconds a stage lasts unless `time_limit` says otherwise.
+fn default_time_limit() -> i64 {
+    i64::from(mario_default().time_limit)
+}
 
-/// Game seconds a stage lasts unless `time_limit` says otherwise, as the lab's `mario` default.
-const TIME_LIMIT: i64 = 60;
+/// The player's power state when a stage starts unless `start_power` says otherwise (`fire`).
+static START_POWER: std::sync::LazyLock<String> =
+    std::sync::LazyLock::new(|| dagger_lab::choice_name(&mario_default().start_power));
 
-/// The power states `start_power` names, weakest first, as the games number them (0 to 2).
-const POWERS: [&str; 3] = ["small", "big", "fire"];
+/// The game played unless `game` says otherwise: the Mario AI Framework's.
+static GAME: std::sync::LazyLock<String> =
+    std::sync::LazyLock::new(|| dagger_lab::choice_name(&mario_default().game));
 
 /// A platformer task from the keyword arguments of `Platformer-v0`: `game` is `"framework"`
 /// (the Mario AI Framework's game) or `"rapier"` (the lab's physics platformer, which starts a
@@ -75,25 +82,29 @@ fn platformer_task(
     game: &str,
 ) -> PyResult<MarioEnv> {
     let difficulty = in_range("difficulty", difficulty, 0, i64::from(TOP_DIFFICULTY))?;
-    let time_limit = in_range("time_limit", time_limit, 1, 999)?;
-    let Some(start_power) = POWERS.iter().position(|p| *p == start_power) else {
-        let names: Vec<String> = POWERS.iter().map(|p| format!("'{p}'")).collect();
+    let (low, high) = dagger_lab::TIME_LIMIT_RANGE.into_inner();
+    let time_limit = in_range("time_limit", time_limit, low.into(), high.into())?;
+    let Some(power) = dagger_lab::choice_named::<dagger_lab::StartPower>(start_power) else {
+        let names = dagger_lab::choice_names::<dagger_lab::StartPower>();
+        let names: Vec<String> = names.iter().map(|p| format!("'{p}'")).collect();
         return Err(PyValueError::new_err(format!(
             "start_power must be one of {}, got {start_power:?}",
             names.join(", ")
         )));
     };
-    match game {
-        "framework" => {}
-        "rapier" => return rapier_task(difficulty, level, time_limit, start_power),
-        "ours" => {
+    match (game, dagger_lab::choice_named::<dagger_lab::Game>(game)) {
+        (_, Some(dagger_lab::Game::Framework)) => {}
+        (_, Some(dagger_lab::Game::Rapier)) => {
+            return rapier_task(difficulty, level, time_limit, power)
+        }
+        ("ours", None) => {
             return Err(PyValueError::new_err(
                 "game 'ours', the lab's old platformer, was removed; the games are 'framework' \
                  (the Mario AI Framework's game) and 'rapier' (the lab's physics platformer, \
                  which replaces it)",
             ))
         }
-        _ => {
+        (_, None) => {
             return Err(PyValueError::new_err(format!(
                 "game must be 'framework' (the Mario AI Framework's game) or 'rapier' (the lab's \
                  physics platformer), got {game:?}"
@@ -113,7 +124,7 @@ fn platformer_task(
     Ok(MarioEnv::Framework(FrameworkEnv {
         maps,
         seconds: time_limit as i32,
-        start_power: start_power as u8,
+        start_power: power.rank(),
     }))
 }
 
@@ -122,9 +133,9 @@ fn rapier_task(
     difficulty: i64,
     level: Option<PathBuf>,
     time_limit: i64,
-    start_power: usize,
+    start_power: dagger_lab::StartPower,
 ) -> PyResult<MarioEnv> {
-    use platformer::rapier::{Physics, Power, RapierEnv, RapierStages, Stage};
+    use platformer::rapier::{Physics, RapierEnv, RapierStages, Stage};
     let stages = match level {
         Some(path) => RapierStages::Fixed(std::sync::Arc::new(
             Stage::load(&path).map_err(|e| PyValueError::new_err(format!("level: {e}")))?,
@@ -136,11 +147,7 @@ fn rapier_task(
     Ok(MarioEnv::Rapier(RapierEnv {
         stages,
         physics: Physics::default(),
-        start_power: if start_power == 0 {
-            Power::Small
-        } else {
-            Power::Big
-        },
+        start_power: dagger_lab::rapier_power(start_power),
         time_limit: Some(time_limit as u32),
     }))
 }
@@ -217,13 +224,25 @@ impl Platformer {
     /// The keyword arguments' defaults, for the Python classes' signatures (declared once,
     /// here).
     #[classattr]
-    const DEFAULT_DIFFICULTY: i64 = DIFFICULTY;
+    #[allow(non_snake_case)]
+    fn DEFAULT_DIFFICULTY() -> i64 {
+        default_difficulty()
+    }
     #[classattr]
-    const DEFAULT_TIME_LIMIT: i64 = TIME_LIMIT;
+    #[allow(non_snake_case)]
+    fn DEFAULT_TIME_LIMIT() -> i64 {
+        default_time_limit()
+    }
     #[classattr]
-    const DEFAULT_START_POWER: &'static str = START_POWER;
+    #[allow(non_snake_case)]
+    fn DEFAULT_START_POWER() -> &'static str {
+        START_POWER.as_str()
+    }
     #[classattr]
-    const DEFAULT_GAME: &'static str = GAME;
+    #[allow(non_snake_case)]
+    fn DEFAULT_GAME() -> &'static str {
+        GAME.as_str()
+    }
     /// The planner's children a decision when `planner_budget` is `None`, per game.
     #[classattr]
     const FRAMEWORK_PLANNER_BUDGET: usize = platformer::planner::FRAMEWORK_BUDGET;
@@ -231,7 +250,7 @@ impl Platformer {
     const RAPIER_PLANNER_BUDGET: usize = platformer::rapier::env::RAPIER_BUDGET;
 
     #[new]
-    #[pyo3(signature = (difficulty = DIFFICULTY, level = None, time_limit = TIME_LIMIT, planner_budget = None, start_power = START_POWER, game = GAME))]
+    #[pyo3(signature = (difficulty = default_difficulty(), level = None, time_limit = default_time_limit(), planner_budget = None, start_power = START_POWER.as_str(), game = GAME.as_str()))]
     fn new(
         difficulty: i64,
         level: Option<PathBuf>,
@@ -341,7 +360,7 @@ impl PlatformerVec {
 #[pymethods]
 impl PlatformerVec {
     #[new]
-    #[pyo3(signature = (n, difficulty = DIFFICULTY, level = None, time_limit = TIME_LIMIT, start_power = START_POWER, game = GAME))]
+    #[pyo3(signature = (n, difficulty = default_difficulty(), level = None, time_limit = default_time_limit(), start_power = START_POWER.as_str(), game = GAME.as_str()))]
     fn new(
         n: i64,
         difficulty: i64,

@@ -54,7 +54,7 @@ pub struct MarioExpertArgs {
     #[arg(long, default_value = "auto", value_parser = read_format_parser())]
     pub level_format: ReadFormat,
     /// Game seconds a level file's stage lasts (its own `time`, or 60 for the framework's).
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=999))]
+    #[arg(long, value_parser = crate::tasks::mario::time_limit_parser())]
     pub time_limit: Option<u32>,
     /// The player's power state when a stage starts: small, big or fire.
     #[arg(long, value_enum, default_value_t = crate::tasks::mario::StartPower::default())]

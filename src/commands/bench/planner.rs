@@ -32,7 +32,7 @@ pub struct PlannerBenchArgs {
     pub java: Option<PathBuf>,
     /// Game seconds a level file lasts (both players; the generated stages keep their own). Level
     /// files start the player small, as the framework's `PlayLevel` does.
-    #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u32).range(1..=999))]
+    #[arg(long, default_value_t = 20, value_parser = crate::tasks::mario::time_limit_parser())]
     pub time_limit: u32,
     /// The game: framework (the Mario AI Framework's, tick for tick) or rapier (the lab's
     /// physics platformer; the lab's old platformer, `ours`, was removed).

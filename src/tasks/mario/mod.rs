@@ -93,8 +93,10 @@ impl Task for Mario {
                 c.difficulty.to_string(),
             );
         }
-        if !(1..=999).contains(&c.time_limit) {
-            return bad("time_limit", "1 to 999 seconds", c.time_limit.to_string());
+        if !TIME_LIMIT_RANGE.contains(&c.time_limit) {
+            let (low, high) = (TIME_LIMIT_RANGE.start(), TIME_LIMIT_RANGE.end());
+            let expected = format!("{low} to {high} seconds");
+            return bad("time_limit", &expected, c.time_limit.to_string());
         }
         for (field, value) in [
             ("svm_lambda", c.svm_lambda),

@@ -45,6 +45,33 @@ pub(super) const RETIRED_FORMATS: &[Retired] = &[(
     "the lab's own level format is called `lab` now (`auto` tells it by its header line)",
 )];
 
+/// The game seconds a stage may last: what `time_limit` takes, and the `--time-limit` flags
+/// of `expert mario` and `bench planner` (the framework's timer counts to 999).
+pub const TIME_LIMIT_RANGE: std::ops::RangeInclusive<u32> = 1..=999;
+
+/// A choice's name, as its flag and a configuration file write it (`fire`, `framework`).
+pub fn choice_name<E: clap::ValueEnum>(choice: &E) -> String {
+    choice
+        .to_possible_value()
+        .map_or_else(String::new, |v| v.get_name().to_string())
+}
+
+/// The names a choice takes, in its order (`small`, `big`, `fire`).
+pub fn choice_names<E: clap::ValueEnum>() -> Vec<String> {
+    E::value_variants().iter().map(choice_name).collect()
+}
+
+/// The choice `name` names, if one does.
+pub fn choice_named<E: clap::ValueEnum>(name: &str) -> Option<E> {
+    E::from_str(name, false).ok()
+}
+
+/// The time limit's flag parser, over [`TIME_LIMIT_RANGE`].
+pub fn time_limit_parser() -> clap::builder::RangedI64ValueParser<u32> {
+    let (low, high) = TIME_LIMIT_RANGE.into_inner();
+    clap::value_parser!(u32).range(i64::from(low)..=i64::from(high))
+}
+
 /// Which game the `mario` task plays (a variant a game; the lab's old platformer, `ours`,
 /// was removed, and `rapier`, the lab's physics platformer, replaces it).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, clap::ValueEnum)]
