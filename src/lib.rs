@@ -204,12 +204,15 @@ pub fn claim_run_folder(
 
 /// Writes `runs` into the claimed folder `out` as the command line writes a run's results:
 /// `config.toml` (`settings`, as given), each algorithm's `policy-ALGO.json`, `results.csv`,
-/// the curves, the outcomes and the paired comparisons; every file atomically, all of them
-/// again after each algorithm, so that a run stopped part-way keeps what it finished.
+/// the curves, the outcomes, the paired comparisons and `report.html` (`title`, with
+/// `headline` under it; no animations: a library caller's env has no drawing of the lab's);
+/// every file atomically, all of them again after each algorithm, so that a run stopped
+/// part-way keeps what it finished.
 pub fn write_run(
     out: &std::path::Path,
     settings: &str,
     title: &str,
+    headline: &str,
     metric: &str,
     runs: &[ForeignRun<'_>],
 ) -> Result<()> {
@@ -223,5 +226,16 @@ pub fn write_run(
         .iter()
         .map(|r| results::Finished::of(r.algo, metric, r.records, r.selected_iteration))
         .collect();
-    experiment::write_outputs(out, title, metric, &finished)
+    experiment::write_outputs(out, title, metric, &finished)?;
+    let page = report::ReportPage {
+        title,
+        headline,
+        config_toml: settings,
+        finished: &finished,
+        seconds_per_label: None,
+        animations: "",
+        time: &[],
+    };
+    report::write_page(out, &page)?;
+    Ok(())
 }

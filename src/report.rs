@@ -107,8 +107,54 @@ pub fn write_report<T: Task>(
         Some(drawing) => animations(&drawing, plan, out, finished)?,
         None => String::new(),
     };
+    write_page(
+        out,
+        &ReportPage {
+            title: &T::title(plan.config()),
+            headline: &plan.headline(),
+            config_toml,
+            finished,
+            seconds_per_label: T::protocol(plan.config()).seconds_per_label,
+            animations: &animations,
+            time,
+        },
+    )
+}
+
+/// What a run's `report.html` shows, for any caller: the command line's tasks, and a library
+/// caller's run (the Python package's Gymnasium runs) that has no `Task`.
+#[derive(Clone, Copy)]
+pub struct ReportPage<'a> {
+    /// The page's title.
+    pub title: &'a str,
+    /// The sentence under it: what the score is, over which test episodes.
+    pub headline: &'a str,
+    /// The run's settings, shown as they are.
+    pub config_toml: &'a str,
+    /// The finished algorithms.
+    pub finished: &'a [Finished],
+    /// A person's seconds a label, for the results table's person-time column.
+    pub seconds_per_label: Option<f64>,
+    /// The behaviour section's figures (empty: no such section).
+    pub animations: &'a str,
+    /// Where the time went, as rows of phase and seconds (empty: no such section).
+    pub time: &'a [Vec<String>],
+}
+
+/// Writes `out/report.html` from `page`, beside the images the run wrote (`curves.png`, the
+/// by-iteration curves and `outcomes.png` where they exist).
+pub fn write_page(out: &Path, page: &ReportPage<'_>) -> Result<PathBuf> {
+    let ReportPage {
+        title,
+        headline,
+        config_toml,
+        finished,
+        seconds_per_label,
+        animations,
+        time,
+    } = *page;
     let mut body = String::new();
-    let _ = writeln!(body, "<p>{}</p>", escape(&plan.headline()));
+    let _ = writeln!(body, "<p>{}</p>", escape(headline));
     body += "<h2>Learning curves</h2>\n";
     body += &figure(
         "curves.png",
@@ -121,7 +167,7 @@ pub fn write_report<T: Task>(
         );
     }
     body += "<h2>Results</h2>\n";
-    let (header, rows) = summary_table(finished, T::protocol(plan.config()).seconds_per_label);
+    let (header, rows) = summary_table(finished, seconds_per_label);
     let header: Vec<&str> = header.iter().map(String::as_str).collect();
     body += &table(&header, &rows);
     if out.join("outcomes.png").exists() {
@@ -139,7 +185,7 @@ pub fn write_report<T: Task>(
              by the expert (at most {} s, a frame a decision).</p>",
             REPORT_DECISIONS / 5
         );
-        body += &animations;
+        body += animations;
     }
     if !time.is_empty() {
         body += "<h2>Where the time went</h2>\n";
@@ -148,7 +194,7 @@ pub fn write_report<T: Task>(
     body += "<h2>Settings</h2>\n";
     let _ = writeln!(body, "<pre>{}</pre>", escape(config_toml));
     let path = out.join(REPORT_FILE);
-    imitation::files::write_atomically(&path, page(&T::title(plan.config()), &body).as_bytes())
+    imitation::files::write_atomically(&path, self::page(title, &body).as_bytes())
         .with_context(|| format!("cannot write {}", path.display()))?;
     Ok(path)
 }

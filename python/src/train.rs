@@ -649,6 +649,8 @@ struct RunFolders {
     /// `config.toml`: the settings `train` was given.
     settings: String,
     title: String,
+    /// `report.html`'s sentence under the title: the score and its test episodes.
+    headline: String,
 }
 
 /// The settings of a Gymnasium run, as its `config.toml` keeps them (not the threads, which
@@ -703,6 +705,10 @@ impl RunFolders {
             })
             .map_err(|e| PyRuntimeError::new_err(format!("cannot write the settings: {e}")))?,
             title: format!("{env} (dagger_lab.train)"),
+            headline: format!(
+                "{env} (dagger_lab.train): return on {} test episodes",
+                episodes_of(plan.config.test)
+            ),
         };
         if several {
             for &seed in &plan.seeds {
@@ -737,8 +743,15 @@ impl RunFolders {
             })
             .collect();
         let folder = self.folder(seed);
-        dagger_lab::write_run(&folder, &self.settings, &self.title, "return", &runs)
-            .map_err(|e| PyRuntimeError::new_err(format!("{}: {e:#}", folder.display())))
+        dagger_lab::write_run(
+            &folder,
+            &self.settings,
+            &self.title,
+            &self.headline,
+            "return",
+            &runs,
+        )
+        .map_err(|e| PyRuntimeError::new_err(format!("{}: {e:#}", folder.display())))
     }
 }
 

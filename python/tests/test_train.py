@@ -379,6 +379,9 @@ def test_a_gymnasium_run_writes_its_folder_as_the_command_line_does(tmp_path):
     assert [r["algo"] for r in rows] == ["sup"] * 3 + ["dagger"] * 3 and {r["metric"] for r in rows} == {"return"}
     assert [float(r["mean"]) for r in rows[3:]] == list(result.curve("dagger").mean)
     assert 'learner = "all-pairs"' in (out / "config.toml").read_text()
+    report = (out / "report.html").read_text()
+    assert "<title>" in report and "return on 10 test episodes" in report and 'src="curves.png"' in report
+    assert "<td>sup</td>" in report and "<td>dagger</td>" in report and 'learner = &quot;all-pairs&quot;' in report
     loaded = dagger_lab.load(out / "policy-dagger.json", Line())
     assert loaded.predict(np.array([4.0], dtype=np.float32)) == result.policy("dagger").predict(np.array([4.0], dtype=np.float32))
     with pytest.raises(ValueError, match=r"run is not empty \(config.toml, .*\): choose another folder, or give overwrite=True"):
