@@ -158,8 +158,10 @@ def train_gym(
     out: Optional[str] = None,
     overwrite: bool = False,
     env_name: str = "",
+    resume: bool = False,
 ) -> List[Dict[str, Any]]:
-    """Every algorithm on every seed, in order (dagger_lab.train's core)."""
+    """Every algorithm on every seed, in order (dagger_lab.train's core); with ``resume``,
+    the runs ``out`` finished before are read back, not trained again."""
 
 def load_policy(
     path: str,

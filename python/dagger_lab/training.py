@@ -289,6 +289,7 @@ def train(
     env_kwargs: Optional[dict] = None,
     out: Optional[str] = None,
     overwrite: bool = False,
+    resume: bool = False,
     settings: Optional[dict] = None,
 ) -> Result:
     """Trains each of ``algos`` on ``env`` with ``expert`` as the teacher.
@@ -317,7 +318,10 @@ def train(
     ``out``: a run folder, written as the command line writes one, after every finished run
     (config.toml with these settings, results.csv, the curves, outcomes.csv and its bars,
     paired.csv, each algorithm's policy-ALGO.json; ``out/seed-S`` for each of several seeds);
-    refused if it holds anything, unless ``overwrite``.
+    refused if it holds anything, unless ``overwrite``. With ``resume=True`` a run goes on in
+    the folder of a stopped one (the same settings, or a ``ValueError`` naming the lines that
+    differ): the runs it finished (``checkpoints/ALGO.toml`` says which) are read back, not
+    trained again, and the others are trained, to the same files as a run never stopped.
 
     ``env="mario"`` or ``"kart"`` runs the lab's own experiment, exactly as ``dagger-lab mario
     --out OUT ...`` does (the same code, the same files byte for byte: config.toml,
@@ -325,9 +329,12 @@ def train(
     ``--expert`` name, ``iterations``, ``points`` (mario), ``seeds``, ``update`` and
     ``threads`` map onto its flags, and ``settings`` gives any other flag by its name
     (``{"difficulty": 2, "eval_stages": 50}``); ``out`` is the run folder (a new temporary
-    folder unless given; ``Result.folder`` names it).
+    folder unless given; ``Result.folder`` names it); ``resume=True`` goes on with the stopped
+    run there, with its own settings (``dagger-lab TASK --resume OUT``).
     """
     algos = [a for a in algos.split(",") if a] if isinstance(algos, str) else list(algos)
+    if resume and (out is None or overwrite):
+        raise ValueError("resume=True goes on with the run in out=DIR: give out, and not overwrite=True")
     if isinstance(env, str) and env in LAB_TASKS:
         given = {k: v for k, v in locals().items() if k in _GYM_ONLY and v is not None}
         if given:
@@ -336,7 +343,7 @@ def train(
                 "its own, by the command line's names, in settings={...} (dagger-lab "
                 f"{env} --help lists them)"
             )
-        return _run_lab_task(env, expert, algos, iterations, points, seeds, update, threads, out, settings)
+        return _run_lab_task(env, expert, algos, iterations, points, seeds, update, threads, out, settings, resume)
     if settings is not None:
         raise ValueError(
             "settings= goes with the lab's own tasks (train('mario', ...), train('kart', ...)): "
@@ -352,7 +359,7 @@ def train(
     args = _core_arguments(env, expert, algos, seed_list, locals())
     name = env if isinstance(env, str) else getattr(getattr(args[1], "spec", None), "id", None) or type(args[1]).__name__
     try:
-        raw = _core.train_gym(_core.Plan(*args), None if out is None else str(out), bool(overwrite), str(name))
+        raw = _core.train_gym(_core.Plan(*args), None if out is None else str(out), bool(overwrite), str(name), bool(resume))
     except TrainingError as error:
         error.result = Result([_run_of(r) for r in getattr(error, "runs", [])], out)
         raise
@@ -493,7 +500,7 @@ def _lab_policy(task: str, path) -> Policy:
     return _core.load_policy(str(path), encode, actions, sparse)
 
 
-def _run_lab_task(task, expert, algos, iterations, points, seeds, update, threads, out, settings) -> Result:
+def _run_lab_task(task, expert, algos, iterations, points, seeds, update, threads, out, settings, resume=False) -> Result:
     import csv
     import pathlib
     import tempfile
@@ -515,6 +522,8 @@ def _run_lab_task(task, expert, algos, iterations, points, seeds, update, thread
         args += ["--seeds", str(count)]
     for name, value in (settings or {}).items():
         args += _flag(name, value)
+    if resume:  # the folder's own settings, as the command line's --resume takes them
+        args = [task, "--resume", str(folder)] + ([] if threads is None else _flag("threads", threads))
     cli(*args)
     runs = []
     for seed_folder, seed in ([(folder / f"seed-{k}", k) for k in range(1, count + 1)] if count > 1 else [(folder, first or 1)]):

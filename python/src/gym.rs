@@ -161,6 +161,10 @@ impl Drop for Lease {
     }
 }
 
+/// How a Gymnasium episode ends, in results files' words: the env terminated it, truncated it,
+/// or it ran to `max_steps` without either.
+pub(crate) const OUTCOMES: [&str; 3] = ["terminated", "truncated", "cut"];
+
 /// An episode: its last observation, its return so far and, while it runs, its live env.
 pub(crate) struct GymState {
     seen: Arc<Seen>,
@@ -465,12 +469,13 @@ impl Env for GymEnv {
         state.seen = Arc::new(seen);
         state.reward += reward;
         state.steps += 1;
+        let [terminated_, truncated_, cut] = OUTCOMES;
         state.end = if terminated {
-            Some("terminated")
+            Some(terminated_)
         } else if truncated {
-            Some("truncated")
+            Some(truncated_)
         } else if state.steps >= self.max_steps {
-            Some("cut")
+            Some(cut)
         } else {
             None
         };

@@ -5,6 +5,7 @@
 //! runs here: no game logic is copied into Python.
 
 mod gym;
+mod run_folder;
 mod train;
 
 use std::path::PathBuf;

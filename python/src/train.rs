@@ -18,6 +18,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::gym::{ActionKind, GymEnv, PyExpert, Stopped};
+use crate::run_folder::RunFolders;
 
 pyo3::create_exception!(
     _core,
@@ -29,14 +30,14 @@ pyo3::create_exception!(
 
 /// The learners by the names `train(learner=...)` takes.
 #[derive(Clone, Copy, Debug)]
-enum LearnerChoice {
+pub(crate) enum LearnerChoice {
     Ridge(Ridge),
     Svm(LinearSvm),
     Multiclass(Multiclass),
 }
 
 /// The episodes a budget of episodes names (0 for any other budget).
-fn episodes_of(budget: Budget) -> usize {
+pub(crate) fn episodes_of(budget: Budget) -> usize {
     match budget {
         Budget::Episodes(n) => n,
         _ => 0,
@@ -45,7 +46,7 @@ fn episodes_of(budget: Budget) -> usize {
 
 impl LearnerChoice {
     /// Its name, as `train(learner=...)` takes it.
-    fn name(&self) -> &'static str {
+    pub(crate) fn name(&self) -> &'static str {
         match self {
             LearnerChoice::Ridge(_) => "ridge",
             LearnerChoice::Svm(_) => "svm",
@@ -55,7 +56,7 @@ impl LearnerChoice {
     }
 
     /// Its regulariser.
-    fn lambda(&self) -> f64 {
+    pub(crate) fn lambda(&self) -> f64 {
         match self {
             LearnerChoice::Ridge(l) => l.lambda,
             LearnerChoice::Svm(l) => l.params.lambda,
@@ -300,11 +301,11 @@ fn load_policy(
 }
 
 /// What a finished run keeps: its records and its returned policy, saved.
-struct Run {
-    records: Vec<IterationRecord>,
-    selected_iteration: u32,
-    time: imitation::TimeSpent,
-    saved: SavedPolicy,
+pub(crate) struct Run {
+    pub(crate) records: Vec<IterationRecord>,
+    pub(crate) selected_iteration: u32,
+    pub(crate) time: imitation::TimeSpent,
+    pub(crate) saved: SavedPolicy,
 }
 
 /// An iteration's record as Python receives it: one value per column.
@@ -333,17 +334,17 @@ fn iteration_dict<'py>(
 
 /// What `train` and `Trainer` were asked for, checked: the env and expert, the learner, the
 /// algorithms and seeds, the configuration and the threads to run on.
-struct Plan {
+pub(crate) struct Plan {
     env: Arc<GymEnv>,
     expert: Arc<PyExpert>,
     encode: Py<PyAny>,
     features: FeatureSpace,
     actions: ActionKind,
-    learner: LearnerChoice,
-    algorithms: Vec<Algorithm>,
-    seeds: Vec<u64>,
+    pub(crate) learner: LearnerChoice,
+    pub(crate) algorithms: Vec<Algorithm>,
+    pub(crate) seeds: Vec<u64>,
     /// Every setting but the seed.
-    config: TrainConfig,
+    pub(crate) config: TrainConfig,
     threads: usize,
 }
 
@@ -596,24 +597,40 @@ impl CheckedPlan {
 /// The runs of `train`: every algorithm on every seed, in order. A failure raises
 /// [`TrainingError`] naming where it happened, with the finished runs as its `runs`.
 #[pyfunction]
-#[pyo3(signature = (plan, out = None, overwrite = false, env_name = String::new()))]
+#[pyo3(signature = (plan, out = None, overwrite = false, env_name = String::new(), resume = false))]
 fn train_gym(
     py: Python<'_>,
     plan: PyRef<'_, CheckedPlan>,
     out: Option<PathBuf>,
     overwrite: bool,
     env_name: String,
+    resume: bool,
 ) -> PyResult<Vec<Py<PyDict>>> {
     let plan = Arc::clone(&plan.0);
-    let folders = out
-        .map(|out| RunFolders::claim(&out, &plan, &env_name, overwrite))
-        .transpose()?;
+    let (folders, mut finished) = match out {
+        Some(out) => {
+            let (folders, finished) = RunFolders::open(&out, &plan, &env_name, overwrite, resume)?;
+            (Some(folders), finished)
+        }
+        None => (None, Vec::new()),
+    };
     // The runs written so far, for the run folders (each rewritten after every run).
     let mut written: Vec<(u64, String, Run)> = Vec::new();
     let pool = plan.pool()?;
     let mut runs = Vec::new();
     for algorithm in &plan.algorithms {
         for &seed in &plan.seeds {
+            let name = algorithm.to_string();
+            // A run the folder finished before is read back, not trained again.
+            if let Some(k) = finished
+                .iter()
+                .position(|(s, a, _)| *s == seed && *a == name)
+            {
+                let (_, _, run) = finished.remove(k);
+                runs.push(run_dict(py, &plan, &name, seed, &run)?.0);
+                written.push((seed, name, run));
+                continue;
+            }
             let outcome = py.detach(|| {
                 std::panic::catch_unwind(AssertUnwindSafe(|| {
                     pool.install(|| plan.run(algorithm, seed, &mut |_, _| {}))
@@ -621,11 +638,12 @@ fn train_gym(
             });
             match outcome {
                 Ok(Ok(run)) => {
-                    let name = algorithm.to_string();
                     runs.push(run_dict(py, &plan, &name, seed, &run)?.0);
                     if let Some(folders) = &folders {
                         written.push((seed, name, run));
                         folders.write(seed, &written)?;
+                        let (_, name, run) = written.last().expect("just written");
+                        folders.checkpoint(seed, name, run)?;
                     }
                 }
                 Ok(Err(message)) => {
@@ -639,120 +657,6 @@ fn train_gym(
         }
     }
     Ok(runs)
-}
-
-/// A Gymnasium run's folders: `out` itself for one seed, `out/seed-S` for each of several
-/// (as the command line's `--seeds`), written as the command line writes a run's results.
-struct RunFolders {
-    out: PathBuf,
-    several: bool,
-    /// `config.toml`: the settings `train` was given.
-    settings: String,
-    title: String,
-    /// `report.html`'s sentence under the title: the score and its test episodes.
-    headline: String,
-}
-
-/// The settings of a Gymnasium run, as its `config.toml` keeps them (not the threads, which
-/// change nothing in the results, as the command line's configuration does not).
-#[derive(serde::Serialize)]
-struct GymSettings<'a> {
-    env: &'a str,
-    algos: Vec<String>,
-    learner: &'static str,
-    lambda: f64,
-    iterations: u32,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    points: Option<usize>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    episodes: Option<usize>,
-    validation: usize,
-    test: usize,
-    seeds: &'a [u64],
-    update: &'static str,
-}
-
-impl RunFolders {
-    /// Claims the folders for `plan`'s run, refused where one holds anything unless
-    /// `overwrite`.
-    fn claim(out: &std::path::Path, plan: &Plan, env: &str, overwrite: bool) -> PyResult<Self> {
-        let fail = |e: String| PyValueError::new_err(e);
-        let several = plan.seeds.len() > 1;
-        let folders = RunFolders {
-            out: out.to_path_buf(),
-            several,
-            settings: toml::to_string(&GymSettings {
-                env,
-                algos: plan.algorithms.iter().map(ToString::to_string).collect(),
-                learner: plan.learner.name(),
-                lambda: plan.learner.lambda(),
-                iterations: plan.config.iterations,
-                points: match plan.config.budget {
-                    Budget::Points(p) => Some(p),
-                    _ => None,
-                },
-                episodes: match plan.config.budget {
-                    Budget::Episodes(e) => Some(e),
-                    _ => None,
-                },
-                validation: episodes_of(plan.config.validation),
-                test: episodes_of(plan.config.test),
-                seeds: &plan.seeds,
-                update: match plan.config.update {
-                    Update::Refit => "refit",
-                    Update::Online => "online",
-                },
-            })
-            .map_err(|e| PyRuntimeError::new_err(format!("cannot write the settings: {e}")))?,
-            title: format!("{env} (dagger_lab.train)"),
-            headline: format!(
-                "{env} (dagger_lab.train): return on {} test episodes",
-                episodes_of(plan.config.test)
-            ),
-        };
-        if several {
-            for &seed in &plan.seeds {
-                dagger_lab::claim_run_folder(&folders.folder(seed), overwrite, "overwrite=True")
-                    .map_err(|e| fail(format!("{e:#}")))?;
-            }
-        } else {
-            dagger_lab::claim_run_folder(out, overwrite, "overwrite=True")
-                .map_err(|e| fail(format!("{e:#}")))?;
-        }
-        Ok(folders)
-    }
-
-    fn folder(&self, seed: u64) -> PathBuf {
-        if self.several {
-            self.out.join(format!("seed-{seed}"))
-        } else {
-            self.out.clone()
-        }
-    }
-
-    /// Writes seed `seed`'s folder with its runs among `written`.
-    fn write(&self, seed: u64, written: &[(u64, String, Run)]) -> PyResult<()> {
-        let runs: Vec<dagger_lab::ForeignRun<'_>> = written
-            .iter()
-            .filter(|(s, _, _)| *s == seed)
-            .map(|(_, algo, run)| dagger_lab::ForeignRun {
-                algo,
-                records: &run.records,
-                selected_iteration: run.selected_iteration,
-                policy: &run.saved,
-            })
-            .collect();
-        let folder = self.folder(seed);
-        dagger_lab::write_run(
-            &folder,
-            &self.settings,
-            &self.title,
-            &self.headline,
-            "return",
-            &runs,
-        )
-        .map_err(|e| PyRuntimeError::new_err(format!("{}: {e:#}", folder.display())))
-    }
 }
 
 /// What a stepping run's thread reports.

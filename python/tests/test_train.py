@@ -384,7 +384,7 @@ def test_a_gymnasium_run_writes_its_folder_as_the_command_line_does(tmp_path):
     assert "<td>sup</td>" in report and "<td>dagger</td>" in report and 'learner = &quot;all-pairs&quot;' in report
     loaded = dagger_lab.load(out / "policy-dagger.json", Line())
     assert loaded.predict(np.array([4.0], dtype=np.float32)) == result.policy("dagger").predict(np.array([4.0], dtype=np.float32))
-    with pytest.raises(ValueError, match=r"run is not empty \(config.toml, .*\): choose another folder, or give overwrite=True"):
+    with pytest.raises(ValueError, match=r"run is not empty \(checkpoints, config.toml, .*\): choose another folder, or give overwrite=True .*; or resume=True to go on with the run there"):
         dagger_lab.train(lambda: Line(), line_expert("discrete"), ["sup"], iterations=1, points=10, test=1, out=out)
     again = dagger_lab.train(lambda: Line(), line_expert("discrete"), ["dagger"], iterations=2, points=50, test=3, seeds=2, out=out, overwrite=True)
     assert again.folder == out and (out / "seed-1" / "results.csv").is_file() and (out / "seed-2" / "policy-dagger.json").is_file()
@@ -396,3 +396,47 @@ def test_a_failed_gymnasium_run_keeps_the_folder_of_what_it_finished(tmp_path):
         dagger_lab.train(lambda: Line(fail_on_reset=25), line_expert("discrete"), ["sup", "dagger"], iterations=2, points=100, test=5, validation=0, out=out)
     assert (out / "policy-sup.json").is_file() and not (out / "policy-dagger.json").exists()
     assert open(out / "results.csv").read().count("\nsup,") == 2
+
+
+def test_a_stopped_gymnasium_run_resumes_to_the_files_of_one_never_stopped(tmp_path):
+    import shutil
+
+    settings = dict(iterations=2, points=100, test=5, validation=0)
+    full = dagger_lab.train(lambda: Line(), line_expert("discrete"), ["sup", "dagger"], out=tmp_path / "full", **settings)
+    out = tmp_path / "resumed"
+    with pytest.raises(dagger_lab.TrainingError, match="dagger, seed 1"):
+        dagger_lab.train(lambda: Line(fail_on_reset=25), line_expert("discrete"), ["sup", "dagger"], out=out, **settings)
+    assert (out / "checkpoints" / "sup.toml").is_file() and not (out / "checkpoints" / "dagger.toml").exists()
+    with pytest.raises(ValueError, match=r"made with other settings.*`iterations = 2`.*`iterations = 3`"):
+        dagger_lab.train(lambda: Line(), line_expert("discrete"), ["sup", "dagger"], out=out, resume=True, **{**settings, "iterations": 3})
+    # The expert is asked only for the run left to do: supervised learning's is read back.
+    asked = []
+    expert = line_expert("discrete")
+    resumed = dagger_lab.train(lambda: Line(), lambda obs: asked.append(1) or expert(obs), ["sup", "dagger"], out=out, resume=True, **settings)
+    assert 0 < len(asked) < 2 * 200
+    for name in ["config.toml", "results.csv", "outcomes.csv", "paired.csv", "policy-sup.json", "policy-dagger.json", "curves.png", "report.html"]:
+        assert (out / name).read_bytes() == (tmp_path / "full" / name).read_bytes(), name
+    for algo in ["sup", "dagger"]:
+        a, b = full.curve(algo), resumed.curve(algo)
+        assert np.array_equal(a.scores, b.scores) and np.array_equal(a.mean, b.mean)
+    assert [(r.algorithm, r.selected_iteration) for r in full.runs] == [(r.algorithm, r.selected_iteration) for r in resumed.runs]
+    # Several seeds: each seed's folder keeps its own checkpoints.
+    several = dict(settings, seeds=2)
+    dagger_lab.train(lambda: Line(), line_expert("discrete"), ["sup", "dagger"], out=tmp_path / "two", **several)
+    shutil.copytree(tmp_path / "two", tmp_path / "cut")
+    (tmp_path / "cut" / "seed-2" / "checkpoints" / "dagger.toml").unlink()
+    (tmp_path / "cut" / "seed-2" / "policy-dagger.json").unlink()
+    dagger_lab.train(lambda: Line(), line_expert("discrete"), ["sup", "dagger"], out=tmp_path / "cut", resume=True, **several)
+    for name in ["seed-1/results.csv", "seed-2/results.csv", "seed-2/policy-dagger.json", "seed-2/paired.csv"]:
+        assert (tmp_path / "cut" / name).read_bytes() == (tmp_path / "two" / name).read_bytes(), name
+    # A fresh folder is a fresh run; resume=True needs out, and goes without overwrite.
+    fresh = dagger_lab.train(lambda: Line(), line_expert("discrete"), ["sup"], out=tmp_path / "new", resume=True, **settings)
+    assert (tmp_path / "new" / "checkpoints" / "sup.toml").is_file() and fresh.curve("sup").mean[-1] == full.curve("sup").mean[-1]
+    with pytest.raises(ValueError, match="resume=True goes on with the run in out=DIR"):
+        dagger_lab.train(lambda: Line(), line_expert("discrete"), ["sup"], resume=True, **settings)
+    with pytest.raises(ValueError, match="not overwrite=True"):
+        dagger_lab.train(lambda: Line(), line_expert("discrete"), ["sup"], out=out, resume=True, overwrite=True, **settings)
+    (tmp_path / "junk").mkdir()
+    (tmp_path / "junk" / "notes.txt").write_text("mine")
+    with pytest.raises(ValueError, match="resume=True goes on with a folder of dagger_lab.train's"):
+        dagger_lab.train(lambda: Line(), line_expert("discrete"), ["sup"], out=tmp_path / "junk", resume=True, **settings)
