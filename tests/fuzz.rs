@@ -287,6 +287,7 @@ fn policies(cases: usize) {
     let ridge = learners::SavedModel::Ridge(learners::RidgeModel {
         weights: vec![1.0, 2.0, 3.0],
         bias: -1.0,
+        further: Vec::new(),
     });
     let dir = out_dir("fuzz-policies");
     std::fs::create_dir_all(&dir).unwrap();

@@ -50,7 +50,8 @@ def _space_error(space: spaces.Space, what: str) -> ValueError:
     return ValueError(
         f"the {what} space {space} is not supported: observations may be Box, Discrete, "
         "MultiBinary, Dict and Tuple of these, or Sequence(Discrete(n)) (sparse); actions "
-        "Discrete, MultiBinary or a Box of one number; or give features=callable"
+        "Discrete, MultiBinary (up to 32) or a Box of shape (), (1,) or (n,) with n up to 16; or "
+        "give features=callable"
     )
 
 
@@ -112,6 +113,8 @@ def action_kind(space: spaces.Space) -> tuple:
         return ("multibinary", int(space.n))
     if isinstance(space, spaces.Box) and int(np.prod(space.shape)) == 1:
         return ("box", float(space.low.reshape(-1)[0]), float(space.high.reshape(-1)[0]), space.shape == ())
+    if isinstance(space, spaces.Box) and len(space.shape) == 1 and 2 <= space.shape[0] <= 16:
+        return ("box", [float(v) for v in space.low], [float(v) for v in space.high])
     raise _space_error(space, "action")
 
 

@@ -11,7 +11,7 @@ use std::sync::{Arc, Mutex};
 
 use imitation::{
     Action, ActionSpace, Env, EpisodeMetric, EpisodeSpec, Expert, FeatureSpace, Features, Progress,
-    Query, Split,
+    Query, Reals, Split, MAX_REALS,
 };
 use numpy::{AllowTypeChange, PyArray1, PyArrayLike1};
 use pyo3::prelude::*;
@@ -25,6 +25,13 @@ pub(crate) enum ActionKind {
     MultiBinary(u8),
     /// `Box` of one number (shape `()` or `(1,)`): a real action within `[low, high]`.
     Real { low: f32, high: f32, scalar: bool },
+    /// `Box` of shape `(n,)`, `n` from 2 to [`MAX_REALS`]: `n` numbers, number `k` within
+    /// `[low[k], high[k]]` (the first `n` of each array).
+    Reals {
+        n: u8,
+        low: [f32; MAX_REALS],
+        high: [f32; MAX_REALS],
+    },
 }
 
 impl ActionKind {
@@ -33,6 +40,7 @@ impl ActionKind {
             ActionKind::Discrete { n, .. } => ActionSpace::Classes(n),
             ActionKind::MultiBinary(n) => ActionSpace::Buttons(n),
             ActionKind::Real { .. } => ActionSpace::Continuous,
+            ActionKind::Reals { n, .. } => ActionSpace::Reals(n),
         }
     }
 
@@ -52,6 +60,9 @@ impl ActionKind {
             }
             (ActionKind::Real { .. }, Action::Continuous(v)) => {
                 PyArray1::from_vec(py, vec![v]).into_any().unbind()
+            }
+            (ActionKind::Reals { .. }, Action::Reals(r)) => {
+                PyArray1::from_slice(py, r.as_slice()).into_any().unbind()
             }
             (kind, action) => {
                 return Err(pyo3::exceptions::PyTypeError::new_err(format!(
@@ -111,6 +122,24 @@ impl ActionKind {
                     return Err(format!("{v} is outside the Box [{low}, {high}]"));
                 }
                 Ok(Action::Continuous(v))
+            }
+            ActionKind::Reals { n, low, high } => {
+                let values = numbers()?;
+                if values.len() != usize::from(n) {
+                    return Err(format!("{} values for a Box of {n} numbers", values.len()));
+                }
+                let values: Vec<f32> = values.iter().map(|&v| v as f32).collect();
+                for (k, &v) in values.iter().enumerate() {
+                    if !v.is_finite() || v < low[k] || v > high[k] {
+                        return Err(format!(
+                            "entry {k} is {v}, outside the Box's [{}, {}]",
+                            low[k], high[k]
+                        ));
+                    }
+                }
+                Ok(Action::Reals(
+                    Reals::new(&values).expect("at most MAX_REALS"),
+                ))
             }
         }
     }

@@ -69,7 +69,7 @@ impl LearnerChoice {
         let name = name.unwrap_or(match actions {
             ActionKind::Discrete { .. } => "all-pairs",
             ActionKind::MultiBinary(_) => "svm",
-            ActionKind::Real { .. } => "ridge",
+            ActionKind::Real { .. } | ActionKind::Reals { .. } => "ridge",
         });
         let svm = |lambda: Option<f64>| SvmParams {
             lambda: lambda.unwrap_or(SvmParams::default().lambda),
@@ -100,14 +100,16 @@ impl LearnerChoice {
         };
         let fits = matches!(
             (choice, actions),
-            (LearnerChoice::Ridge(_), ActionKind::Real { .. })
-                | (LearnerChoice::Svm(_), ActionKind::MultiBinary(_))
+            (
+                LearnerChoice::Ridge(_),
+                ActionKind::Real { .. } | ActionKind::Reals { .. }
+            ) | (LearnerChoice::Svm(_), ActionKind::MultiBinary(_))
                 | (LearnerChoice::Multiclass(_), ActionKind::Discrete { .. })
         );
         if !fits {
             return Err(PyValueError::new_err(format!(
-                "learner {name:?} does not fit the action space {:?}: ridge fits a Box of one \
-                 number, svm a MultiBinary, all-pairs and one-vs-rest a Discrete",
+                "learner {name:?} does not fit the action space {:?}: ridge fits a Box, svm a \
+                 MultiBinary, all-pairs and one-vs-rest a Discrete",
                 actions.space()
             )));
         }
@@ -121,10 +123,29 @@ impl LearnerChoice {
     }
 }
 
-/// The action kind Python describes: `("discrete", n, start)`, `("multibinary", n)` or
-/// `("box", low, high, scalar)`.
+/// The action kind Python describes: `("discrete", n, start)`, `("multibinary", n)`,
+/// `("box", low, high, scalar)` for one number or `("box", lows, highs)` for several.
 fn action_kind(spec: &Bound<'_, PyAny>) -> PyResult<ActionKind> {
     let kind: String = spec.get_item(0)?.extract()?;
+    if kind == "box" && spec.len()? == 3 {
+        let (lows, highs): (Vec<f32>, Vec<f32>) =
+            (spec.get_item(1)?.extract()?, spec.get_item(2)?.extract()?);
+        let n = lows.len();
+        if !(2..=imitation::MAX_REALS).contains(&n) || highs.len() != n {
+            return Err(PyValueError::new_err(format!(
+                "a Box action of {n} numbers is not supported: 1 to {} numbers are",
+                imitation::MAX_REALS
+            )));
+        }
+        let (mut low, mut high) = ([0.0; imitation::MAX_REALS], [0.0; imitation::MAX_REALS]);
+        low[..n].copy_from_slice(&lows);
+        high[..n].copy_from_slice(&highs);
+        return Ok(ActionKind::Reals {
+            n: n as u8,
+            low,
+            high,
+        });
+    }
     Ok(match kind.as_str() {
         "discrete" => ActionKind::Discrete {
             n: spec.get_item(1)?.extract()?,
@@ -250,6 +271,9 @@ impl Policy {
                 imitation::Action::Class(c) => c.into_pyobject(py)?.into_any().unbind(),
                 imitation::Action::Buttons(b) => b.into_pyobject(py)?.into_any().unbind(),
                 imitation::Action::Continuous(v) => v.into_pyobject(py)?.into_any().unbind(),
+                imitation::Action::Reals(r) => numpy::PyArray1::from_slice(py, r.as_slice())
+                    .into_any()
+                    .unbind(),
             }),
         }
     }

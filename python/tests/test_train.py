@@ -137,6 +137,51 @@ def test_every_algorithm_learns_each_action_space(action, observation):
     assert result.policy("dagger").algorithm == "dagger"
 
 
+class Plane(gym.Env):
+    """A walk on a plane: start somewhere in [-4, 4]^2, 20 steps, reward 1 a step near 0. The
+    action, a Box of two numbers in [-1, 1], moves each coordinate (with noise)."""
+
+    def __init__(self):
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
+        self.observation_space = spaces.Box(-10, 10, shape=(2,), dtype=np.float32)
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        self.at, self.steps = self.np_random.uniform(-4, 4, size=2), 0
+        return self.at.astype(np.float32), {}
+
+    def step(self, action):
+        move = np.asarray(action, dtype=np.float64).reshape(2)
+        self.at = np.clip(self.at + move + self.np_random.normal(0, 0.3, size=2), -10, 10)
+        self.steps += 1
+        return self.at.astype(np.float32), float(np.abs(self.at).max() < 0.5), False, self.steps >= 20, {}
+
+
+def plane_expert(obs):
+    return np.clip(-np.asarray(obs, dtype=np.float32), -1, 1)
+
+
+def test_a_box_action_of_several_numbers_is_learned_by_ridge_number_by_number(tmp_path):
+    result = dagger_lab.train(Plane, plane_expert, ALGORITHMS, iterations=4, points=200, test=30)
+    for name in ALGORITHMS:
+        assert len(result.curve(name).iteration) == 4, name
+    by_hand = type("ByHand", (), {"predict": staticmethod(plane_expert)})()
+    expert_score = fresh_return(by_hand, Plane, 100)
+    dagger = result.policy("dagger")
+    assert fresh_return(dagger, Plane, 100) > 0.85 * expert_score, expert_score
+    action = dagger.predict(np.array([3.0, -2.0], dtype=np.float32))
+    assert action.shape == (2,) and action[0] < 0 < action[1]
+    dagger.save(tmp_path / "plane.json")
+    loaded = dagger_lab.load(tmp_path / "plane.json", Plane())
+    assert np.array_equal(loaded.predict(np.array([3.0, -2.0], dtype=np.float32)), action)
+    with pytest.raises(ValueError, match="learner \"svm\" does not fit the action space Reals\(2\)"):
+        dagger_lab.train(Plane, plane_expert, ["dagger"], learner="svm")
+    with pytest.raises(dagger_lab.TrainingError, match=r"the expert's action at training iteration 1, episode 0, step 0 is \[0. 0. 0.\]: 3 values for a Box of 2 numbers"):
+        dagger_lab.train(Plane, lambda obs: np.zeros(3), ["dagger"], iterations=1, points=10, test=1)
+    with pytest.raises(dagger_lab.TrainingError, match=r"entry 1 is 2, outside the Box's \[-1, 1\]"):
+        dagger_lab.train(Plane, lambda obs: np.array([0.0, 2.0]), ["dagger"], iterations=1, points=10, test=1)
+
+
 def test_the_same_seed_gives_the_same_run_on_1_2_and_3_threads():
     def run(threads):
         result = dagger_lab.train(lambda: Line(), line_expert("discrete"), ["dagger", "smile:0.1"], iterations=3, points=150, test=10, threads=threads, seeds=[4, 5])
@@ -230,12 +275,14 @@ def test_bad_settings_raise_before_any_episode(kwargs, message):
 
 def test_unsupported_spaces_are_named():
     class Wide(Line):
-        def __init__(self):
+        def __init__(self, shape):
             super().__init__()
-            self.action_space = spaces.Box(-1, 1, shape=(2,))
+            self.action_space = spaces.Box(-1, 1, shape=shape)
 
-    with pytest.raises(ValueError, match=r"the action space Box\(-1.0, 1.0, \(2,\), float32\) is not supported"):
-        dagger_lab.train(Wide, line_expert("discrete"), ["dagger"])
+    with pytest.raises(ValueError, match=r"the action space Box\(-1.0, 1.0, \(2, 3\), float32\) is not supported"):
+        dagger_lab.train(lambda: Wide((2, 3)), line_expert("discrete"), ["dagger"])
+    with pytest.raises(ValueError, match=r"the action space Box\(-1.0, 1.0, \(17,\), float32\) is not supported.*\(n,\) with n up to 16"):
+        dagger_lab.train(lambda: Wide((17,)), line_expert("discrete"), ["dagger"])
 
     class Text(Line):
         def __init__(self):

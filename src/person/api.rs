@@ -28,6 +28,11 @@ impl ActionKind {
             ActionSpace::Classes(_) => {
                 anyhow::bail!("a person labels steering or buttons at the page, not classes")
             }
+            ActionSpace::Reals(n) => {
+                anyhow::bail!(
+                    "a person labels steering or buttons at the page, not {n} real numbers"
+                )
+            }
         }
     }
 

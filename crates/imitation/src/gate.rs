@@ -51,13 +51,14 @@ pub fn default_margin(space: ActionSpace) -> f64 {
     match space {
         ActionSpace::Buttons(_) => 0.25,
         ActionSpace::Classes(_) => 0.0,
-        ActionSpace::Continuous => 0.3,
+        ActionSpace::Continuous | ActionSpace::Reals(_) => 0.3,
     }
 }
 
 /// How far apart two actions are, on a scale where 1 is "wholly different": the share of
 /// buttons that differ, 1 for another class, the absolute difference of real actions (steering
-/// runs over [-1, 1], so two full locks apart is 2). Actions of different kinds are 1 apart.
+/// runs over [-1, 1], so two full locks apart is 2), for several real numbers the mean of
+/// their absolute differences. Actions of different kinds are 1 apart.
 pub fn action_gap(a: Action, b: Action, space: ActionSpace) -> f64 {
     match (a, b) {
         (Action::Buttons(a), Action::Buttons(b)) => {
@@ -69,6 +70,11 @@ pub fn action_gap(a: Action, b: Action, space: ActionSpace) -> f64 {
         }
         (Action::Class(a), Action::Class(b)) => f64::from(u8::from(a != b)),
         (Action::Continuous(a), Action::Continuous(b)) => f64::from((a - b).abs()),
+        (Action::Reals(a), Action::Reals(b)) if a.as_slice().len() == b.as_slice().len() => {
+            let gaps = a.as_slice().iter().zip(b.as_slice());
+            let sum: f64 = gaps.map(|(x, y)| f64::from((x - y).abs())).sum();
+            sum / a.as_slice().len().max(1) as f64
+        }
         _ => 1.0,
     }
 }
@@ -76,7 +82,7 @@ pub fn action_gap(a: Action, b: Action, space: ActionSpace) -> f64 {
 /// How much an ensemble's actions at one state disagree, 0 when they all agree: for buttons the
 /// mean over buttons of `4 p (1 - p)` (`p`: the share of members pressing it; 1 at an even
 /// split), for classes the share of members outside the commonest class, for a real action the
-/// members' standard deviation.
+/// members' standard deviation (for several real numbers, its mean over them).
 pub fn ensemble_spread(actions: &[Action], space: ActionSpace) -> f64 {
     let k = actions.len();
     if k < 2 {
@@ -112,10 +118,29 @@ pub fn ensemble_spread(actions: &[Action], space: ActionSpace) -> f64 {
                     _ => 0.0,
                 })
                 .collect();
-            let mean = values.iter().sum::<f64>() / n;
-            (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt()
+            standard_deviation(&values)
+        }
+        ActionSpace::Reals(len) => {
+            let spreads = (0..usize::from(len)).map(|k| {
+                let values: Vec<f64> = actions
+                    .iter()
+                    .map(|a| match a {
+                        Action::Reals(r) => r.as_slice().get(k).map_or(0.0, |v| f64::from(*v)),
+                        _ => 0.0,
+                    })
+                    .collect();
+                standard_deviation(&values)
+            });
+            spreads.sum::<f64>() / f64::from(len.max(1))
         }
     }
+}
+
+/// The sample standard deviation of at least two values.
+fn standard_deviation(values: &[f64]) -> f64 {
+    let n = values.len() as f64;
+    let mean = values.iter().sum::<f64>() / n;
+    (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt()
 }
 
 /// A gate's memory over one episode: who drives at each decision.
@@ -254,5 +279,23 @@ mod tests {
         let steering = [Action::Continuous(0.0), Action::Continuous(1.0)];
         let sd = ensemble_spread(&steering, ActionSpace::Continuous);
         assert!((sd - 0.5f64.sqrt()).abs() < 1e-6);
+    }
+
+    #[test]
+    fn actions_of_several_numbers_fit_their_space_and_are_compared_number_by_number() {
+        use crate::{Reals, MAX_REALS};
+        let reals = |v: &[f32]| Action::Reals(Reals::new(v).unwrap());
+        let (a, b) = (reals(&[0.0, 1.0]), reals(&[0.5, 0.0]));
+        assert!(a.fits(ActionSpace::Reals(2)));
+        assert!(!a.fits(ActionSpace::Reals(3)) && !a.fits(ActionSpace::Continuous));
+        assert!(!reals(&[f32::NAN, 0.0]).fits(ActionSpace::Reals(2)));
+        assert!(Reals::new(&[0.0; MAX_REALS + 1]).is_none());
+        // The mean of the numbers' gaps: (0.5 + 1) / 2.
+        assert_eq!(action_gap(a, b, ActionSpace::Reals(2)), 0.75);
+        assert_eq!(action_gap(a, reals(&[0.0]), ActionSpace::Reals(2)), 1.0);
+        // The mean of the numbers' standard deviations: number 0 agrees, number 1 is 0 and 1.
+        let spread = ensemble_spread(&[a, reals(&[0.0, 0.0])], ActionSpace::Reals(2));
+        assert!((spread - 0.5f64.sqrt() / 2.0).abs() < 1e-12);
+        assert_eq!(default_margin(ActionSpace::Reals(2)), 0.3);
     }
 }

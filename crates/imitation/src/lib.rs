@@ -32,7 +32,7 @@ pub use env::{
 pub use gate::Gate;
 pub use policy::LearnedPolicy;
 pub use rollout::{Budget, Clock, Controller, Episode, Labels, MixtureDraw};
-pub use space::{Action, ActionSpace, FeatureRow, FeatureSpace, Features};
+pub use space::{Action, ActionSpace, FeatureRow, FeatureSpace, Features, Reals, MAX_REALS};
 pub use stats::Summary;
 pub use train::{
     action_components, best_index, disagreement, evaluate, play, summarise, tally_outcomes, train,

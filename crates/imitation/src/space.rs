@@ -126,6 +126,40 @@ pub enum ActionSpace {
     Buttons(u8),
     /// One of `n` classes (OCR: a letter).
     Classes(u32),
+    /// `n` real numbers, 2 to [`MAX_REALS`] (a Gymnasium `Box` action of several: a walker's
+    /// joint torques).
+    Reals(u8),
+}
+
+/// The most numbers a [`Reals`] action holds: enough for most continuous-control tasks (a
+/// walker's or an ant's joints), few enough that an action stays a small `Copy` value.
+pub const MAX_REALS: usize = 16;
+
+/// Several real numbers, one action: the first `len` of `values` (the rest 0).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Reals {
+    len: u8,
+    values: [f32; MAX_REALS],
+}
+
+impl Reals {
+    /// The action of `values`; `None` for more than [`MAX_REALS`] of them.
+    pub fn new(values: &[f32]) -> Option<Reals> {
+        if values.len() > MAX_REALS {
+            return None;
+        }
+        let mut all = [0.0; MAX_REALS];
+        all[..values.len()].copy_from_slice(values);
+        Some(Reals {
+            len: values.len() as u8,
+            values: all,
+        })
+    }
+
+    /// The numbers.
+    pub fn as_slice(&self) -> &[f32] {
+        &self.values[..usize::from(self.len)]
+    }
 }
 
 /// One action, of the kind its [`ActionSpace`] says.
@@ -137,6 +171,8 @@ pub enum Action {
     Buttons(u32),
     /// A class, from 0.
     Class(u32),
+    /// Several real numbers.
+    Reals(Reals),
 }
 
 impl Action {
@@ -162,6 +198,9 @@ impl Action {
             (Action::Continuous(v), ActionSpace::Continuous) => v.is_finite(),
             (Action::Buttons(bits), ActionSpace::Buttons(n)) => u64::from(bits) >> n == 0,
             (Action::Class(c), ActionSpace::Classes(n)) => c < n,
+            (Action::Reals(r), ActionSpace::Reals(n)) => {
+                usize::from(n) == r.as_slice().len() && r.as_slice().iter().all(|v| v.is_finite())
+            }
             _ => false,
         }
     }

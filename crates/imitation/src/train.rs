@@ -226,14 +226,14 @@ pub fn tally_outcomes(episodes: &[Episode]) -> Vec<(&'static str, usize)> {
 /// The number of components [`disagreement`] reports for an action space.
 pub fn action_components(space: ActionSpace) -> usize {
     match space {
-        ActionSpace::Buttons(n) => usize::from(n),
+        ActionSpace::Buttons(n) | ActionSpace::Reals(n) => usize::from(n),
         ActionSpace::Continuous | ActionSpace::Classes(_) => 1,
     }
 }
 
 /// How often `policy` disagrees with the labels of `data`, per action component: the share of
 /// rows where each button (or the class) differs, or the mean absolute difference of a real
-/// action. A mixture draws its component per row from a seed of the row's episode and step.
+/// action (of each of several). A mixture draws its component per row from a seed of the row's episode and step.
 pub fn disagreement<M: Policy>(policy: &LearnedPolicy<M>, data: &Dataset, seed: u64) -> Vec<f64> {
     let components = action_components(data.action_space());
     let mut sums = vec![0.0f64; components];
@@ -252,6 +252,11 @@ pub fn disagreement<M: Policy>(policy: &LearnedPolicy<M>, data: &Dataset, seed: 
             }
             (Action::Class(a), Action::Class(b)) => sums[0] += f64::from(u8::from(a != b)),
             (Action::Continuous(a), Action::Continuous(b)) => sums[0] += f64::from((a - b).abs()),
+            (Action::Reals(a), Action::Reals(b)) => {
+                for ((sum, x), y) in sums.iter_mut().zip(a.as_slice()).zip(b.as_slice()) {
+                    *sum += f64::from((x - y).abs());
+                }
+            }
             _ => sums.iter_mut().for_each(|s| *s += 1.0),
         }
     }

@@ -7,7 +7,7 @@ pub mod error;
 pub mod ridge;
 
 pub use error::LearnerError;
-pub use ridge::{Ridge, RidgeModel, RidgeStats};
+pub use ridge::{LinearOutput, Ridge, RidgeModel, RidgeStats};
 pub mod multiclass;
 pub mod svm;
 

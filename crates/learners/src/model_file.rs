@@ -39,7 +39,7 @@ impl SavedModel {
     pub fn action_space(&self) -> imitation::ActionSpace {
         use imitation::ActionSpace;
         match self {
-            SavedModel::Ridge(_) => ActionSpace::Continuous,
+            SavedModel::Ridge(m) => m.action_space(),
             SavedModel::LinearSvm(m) => {
                 ActionSpace::Buttons(u8::try_from(m.outputs.len()).unwrap_or(u8::MAX))
             }
@@ -157,7 +157,29 @@ const POLICY_FIELDS: [&str; 4] = ["format", "version", "algorithm", "policy"];
 /// Checks that the arrays of a model agree with each other.
 fn check(model: &SavedModel) -> Result<(), String> {
     match model {
-        SavedModel::Ridge(m) => finite("weights", &m.weights).and(finite("bias", &[m.bias])),
+        SavedModel::Ridge(m) => {
+            finite("weights", &m.weights)?;
+            finite("bias", &[m.bias])?;
+            if m.outputs() > imitation::MAX_REALS {
+                return Err(format!(
+                    "field `further`: {} outputs in all, at most {} are supported",
+                    m.outputs(),
+                    imitation::MAX_REALS
+                ));
+            }
+            for (k, o) in m.further.iter().enumerate() {
+                if o.weights.len() != m.weights.len() {
+                    return Err(format!(
+                        "field `further[{k}].weights`: {} values, `weights` has {}",
+                        o.weights.len(),
+                        m.weights.len()
+                    ));
+                }
+                finite(&format!("further[{k}].weights"), &o.weights)?;
+                finite(&format!("further[{k}].bias"), &[o.bias])?;
+            }
+            Ok(())
+        }
         SavedModel::LinearSvm(m) => {
             let dim = m.outputs.first().map_or(0, |o| o.weights.len());
             for (k, o) in m.outputs.iter().enumerate() {

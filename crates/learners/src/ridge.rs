@@ -1,15 +1,17 @@
-//! Ridge regression for one continuous output (kart steering), solved exactly with faer.
+//! Ridge regression for a continuous action (kart steering), or several real numbers at once
+//! (a Gymnasium `Box` action), solved exactly with faer.
 //!
-//! Minimises `(1/n) sum_i (w.x_i + b - y_i)^2 + (lambda/2) |w|^2`, the intercept unpenalised.
-//! It keeps the sufficient statistics (`n`, `sum x`, `sum y`, `X^T X`, `X^T y`), so a refit on a
-//! grown aggregate reads only the new rows and solves one `d x d` system.
+//! Minimises `(1/n) sum_i (w.x_i + b - y_i)^2 + (lambda/2) |w|^2` for each output, the
+//! intercept unpenalised. It keeps the sufficient statistics (`n`, `sum x`, `sum y`, `X^T X`,
+//! `X^T y`), so a refit on a grown aggregate reads only the new rows and solves one `d x d`
+//! system (with a right-hand side per output).
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt;
 use faer::linalg::matmul::triangular::{self, BlockStructure};
 use faer::{Accum, Mat, MatRef, Par};
 use imitation::{
-    Action, ActionSpace, Dataset, FeatureRow, FeatureSpace, LearnError, Learner, Policy,
+    Action, ActionSpace, Dataset, FeatureRow, FeatureSpace, LearnError, Learner, Policy, Reals,
 };
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -48,9 +50,23 @@ impl Default for Ridge {
     }
 }
 
-/// A fitted linear model `y = w.x + b`.
+/// A fitted linear model `y = w.x + b`; for an action of several numbers, one such model a
+/// number (the first in `weights` and `bias`, the others in `further`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RidgeModel {
+    /// A weight per feature.
+    pub weights: Vec<f64>,
+    /// The intercept.
+    pub bias: f64,
+    /// The outputs after the first, for an action of several numbers (empty for one; a
+    /// one-number model's file does not name it).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub further: Vec<LinearOutput>,
+}
+
+/// One output of a [`RidgeModel`] of several: `y = w.x + b`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LinearOutput {
     /// A weight per feature.
     pub weights: Vec<f64>,
     /// The intercept.
@@ -58,39 +74,70 @@ pub struct RidgeModel {
 }
 
 impl RidgeModel {
-    /// The prediction for `x`.
+    /// The (first) output's prediction for `x`.
     pub fn predict(&self, x: FeatureRow<'_>) -> f64 {
         x.dot(&self.weights) + self.bias
+    }
+
+    /// The numbers the model predicts: one, or several.
+    pub fn outputs(&self) -> usize {
+        1 + self.further.len()
+    }
+
+    /// The action space the model acts in.
+    pub fn action_space(&self) -> ActionSpace {
+        match self.outputs() {
+            1 => ActionSpace::Continuous,
+            n => ActionSpace::Reals(n as u8),
+        }
     }
 }
 
 impl Policy for RidgeModel {
     fn act(&self, features: FeatureRow<'_>) -> Action {
-        Action::Continuous(self.predict(features) as f32)
+        let first = self.predict(features) as f32;
+        if self.further.is_empty() {
+            return Action::Continuous(first);
+        }
+        let mut values = vec![first];
+        values.extend(
+            self.further
+                .iter()
+                .map(|o| (features.dot(&o.weights) + o.bias) as f32),
+        );
+        Action::Reals(Reals::new(&values).expect("a model of at most MAX_REALS outputs"))
     }
 }
 
 /// Sufficient statistics of the rows seen so far: the lower triangle of `A^T A` for the
-/// augmented rows `a = [x, 1, y]`, which holds `X^T X`, `sum x`, `X^T y`, `n` and `sum y` at once.
+/// augmented rows `a = [x, 1, y]` (`y` a label's numbers), which holds `X^T X`, `sum x`,
+/// `X^T y`, `n` and `sum y` at once.
 #[derive(Clone, Debug, Default)]
 pub struct RidgeStats {
     rows: usize,
     dim: usize,
+    /// The numbers each label holds (1 for a continuous action).
+    outputs: usize,
     /// Column blocks of the lower triangle: block `k` holds rows `k*B..d+2` of columns
     /// `k*B..(k+1)*B`.
     gram: Vec<Mat<f64>>,
 }
 
 impl RidgeStats {
-    fn new(dim: usize) -> RidgeStats {
-        let width = dim + 2;
+    fn new(dim: usize, outputs: usize) -> RidgeStats {
+        let width = dim + 1 + outputs;
         let gram = (0..width.div_ceil(COLUMN_BLOCK))
             .map(|k| {
                 let start = k * COLUMN_BLOCK;
                 Mat::zeros(width - start, COLUMN_BLOCK.min(width - start))
             })
             .collect();
-        RidgeStats { rows: 0, dim, gram }
+        RidgeStats {
+            rows: 0,
+            dim,
+            outputs,
+            gram,
+        }
     }
 
     /// Entry `(row, col)`, `row >= col`, of the augmented Gram matrix.
@@ -101,8 +148,8 @@ impl RidgeStats {
 
     /// Adds rows `from..` of a dense dataset.
     fn add_rows(&mut self, values: &[f32], labels: &[Action], from: usize) {
-        let d = self.dim;
-        let width = d + 2;
+        let (d, outputs) = (self.dim, self.outputs);
+        let width = d + 1 + outputs;
         let n = labels.len();
         let mut buffer = vec![0.0; width * ROW_CHUNK.min(n - from)];
         for start in (from..n).step_by(ROW_CHUNK) {
@@ -119,7 +166,9 @@ impl RidgeStats {
                         *to = f64::from(from);
                     }
                     column[d] = 1.0;
-                    column[d + 1] = label_value(label);
+                    for m in 0..outputs {
+                        column[d + 1 + m] = label_value(label, m);
+                    }
                 });
             let rows_t = MatRef::from_column_major_slice(columns, width, end - start);
             self.gram.par_iter_mut().enumerate().for_each(|(k, block)| {
@@ -148,18 +197,21 @@ impl RidgeStats {
         self.rows += n - from;
     }
 
-    /// Solves `(S/n + (lambda/2) I) w = c/n` with `S`, `c` the centred statistics.
+    /// Solves `(S/n + (lambda/2) I) w = c/n` with `S`, `c` the centred statistics (a `c` an
+    /// output).
     fn solve(&self, lambda: f64) -> Result<RidgeModel, LearnerError> {
-        let d = self.dim;
+        let (d, outputs) = (self.dim, self.outputs);
         let n = self.at(d, d);
         let mean: Vec<f64> = (0..d).map(|j| self.at(d, j) / n).collect();
-        let mean_y = self.at(d + 1, d) / n;
+        let mean_y: Vec<f64> = (0..outputs).map(|m| self.at(d + 1 + m, d) / n).collect();
         let system = Mat::<f64>::from_fn(d, d, |i, j| {
             let (row, col) = (i.max(j), i.min(j));
             let centred = self.at(row, col) / n - mean[row] * mean[col];
             centred + if i == j { lambda / 2.0 } else { 0.0 }
         });
-        let mut rhs = Mat::<f64>::from_fn(d, 1, |j, _| self.at(d + 1, j) / n - mean[j] * mean_y);
+        let mut rhs = Mat::<f64>::from_fn(d, outputs, |j, m| {
+            self.at(d + 1 + m, j) / n - mean[j] * mean_y[m]
+        });
         // Sequential on purpose: faer's default parallelism splits the factorisation by the
         // thread count, and the weights then depend on it in the last bits (which the kart's
         // laps amplify into different results).
@@ -184,14 +236,27 @@ impl RidgeStats {
             Par::Seq,
             MemStack::new(&mut MemBuffer::new(faer::dyn_stack::StackReq::EMPTY)),
         );
-        let weights: Vec<f64> = (0..d).map(|j| rhs[(j, 0)]).collect();
-        let bias = mean_y - weights.iter().zip(&mean).map(|(w, m)| w * m).sum::<f64>();
-        Ok(RidgeModel { weights, bias })
+        let mut fitted = (0..outputs).map(|m| {
+            let weights: Vec<f64> = (0..d).map(|j| rhs[(j, m)]).collect();
+            let bias = mean_y[m] - weights.iter().zip(&mean).map(|(w, x)| w * x).sum::<f64>();
+            LinearOutput { weights, bias }
+        });
+        let first = fitted.next().expect("one output at least");
+        Ok(RidgeModel {
+            weights: first.weights,
+            bias: first.bias,
+            further: fitted.collect(),
+        })
     }
 }
 
-fn label_value(action: &Action) -> f64 {
-    action.as_continuous().map_or(f64::NAN, f64::from)
+/// Number `m` of a label (NaN where it has none).
+fn label_value(action: &Action, m: usize) -> f64 {
+    match action {
+        Action::Continuous(v) if m == 0 => f64::from(*v),
+        Action::Reals(r) => r.as_slice().get(m).map_or(f64::NAN, |v| f64::from(*v)),
+        _ => f64::NAN,
+    }
 }
 
 impl Ridge {
@@ -207,14 +272,14 @@ impl Ridge {
         stats: &mut RidgeStats,
     ) -> Result<RidgeModel, LearnerError> {
         // A dataset this learner cannot fit is refused before the statistics are touched.
-        let dim = self.check_kinds(data)?;
-        let other_width = stats.rows > 0 && stats.dim != dim;
+        let (dim, outputs) = self.check_kinds(data)?;
+        let other_width = stats.rows > 0 && (stats.dim, stats.outputs) != (dim, outputs);
         if stats.rows > data.len() || other_width {
             // Not the same growing dataset: start over.
             *stats = RidgeStats::default();
         }
         let from = stats.rows;
-        self.add_and_solve(data, dim, from, stats)
+        self.add_and_solve(data, (dim, outputs), from, stats)
     }
 
     /// Adds all of `batch` to `stats` and solves: the same model as [`Ridge::fit_incremental`]
@@ -225,31 +290,32 @@ impl Ridge {
         batch: &Dataset,
         stats: &mut RidgeStats,
     ) -> Result<RidgeModel, LearnerError> {
-        let dim = self.check_kinds(batch)?;
-        self.add_and_solve(batch, dim, 0, stats)
+        let shape = self.check_kinds(batch)?;
+        self.add_and_solve(batch, shape, 0, stats)
     }
 
-    /// Adds rows `from..` of `data` (checked by [`Ridge::check_kinds`], `dim` features wide)
-    /// to `stats` (afresh if they were of another width) and solves.
+    /// Adds rows `from..` of `data` (checked by [`Ridge::check_kinds`]: `dim` features wide,
+    /// labels of `outputs` numbers) to `stats` (afresh if they were of another shape) and
+    /// solves.
     fn add_and_solve(
         &self,
         data: &Dataset,
-        dim: usize,
+        (dim, outputs): (usize, usize),
         from: usize,
         stats: &mut RidgeStats,
     ) -> Result<RidgeModel, LearnerError> {
-        if stats.rows > 0 && stats.dim != dim {
-            // Not the same features: start over.
+        if stats.rows > 0 && (stats.dim, stats.outputs) != (dim, outputs) {
+            // Not the same features or labels: start over.
             *stats = RidgeStats::default();
         }
         if stats.rows == 0 {
-            *stats = RidgeStats::new(dim);
+            *stats = RidgeStats::new(dim, outputs);
         }
         check_rows(NAME, data, from)?;
         if let Some((row, label)) = data.labels()[from..]
             .iter()
             .enumerate()
-            .map(|(i, a)| (from + i, label_value(a)))
+            .flat_map(|(i, a)| (0..outputs).map(move |m| (from + i, label_value(a, m))))
             .find(|(_, y)| !y.is_finite())
         {
             return Err(LearnerError::NonFiniteLabel {
@@ -263,9 +329,9 @@ impl Ridge {
         stats.solve(self.lambda)
     }
 
-    /// Checks the settings and that `data` has dense features and continuous actions; returns
-    /// the features' width.
-    fn check_kinds(&self, data: &Dataset) -> Result<usize, LearnerError> {
+    /// Checks the settings and that `data` has dense features and continuous actions (or
+    /// actions of several real numbers); returns the features' width and the labels' numbers.
+    fn check_kinds(&self, data: &Dataset) -> Result<(usize, usize), LearnerError> {
         self.check()?;
         let FeatureSpace::Dense { dim } = data.feature_space() else {
             return Err(LearnerError::WrongFeatures {
@@ -274,14 +340,17 @@ impl Ridge {
                 found: data.feature_space(),
             });
         };
-        if data.action_space() != ActionSpace::Continuous {
-            return Err(LearnerError::WrongActions {
+        match data.action_space() {
+            ActionSpace::Continuous => Ok((dim, 1)),
+            ActionSpace::Reals(n) if (1..=imitation::MAX_REALS).contains(&usize::from(n)) => {
+                Ok((dim, usize::from(n)))
+            }
+            found => Err(LearnerError::WrongActions {
                 learner: NAME,
                 expected: "continuous",
-                found: data.action_space(),
-            });
+                found,
+            }),
         }
-        Ok(dim)
     }
 
     /// Fits on all of `data` from scratch.

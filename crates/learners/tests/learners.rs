@@ -1,7 +1,7 @@
 //! Each learner against a closed-form or brute-force answer, and its refusals of bad input.
 
 use imitation::{
-    Action, ActionSpace, Actor, Dataset, FeatureRow, FeatureSpace, Learner, Provenance,
+    Action, ActionSpace, Actor, Dataset, FeatureRow, FeatureSpace, Learner, Policy, Provenance,
 };
 use learners::model_file::{self, SavedModel};
 use learners::multiclass::pairs;
@@ -98,6 +98,67 @@ fn ridge_recovers_a_planted_model() {
     assert_close(&model.weights, &w, 2e-3, "planted weights");
     assert!((model.bias - b).abs() < 2e-3);
     assert!(synthetic::r2(&data, |x| model.predict(x)) > 0.999);
+}
+
+/// The same rows with each label's numbers: output `m` of row `i` is output 0's data with its
+/// label scaled and shifted by `m`, so each output is a regression of its own.
+fn several_outputs(one: &Dataset, outputs: usize) -> Dataset {
+    let space = ActionSpace::Reals(outputs as u8);
+    let mut data = Dataset::new(one.feature_space(), space);
+    for i in 0..one.len() {
+        let y = one.label(i).as_continuous().unwrap();
+        let values: Vec<f32> = (0..outputs)
+            .map(|m| y * (m as f32 + 1.0) - m as f32)
+            .collect();
+        data.push(
+            one.row(i),
+            Action::Reals(imitation::Reals::new(&values).unwrap()),
+            P,
+        );
+    }
+    data
+}
+
+#[test]
+fn ridge_of_several_outputs_fits_each_as_ridge_of_one_does() {
+    let (one, _, _) = synthetic::regression(2_000, 30, 0.1, 4);
+    let several = several_outputs(&one, 3);
+    let model = Ridge::default().fit(&several).unwrap();
+    assert_eq!(model.outputs(), 3);
+    assert_eq!(model.action_space(), ActionSpace::Reals(3));
+    for m in 0..3 {
+        let mut alone = Dataset::new(several.feature_space(), ActionSpace::Continuous);
+        for i in 0..several.len() {
+            let Action::Reals(r) = several.label(i) else {
+                panic!("a label of several numbers")
+            };
+            alone.push(several.row(i), Action::Continuous(r.as_slice()[m]), P);
+        }
+        let single = Ridge::default().fit(&alone).unwrap();
+        let (weights, bias) = match m {
+            0 => (&model.weights, model.bias),
+            _ => (&model.further[m - 1].weights, model.further[m - 1].bias),
+        };
+        assert_close(weights, &single.weights, 1e-12, "output weights");
+        assert_close(&[bias], &[single.bias], 1e-12, "output bias");
+    }
+    let first = Ridge::default().fit(&one).unwrap();
+    // It acts with all its numbers, and its file reads back as it was.
+    match model.act(several.row(0)) {
+        Action::Reals(r) => assert_eq!(r.as_slice().len(), 3),
+        other => panic!("acted {other:?}"),
+    }
+    let saved = SavedModel::Ridge(model.clone());
+    let dir = std::env::temp_dir().join(format!("ridge-several-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("model.json");
+    model_file::save(&path, &saved).unwrap();
+    assert_eq!(model_file::load(&path).unwrap(), saved);
+    assert_eq!(saved.action_space(), ActionSpace::Reals(3));
+    // A one-output model's file does not name the further outputs.
+    model_file::save(&path, &SavedModel::Ridge(first)).unwrap();
+    assert!(!std::fs::read_to_string(&path).unwrap().contains("further"));
+    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
