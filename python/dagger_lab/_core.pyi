@@ -138,6 +138,7 @@ class Plan:
         update: str,
         max_steps: int,
         threads: Optional[int],
+        vector: Optional[Tuple[Any, int, Callable[[Any], List[Any]], Callable[[List[Any]], Any], Any]] = None,
     ) -> None: ...
 
 class Trainer:

@@ -247,6 +247,38 @@ def _run_of(raw: dict) -> Run:
     )
 
 
+def _vector(venv: gym.vector.VectorEnv) -> tuple:
+    """What the core takes of a vector env: the env, its sub-envs' number, a splitter of its
+    batched observations, a stacker of single actions, and the action an idle sub-env plays."""
+    n = int(venv.num_envs)
+    obs_space, act_space = venv.single_observation_space, venv.single_action_space
+    utils = gym.vector.utils
+
+    def split(batch):
+        return list(utils.iterate(obs_space, batch))
+
+    def stack(actions):
+        return utils.concatenate(act_space, actions, utils.create_empty_array(act_space, n))
+
+    if isinstance(act_space, spaces.Discrete):
+        filler = int(act_space.start)
+    elif isinstance(act_space, spaces.Box):
+        filler = np.clip(np.zeros(act_space.shape), act_space.low, act_space.high).astype(act_space.dtype)
+    else:
+        filler = np.zeros(act_space.shape, dtype=act_space.dtype)
+    return (venv, n, split, stack, filler)
+
+
+class _Spaces:
+    """A vector env's single sub-env, as far as the checks read it: its spaces and spec."""
+
+    def __init__(self, venv: gym.vector.VectorEnv):
+        self.observation_space = venv.single_observation_space
+        self.action_space = venv.single_action_space
+        self.spec = getattr(venv, "spec", None)
+        self.unwrapped = self
+
+
 def _factory(env: Union[str, gym.Env, Callable[[], gym.Env]], env_kwargs: dict):
     """(factory or None, first env)."""
     if isinstance(env, str):
@@ -298,7 +330,10 @@ def train(
     """Trains each of ``algos`` on ``env`` with ``expert`` as the teacher.
 
     ``env``: a Gymnasium env id, a factory (called with ``env_kwargs``; episodes then run on
-    several envs at once, one per thread), or an env instance (one episode at a time).
+    several envs at once, one per thread), an env instance (one episode at a time), or a
+    ``gymnasium.vector`` env (an episode a sub-env, stepped together: one ``step`` of the
+    vector env for every episode in flight; each episode plays as on a single env, so the
+    results are those of a single env's run).
     ``expert``: ``expert(obs)`` or ``expert(obs, env)`` (an expert that reads the env's state
     is asked at every state reached, as the state will not come back); ``None`` uses the lab's
     own games' experts (``env.unwrapped.expert_action()``). ``algos``: the CLI's names.
@@ -309,9 +344,10 @@ def train(
     a count (seeds 1 to n) or the seeds. ``update``: ``"refit"`` on the aggregate or
     ``"online"``. An episode's score is its return; an episode is cut after ``max_steps``
     decisions where the env sets no limit. ``threads`` (default 1, and always 1 for an env
-    instance) step that many envs at once: worth it only where the env or the expert releases
-    the GIL (the lab's platformer's planner does); the same seed gives the same result,
-    whatever ``threads``.
+    instance; for a vector env, its sub-envs' number) step that many envs at once: worth it
+    where the env or the expert releases the GIL (the lab's platformer's planner does, an
+    ``AsyncVectorEnv``'s processes do); the same seed gives the same result, whatever
+    ``threads``.
 
     A failure (the env or expert raising, a NaN, an action outside the space, an observation
     of the wrong shape) raises :class:`TrainingError` naming the algorithm, seed, iteration,
@@ -360,7 +396,8 @@ def train(
     if not seed_list or any(s < 0 for s in seed_list):
         raise ValueError(f"seeds must be a count or non-negative seeds, got {seeds!r}")
     args = _core_arguments(env, expert, algos, seed_list, locals())
-    name = env if isinstance(env, str) else getattr(getattr(args[1], "spec", None), "id", None) or type(args[1]).__name__
+    named = env if isinstance(env, gym.vector.VectorEnv) else args[1]
+    name = env if isinstance(env, str) else getattr(getattr(args[1], "spec", None), "id", None) or type(named).__name__
     try:
         raw = _core.train_gym(_core.Plan(*args), None if out is None else str(out), bool(overwrite), str(name), bool(resume))
     except TrainingError as error:
@@ -371,7 +408,13 @@ def train(
 
 def _core_arguments(env, expert, algos, seeds, settings: dict) -> tuple:
     """``_core.Plan``'s arguments for ``train``'s (or ``Trainer``'s) settings, checked."""
-    factory, first = _factory(env, dict(settings["env_kwargs"] or {}))
+    vector = None
+    if isinstance(env, gym.vector.VectorEnv):
+        if settings["env_kwargs"]:
+            raise ValueError("env_kwargs go with an env id or a factory, not a vector env")
+        factory, first, vector = None, _Spaces(env), _vector(env)
+    else:
+        factory, first = _factory(env, dict(settings["env_kwargs"] or {}))
     if expert is None:
         if not hasattr(first.unwrapped, "expert_action"):
             raise ValueError(
@@ -402,7 +445,7 @@ def _core_arguments(env, expert, algos, seeds, settings: dict) -> tuple:
         None if points is None else _check_whole("points", points),
         None if episodes is None else _check_whole("episodes", episodes),
         _check_whole("validation", settings["validation"], 0), _check_whole("test", settings["test"]),
-        seeds, settings["update"], _check_whole("max_steps", max_steps), settings["threads"],
+        seeds, settings["update"], _check_whole("max_steps", max_steps), settings["threads"], vector,
     )  # fmt: skip
 
 

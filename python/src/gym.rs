@@ -16,6 +16,8 @@ use imitation::{
 use numpy::{AllowTypeChange, PyArray1, PyArrayLike1};
 use pyo3::prelude::*;
 
+use crate::vector::VectorSlots;
+
 /// An action space of Gymnasium's that the learners can fit.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) enum ActionKind {
@@ -176,16 +178,22 @@ struct Seen {
     label: Option<Action>,
 }
 
-/// One episode's env, leased from the pool and handed back when the episode ends.
+/// One episode's env, leased from the pool (or a vector env's slot) and handed back when the
+/// episode ends.
 struct Lease {
     env: Option<Py<PyAny>>,
     pool: Arc<Mutex<Vec<Py<PyAny>>>>,
+    /// A vector env's slot, and the slots.
+    slot: Option<(usize, Arc<VectorSlots>)>,
 }
 
 impl Drop for Lease {
     fn drop(&mut self) {
         if let Some(env) = self.env.take() {
             self.pool.lock().expect("pool lock").push(env);
+        }
+        if let Some((k, slots)) = self.slot.take() {
+            slots.release(k);
         }
     }
 }
@@ -232,6 +240,8 @@ pub(crate) struct GymEnv {
     max_steps: u32,
     /// The expert reads the live env (`expert(obs, env)`), so it is asked at every state.
     expert: Option<Py<PyAny>>,
+    /// A vector env whose sub-envs the episodes play on (no pool then).
+    vector: Option<Arc<VectorSlots>>,
     failure: Mutex<Option<Failure>>,
 }
 
@@ -245,15 +255,22 @@ impl GymEnv {
         actions: ActionKind,
         max_steps: u32,
         expert_reading_env: Option<Py<PyAny>>,
+        vector: Option<VectorSlots>,
     ) -> GymEnv {
         GymEnv {
             factory,
-            pool: Arc::new(Mutex::new(vec![first])),
+            // A vector env is played through its slots, never as an env of the pool.
+            pool: Arc::new(Mutex::new(if vector.is_some() {
+                Vec::new()
+            } else {
+                vec![first]
+            })),
             encode,
             features,
             actions,
             max_steps,
             expert: expert_reading_env,
+            vector: vector.map(Arc::new),
             failure: Mutex::new(None),
         }
     }
@@ -281,6 +298,7 @@ impl GymEnv {
                 return Lease {
                     env: Some(env),
                     pool: Arc::clone(&self.pool),
+                    slot: None,
                 };
             }
             match &self.factory {
@@ -289,6 +307,7 @@ impl GymEnv {
                         return Lease {
                             env: Some(env),
                             pool: Arc::clone(&self.pool),
+                            slot: None,
                         }
                     }
                     Err(e) => self.fail(
@@ -439,6 +458,32 @@ impl Env for GymEnv {
     }
 
     fn reset(&self, episode: &EpisodeSpec) -> GymState {
+        if let Some(slots) = &self.vector {
+            return Python::attach(|py| {
+                let k = slots.lease(py);
+                let lease = Lease {
+                    env: None,
+                    pool: Arc::clone(&self.pool),
+                    slot: Some((k, Arc::clone(slots))),
+                };
+                let obs = match slots.reset(py, k, episode.seed) {
+                    Ok(obs) => obs,
+                    Err(e) => self.fail(
+                        format!("the vector env's reset raised at {}", at(episode, 0)),
+                        Some(e),
+                    ),
+                };
+                let seen = self.see(py, obs, &slots.venv, episode, 0);
+                GymState {
+                    seen: Arc::new(seen),
+                    lease: Some(lease),
+                    episode: *episode,
+                    steps: 0,
+                    reward: 0.0,
+                    end: None,
+                }
+            });
+        }
         Python::attach(|py| {
             let lease = self.lease(py, episode);
             let env = lease.env.as_ref().expect("a leased env");
@@ -473,17 +518,37 @@ impl Env for GymEnv {
             panic!("a snapshot of an episode (a cloned state) cannot be stepped")
         };
         let outcome = Python::attach(|py| {
-            let env = lease.env.as_ref().expect("a leased env");
-            let played = self.actions.to_python(py, action).and_then(|a| {
-                env.call_method1(py, "step", (a,))?
-                    .extract::<(Py<PyAny>, f64, bool, bool, Py<PyAny>)>(py)
-            });
-            let (obs, reward, terminated, truncated, _info) = match played {
-                Ok(out) => out,
-                Err(e) => self.fail(
-                    format!("env.step raised at {}", at(&episode, step)),
-                    Some(e),
-                ),
+            let (obs, reward, terminated, truncated, env) = match &lease.slot {
+                Some((k, slots)) => {
+                    let a = match self.actions.to_python(py, action) {
+                        Ok(a) => a,
+                        Err(e) => {
+                            self.fail(format!("the action at {}", at(&episode, step)), Some(e))
+                        }
+                    };
+                    match slots.step(py, *k, a) {
+                        Ok(s) => (s.obs, s.reward, s.terminated, s.truncated, &slots.venv),
+                        Err(message) => {
+                            self.fail(format!("{message}, at {}", at(&episode, step)), None)
+                        }
+                    }
+                }
+                None => {
+                    let env = lease.env.as_ref().expect("a leased env");
+                    let played = self.actions.to_python(py, action).and_then(|a| {
+                        env.call_method1(py, "step", (a,))?
+                            .extract::<(Py<PyAny>, f64, bool, bool, Py<PyAny>)>(py)
+                    });
+                    match played {
+                        Ok((obs, reward, terminated, truncated, _info)) => {
+                            (obs, reward, terminated, truncated, env)
+                        }
+                        Err(e) => self.fail(
+                            format!("env.step raised at {}", at(&episode, step)),
+                            Some(e),
+                        ),
+                    }
+                }
             };
             if !reward.is_finite() {
                 self.fail(

@@ -7,6 +7,7 @@
 mod gym;
 mod run_folder;
 mod train;
+mod vector;
 
 use std::path::PathBuf;
 

@@ -18,6 +18,11 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::gym::{ActionKind, GymEnv, PyExpert, Stopped};
+use crate::vector::VectorSlots;
+
+/// A vector env as `Plan` takes it: the env, its sub-envs' number, its observations' splitter,
+/// its actions' stacker, and the action of a slot without an episode.
+type VectorArguments = (Py<PyAny>, usize, Py<PyAny>, Py<PyAny>, Py<PyAny>);
 use crate::run_folder::RunFolders;
 
 pyo3::create_exception!(
@@ -507,7 +512,7 @@ struct CheckedPlan(Arc<Plan>);
 #[pymethods]
 impl CheckedPlan {
     #[new]
-    #[pyo3(signature = (factory, first, encode, dim, sparse, actions, expert, expert_reads_env, algos, learner, lambda_, iterations, points, episodes, validation, test, seeds, update, max_steps, threads))]
+    #[pyo3(signature = (factory, first, encode, dim, sparse, actions, expert, expert_reads_env, algos, learner, lambda_, iterations, points, episodes, validation, test, seeds, update, max_steps, threads, vector = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -531,6 +536,7 @@ impl CheckedPlan {
         update: &str,
         max_steps: u32,
         threads: Option<usize>,
+        vector: Option<VectorArguments>,
     ) -> PyResult<CheckedPlan> {
         let actions = action_kind(actions)?;
         let learner = LearnerChoice::of(learner.as_deref(), lambda_, actions)?;
@@ -572,14 +578,29 @@ impl CheckedPlan {
         } else {
             FeatureSpace::Dense { dim }
         };
-        let threads = match (threads, factory.is_some()) {
-            (_, false) => 1,
-            (Some(0), _) => return Err(PyValueError::new_err("threads must be at least 1")),
-            (Some(n), _) => n,
+        let threads = match (threads, factory.is_some(), &vector) {
+            (Some(0), _, _) => return Err(PyValueError::new_err("threads must be at least 1")),
+            // A vector env steps as many episodes together as threads play them: one a
+            // sub-env unless told otherwise.
+            (None, _, Some((_, n, ..))) => *n,
+            (Some(t), _, Some(_)) => t,
+            (_, false, None) => 1,
+            (Some(n), true, None) => n,
             // The env's steps take the GIL: one thread is the fastest unless the env or expert
             // releases it (the lab's own games' planner does).
-            (None, _) => 1,
+            (None, true, None) => 1,
         };
+        if vector.is_some() && expert_reads_env {
+            return Err(PyValueError::new_err(
+                "an expert that reads the env (expert(obs, env)) cannot read a vector env's \
+                 sub-envs: give expert(obs), or a factory of single envs",
+            ));
+        }
+        let vector = vector
+            .map(|(venv, n, split, stack, filler)| {
+                VectorSlots::new(py, venv, n, split, stack, filler)
+            })
+            .transpose()?;
         let config = TrainConfig {
             iterations,
             budget,
@@ -600,6 +621,7 @@ impl CheckedPlan {
             actions,
             max_steps,
             reading,
+            vector,
         );
         Ok(CheckedPlan(Arc::new(Plan {
             env: Arc::new(env),

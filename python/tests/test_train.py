@@ -174,7 +174,7 @@ def test_a_box_action_of_several_numbers_is_learned_by_ridge_number_by_number(tm
     dagger.save(tmp_path / "plane.json")
     loaded = dagger_lab.load(tmp_path / "plane.json", Plane())
     assert np.array_equal(loaded.predict(np.array([3.0, -2.0], dtype=np.float32)), action)
-    with pytest.raises(ValueError, match="learner \"svm\" does not fit the action space Reals\(2\)"):
+    with pytest.raises(ValueError, match=r"learner \"svm\" does not fit the action space Reals\(2\)"):
         dagger_lab.train(Plane, plane_expert, ["dagger"], learner="svm")
     with pytest.raises(dagger_lab.TrainingError, match=r"the expert's action at training iteration 1, episode 0, step 0 is \[0. 0. 0.\]: 3 values for a Box of 2 numbers"):
         dagger_lab.train(Plane, lambda obs: np.zeros(3), ["dagger"], iterations=1, points=10, test=1)
@@ -487,3 +487,44 @@ def test_a_stopped_gymnasium_run_resumes_to_the_files_of_one_never_stopped(tmp_p
     (tmp_path / "junk" / "notes.txt").write_text("mine")
     with pytest.raises(ValueError, match="resume=True goes on with a folder of dagger_lab.train's"):
         dagger_lab.train(lambda: Line(), line_expert("discrete"), ["sup"], out=tmp_path / "junk", resume=True, **settings)
+
+
+@pytest.mark.parametrize("mode", list(gym.vector.AutoresetMode))
+def test_a_vector_env_plays_each_episode_as_a_single_env_does(mode):
+    settings = dict(iterations=3, points=150, test=10, validation=4)
+    single = dagger_lab.train(lambda: Line(), line_expert("discrete"), ["sup", "dagger"], seeds=[2, 3], **settings)
+
+    def runs(result):
+        return [(r.algorithm, r.seed, r.iterations["scores"].tolist(), r.selected_iteration) for r in result.runs]
+
+    # One episode a sub-env at a time (threads: the sub-envs' number by default, or fewer).
+    for threads in [None, 1, 3]:
+        venv = gym.vector.SyncVectorEnv([lambda: Line()] * 4, autoreset_mode=mode)
+        vector = dagger_lab.train(venv, line_expert("discrete"), ["sup", "dagger"], seeds=[2, 3], threads=threads, **settings)
+        assert runs(vector) == runs(single), (mode, threads)
+
+
+def test_an_async_vector_env_steps_its_sub_envs_together_to_the_same_runs():
+    settings = dict(iterations=2, points=100, test=6, validation=0)
+    single = dagger_lab.train(lambda: Line(), line_expert("discrete"), ["dagger"], **settings)
+    venv = gym.vector.AsyncVectorEnv([lambda: Line()] * 3)
+    try:
+        vector = dagger_lab.train(venv, line_expert("discrete"), ["dagger"], **settings)
+    finally:
+        venv.close()
+    assert vector.runs[0].iterations["scores"].tolist() == single.runs[0].iterations["scores"].tolist()
+
+
+def test_a_vector_env_s_failures_are_named():
+    class Breaking(Line):
+        def step(self, action):
+            self.calls = getattr(self, "calls", 0) + 1
+            if self.calls == 30:
+                raise RuntimeError("the line broke")
+            return super().step(action)
+
+    venv = gym.vector.SyncVectorEnv([lambda: Breaking()] * 2)
+    with pytest.raises(dagger_lab.TrainingError, match=r"dagger, seed 1: the vector env's step raised: RuntimeError: the line broke, at training iteration 1, episode \d+, step \d+"):
+        dagger_lab.train(venv, line_expert("discrete"), ["dagger"], iterations=1, points=100, test=2)
+    with pytest.raises(ValueError, match=r"an expert that reads the env \(expert\(obs, env\)\) cannot read a vector env's sub-envs"):
+        dagger_lab.train(gym.vector.SyncVectorEnv([lambda: Line()] * 2), lambda obs, env: 0, ["dagger"])
