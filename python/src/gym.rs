@@ -212,6 +212,20 @@ pub(crate) struct GymState {
     end: Option<&'static str>,
 }
 
+impl GymState {
+    /// Episode `episode` at its start: its first observation seen, on its leased env.
+    fn start(seen: Seen, lease: Lease, episode: &EpisodeSpec) -> GymState {
+        GymState {
+            seen: Arc::new(seen),
+            lease: Some(lease),
+            episode: *episode,
+            steps: 0,
+            reward: 0.0,
+            end: None,
+        }
+    }
+}
+
 impl Clone for GymState {
     /// A snapshot: the observation and features (for a label), without the live env.
     fn clone(&self) -> Self {
@@ -474,14 +488,7 @@ impl Env for GymEnv {
                     ),
                 };
                 let seen = self.see(py, obs, &slots.venv, episode, 0);
-                GymState {
-                    seen: Arc::new(seen),
-                    lease: Some(lease),
-                    episode: *episode,
-                    steps: 0,
-                    reward: 0.0,
-                    end: None,
-                }
+                GymState::start(seen, lease, episode)
             });
         }
         Python::attach(|py| {
@@ -496,14 +503,7 @@ impl Env for GymEnv {
                 Err(e) => self.fail(format!("env.reset raised at {}", at(episode, 0)), Some(e)),
             };
             let seen = self.see(py, obs, env, episode, 0);
-            GymState {
-                seen: Arc::new(seen),
-                lease: Some(lease),
-                episode: *episode,
-                steps: 0,
-                reward: 0.0,
-                end: None,
-            }
+            GymState::start(seen, lease, episode)
         })
     }
 
