@@ -184,6 +184,38 @@ pub struct ForeignRun<'a> {
     pub policy: &'a learners::SavedPolicy,
 }
 
+/// An animated GIF from RGB frames, written as the reports' animations are (frames wider than
+/// the reports' are halved): a library caller's renders, a Gymnasium env's `render()`.
+pub struct Animation(pictures::GifWriter);
+
+impl Animation {
+    /// An animation of `rate` frames a second.
+    pub fn at_rate(rate: f64) -> Result<Animation> {
+        Ok(Animation(pictures::GifWriter::at_rate(rate)?))
+    }
+
+    /// Adds a frame of `width` x `height` pixels, `rgb` its rows top to bottom, 3 bytes a pixel.
+    pub fn push_rgb(&mut self, width: u32, height: u32, rgb: &[u8]) -> Result<()> {
+        let frame = image::RgbImage::from_raw(width, height, rgb.to_vec()).with_context(|| {
+            format!(
+                "a frame of {width} x {height} pixels holds {} bytes, not {}",
+                rgb.len(),
+                width as usize * height as usize * 3
+            )
+        })?;
+        self.0
+            .push(&image::DynamicImage::ImageRgb8(frame).to_rgba8())
+    }
+
+    /// Writes the GIF to `path` (atomically): its number of frames.
+    pub fn finish(self, path: &std::path::Path) -> Result<usize> {
+        self.0.finish(path)
+    }
+}
+
+/// The folder of a run's animations, inside its run folder (`gifs`).
+pub const ANIMATION_FOLDER: &str = run_folder::GIF_FOLDER;
+
 /// Claims `out` for a fresh run of a library caller, as the command line claims its run
 /// folders: refused if it holds anything, unless `overwrite` (which removes only what a run
 /// writes), the refusal naming `overwrite_flag` as the caller's way to insist.
@@ -205,9 +237,10 @@ pub fn claim_run_folder(
 /// Writes `runs` into the claimed folder `out` as the command line writes a run's results:
 /// `config.toml` (`settings`, as given), each algorithm's `policy-ALGO.json`, `results.csv`,
 /// the curves, the outcomes, the paired comparisons and `report.html` (`title`, with
-/// `headline` under it; no animations: a library caller's env has no drawing of the lab's);
-/// every file atomically, all of them again after each algorithm, so that a run stopped
-/// part-way keeps what it finished.
+/// `headline` under it, and `animations`: GIFs the caller wrote in `out`, each its path in
+/// `out` and its caption, of at most `decisions` frames); every file atomically, all of them
+/// again after each algorithm, so that a run stopped part-way keeps what it finished.
+#[allow(clippy::too_many_arguments)]
 pub fn write_run(
     out: &std::path::Path,
     settings: &str,
@@ -215,6 +248,8 @@ pub fn write_run(
     headline: &str,
     metric: &str,
     runs: &[ForeignRun<'_>],
+    animations: &[(String, String)],
+    decisions: u32,
 ) -> Result<()> {
     let config = out.join(run_folder::CONFIG_FILE);
     imitation::files::write_atomically(&config, settings.as_bytes())
@@ -227,13 +262,18 @@ pub fn write_run(
         .map(|r| results::Finished::of(r.algo, metric, r.records, r.selected_iteration))
         .collect();
     experiment::write_outputs(out, title, metric, &finished)?;
+    let figures: String = animations
+        .iter()
+        .map(|(file, caption)| report::figure(file, caption))
+        .collect();
     let page = report::ReportPage {
         title,
         headline,
         config_toml: settings,
         finished: &finished,
         seconds_per_label: None,
-        animations: "",
+        animations: &figures,
+        decisions,
         time: &[],
     };
     report::write_page(out, &page)?;

@@ -116,6 +116,7 @@ pub fn write_report<T: Task>(
             finished,
             seconds_per_label: T::protocol(plan.config()).seconds_per_label,
             animations: &animations,
+            decisions: REPORT_DECISIONS,
             time,
         },
     )
@@ -137,6 +138,8 @@ pub struct ReportPage<'a> {
     pub seconds_per_label: Option<f64>,
     /// The behaviour section's figures (empty: no such section).
     pub animations: &'a str,
+    /// The most frames (decisions) an animation shows.
+    pub decisions: u32,
     /// Where the time went, as rows of phase and seconds (empty: no such section).
     pub time: &'a [Vec<String>],
 }
@@ -151,6 +154,7 @@ pub fn write_page(out: &Path, page: &ReportPage<'_>) -> Result<PathBuf> {
         finished,
         seconds_per_label,
         animations,
+        decisions,
         time,
     } = *page;
     let mut body = String::new();
@@ -179,13 +183,7 @@ pub fn write_page(out: &Path, page: &ReportPage<'_>) -> Result<PathBuf> {
     }
     body += &person_section(out)?;
     if !animations.is_empty() {
-        let _ = writeln!(
-            body,
-            "<h2>Behaviour</h2>\n<p>The first test episode, played by each returned policy and \
-             by the expert (at most {} s, a frame a decision).</p>",
-            REPORT_DECISIONS / 5
-        );
-        body += animations;
+        body += &behaviour_section(decisions, animations);
     }
     if !time.is_empty() {
         body += "<h2>Where the time went</h2>\n";
@@ -197,6 +195,15 @@ pub fn write_page(out: &Path, page: &ReportPage<'_>) -> Result<PathBuf> {
     imitation::files::write_atomically(&path, self::page(title, &body).as_bytes())
         .with_context(|| format!("cannot write {}", path.display()))?;
     Ok(path)
+}
+
+/// The behaviour section around `animations` (figures): the first test episode, at most
+/// `decisions` frames of it.
+pub fn behaviour_section(decisions: u32, animations: &str) -> String {
+    format!(
+        "<h2>Behaviour</h2>\n<p>The first test episode, played by each returned policy and by \
+         the expert (at most {decisions} decisions, a frame a decision).</p>\n{animations}"
+    )
 }
 
 /// The report's animations: the first test episode played by the expert and by each returned

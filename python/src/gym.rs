@@ -289,6 +289,39 @@ impl GymEnv {
         }
     }
 
+    /// An expert that reads the env, if the plan's does.
+    pub(crate) fn reading_expert(&self) -> Option<&Py<PyAny>> {
+        self.expert.as_ref()
+    }
+
+    /// Calls `f` with an env of the pool (a new one from the factory where the pool is empty),
+    /// for an episode played outside the roll-outs (the report's animations); `None` for a
+    /// vector env, whose sub-envs are played only through its slots.
+    pub(crate) fn with_single_env<R>(
+        &self,
+        py: Python<'_>,
+        f: impl FnOnce(&Py<PyAny>) -> PyResult<R>,
+    ) -> Option<PyResult<R>> {
+        if self.vector.is_some() {
+            return None;
+        }
+        let pooled = self.pool.lock().expect("pool lock").pop();
+        let env = match (pooled, &self.factory) {
+            (Some(env), _) => env,
+            (None, Some(factory)) => match factory.call0(py) {
+                Ok(env) => env,
+                Err(e) => return Some(Err(e)),
+            },
+            (None, None) => return None,
+        };
+        let lease = Lease {
+            env: Some(env),
+            pool: Arc::clone(&self.pool),
+            slot: None,
+        };
+        Some(f(lease.env.as_ref().expect("a leased env")))
+    }
+
     /// Records the first failure and stops the run (see [`Stopped`]).
     pub(crate) fn fail(&self, message: String, cause: Option<PyErr>) -> ! {
         let mut slot = self.failure.lock().expect("failure lock");

@@ -4,6 +4,7 @@
 //! beside this crate (`dagger_lab`) only wraps them in Gymnasium's API. Everything a game does
 //! runs here: no game logic is copied into Python.
 
+mod animate;
 mod gym;
 mod run_folder;
 mod train;

@@ -9,9 +9,10 @@ use std::path::{Path, PathBuf};
 use imitation::{Budget, Disagreement, IterationRecord, Summary, TimeSpent, Update};
 use learners::model_file;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
-use pyo3::PyResult;
+use pyo3::{PyResult, Python};
 use serde::{Deserialize, Serialize};
 
+use crate::animate::{animate, animation_path, ANIMATION_DECISIONS};
 use crate::gym::OUTCOMES;
 use crate::train::{episodes_of, Plan, Run};
 
@@ -128,6 +129,16 @@ impl RunFolders {
             })
             .collect();
         let folder = self.folder(seed);
+        // The expert's animation and the runs', where the env drew them.
+        let animations: Vec<(String, String)> = std::iter::once("expert")
+            .chain(runs.iter().map(|r| r.algo))
+            .filter(|who| animation_path(&folder, who).is_file())
+            .map(|who| {
+                let file = animation_path(&folder, who);
+                let file = file.strip_prefix(&folder).expect("inside the folder");
+                (file.to_string_lossy().into_owned(), who.to_string())
+            })
+            .collect();
         dagger_lab::write_run(
             &folder,
             &self.settings,
@@ -135,6 +146,8 @@ impl RunFolders {
             &self.headline,
             "return",
             &runs,
+            &animations,
+            ANIMATION_DECISIONS,
         )
         .map_err(|e| PyRuntimeError::new_err(format!("{}: {e:#}", folder.display())))
     }
@@ -195,6 +208,32 @@ impl RunFolders {
             }
         }
         Ok((folders, finished))
+    }
+
+    /// Draws the animations of `run` (`algo` on `seed`: its returned policy on the seed's first
+    /// test episode) and, the first time, the expert's, where the env renders RGB arrays.
+    pub(crate) fn animate(
+        &self,
+        py: Python<'_>,
+        plan: &Plan,
+        seed: u64,
+        algo: &str,
+        run: &Run,
+    ) -> PyResult<()> {
+        let folder = self.folder(seed);
+        let expert = animation_path(&folder, "expert");
+        if !expert.is_file() && !animate(py, plan, seed, None, &expert)? {
+            return Ok(());
+        }
+        let policy = plan.policy(py, run.saved.clone());
+        animate(
+            py,
+            plan,
+            seed,
+            Some(&policy),
+            &animation_path(&folder, algo),
+        )?;
+        Ok(())
     }
 
     /// Writes the checkpoint of `run` (`algo` on `seed`), after its folder's files: its being

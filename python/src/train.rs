@@ -224,7 +224,12 @@ impl Policy {
     /// The action for observation `obs` (at decision `step` of an episode: forward
     /// training's policy is one per step).
     #[pyo3(signature = (obs, step = 0))]
-    fn predict(&self, py: Python<'_>, obs: &Bound<'_, PyAny>, step: usize) -> PyResult<Py<PyAny>> {
+    pub(crate) fn predict(
+        &self,
+        py: Python<'_>,
+        obs: &Bound<'_, PyAny>,
+        step: usize,
+    ) -> PyResult<Py<PyAny>> {
         let Some(encode) = &self.encode else {
             return Err(PyRuntimeError::new_err(
                 "this policy knows no observation space: load it with dagger_lab.load(path, env) \
@@ -378,8 +383,28 @@ pub(crate) struct Plan {
 }
 
 impl Plan {
+    /// The env the runs play.
+    pub(crate) fn env(&self) -> &GymEnv {
+        &self.env
+    }
+
+    /// The expert's action at `obs`, on the live `env` (outside the roll-outs: the report's
+    /// animations).
+    pub(crate) fn expert_answer(
+        &self,
+        py: Python<'_>,
+        obs: &Py<PyAny>,
+        env: &Py<PyAny>,
+    ) -> PyResult<Py<PyAny>> {
+        match (&self.expert.call, self.env.reading_expert()) {
+            (Some(call), _) => call.call1(py, (obs.bind(py),)),
+            (None, Some(reading)) => reading.call1(py, (obs.bind(py), env.bind(py))),
+            (None, None) => Err(PyRuntimeError::new_err("the plan has no expert")),
+        }
+    }
+
     /// A policy of this plan's env, from its saved form.
-    fn policy(&self, py: Python<'_>, saved: SavedPolicy) -> Policy {
+    pub(crate) fn policy(&self, py: Python<'_>, saved: SavedPolicy) -> Policy {
         Policy::new(
             saved,
             Some(self.encode.clone_ref(py)),
@@ -686,6 +711,7 @@ fn train_gym(
                 Ok(Ok(run)) => {
                     runs.push(run_dict(py, &plan, &name, seed, &run)?.0);
                     if let Some(folders) = &folders {
+                        folders.animate(py, &plan, seed, &name, &run)?;
                         written.push((seed, name, run));
                         folders.write(seed, &written)?;
                         let (_, name, run) = written.last().expect("just written");

@@ -528,3 +528,35 @@ def test_a_vector_env_s_failures_are_named():
         dagger_lab.train(venv, line_expert("discrete"), ["dagger"], iterations=1, points=100, test=2)
     with pytest.raises(ValueError, match=r"an expert that reads the env \(expert\(obs, env\)\) cannot read a vector env's sub-envs"):
         dagger_lab.train(gym.vector.SyncVectorEnv([lambda: Line()] * 2), lambda obs, env: 0, ["dagger"])
+
+
+class DrawnLine(Line):
+    """The line walk, drawn: a 6 x 21 picture with the walker's column lit."""
+
+    metadata = {"render_fps": 5}
+
+    def __init__(self, flat=False):
+        super().__init__()
+        self.render_mode, self.flat = "rgb_array", flat
+
+    def render(self):
+        frame = np.zeros((6, 21, 3), dtype=np.uint8)
+        frame[:, int(round(self.x)) + 10] = 255
+        return frame[:, :, 0] if self.flat else frame
+
+
+def test_an_env_that_renders_rgb_arrays_gets_its_animations_in_the_report(tmp_path):
+    settings = dict(iterations=2, points=100, test=5, validation=0)
+    for name in ["a", "b"]:
+        dagger_lab.train(DrawnLine, line_expert("discrete"), ["sup", "dagger"], out=tmp_path / name, **settings)
+    for who in ["expert", "sup", "dagger"]:
+        gif = (tmp_path / "a" / "gifs" / f"{who}.gif").read_bytes()
+        assert gif.startswith(b"GIF89a") and gif == (tmp_path / "b" / "gifs" / f"{who}.gif").read_bytes(), who
+    report = (tmp_path / "a" / "report.html").read_text()
+    assert "<h2>Behaviour</h2>" in report and all(f'src="gifs/{w}.gif"' in report for w in ["expert", "sup", "dagger"])
+    # An env that does not render RGB arrays has none; one whose frames are not H x W x 3 is named.
+    assert not (tmp_path / "none").exists()
+    dagger_lab.train(lambda: Line(), line_expert("discrete"), ["sup"], out=tmp_path / "none", **settings)
+    assert not (tmp_path / "none" / "gifs").exists() and "Behaviour" not in (tmp_path / "none" / "report.html").read_text()
+    with pytest.raises(ValueError, match=r"env.render\(\) returned no height x width x 3 array of uint8"):
+        dagger_lab.train(lambda: DrawnLine(flat=True), line_expert("discrete"), ["sup"], out=tmp_path / "flat", **settings)
