@@ -8,6 +8,7 @@ mod animate;
 mod gym;
 mod run_folder;
 mod train;
+mod trainer;
 mod vector;
 
 use std::path::PathBuf;

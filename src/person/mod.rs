@@ -121,15 +121,9 @@ impl PersonOptions {
             listen: bound,
             ..self.clone()
         };
-        imitation::files::write_atomically(&path, crate::config::write(&kept).as_bytes())
+        // It holds the token: for its owner's eyes only, from its first byte.
+        imitation::files::write_atomically_private(&path, crate::config::write(&kept).as_bytes())
             .with_context(|| format!("cannot write {}", path.display()))?;
-        // It holds the token: for its owner's eyes only.
-        #[cfg(unix)]
-        {
-            use std::os::unix::fs::PermissionsExt as _;
-            std::fs::set_permissions(&path, std::fs::Permissions::from_mode(0o600))
-                .with_context(|| format!("cannot make {} private", path.display()))?;
-        }
         Ok(())
     }
 

@@ -65,6 +65,33 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     written
 }
 
+/// [`write_atomically`] for a file only its owner may read (a secret: the person page's
+/// token): the partial file is made with mode 0600 before a byte is written to it, so the
+/// content is never readable by others, not for an instant (on Unix; elsewhere as
+/// [`write_atomically`]).
+pub fn write_atomically_private(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let partial = partial_path(path);
+    // A partial file left behind would keep its own mode: start afresh.
+    let _ = std::fs::remove_file(&partial);
+    let written = (|| {
+        let mut options = std::fs::OpenOptions::new();
+        options.write(true).create_new(true);
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::OpenOptionsExt as _;
+            options.mode(0o600);
+        }
+        let mut file = options.open(&partial)?;
+        std::io::Write::write_all(&mut file, bytes)?;
+        drop(file);
+        std::fs::rename(&partial, path)
+    })();
+    if written.is_err() {
+        let _ = std::fs::remove_file(&partial);
+    }
+    written
+}
+
 /// A fingerprint of a file's content (FNV-1a, 64 bits, as 16 hex digits): what a run records
 /// of its input files so that a resume can tell that one has changed. Not a defence against
 /// anyone forging a file, only against replacing one by mistake.
@@ -88,5 +115,30 @@ pub fn read_pinned(path: &Path, expected: Option<&str>) -> Result<Vec<u8>, Strin
             content_hash(&bytes)
         )),
         _ => Ok(bytes),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_private_file_is_its_owner_s_alone_from_its_first_byte() {
+        let dir = std::env::temp_dir().join(format!("private-file-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("secret.toml");
+        // An older readable file is replaced; a partial file left behind is started afresh.
+        std::fs::write(&path, "old").unwrap();
+        std::fs::write(partial_path(&path), "left behind").unwrap();
+        write_atomically_private(&path, b"token = 1").unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), b"token = 1");
+        assert!(!partial_path(&path).exists());
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt as _;
+            let mode = std::fs::metadata(&path).unwrap().permissions().mode();
+            assert_eq!(mode & 0o777, 0o600);
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }
