@@ -17,6 +17,8 @@ mod run_folder;
 /// A file-name-safe form of an algorithm's name, as a run's files use it (`smile:0.1` ->
 /// `smile-0.1`: `policy-smile-0.1.json`).
 pub use run_folder::file_stem;
+/// Where a run folder keeps an algorithm's returned policy (`policy-ALGO.json`).
+pub use run_folder::policy_path;
 mod seeds;
 mod tasks;
 

@@ -64,6 +64,7 @@ pub fn file_stem(algo: &str) -> String {
         .collect()
 }
 
+/// `out/policy-ALGO.json`: where a run keeps an algorithm's returned policy.
 pub fn policy_path(out: &Path, algo: &str) -> PathBuf {
     out.join(format!("policy-{}.json", file_stem(algo)))
 }

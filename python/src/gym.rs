@@ -305,21 +305,11 @@ impl GymEnv {
         if self.vector.is_some() {
             return None;
         }
-        let pooled = self.pool.lock().expect("pool lock").pop();
-        let env = match (pooled, &self.factory) {
-            (Some(env), _) => env,
-            (None, Some(factory)) => match factory.call0(py) {
-                Ok(env) => env,
-                Err(e) => return Some(Err(e)),
-            },
-            (None, None) => return None,
-        };
-        let lease = Lease {
-            env: Some(env),
-            pool: Arc::clone(&self.pool),
-            slot: None,
-        };
-        Some(f(lease.env.as_ref().expect("a leased env")))
+        match self.try_lease(py) {
+            Ok(Some(lease)) => Some(f(lease.env.as_ref().expect("a leased env"))),
+            Ok(None) => None,
+            Err(e) => Some(Err(e)),
+        }
     }
 
     /// Records the first failure and stops the run (see [`Stopped`]).
@@ -338,35 +328,36 @@ impl GymEnv {
         self.failure.lock().expect("failure lock").take()
     }
 
-    /// An env from the pool, or a new one from the factory.
+    /// An env from the pool, or a new one from the factory; `None` while the one env given
+    /// (no factory) is in use.
+    fn try_lease(&self, py: Python<'_>) -> PyResult<Option<Lease>> {
+        let pooled = self.pool.lock().expect("pool lock").pop();
+        let env = match (pooled, &self.factory) {
+            (Some(env), _) => env,
+            (None, Some(factory)) => factory.call0(py)?,
+            (None, None) => return Ok(None),
+        };
+        Ok(Some(Lease {
+            env: Some(env),
+            pool: Arc::clone(&self.pool),
+            slot: None,
+        }))
+    }
+
+    /// An env for `episode` ([`GymEnv::try_lease`]); the run stops where the factory raised.
     fn lease(&self, py: Python<'_>, episode: &EpisodeSpec) -> Lease {
         loop {
-            if let Some(env) = self.pool.lock().expect("pool lock").pop() {
-                return Lease {
-                    env: Some(env),
-                    pool: Arc::clone(&self.pool),
-                    slot: None,
-                };
-            }
-            match &self.factory {
-                Some(factory) => match factory.call0(py) {
-                    Ok(env) => {
-                        return Lease {
-                            env: Some(env),
-                            pool: Arc::clone(&self.pool),
-                            slot: None,
-                        }
-                    }
-                    Err(e) => self.fail(
-                        format!(
-                            "making an env for {}: the env factory raised",
-                            at(episode, 0)
-                        ),
-                        Some(e),
-                    ),
-                },
+            match self.try_lease(py) {
+                Ok(Some(lease)) => return lease,
                 // One env given and in use: wait for its episode to end (one thread plays).
-                None => py.detach(std::thread::yield_now),
+                Ok(None) => py.detach(std::thread::yield_now),
+                Err(e) => self.fail(
+                    format!(
+                        "making an env for {}: the env factory raised",
+                        at(episode, 0)
+                    ),
+                    Some(e),
+                ),
             }
         }
     }

@@ -300,7 +300,7 @@ fn read_checkpoint(folder: &Path, algo: &str, seed: u64) -> PyResult<Option<Run>
             checkpoint.algorithm, checkpoint.seed
         )));
     }
-    let policy_file = folder.join(format!("policy-{}.json", dagger_lab::file_stem(algo)));
+    let policy_file = dagger_lab::policy_path(folder, algo);
     let saved = model_file::load_policy(&policy_file).map_err(|e| fail(e.to_string()))?;
     let records = checkpoint
         .records

@@ -164,15 +164,14 @@ impl VectorSlots {
     /// the GIL).
     fn step_if_ready(&self) {
         let mut slots = self.slots.lock().expect("slots lock");
-        let waiting = (0..self.n).filter(|&k| slots.leased[k]);
-        let ready = waiting.clone().count() > 0
-            && waiting
-                .clone()
-                .all(|k| slots.pending[k].is_some() && slots.results[k].is_none());
+        let played: Vec<usize> = (0..self.n).filter(|&k| slots.leased[k]).collect();
+        let ready = !played.is_empty()
+            && played
+                .iter()
+                .all(|&k| slots.pending[k].is_some() && slots.results[k].is_none());
         if !ready {
             return;
         }
-        let played: Vec<usize> = (0..self.n).filter(|&k| slots.leased[k]).collect();
         let outcome = Python::attach(|py| self.step_all(py, &mut slots));
         if let Err(message) = outcome {
             // Every episode that handed an action in hears of the failure.
